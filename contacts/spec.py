@@ -1,0 +1,339 @@
+"""Part specs: YAML in, typed and validated objects out.
+
+Frames and units
+----------------
+All lengths are converted once, on load, to metres (``*_m`` attributes are not
+used: every length attribute of a spec object is in metres).  ``spec.units``
+keeps the unit the user wrote so that reports can show lengths in it again
+(:meth:`PlanarSpec.to_display`).  Angles in a spec are in radians unless the
+spec says ``angle_units: deg``; internally they are always radians.
+
+Planar spec (thesis Chapter 2, Fig. 2.11)::
+
+    kind: planar
+    units: in            # in | mm | m
+    peg:  {width: 0.995} # d
+    hole: {width: 1.000} # D   (or  hole: {clearance: 0.005}  meaning D = d + clearance)
+    force_distance: 2.0  # L, tip of the peg to the point where the force acts
+    mu: 0.9              # Coulomb friction coefficient (static)
+    initial_tilt: 0.2    # optional, tilt of the two-point start (configuration 3)
+    uncertainty: 0.01    # optional, position uncertainty epsilon (length)
+    angle_units: rad     # optional, rad | deg
+
+Spatial spec (thesis Chapter 3, Fig. 3.9)::
+
+    kind: spatial
+    units: in
+    peg:  {length: 1.250, width: 1.000}           # l, w
+    hole: {length: 1.255, width: 1.005}           # l', w'  (or clearance: {length:, width:})
+    force_distance: 2.0                           # L
+    mu: 0.5
+    uncertainty: 0.02                             # optional epsilon (length)
+
+Any other top-level section listed in ``EXTRA_SECTIONS`` is passed through
+unvalidated here and validated by the component that owns it (for example
+``planner:`` options).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import SpecError
+from .units import TO_METRE
+
+ANGLE_UNITS = ("rad", "deg")
+# Sections owned by other components (validated there, echoed here).
+EXTRA_SECTIONS = ("planner", "passive", "tool", "simulation", "start")
+
+
+# --------------------------------------------------------------------------- helpers
+def _number(data: dict, key: str, path: str, *, positive: bool = False,
+            nonnegative: bool = False, required: bool = True,
+            default: float | None = None) -> float | None:
+    name = f"{path}.{key}" if path else key
+    if key not in data:
+        if required:
+            raise SpecError(name, None, "is required")
+        return default
+    v = data[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise SpecError(name, v, "must be a number")
+    v = float(v)
+    if not math.isfinite(v):
+        raise SpecError(name, v, "must be finite")
+    if positive and v <= 0:
+        raise SpecError(name, v, "must be > 0")
+    if nonnegative and v < 0:
+        raise SpecError(name, v, "must be >= 0")
+    return v
+
+
+def _mapping(data: Any, name: str) -> dict:
+    if not isinstance(data, dict):
+        raise SpecError(name, data, "must be a mapping")
+    return data
+
+
+def _only_keys(data: dict, allowed: tuple[str, ...], path: str) -> None:
+    for k in data:
+        if k not in allowed:
+            name = f"{path}.{k}" if path else str(k)
+            raise SpecError(name, data[k], f"unknown key (allowed: {', '.join(allowed)})")
+
+
+def _choice(data: dict, key: str, choices: tuple[str, ...], path: str, default: str | None):
+    name = f"{path}.{key}" if path else key
+    if key not in data:
+        if default is None:
+            raise SpecError(name, None, f"is required (one of {', '.join(choices)})")
+        return default
+    v = data[key]
+    if v not in choices:
+        raise SpecError(name, v, f"must be one of {', '.join(choices)}")
+    return v
+
+
+def load_yaml(path: str | Path) -> dict:
+    """Read a YAML file into a mapping, turning every failure into a SpecError."""
+    p = Path(path)
+    if not p.exists():
+        raise SpecError("spec", str(p), "file does not exist")
+    if not p.is_file():
+        raise SpecError("spec", str(p), "is not a regular file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError("spec", str(p), f"cannot be read ({type(exc).__name__})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "unknown line"
+        raise SpecError("spec", str(p), f"is not valid YAML ({where})") from None
+    if not isinstance(data, dict):
+        raise SpecError("spec", type(data).__name__, "top level must be a mapping")
+    return data
+
+
+# --------------------------------------------------------------------------- planar
+@dataclass(frozen=True)
+class PlanarSpec:
+    """Planar (tab-and-slot) peg and hole, thesis §2.4.3.  Lengths in metres."""
+
+    d: float  # peg width
+    D: float  # hole width
+    L: float  # tip of peg to force point along the axis
+    mu: float
+    units: str = "in"
+    initial_tilt: float | None = None  # rad
+    uncertainty: float = 0.0  # epsilon, metres
+    name: str = ""
+    extra: dict = field(default_factory=dict, compare=False)
+
+    kind = "planar"
+
+    @property
+    def clearance(self) -> float:
+        return self.D - self.d
+
+    @property
+    def theta_c(self) -> float:
+        """Corner-crossing tilt, eq. 2.32: arccos(d/D)."""
+        return math.acos(self.d / self.D)
+
+    @property
+    def scale(self) -> float:
+        """Metres per display unit."""
+        return TO_METRE[self.units]
+
+    def to_display(self, metres: float) -> float:
+        return metres / self.scale
+
+    def replace(self, **changes) -> PlanarSpec:
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+    def echo(self) -> dict:
+        """The spec as the user would write it (display units)."""
+        out = {
+            "kind": "planar",
+            "units": self.units,
+            "peg": {"width": _r(self.to_display(self.d))},
+            "hole": {"width": _r(self.to_display(self.D))},
+            "force_distance": _r(self.to_display(self.L)),
+            "mu": _r(self.mu),
+            "uncertainty": _r(self.to_display(self.uncertainty)),
+        }
+        if self.initial_tilt is not None:
+            out["initial_tilt"] = _r(self.initial_tilt)
+            out["angle_units"] = "rad"
+        return out
+
+
+def _r(x: float) -> float:
+    return float(f"{x:.12g}")
+
+
+PLANAR_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
+               "initial_tilt", "uncertainty", "angle_units") + EXTRA_SECTIONS
+
+
+def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
+    data = _mapping(data, "spec")
+    _only_keys(data, PLANAR_KEYS, "")
+    units = _choice(data, "units", tuple(TO_METRE), "", None)
+    s = TO_METRE[units]
+    ang = _choice(data, "angle_units", ANGLE_UNITS, "", "rad")
+    peg = _mapping(data.get("peg"), "peg") if "peg" in data else None
+    if peg is None:
+        raise SpecError("peg", None, "is required")
+    _only_keys(peg, ("width",), "peg")
+    d = _number(peg, "width", "peg", positive=True) * s
+    hole = _mapping(data.get("hole"), "hole") if "hole" in data else None
+    if hole is None:
+        raise SpecError("hole", None, "is required")
+    _only_keys(hole, ("width", "clearance"), "hole")
+    if "width" in hole and "clearance" in hole:
+        raise SpecError("hole", hole, "give width or clearance, not both")
+    if "clearance" in hole:
+        c = _number(hole, "clearance", "hole", positive=True) * s
+        D = d + c
+    else:
+        D = _number(hole, "width", "hole", positive=True) * s
+        if D <= d:
+            raise SpecError("hole.width", hole["width"],
+                            f"must be wider than peg.width ({peg['width']})")
+    L = _number(data, "force_distance", "", nonnegative=True) * s
+    mu = _number(data, "mu", "", nonnegative=True)
+    tilt = _number(data, "initial_tilt", "", required=False)
+    if tilt is not None:
+        if ang == "deg":
+            tilt = math.radians(tilt)
+        if not 0 < tilt < math.pi / 2:
+            raise SpecError("initial_tilt", data["initial_tilt"], "must be in (0, 90) degrees")
+    eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
+    spec_name = data.get("name", name)
+    if not isinstance(spec_name, str):
+        raise SpecError("name", spec_name, "must be a string")
+    extra = {k: data[k] for k in EXTRA_SECTIONS if k in data}
+    for k, v in extra.items():
+        _mapping(v, k)
+    return PlanarSpec(d=d, D=D, L=L, mu=mu, units=units, initial_tilt=tilt,
+                      uncertainty=eps, name=spec_name, extra=extra)
+
+
+# --------------------------------------------------------------------------- spatial
+@dataclass(frozen=True)
+class SpatialSpec:
+    """Rectangular peg l x w and hole l' x w', thesis §3.3.1, Fig. 3.9.  Metres."""
+
+    l: float
+    w: float
+    lp: float
+    wp: float
+    L: float
+    mu: float
+    units: str = "in"
+    uncertainty: float = 0.0
+    name: str = ""
+    extra: dict = field(default_factory=dict, compare=False)
+
+    kind = "spatial"
+
+    @property
+    def scale(self) -> float:
+        return TO_METRE[self.units]
+
+    def to_display(self, metres: float) -> float:
+        return metres / self.scale
+
+    def replace(self, **changes) -> SpatialSpec:
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+    def echo(self) -> dict:
+        return {
+            "kind": "spatial",
+            "units": self.units,
+            "peg": {"length": _r(self.to_display(self.l)), "width": _r(self.to_display(self.w))},
+            "hole": {"length": _r(self.to_display(self.lp)),
+                     "width": _r(self.to_display(self.wp))},
+            "force_distance": _r(self.to_display(self.L)),
+            "mu": _r(self.mu),
+            "uncertainty": _r(self.to_display(self.uncertainty)),
+        }
+
+
+SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
+                "uncertainty", "angle_units") + EXTRA_SECTIONS
+
+
+def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
+    data = _mapping(data, "spec")
+    _only_keys(data, SPATIAL_KEYS, "")
+    units = _choice(data, "units", tuple(TO_METRE), "", None)
+    _choice(data, "angle_units", ANGLE_UNITS, "", "rad")
+    s = TO_METRE[units]
+    if "peg" not in data:
+        raise SpecError("peg", None, "is required")
+    peg = _mapping(data["peg"], "peg")
+    _only_keys(peg, ("length", "width"), "peg")
+    l = _number(peg, "length", "peg", positive=True) * s
+    w = _number(peg, "width", "peg", positive=True) * s
+    if "hole" not in data:
+        raise SpecError("hole", None, "is required")
+    hole = _mapping(data["hole"], "hole")
+    _only_keys(hole, ("length", "width", "clearance"), "hole")
+    if "clearance" in hole:
+        if "length" in hole or "width" in hole:
+            raise SpecError("hole", hole, "give length/width or clearance, not both")
+        c = hole["clearance"]
+        if isinstance(c, dict):
+            _only_keys(c, ("length", "width"), "hole.clearance")
+            cl = _number(c, "length", "hole.clearance", positive=True) * s
+            cw = _number(c, "width", "hole.clearance", positive=True) * s
+        else:
+            cl = cw = _number(hole, "clearance", "hole", positive=True) * s
+        lp, wp = l + cl, w + cw
+    else:
+        lp = _number(hole, "length", "hole", positive=True) * s
+        wp = _number(hole, "width", "hole", positive=True) * s
+        if lp <= l:
+            raise SpecError("hole.length", hole["length"],
+                            f"must be longer than peg.length ({peg['length']})")
+        if wp <= w:
+            raise SpecError("hole.width", hole["width"],
+                            f"must be wider than peg.width ({peg['width']})")
+    L = _number(data, "force_distance", "", nonnegative=True) * s
+    mu = _number(data, "mu", "", nonnegative=True)
+    eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
+    spec_name = data.get("name", name)
+    if not isinstance(spec_name, str):
+        raise SpecError("name", spec_name, "must be a string")
+    extra = {k: data[k] for k in EXTRA_SECTIONS if k in data}
+    for k, v in extra.items():
+        _mapping(v, k)
+    return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
+                       uncertainty=eps, name=spec_name, extra=extra)
+
+
+def spec_from_dict(data: dict, name: str = "") -> PlanarSpec | SpatialSpec:
+    data = _mapping(data, "spec")
+    kind = _choice(data, "kind", ("planar", "spatial"), "", None)
+    if kind == "planar":
+        return planar_from_dict(data, name)
+    return spatial_from_dict(data, name)
+
+
+def load_spec(path: str | Path) -> PlanarSpec | SpatialSpec:
+    """Load and validate a spec file.  Raises SpecError (one line) on any problem."""
+    data = load_yaml(path)
+    return spec_from_dict(data, name=Path(path).stem)
