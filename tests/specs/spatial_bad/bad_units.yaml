@@ -1,0 +1,6 @@
+kind: spatial
+units: furlong
+peg: {length: 1.25, width: 1.0}
+hole: {length: 1.255, width: 1.005}
+force_distance: 2.0
+mu: 0.5
