@@ -95,8 +95,12 @@ class LinearConstraint:
         return math.atan(-self.b / self.a)
 
     def describe(self) -> str:
+        return self.describe_in(lambda x: x)
+
+    def describe_in(self, to_display) -> str:
+        """Human-readable form, M/F coefficients converted by ``to_display``."""
         if self.on_moment:
-            A, B = -self.a / self.cm, -self.b / self.cm
+            A, B = to_display(-self.a / self.cm), to_display(-self.b / self.cm)
             return f"M/F {self.sense} {A:+.6g}·sin α {B:+.6g}·cos α"
         lim = self.alpha_limit()
         if lim is None:

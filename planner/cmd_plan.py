@@ -1,0 +1,66 @@
+"""``chamferless plan SPEC --out DIR``: plan a strategy and write the report."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from contacts.errors import InputError
+from contacts.spec import load_spec
+
+from .output import dump_yaml, staged_output
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plan", help="plan an insertion strategy for a part spec and write a report")
+    p.add_argument("spec", help="YAML part spec (see configs/)")
+    p.add_argument("--out", required=True, help="output directory (created; files replaced)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=run)
+
+
+def _progress(quiet: bool):
+    if quiet:
+        return None
+
+    def show(i, n, what):
+        print(f"[{i}/{n}] evaluating path {what}", file=sys.stderr, flush=True)
+
+    return show
+
+
+def run(args) -> int:
+    spec = load_spec(args.spec)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "exists and is not a directory")
+    if spec.kind == "planar":
+        return _plan_planar(spec, out, args)
+    raise InputError("kind", spec.kind, "3-D planning is not part of this version yet; "
+                     "use 'chamferless state' and 'chamferless enumerate' for spatial specs")
+
+
+def _plan_planar(spec, out: Path, args) -> int:
+    from .planar_plan import plan_planar
+    from .planar_report import build_markdown, build_report
+
+    res = plan_planar(spec, progress=_progress(args.quiet))
+    with staged_output(out) as stage:
+        figures = []
+        if not args.no_figures:
+            from .planar_figures import all_figures
+
+            figures = all_figures(res, stage)
+        report = build_report(res, figures)
+        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
+    st = report["strategy"]
+    if st["exists"]:
+        w = st["steps"][0]["wrench"]
+        print(f"strategy: single wrench alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} "
+              f"{spec.units} along {' -> '.join(report['chosen_path']['configurations'])}")
+    else:
+        print("strategy: no single wrench exists (see report.md for why)")
+    print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
+    return 0
