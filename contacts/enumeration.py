@@ -363,11 +363,24 @@ def _enumerate_spatial(opts: Options) -> ConfigurationSet:
                                                              opts.columns):
                 continue
             compat[i] |= 1 << j
-    found: list[tuple[tuple[int, ...], int]] = []
+    found: list[tuple[tuple[int, ...], int, str]] = []
     maxc = opts.max_contacts
+    rel = _relation_table()
+    order = PEG_ORDER + HOLE_ORDER
+    type_names: dict[tuple, str] = {}
+
+    def type_name(groups: dict[str, tuple[str, ...]]) -> str:
+        sig = tuple((k, len(g), rel[g] if len(g) == 2 else "") for k in order
+                    if (g := groups.get(k)))
+        name = type_names.get(sig)
+        if name is None:
+            peg = ".".join(f"{k}{n}{r}" for k, n, r in sig if k in PEG_ORDER)
+            hole = ".".join(f"{k}{n}{r}" for k, n, r in sig if k in HOLE_ORDER)
+            name = type_names[sig] = f"{peg}:{hole}"
+        return name
 
     def extend(chosen: tuple[int, ...], cand: int, im: int, lm: int, cons: int,
-               counts: dict[str, int]) -> None:
+               groups: dict[str, tuple[str, ...]]) -> None:
         while cand:
             low = cand & -cand
             j = low.bit_length() - 1
@@ -380,24 +393,24 @@ def _enumerate_spatial(opts: Options) -> ConfigurationSet:
             if not im2 or not lm2:
                 continue
             pk, hk = q.peg.kind, q.hole.kind
-            np_, nh = counts.get(pk, 0) + 1, counts.get(hk, 0) + 1
-            if np_ > limits.get(pk, 99) or nh > limits.get(hk, 99):
+            gp, gh = groups.get(pk, ()) + (q.peg.name,), groups.get(hk, ()) + (q.hole.name,)
+            if len(gp) > limits.get(pk, 99) or len(gh) > limits.get(hk, 99):
                 continue
+            groups2 = dict(groups)
+            groups2[pk], groups2[hk] = gp, gh
             new = chosen + (j,)
-            found.append((new, im2))
-            counts2 = dict(counts)
-            counts2[pk], counts2[hk] = np_, nh
-            extend(new, cand & compat[j], im2, lm2, c2, counts2)
+            found.append((new, im2, type_name(groups2)))
+            extend(new, cand & compat[j], im2, lm2, c2, groups2)
 
     extend((), (1 << n) - 1, _FULL_I, _FULL_LEAN, 0, {})
     return _finish_spatial(opts, pairs, found)
 
 
 def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
-                    found: list[tuple[tuple[int, ...], int]]) -> ConfigurationSet:
+                    found: list[tuple[tuple[int, ...], int, str]]) -> ConfigurationSet:
     names = [(q.peg.name, q.hole.name) for q in pairs]
-    index = {key: k for k, (key, _) in enumerate(found)}
-    ids = [",".join(f"{p}/{h}" for p, h in (names[j] for j in key)) for key, _ in found]
+    index = {key: k for k, (key, _, _) in enumerate(found)}
+    ids = [",".join([f"{names[j][0]}/{names[j][1]}" for j in key]) for key, _, _ in found]
     pair_of = {(q.peg.name, q.hole.name, q.kind): j for j, q in enumerate(pairs)}
     # Symmetry: permutations of pair indices, one per group element.
     syms = E.rectangle_symmetries(square=opts.shape == "square")
@@ -407,7 +420,7 @@ def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
         perms.append([pair_of[(g(q.peg).name, h(q.hole).name, q.kind)] for q in pairs])
     orbit_rep: dict[int, int] = {}
     orbit_size: dict[int, int] = {}
-    for k, (key, _) in enumerate(found):
+    for k, (key, _, _) in enumerate(found):
         if k in orbit_rep:
             continue
         members = {index[tuple(sorted([p[j] for j in key]))] for p in perms}
@@ -424,31 +437,27 @@ def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
         swaps.append(tuple(pair_of[(q.peg.name, u.name, "edge-edge")] for u in E.elements("TE")
                            if E.relation(q.hole, u) == "A"))
     states_of: dict[int, tuple[str, ...]] = {}
-    type_of: dict[tuple[int, ...], str] = {}
-    rel = _relation_table()
+    cons_of = [q.constraints for q in pairs]
+    kind_of = [q.kind for q in pairs]
     out = []
-    for k, (key, im) in enumerate(found):
+    for k, (key, im, tname) in enumerate(found):
         partners = []
-        for j in key:
-            rest = [i for i in key if i != j]
+        for pos, j in enumerate(key):
+            rest = key[:pos] + key[pos + 1:]
             for j2 in swaps[j]:
-                m = index.get(tuple(sorted([*rest, j2])))
+                m = index.get(tuple(sorted((*rest, j2))))
                 if m is not None:
                     partners.append(ids[m])
-        cons = sum(pairs[j].constraints for j in key)
+        cons = sum([cons_of[j] for j in key])
         states = states_of.get(im)
         if states is None:
             states = states_of[im] = tuple(sorted(
                 {_insertion_state(ISETS[i]) for i in range(len(ISETS)) if im >> i & 1},
                 key=("outside", "partly", "inside").index))
-        tkey = tuple(sorted(set(key)))
-        tname = type_of.get(tkey)
-        if tname is None:
-            tname = type_of[tkey] = _fast_type([pairs[j] for j in key], rel)
-        kinds = tuple(pairs[j].kind for j in key)
+        kinds = tuple([kind_of[j] for j in key])
         rep = orbit_rep[k]
         out.append(Configuration(
-            id=ids[k], dim=3, type=tname, contacts=tuple(names[j] for j in key),
+            id=ids[k], dim=3, type=tname, contacts=tuple([names[j] for j in key]),
             kinds=kinds, constraints=cons, dof=max(SPATIAL_DOF - cons, 0),
             # Each element is used once, so a corner contact is always explicit.
             has_corner_contact="edge-corner" in kinds,
@@ -464,17 +473,6 @@ def _relation_table() -> dict[tuple[str, str], str]:
     els = [e for e in E.SPATIAL.values() if any(e.sig)]
     return {(a.name, b.name): r for a in els for b in els
             if (r := E.relation(a, b)) is not None}
-
-
-def _fast_type(qs: Sequence[_Pair], rel: dict[tuple[str, str], str]) -> str:
-    def side(els: list[E.Element], order: tuple[str, ...]) -> str:
-        parts = []
-        for k in order:
-            g = [e.name for e in els if e.kind == k]
-            if g:
-                parts.append(f"{k}{len(g)}{rel[(g[0], g[1])] if len(g) == 2 else ''}")
-        return ".".join(parts)
-    return side([q.peg for q in qs], PEG_ORDER) + ":" + side([q.hole for q in qs], HOLE_ORDER)
 
 
 # --------------------------------------------------------------------------- public API
