@@ -233,10 +233,31 @@ class Region:
 
     @staticmethod
     def of(constraint_sets, cap: float) -> Region:
+        """The intersection of many constraint sets, with redundant constraints dropped."""
         cons: list[LinearConstraint] = []
         for cs in constraint_sets:
             cons.extend(cs)
-        return Region(tuple(cons), cap)
+        return Region(tuple(cons), cap).simplified()
+
+    def simplified(self) -> Region:
+        """The same set with redundant constraints removed.
+
+        Only the binding lower and upper α-limits are kept, and a moment curve is
+        dropped when another curve of the same side bounds the set at least as
+        tightly over the whole α-interval (the difference of two sinusoids is
+        checked exactly at the interval ends and at its stationary point).
+        """
+        bind = self.binding_alpha_constraints()
+        iv = self.alpha_interval()
+        alpha_cons = [c for c in (bind["lower"], bind["upper"]) if c is not None]
+        never = [c for c in self.constraints if not c.on_moment and c.alpha_limit() is None
+                 and c.b < 0]
+        if iv is None or never:
+            return Region(tuple(alpha_cons + never[:1]), self.cap)
+        lo, hi = iv
+        lower, upper = self._curves()
+        return Region(tuple(alpha_cons + _undominated(lower, lo, hi, +1)
+                            + _undominated(upper, lo, hi, -1)), self.cap)
 
     # --- α-only part
     def alpha_interval(self) -> tuple[float, float] | None:
@@ -375,6 +396,38 @@ class Region:
         if not polys:
             return Polygon()
         return polys[0] if len(polys) == 1 else MultiPolygon(polys).buffer(0)
+
+
+def _min_on(dA: float, dB: float, lo: float, hi: float) -> float:
+    """Minimum of dA sin α + dB cos α over [lo, hi] (a sinusoid: ends or stationary point)."""
+    vals = [dA * math.sin(lo) + dB * math.cos(lo), dA * math.sin(hi) + dB * math.cos(hi)]
+    if dB != 0.0 or dA != 0.0:
+        crit = math.atan2(dA, dB)  # derivative dA cos α − dB sin α = 0
+        for c in (crit, crit - math.pi, crit + math.pi):
+            if lo < c < hi:
+                vals.append(dA * math.sin(c) + dB * math.cos(c))
+    return min(vals)
+
+
+def _undominated(curves: list[LinearConstraint], lo: float, hi: float, side: int):
+    """Curves not dominated by another on [lo, hi]; side +1 for lower bounds (m ≥ g)."""
+    coef = [(-c.a / c.cm, -c.b / c.cm) for c in curves]
+    keep: list[int] = []
+    for i, (Ai, Bi) in enumerate(coef):
+        dominated = False
+        for j, (Aj, Bj) in enumerate(coef):
+            if j == i:
+                continue
+            # j dominates i if side·(g_j − g_i) ≥ 0 throughout; ties keep the lower index
+            m = _min_on(side * (Aj - Ai), side * (Bj - Bi), lo, hi)
+            if m > 1e-15 or (m >= -1e-15 and j < i and
+                             _min_on(side * (Ai - Aj), side * (Bi - Bj), lo, hi) >= -1e-15) \
+                    or (m >= -1e-15 and _min_on(side * (Ai - Aj), side * (Bi - Bj), lo, hi) < -1e-15):
+                dominated = True
+                break
+        if not dominated:
+            keep.append(i)
+    return [curves[i] for i in keep]
 
 
 def _active(curves, alpha: float, cap: float, pick) -> tuple[float, float, float]:

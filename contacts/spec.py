@@ -174,6 +174,9 @@ class PlanarSpec:
         if self.initial_tilt is not None:
             out["initial_tilt"] = _r(self.initial_tilt)
             out["angle_units"] = "rad"
+        if self.name:
+            out["name"] = self.name
+        out.update(self.extra)
         return out
 
 

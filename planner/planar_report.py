@@ -97,7 +97,7 @@ def _reasons(p: PathResult, res: PlanResult) -> dict:
         s = states[i].state
         out["running_intersection_empties_at"] = f"state {i}: configuration {s.label} at tilt {s.tilt:.6g}"
     pairs = r.get("disjoint_pairs", [])
-    out["disjoint_state_pairs"] = len(pairs)
+    out["earlier_states_disjoint_from_it"] = len(pairs)
     out["examples"] = [f"{states[a].state.label}@{states[a].state.tilt:.6g} vs "
                        f"{states[b].state.label}@{states[b].state.tilt:.6g}" for a, b in pairs[:5]]
     return out

@@ -273,18 +273,26 @@ def margins(states: list[EvaluatedState], w: Wrench, spec: PlanarSpec) -> list[d
 
 
 def empty_reasons(states: list[EvaluatedState], cap: float) -> dict:
-    """Why no single region exists: where the running intersection empties, and the
-    pairs of states whose regions are disjoint."""
-    running = Region((), cap)
+    """Why no single region exists: the first state at which the running
+    intersection (in path order) empties, and the earlier states whose regions
+    are disjoint from that state's on their own (empty when only the
+    combination of several earlier states excludes it)."""
+    def prefix_empty(n: int) -> bool:
+        return Region.of([s.constraints for s in states[:n]], cap).is_empty()
+
     first_empty = None
-    for i, es in enumerate(states):
-        running = running.intersect(es.region)
-        if running.is_empty():
-            first_empty = i
-            break
+    if prefix_empty(len(states)):
+        lo, hi = 1, len(states)  # prefix emptiness is monotone in its length: bisect
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if prefix_empty(mid):
+                hi = mid
+            else:
+                lo = mid + 1
+        first_empty = lo - 1
     disjoint = []
-    for i in range(len(states)):
-        for j in range(i + 1, len(states)):
-            if states[i].region.intersect(states[j].region).is_empty():
-                disjoint.append((i, j))
+    if first_empty is not None:
+        last = states[first_empty].region
+        disjoint = [(j, first_empty) for j in range(first_empty)
+                    if states[j].region.intersect(last).is_empty()]
     return {"first_empty_index": first_empty, "disjoint_pairs": disjoint}

@@ -1,0 +1,3 @@
+kind: planar
+peg: {width: 0.995
+hole: [1.0

@@ -1,0 +1,5 @@
+kind: planar
+units: in
+hole: {width: 1.0}
+force_distance: 2.0
+mu: 0.9

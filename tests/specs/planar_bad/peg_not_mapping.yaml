@@ -1,0 +1,6 @@
+kind: planar
+units: in
+peg: 0.995
+hole: {width: 1.0}
+force_distance: 2.0
+mu: 0.9
