@@ -103,3 +103,15 @@ def test_delta_coefficient_3_matches_solver():
         c = state_constraints(planar_state("3", th, spec), spec.mu)[0]
         assert 1 / (c.scale * c.cm) == pytest.approx(
             delta_coefficient_3(th, spec.mu, spec.D), rel=1e-9)
+
+
+def test_mu_above_one_condition_is_reversed_in_print():
+    """§2.4.4 after 2.17 (and 2.29): for μ > 1 the f-limits keep their μ < 1 sense for
+    θ *below* arctan(2μ/(μ² − 1)) and reverse above it (printed: "θ ≥"; errata)."""
+    mu = 2.0
+    crit = math.atan(2 * mu / (mu**2 - 1))
+    spec = PlanarSpec(d=0.5, D=1.0, L=2.0, mu=mu)  # θc = 60° > crit, so both sides exist
+    below = state_constraints(planar_state("5", crit - 0.1, spec), mu)
+    above = state_constraints(planar_state("5", crit + 0.1, spec), mu)
+    assert [c.sense for c in below[1:]] == ["<=", ">="]  # as for μ < 1 (2.17)
+    assert [c.sense for c in above[1:]] == [">=", "<="]  # reversed
