@@ -142,3 +142,23 @@ def test_region_area_exact_vs_polygon():
     r = Region(state_constraints(planar_state("5", 0.05, SP), SP.mu), 6 * IN)
     r = r.intersect(Region(state_constraints(planar_state("3", 0.2, SP), SP.mu), 6 * IN))
     assert r.polygon().area == pytest.approx(r.area(), rel=1e-4)
+
+
+@settings(max_examples=30, deadline=None)
+@given(t3=st.floats(0.1001, 0.6), t5=st.floats(0.005, 0.1), mu=st.floats(0.1, 0.95),
+       pts=st.lists(st.tuples(st.floats(-1.5, 1.5), st.floats(-0.15, 0.15)), min_size=20,
+                    max_size=20))
+def test_simplified_region_is_the_same_set(t3, t5, mu, pts):
+    """Dropping dominated constraints never changes membership or area."""
+    sp = SP.replace(mu=mu)
+    sets = [state_constraints(planar_state("3", t3, sp), mu),
+            state_constraints(planar_state("3", 0.5 * (t3 + sp.theta_c), sp), mu),
+            state_constraints(planar_state("5", t5, sp), mu),
+            state_constraints(planar_state("5", sp.theta_c, sp), mu)]
+    full = Region(tuple(c for s in sets for c in s), 6 * IN)
+    simple = Region.of(sets, 6 * IN)
+    assert len(simple.constraints) <= len(full.constraints)
+    a = np.array([p[0] for p in pts])
+    m = np.array([p[1] for p in pts])
+    np.testing.assert_array_equal(full.contains(a, m), simple.contains(a, m))
+    assert simple.area() == pytest.approx(full.area(), rel=1e-12, abs=1e-15)
