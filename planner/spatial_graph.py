@@ -1,0 +1,555 @@
+"""The 3-D configuration graph: realizable configurations and the transitions between them.
+
+Nodes
+-----
+A node is a *configuration* (thesis §3.2.1.5): a set of single contacts
+``(peg element, hole element)`` in the element names of
+:mod:`contacts.elements`, with a peg edge in a hole corner written as one
+edge-corner contact (``BEx-/C0w``; the thesis's Case 2 is the union of the two
+edge-edge configurations ``BEx-/TEx0`` and ``BEx-/TEyw``).  The candidate
+contact sets are those of the enumerator
+(:func:`contacts.enumerate_configurations` with edge-edge, vertex-face and
+edge-corner contacts and up to five constraints, so that the thesis's
+one-degree-of-freedom Case 3 exists).  A node enters the graph only when the
+spatial mechanics exhibits a *witness*: a pose, solved by Newton iteration on
+the configuration's contact equations, at which every contact point lies on
+its elements and the peg does not penetrate the hole
+(:func:`contacts.spatial_kinematics.check_validity`).  Nothing is assumed
+realizable from its name.
+
+Edges
+-----
+Edges are discovered lazily, from a configuration *and the pose at which the
+peg entered it* (the state: the planner needs the entry pose anyway to measure
+how far the peg slides).  Each edge is an event of the sliding peg:
+
+``corner reached``
+    an edge-edge contact's point reaches the end of the hole's top edge: the
+    peg edge lies in the corner (edge-edge -> edge-corner, +1 constraint);
+``corner left``
+    the reverse: the peg edge leaves a corner along one of its two top edges;
+``peg corner crossed``
+    a bottom edge's contact point reaches its bottom vertex and the vertex
+    passes below the rim: the contact moves to the side edge above that
+    vertex (same hole element), or -- when the hole element is a top edge
+    and the enumerator's insertion rule allows it -- the vertex goes in and
+    the edge-edge contact becomes vertex-face on the face below that edge;
+``rim cleared``
+    the same event, but the contact does not continue: the bottom edge goes
+    below the rim and the contact is released (penalised like a break);
+``contact made``
+    a new edge-edge or vertex-face contact appears between elements not yet
+    touching;
+``contact broken``
+    a contact is lifted off at the entry pose: allowed only as an explicit
+    move, penalised by the ``break`` weight.
+
+Every event pose is computed by the mechanics: from the entry pose the
+configuration's (or the new configuration's) equations, plus the event's own
+equation (a contact parameter at its bound), are solved by minimum-norm
+Newton steps, which finds the event pose nearest the entry pose.  The event
+is accepted only if that pose is valid for the old configuration (no other
+contact has left its element first) and a pose slightly past the event
+(``interior_step``) is valid for the new one.  Withdrawal events (a side edge
+contact sliding down to its bottom vertex, a vertex rising to the rim) are not
+generated: the planner plans insertions.
+
+Frames and units: peg frame, metres and radians internally (see
+:mod:`contacts.spatial_kinematics`); distances reported in the spec's units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import networkx as nx
+import numpy as np
+
+from contacts import elements as E
+from contacts.enumeration import enumerate_configurations
+from contacts.errors import InputError, MechanicsError
+from contacts.spatial_kinematics import (
+    Configuration3D,
+    build_configuration,
+    check_validity,
+    rpy_matrix,
+)
+from contacts.spec import SpatialSpec
+
+ENUM_KINDS = ("edge-edge", "vertex-face", "edge-corner")
+MAX_CONSTRAINTS = 5
+# The enumerator's order (kind, then element-model order), so that node ids are its ids.
+_KIND_ORDER = ("SE", "BE", "V", "F", "FB", "TE", "C", "S", "T")
+_NAMES = list(E.SPATIAL)
+
+Contacts = tuple[tuple[str, str], ...]
+
+
+def canonical(contacts) -> Contacts:
+    """Contacts in a fixed order (peg element order, then hole element order)."""
+    def key(c):
+        p, h = E.element(c[0]), E.element(c[1])
+        return (_KIND_ORDER.index(p.kind), _NAMES.index(p.name), _KIND_ORDER.index(h.kind),
+                _NAMES.index(h.name))
+    return tuple(sorted((tuple(c) for c in contacts), key=key))
+
+
+def node_id(contacts: Contacts) -> str:
+    """The enumerator's id format: ``peg/hole`` pairs joined by commas."""
+    return ",".join(f"{p}/{h}" for p, h in contacts)
+
+
+def parse_id(cid: str) -> Contacts:
+    try:
+        return canonical(tuple(part.split("/")) for part in cid.split(","))
+    except ValueError:
+        raise InputError("configuration", cid, "must be 'peg/hole' pairs joined by commas, "
+                         "e.g. BEy-/TExl,SE--/TEy0,BEx-/TEx0") from None
+
+
+@lru_cache(maxsize=4)
+def catalog(shape: str = "rectangle") -> dict[frozenset, object]:
+    """Enumerated contact sets (candidates for nodes) keyed by frozenset of contacts."""
+    cs = enumerate_configurations(dim=3, kinds=ENUM_KINDS, max_contacts=MAX_CONSTRAINTS,
+                                  shape=shape)
+    return {frozenset(c.contacts): c for c in cs}
+
+
+# --------------------------------------------------------------------------- kinematics
+@lru_cache(maxsize=4096)
+def _model(contacts: Contacts, spec: SpatialSpec) -> Configuration3D:
+    return build_configuration(contacts, spec)
+
+
+def model(contacts: Contacts, spec: SpatialSpec) -> Configuration3D:
+    return _model(canonical(contacts), spec)
+
+
+def param_index(cfg: Configuration3D) -> list[tuple[int, str, int, int]]:
+    """``(contact index, 'peg'|'hole', component, index into x)`` for every contact parameter."""
+    out = []
+    k = 6
+    for i, c in enumerate(cfg.contacts):
+        for j in range(c.peg.dim):
+            out.append((i, "peg", j, k))
+            k += 1
+        for j in range(c.hole.dim):
+            out.append((i, "hole", j, k))
+            k += 1
+    return out
+
+
+def map_pose(src: Configuration3D, x: np.ndarray, dst: Configuration3D,
+             fill: dict | None = None) -> np.ndarray:
+    """Initial guess for ``dst``'s unknowns from a pose of ``src``: same angles and R0,
+    contact parameters copied where a contact shares its peg (hole) element."""
+    y = np.zeros(len(dst.unknowns))
+    y[:6] = x[:6]
+    src_params = {}
+    for i, side, j, k in param_index(src):
+        c = src.contacts[i]
+        name = c.peg.name if side == "peg" else c.hole.name
+        src_params[(side, name, j)] = x[k]
+    C = rpy_matrix(*x[:3])
+    for i, side, j, k in param_index(dst):
+        c = dst.contacts[i]
+        name = c.peg.name if side == "peg" else c.hole.name
+        if (side, name, j) in src_params:
+            y[k] = src_params[(side, name, j)]
+        else:
+            # Project the other element's reference point onto this element.
+            el = c.peg if side == "peg" else c.hole
+            other = c.hole if side == "peg" else c.peg
+            if side == "peg":
+                p = C @ other.p0 + x[3:6]
+            else:
+                p = C.T @ (other.p0 - x[3:6])
+            s = el.E.T @ (p - el.p0)
+            y[k] = float(s[j])
+    if fill:
+        for k, v in fill.items():
+            y[k] = v
+    return y
+
+
+def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None = None,
+            tol: float | None = None, max_iter: int = 40) -> np.ndarray | None:
+    """Nearest solution of the contact equations to ``x0`` (minimum-norm Newton).
+
+    ``fixed`` maps unknown indices to values held exactly.  Angles are weighted
+    by the force distance ``L`` so that both kinds of unknown are lengths.
+    Returns ``None`` if the iteration does not converge.
+    """
+    spec = cfg.spec
+    scale = max(spec.l, spec.w, spec.L)
+    tol = 1e-12 * scale if tol is None else tol
+    x = np.array(x0, float)
+    fixed = dict(fixed or {})
+    for k, v in fixed.items():
+        x[k] = v
+    free = np.array([i for i in range(len(x)) if i not in fixed], dtype=int)
+    wts = np.ones(len(x))
+    wts[:3] = spec.L
+    W = wts[free]
+    for _ in range(max_iter):
+        r = cfg.residual(x)
+        if not np.all(np.isfinite(r)):
+            return None
+        if np.linalg.norm(r) < tol:
+            return x
+        J = cfg.jacobian(x)[:, free] / W
+        # Minimum-norm step J^T (J J^T)^-1 r: the nearest point of the linearised set.
+        try:
+            dz = -J.T @ np.linalg.solve(J @ J.T, r)
+        except np.linalg.LinAlgError:
+            return None
+        dx = dz / W
+        big = np.max(np.abs(dx[free < 3])) if np.any(free < 3) else 0.0
+        if big > 0.2:
+            dx *= 0.2 / big
+        x[free] += dx
+        if np.any(np.abs(x[:3]) > 1.2):
+            return None
+    return x if np.linalg.norm(cfg.residual(x)) < tol * 100 else None
+
+
+def contact_params(cfg: Configuration3D, x: np.ndarray) -> dict[str, float]:
+    """Contact parameters keyed ``'<peg element>/<hole element>:<name>'`` (metres)."""
+    out = {}
+    names = cfg.unknowns
+    for i, _side, _j, k in param_index(cfg):
+        c = cfg.contacts[i]
+        out[f"{c.peg.name}/{c.hole.name}:{names[k]}"] = float(x[k])
+    return out
+
+
+def move_distance(cfg: Configuration3D, xa: np.ndarray, xb: np.ndarray) -> float:
+    """Distance in contact parameters between two poses of one configuration (metres).
+
+    The Euclidean norm of the change of every linear contact parameter
+    (the thesis's ``a, a', b, b', ...``) -- the "small motions" measure of
+    §3.3.2.  Angles are not included: they follow from the parameters.
+    """
+    idx = [k for *_, k in param_index(cfg)]
+    return float(np.linalg.norm(np.asarray(xb)[idx] - np.asarray(xa)[idx]))
+
+
+@lru_cache(maxsize=64)
+def _geometry(spec: SpatialSpec) -> dict:
+    return E.spatial_geometry(spec)
+
+
+def bottom_vertex_heights(spec: SpatialSpec, x: np.ndarray) -> dict[str, float]:
+    """Height z' of each bottom vertex in the hole frame (negative = below the rim)."""
+    C = rpy_matrix(*x[:3])
+    geom = _geometry(spec)
+    return {v.name: float((C.T @ (geom[v.name].p - x[3:6]))[2]) for v in E.elements("V")}
+
+
+def is_valid(cfg: Configuration3D, x: np.ndarray | None) -> tuple[str, ...] | None:
+    """Violations at ``x`` (empty tuple = valid); ``None`` if there is no pose."""
+    if x is None:
+        return None
+    return check_validity(cfg, x)
+
+
+def _gap(spec: SpatialSpec, x: np.ndarray, pair: tuple[str, str]) -> float:
+    """Distance between two elements at a pose (segments/points/face planes), metres."""
+    from contacts.spatial_kinematics import element_frame
+
+    C, r0 = rpy_matrix(*x[:3]), x[3:6]
+    pe, he = element_frame(pair[0], spec), element_frame(pair[1], spec)
+    if pe.kind == "vertex":  # vertex to the face's plane (hole frame)
+        v = C.T @ (pe.p0 - r0)
+        return abs(float(he.material[0] @ (v - he.p0)))
+    # segment-segment distance in peg coordinates (side edges clipped at 2 L)
+    a0 = pe.p0
+    a1 = pe.p0 + pe.direction * min(pe.upper[0], 2 * spec.L)
+    b0 = C @ he.p0 + r0
+    b1 = C @ he.point(np.array([he.upper[0]])) + r0
+    return _segment_distance(a0, a1, b0, b1)
+
+
+def _segment_distance(p0, p1, q0, q1) -> float:
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
+    c, b = d1 @ r, d1 @ d2
+    den = a * e - b * b
+    s = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-18 else 0.0
+    t = np.clip((b * s + f) / e, 0, 1)
+    s = np.clip((b * t - c) / a, 0, 1)
+    return float(np.linalg.norm(p0 + d1 * s - q0 - d2 * t))
+
+
+# --------------------------------------------------------------------------- events
+@dataclass(frozen=True)
+class Transition:
+    """One discovered edge of the graph, from one entry state."""
+
+    source: Contacts
+    target: Contacts
+    kind: str
+    event: str
+    event_x: np.ndarray  # pose at the event, unknowns of the *source* configuration
+    target_x: np.ndarray  # witness pose a little past the event, target's unknowns
+    move: float  # metres of contact-parameter motion from the entry pose to the event
+    bound: tuple | None = None  # (x index in source, bound value, sense) of a bound event
+    new_contact: tuple | None = None  # the contact made (contact-made events)
+    extra: dict = field(default_factory=dict)
+
+
+@lru_cache(maxsize=1024)
+def _element_end_cached(name: str, bound: float, spec) -> str | None:
+    from contacts.spatial_kinematics import element_frame
+
+    el = element_frame(name, spec)
+    p = el.point(np.array([bound]))
+    geom = _geometry(spec)
+    kind = "V" if el.body == "peg" else "C"
+    for e in E.elements(kind):
+        if np.linalg.norm(geom[e.name].p - p) < 1e-9 * max(spec.l, 1e-3):
+            return e.name
+    return None
+
+
+def _element_end(el, value_index: int, bound: float, spec) -> str | None:
+    """Name of the vertex/corner at parameter ``bound`` of an edge element."""
+    return _element_end_cached(el.name, float(bound), spec)
+
+
+class GraphBuilder:
+    """Lazily discovers realizable configurations and transitions (module docstring)."""
+
+    def __init__(self, spec: SpatialSpec, shape: str = "rectangle",
+                 interior_step: float | None = None):
+        self.spec = spec
+        self.cat = catalog(shape)
+        clearance = min(spec.lp - spec.l, spec.wp - spec.w)
+        self.h = interior_step if interior_step is not None else 0.05 * clearance
+        # A contact farther than this at the entry pose is not "about to be made".
+        self.max_gap = 0.5 * min(spec.l, spec.w)
+        self.graph = nx.DiGraph()
+        self.rejected: list[dict] = []
+        self._cache: dict = {}
+
+    # -- nodes
+    def allowed(self, contacts: Contacts) -> bool:
+        return frozenset(contacts) in self.cat
+
+    def add_node(self, contacts: Contacts, x: np.ndarray) -> None:
+        cid = node_id(contacts)
+        if cid in self.graph:
+            return
+        info = self.cat.get(frozenset(contacts))
+        cfg = model(contacts, self.spec)
+        heights = bottom_vertex_heights(self.spec, x)
+        self.graph.add_node(cid, contacts=contacts, type=info.type if info else "?",
+                            orbit=info.orbit if info else cid, dof=cfg.dof,
+                            corners=sum(1 for _, h in contacts if h.startswith("C")),
+                            witness=x.copy(), vertices_below=sorted(
+                                n for n, z in heights.items() if z < 0),
+                            goal=is_goal(contacts, self.spec, x))
+
+    def add_edge(self, t: Transition) -> None:
+        a, b = node_id(t.source), node_id(t.target)
+        self.add_node(t.target, t.target_x)
+        if not self.graph.has_edge(a, b):
+            self.graph.add_edge(a, b, kind=t.kind, event=t.event)
+
+    # -- edges from a state
+    def transitions(self, contacts: Contacts, x: np.ndarray) -> list[Transition]:
+        key = (contacts, tuple(np.round(x, 12)))
+        if key in self._cache:
+            return self._cache[key]
+        cfg = model(contacts, self.spec)
+        out: list[Transition] = []
+        out += self._bound_events(contacts, cfg, x)
+        out += self._contacts_made(contacts, cfg, x)
+        out += self._leave_and_break(contacts, cfg, x)
+        out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
+        self._cache[key] = out
+        return out
+
+    def _witness(self, target: Contacts, src_cfg: Configuration3D, xs: np.ndarray,
+                 step: dict[tuple[str, str, str], float]) -> np.ndarray | None:
+        """A valid pose of ``target`` just past the event (``step``: parameter moved in)."""
+        if not self.allowed(target):
+            return None
+        try:
+            cfg = model(target, self.spec)
+        except (InputError, MechanicsError):
+            return None
+        y0 = map_pose(src_cfg, xs, cfg)
+        y0 = project(cfg, y0)
+        if y0 is None:
+            return None
+        fixed = {}
+        for i, side, _j, k in param_index(cfg):
+            c = cfg.contacts[i]
+            key = (c.peg.name, c.hole.name, side)
+            if key in step:
+                fixed[k] = y0[k] + step[key]
+        y = project(cfg, y0, fixed) if fixed else y0
+        if y is None or check_validity(cfg, y):
+            return None
+        return y
+
+    def _bound_events(self, contacts, cfg, x) -> list[Transition]:
+        out = []
+        for i, side, j, k in param_index(cfg):
+            c = cfg.contacts[i]
+            el = c.peg if side == "peg" else c.hole
+            if el.kind != "edge":
+                continue  # face parameters: withdrawal/along-wall moves are not events here
+            pe, he = c.peg.name, c.hole.name
+            for bound in (el.lower[j], el.upper[j]):
+                if not math.isfinite(bound):
+                    continue
+                end = _element_end(el, j, bound, self.spec)
+                if end is None:
+                    continue
+                if side == "peg" and E.element(pe).kind == "SE":
+                    continue  # side edge sliding down to its vertex: withdrawal
+                xe = project(cfg, x, {k: bound})
+                if xe is None or check_validity(cfg, xe):
+                    continue
+                move = move_distance(cfg, x, xe)
+                rest = tuple(cc for cc in contacts if cc != (pe, he))
+                what = (f"the contact point of {pe}/{he} on {el.name} reaches {end} "
+                        f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
+                if side == "hole":
+                    # corner reached: the peg edge now lies in corner `end`
+                    tgt = canonical(rest + ((pe, end),))
+                    y = self._witness(tgt, cfg, xe, {})
+                    if y is not None:
+                        out.append(Transition(contacts, tgt, "corner reached", what, xe, y, move,
+                                              (k, bound, -1.0 if bound == el.lower[j] else 1.0)))
+                    continue
+                # peg corner crossed: vertex `end` of a bottom edge passes the rim
+                v = end
+                se = E.side_edge_at(v).name
+                options = []
+                if E.element(he).kind == "TE":
+                    options.append((canonical(rest + ((se, he),)), "peg corner crossed",
+                                    {(se, he, "peg"): self.h}))
+                    face = E.face_of(he).name
+                    options.append((canonical(rest + ((v, face),)), "peg corner crossed",
+                                    {(v, face, "hole"): 0.0}))
+                else:  # in a corner: the side edge stays in it or slides along one edge
+                    options.append((canonical(rest + ((se, he),)), "peg corner crossed",
+                                    {(se, he, "peg"): self.h}))
+                    for te in E.top_edges_at(he):
+                        options.append((canonical(rest + ((se, te.name),)), "peg corner crossed",
+                                        {(se, te.name, "peg"): self.h}))
+                if rest:
+                    options.append((canonical(rest), "rim cleared", {}))
+                for tgt, kind, step in options:
+                    if tgt == contacts:
+                        continue
+                    if kind == "rim cleared":
+                        y = self._released(tgt, cfg, xe, v)
+                    else:
+                        y = self._witness(tgt, cfg, xe, step)
+                        if y is not None and kind == "peg corner crossed" and \
+                                bottom_vertex_heights(self.spec, y)[v] >= 0:
+                            y = None
+                    if y is None:
+                        continue
+                    desc = what + ("; " + ("contact moves to " + node_id(
+                        tuple(set(tgt) - set(contacts))) if kind != "rim cleared"
+                        else f"{pe}/{he} is released"))
+                    out.append(Transition(contacts, tgt, kind, desc, xe, y, move,
+                                          (k, bound, -1.0 if bound == el.lower[j] else 1.0)))
+        return out
+
+    def _released(self, tgt, src_cfg, xe, vertex) -> np.ndarray | None:
+        if not self.allowed(tgt):
+            return None
+        cfg = model(tgt, self.spec)
+        y = map_pose(src_cfg, xe, cfg)
+        y = project(cfg, y)
+        if y is None or check_validity(cfg, y):
+            return None
+        return y
+
+    def _contacts_made(self, contacts, cfg, x) -> list[Transition]:
+        out = []
+        used_p = {p for p, _ in contacts}
+        used_h = {h for _, h in contacts}
+        cands = []
+        for pe in E.elements(part="peg"):
+            if pe.name in used_p or pe.kind not in ("SE", "BE", "V"):
+                continue
+            for he in E.elements(part="hole"):
+                if he.name in used_h:
+                    continue
+                if pe.kind in ("SE", "BE") and he.kind == "TE" or pe.kind == "V" and he.kind == "S":
+                    cands.append((pe.name, he.name))
+        for pair in cands:
+            tgt = canonical(contacts + (pair,))
+            if not self.allowed(tgt):
+                continue
+            if _gap(self.spec, x, pair) > self.max_gap:
+                continue
+            try:
+                tcfg = model(tgt, self.spec)
+            except (InputError, MechanicsError):
+                continue
+            y = project(tcfg, map_pose(cfg, x, tcfg))
+            if y is None or check_validity(tcfg, y):
+                continue
+            # the event pose as a pose of the source configuration
+            xe = project(cfg, map_pose(tcfg, y, cfg))
+            if xe is None or check_validity(cfg, xe):
+                continue
+            move = move_distance(cfg, x, xe)
+            what = (f"{pair[0]} meets {pair[1]} "
+                    f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
+            out.append(Transition(contacts, tgt, "contact made", what, xe, y, move,
+                                  new_contact=pair))
+        return out
+
+    def _leave_and_break(self, contacts, cfg, x) -> list[Transition]:
+        out = []
+        for pe, he in contacts:
+            rest = tuple(cc for cc in contacts if cc != (pe, he))
+            if he.startswith("C"):
+                for te in E.top_edges_at(he):
+                    tgt = canonical(rest + ((pe, te.name),))
+                    y = self._witness(tgt, cfg, x, {})
+                    if y is not None:
+                        out.append(Transition(contacts, tgt, "corner left",
+                                              f"{pe} leaves {he} along {te.name}", x.copy(), y,
+                                              0.0))
+            if rest:
+                y = self._released(canonical(rest), cfg, x, None)
+                if y is not None:
+                    out.append(Transition(contacts, canonical(rest), "contact broken",
+                                          f"{pe}/{he} is lifted off", x.copy(), y, 0.0))
+        return out
+
+
+# --------------------------------------------------------------------------- goal
+GOAL_DEFINITION = (
+    "a realizable configuration whose every contact is a side edge on a top edge or "
+    "in a corner (SE/TE, SE/C) or a bottom vertex on a side face (V/S), with at least "
+    "two contacts and at least one side-edge contact, whose witness pose has all four "
+    "bottom vertices below the rim (z' < 0): the peg is in the hole, sliding on its side "
+    "edges (the thesis's Case 4 is such a configuration)")
+
+
+def is_goal(contacts: Contacts, spec: SpatialSpec, x: np.ndarray) -> bool:
+    kinds = [(E.element(p).kind, E.element(h).kind) for p, h in contacts]
+    if len(contacts) < 2 or not any(pk == "SE" for pk, _ in kinds):
+        return False
+    if not all((pk == "SE" and hk in ("TE", "C")) or (pk == "V" and hk == "S")
+               for pk, hk in kinds):
+        return False
+    return all(z < 0 for z in bottom_vertex_heights(spec, x).values())
+
+
+__all__ = ["GraphBuilder", "Transition", "canonical", "node_id", "parse_id", "model",
+           "project", "move_distance", "contact_params", "is_goal", "GOAL_DEFINITION",
+           "bottom_vertex_heights", "param_index", "map_pose", "catalog"]
