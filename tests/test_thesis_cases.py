@@ -114,7 +114,7 @@ def test_intsect_surface_one_is_case2_phi_half_pi():
 @pytest.mark.parametrize("angles", [(-0.25, 0.13, -0.15), (-0.31, 0.14, -0.23), (0.2, -0.1, 0.05)])
 def test_appendix_b_closed_forms(angles):
     tx, ty, tz = angles
-    pose = tc.solve_pose(tc.configuration(1), independent=dict(zip(("tx", "ty", "tz"), angles)),
+    pose = tc.solve_pose(tc.configuration(1), independent={"tx": tx, "ty": ty, "tz": tz},
                          require_valid=False)
     v = pose.display()
     l, w, lp, wp, LL = 1.25, 1.0, 1.255, 1.005, 2.0
