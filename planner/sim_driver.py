@@ -1,0 +1,287 @@
+"""Drive one simulated trial: apply a (multi-step) wrench strategy to the peg.
+
+The wrench of a step is given in the peg frame, per unit force: the force
+direction ``f`` (unit 3-vector) and ``M/F`` (3-vector, metres) about the
+force point (the peg-frame origin, on the axis at L above the tip).  Planar
+wrenches (alpha, M/F) map to ``f = (sin alpha, 0, -cos alpha)`` and a torque
+``-M/F`` about the body y axis (a CCW moment in the x'-y' plane is a
+rotation about world -y, see :mod:`planner.sim_geometry`).
+
+Every step the wrench is rotated into world coordinates with the pose that
+``mj_step1`` has just computed and written to ``xfrc_applied`` before
+``mj_step2`` integrates, so it follows the peg exactly.  The load is ramped
+in linearly over ``settings.ramp``.
+
+A multi-step strategy switches on a *state* condition, never on time: a
+step ends when its ``until`` condition holds (depth reached, or a named set
+of contacts present).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .sim_geometry import depth
+from .sim_model import Geometry
+from .sim_settings import SimSettings
+
+
+@dataclass(frozen=True)
+class SwitchCondition:
+    """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim) or
+    ``contacts`` (all the named contacts of :func:`contact_names` present)."""
+
+    kind: str  # "depth" | "contacts"
+    depth: float | None = None
+    contacts: tuple[str, ...] = ()
+
+    def met(self, d_now: float, names: set[str]) -> bool:
+        if self.kind == "depth":
+            return d_now >= self.depth
+        return set(self.contacts) <= names
+
+    def describe(self) -> dict:
+        return ({"depth": self.depth} if self.kind == "depth"
+                else {"contacts": list(self.contacts)})
+
+
+@dataclass(frozen=True)
+class WrenchStep:
+    force: tuple[float, float, float]  # unit force direction, peg frame
+    moment: tuple[float, float, float]  # M/F (m), peg frame
+    until: SwitchCondition | None = None
+    label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
+
+    @staticmethod
+    def planar(alpha: float, m: float, until: SwitchCondition | None = None,
+               label: dict | None = None) -> WrenchStep:
+        return WrenchStep((math.sin(alpha), 0.0, -math.cos(alpha)), (0.0, -m, 0.0), until,
+                          label or {})
+
+    @staticmethod
+    def spatial(alpha: float, beta: float, moments, until: SwitchCondition | None = None,
+                label: dict | None = None) -> WrenchStep:
+        f = (math.sin(alpha) * math.cos(beta), math.sin(alpha) * math.sin(beta), -math.cos(alpha))
+        return WrenchStep(f, tuple(float(x) for x in moments), until, label or {})
+
+    def planar_alpha_m(self) -> tuple[float, float]:
+        return math.atan2(self.force[0], -self.force[2]), -self.moment[1]
+
+
+@dataclass(frozen=True)
+class SimContact:
+    """A MuJoCo contact of the peg, in the peg frame: point (m), unit normal of the force
+    on the peg, the hole geom, and its name (peg element - hole element)."""
+
+    point: np.ndarray
+    normal: np.ndarray
+    hole_geom: str
+    name: str
+
+
+@dataclass
+class Trace:
+    t: list[float] = field(default_factory=list)
+    depth: list[float] = field(default_factory=list)
+    step: list[int] = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    status: str  # "inserted" | "jammed" | "stalled" | "contact lost" | "timeout"
+    time: float
+    depth: float
+    step_index: int
+    p: np.ndarray
+    R: np.ndarray
+    contacts: list[SimContact]
+    trace: Trace
+    max_penetration: float  # from the solver-independent geometric check, m
+    nsteps: int
+
+
+def peg_pose(model, data, body: int) -> tuple[np.ndarray, np.ndarray]:
+    return data.xpos[body].copy(), data.xmat[body].reshape(3, 3).copy()
+
+
+def peg_contacts(model, data, geom: Geometry, body: int, peg_geom: int) -> list[SimContact]:
+    import mujoco
+
+    p, R = peg_pose(model, data, body)
+    out = []
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.geom1 != peg_geom and c.geom2 != peg_geom:
+            continue
+        if c.dist > 1e-9 + 2 * model.geom_margin[peg_geom]:
+            continue
+        n = c.frame[:3].copy()
+        # MuJoCo's normal points from geom1 to geom2: the force on geom2 is along +n.
+        other = c.geom1 if c.geom2 == peg_geom else c.geom2
+        if c.geom1 == peg_geom:
+            n = -n
+        pt = R.T @ (c.pos - p)
+        nl = R.T @ n
+        hname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, other)
+        out.append(SimContact(pt, nl, hname, contact_name(geom, pt, c.pos, hname)))
+    return out
+
+
+def contact_name(geom: Geometry, pt_peg: np.ndarray, pt_world: np.ndarray, hole_geom: str) -> str:
+    """Element names of a contact (thesis names where they exist).
+
+    Peg: a bottom corner (planar VL/VR, spatial V+-), the bottom face FB, or a
+    side face.  Hole: the rim corner (planar CL/CR), a wall, or a top surface.
+    """
+    hx, hy = geom.peg_half
+    tol = max(1e-3 * geom.clearance, 1e-7) + 5 * 1e-6
+    on_bottom = abs(pt_peg[2] + geom.L) < tol
+    xs = "L" if pt_peg[0] < 0 else "R"
+    at_x = abs(abs(pt_peg[0]) - hx) < tol
+    wall = hole_geom.split("_")[-1]
+    rim = abs(pt_world[2]) < tol
+    if geom.kind == "planar":
+        peg = f"V{xs}" if (on_bottom and at_x) else ("FB" if on_bottom else f"F{xs}")
+        side = "L" if hole_geom == "wall_left" else "R"
+        if hole_geom == "base":
+            hole = "B"
+        elif rim and abs(pt_world[0] - (0.0 if side == "L" else geom.opening[0])) < tol:
+            hole = f"C{side}"
+        elif rim:
+            hole = f"T{side}"
+        else:
+            hole = f"W{side}"
+        return f"{peg}-{hole}"
+    at_y = abs(abs(pt_peg[1]) - hy) < tol
+    ys = "-" if pt_peg[1] < 0 else "+"
+    xs3 = "-" if pt_peg[0] < 0 else "+"
+    if on_bottom and at_x and at_y:
+        peg = f"V{xs3}{ys}"
+    elif on_bottom:
+        peg = "FB"
+    elif at_x and at_y:
+        peg = f"SE{xs3}{ys}"
+    else:
+        peg = f"S{'x' if at_x else 'y'}{xs3 if at_x else ys}"
+    hole = ("T" if rim else "W") + wall
+    return f"{peg}-{hole}"
+
+
+class Driver:
+    """One model, reused across trials (``reset`` between them)."""
+
+    def __init__(self, geom: Geometry, settings: SimSettings):
+        import mujoco
+
+        from .sim_model import build_model
+
+        self.mj = mujoco
+        self.geom = geom
+        self.settings = settings
+        self.model = build_model(geom, settings)
+        self.data = mujoco.MjData(self.model)
+        self.body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "peg")
+        self.peg_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "peg")
+
+    def set_pose(self, p: np.ndarray, R: np.ndarray) -> None:
+        mj, d = self.mj, self.data
+        mj.mj_resetData(self.model, d)
+        if self.geom.kind == "planar":
+            d.qpos[:] = [p[0], p[2], math.atan2(R[0, 2], R[0, 0])]
+        else:
+            quat = np.zeros(4)
+            mj.mju_mat2Quat(quat, np.ascontiguousarray(R).reshape(9))
+            d.qpos[:3] = p
+            d.qpos[3:7] = quat
+        mj.mj_forward(self.model, d)
+
+    def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
+            check_penetration: bool = True, certify=None) -> RunResult:
+        """Integrate until inserted, jammed, contact lost or timeout.
+
+        ``certify(contacts, step)`` is called when the peg has stopped moving
+        (``stall_time`` below ``stall_speed``); when it returns True the run
+        ends as "jammed", otherwise it goes on.  Without it a stop ends the run
+        as "stalled".
+        """
+        mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
+        body = self.body
+        F = s.force
+        every = max(1, round(record_dt / s.dt))
+        nmax = int(round(s.timeout / s.dt))
+        nstall = max(1, round(s.stall_time / record_dt))
+        nlost = max(1, round(s.lost_time / record_dt))
+        trace = Trace()
+        k_step = 0
+        f = np.array(steps[0].force) * F
+        tau = np.array(steps[0].moment) * F
+        hist_p: list[np.ndarray] = []
+        hist_R: list[np.ndarray] = []
+        no_contact = 0
+        max_pen = 0.0
+        status = "timeout"
+        xfrc = d.xfrc_applied
+        xmat = d.xmat
+        n = 0
+        ls = g.length_scale
+        for n in range(1, nmax + 1):
+            mj.mj_step1(m, d)
+            Rm = xmat[body].reshape(3, 3)
+            ramp = min(1.0, d.time / s.ramp)
+            xfrc[body, :3] = ramp * (Rm @ f)
+            xfrc[body, 3:] = ramp * (Rm @ tau)
+            mj.mj_step2(m, d)
+            if n % every:
+                continue
+            p, R = peg_pose(m, d, body)
+            dep = depth(g, p, R)
+            trace.t.append(float(d.time))
+            trace.depth.append(dep)
+            trace.step.append(k_step)
+            if check_penetration:
+                from .sim_geometry import penetration
+
+                max_pen = max(max_pen, penetration(g, p, R))
+            if dep >= goal_depth:
+                status = "inserted"
+                break
+            cts = None
+            cond = steps[k_step].until
+            if cond is not None and k_step + 1 < len(steps):
+                cts = peg_contacts(m, d, g, body, self.peg_geom)
+                if cond.met(dep, {c.name for c in cts}):
+                    k_step += 1
+                    f = np.array(steps[k_step].force) * F
+                    tau = np.array(steps[k_step].moment) * F
+                    hist_p.clear()
+                    hist_R.clear()
+            if d.time > s.ramp:
+                has = any(d.contact[i].geom1 == self.peg_geom or d.contact[i].geom2 == self.peg_geom
+                          for i in range(d.ncon))
+                no_contact = 0 if has else no_contact + 1
+                if no_contact >= nlost:
+                    status = "contact lost"
+                    break
+                hist_p.append(p)
+                hist_R.append(R)
+                if len(hist_p) > nstall:
+                    hist_p.pop(0)
+                    hist_R.pop(0)
+                    moved = np.linalg.norm(hist_p[-1] - hist_p[0])
+                    turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * ls
+                    if max(moved, turned) < s.stall_speed * s.stall_time:
+                        if certify is None:
+                            status = "stalled"
+                            break
+                        cts = peg_contacts(m, d, g, body, self.peg_geom)
+                        if certify(cts, steps[k_step]):
+                            status = "jammed"
+                            break
+                        hist_p.clear()
+                        hist_R.clear()
+        p, R = peg_pose(m, d, body)
+        return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
+                         peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)

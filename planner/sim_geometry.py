@@ -1,0 +1,116 @@
+"""Solver-independent geometry of a simulated pose: penetration, lift-off, depth, poses.
+
+World frame as in :mod:`planner.sim_model` (the hole frame; z up).  A peg
+pose is ``(p, R)``: ``p`` the force point (peg-frame origin) in the world,
+``R`` the 3 x 3 matrix whose columns are the peg axes in the world.
+
+The penetration depth is computed from the spec's boxes with the separating
+axis theorem (15 axes of two boxes: exact minimum translation distance), so
+it checks MuJoCo's contact solver without using anything MuJoCo computed
+except the peg's pose.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from contacts.planar import PlanarState
+
+from .sim_model import Geometry
+
+_SIGNS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+
+
+def box_vertices(centre: np.ndarray, half: np.ndarray, R: np.ndarray | None = None,
+                 p: np.ndarray | None = None) -> np.ndarray:
+    """8 x 3 vertices of the box (centre, half) given in a frame (p, R) (identity if None)."""
+    local = centre + _SIGNS * half
+    if R is None:
+        return local
+    return p + local @ R.T
+
+
+def sat_depth(va: np.ndarray, axes_a: np.ndarray, vb: np.ndarray, axes_b: np.ndarray) -> float:
+    """Penetration depth of two boxes (vertices and axes); 0 if they are separate."""
+    axes = [*axes_a, *axes_b]
+    for a, b in itertools.product(axes_a, axes_b):
+        c = np.cross(a, b)
+        n = np.linalg.norm(c)
+        if n > 1e-9:
+            axes.append(c / n)
+    best = math.inf
+    for ax in axes:
+        pa, pb = va @ ax, vb @ ax
+        overlap = min(pa.max(), pb.max()) - max(pa.min(), pb.min())
+        if overlap <= 0:
+            return 0.0
+        best = min(best, overlap)
+    return float(best)
+
+
+def penetration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:
+    """Largest penetration depth (m) of the peg into any solid of the hole."""
+    centre, half = geom.peg_box_local()
+    vp = box_vertices(centre, half, R, p)
+    eye = np.eye(3)
+    return max(sat_depth(vp, R.T, box_vertices(c, h), eye) for _, c, h in geom.hole_boxes())
+
+
+def lift_to_contact(geom: Geometry, p: np.ndarray, R: np.ndarray, gap: float = 0.0) -> np.ndarray:
+    """Raise the peg along world z until it just stops penetrating (plus ``gap``)."""
+    up = np.array([0.0, 0.0, 1.0])
+    if penetration(geom, p, R) == 0.0:
+        # Lower it onto the hole instead, so that the trial starts in contact.
+        lo, hi = 0.0, geom.peg_length + geom.depth
+        if penetration(geom, p - hi * up, R) == 0.0:
+            return p
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if penetration(geom, p - mid * up, R) == 0.0 else (lo, mid)
+        return p - lo * up + gap * up
+    lo, hi = 0.0, geom.peg_length + geom.depth
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if penetration(geom, p + mid * up, R) == 0.0 else (mid, hi)
+    return p + hi * up + gap * up
+
+
+def bottom_vertices(geom: Geometry, p: np.ndarray, R: np.ndarray) -> np.ndarray:
+    hx, hy = geom.peg_half
+    loc = np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])
+    return p + loc @ R.T
+
+
+def depth(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:
+    """Depth below the rim of the peg's highest bottom corner (m; < 0 above the rim)."""
+    return float(-bottom_vertices(geom, p, R)[:, 2].max())
+
+
+# ----------------------------------------------------------------------------- planar poses
+def planar_pose_world(x: float, y: float, signed_tilt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Planar hole-frame pose (x', y', signed CCW tilt) -> world (p, R).
+
+    The planar plane (x', y') is world (x, z); a CCW tilt in the plane is a
+    rotation about world -y, i.e. hinge angle q = -signed_tilt about +y.
+    """
+    q = -signed_tilt
+    c, s = math.cos(q), math.sin(q)
+    R = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.array([x, 0.0, y]), R
+
+
+def planar_qpos(x: float, y: float, signed_tilt: float) -> np.ndarray:
+    return np.array([x, y, -signed_tilt])
+
+
+def planar_state_world(state: PlanarState) -> tuple[np.ndarray, np.ndarray]:
+    return planar_pose_world(*state.pose)
+
+
+def planar_from_world(p: np.ndarray, R: np.ndarray) -> tuple[float, float, float]:
+    """World (p, R) -> planar (x', y', signed CCW tilt)."""
+    q = math.atan2(R[0, 2], R[0, 0])
+    return float(p[0]), float(p[2]), -q
