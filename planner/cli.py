@@ -18,6 +18,7 @@ from contacts.errors import InputError, MechanicsError
 COMMAND_MODULES = (
     "planner.cmd_plan",
     "planner.cmd_study",
+    "planner.cmd_state",
     "planner.cmd_enumerate",
 )
 
