@@ -21,7 +21,9 @@ def register(subparsers) -> None:
     p.add_argument("--config", help="contacts as PEG:HOLE,PEG:HOLE,... or an enumerator id")
     p.add_argument("--thesis-case", type=int, choices=(1, 2, 3, 4))
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--angles", nargs="+", metavar="NAME=RAD", help="independent angles tx=..")
+    g.add_argument("--angles", nargs="+", metavar="TX TY TZ",
+                   help="roll-pitch-yaw angles (rad): three numbers TX TY TZ, or NAME=RAD pairs "
+                        "for a subset (tx=.. ty=.. tz=..)")
     g.add_argument("--params", nargs="+", metavar="NAME=VALUE",
                    help="independent unknowns (angles rad, lengths in spec units)")
     p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
@@ -45,6 +47,17 @@ def _pairs(items, field) -> dict[str, float]:
             raise InputError(f"{field}.{k}", v, "must be a number") from None
         if not math.isfinite(out[k]):
             raise InputError(f"{field}.{k}", v, "must be finite")
+    return out
+
+
+def _angles(items) -> dict[str, float]:
+    """``--angles``: three bare numbers mean (tx, ty, tz); otherwise NAME=RAD pairs."""
+    if items and len(items) == 3 and not any("=" in it for it in items):
+        items = [f"{n}={v}" for n, v in zip(ANGLE_NAMES, items, strict=True)]
+    out = _pairs(items, "--angles")
+    for k in out:
+        if k not in ANGLE_NAMES:
+            raise InputError("--angles", k, f"angle names are {', '.join(ANGLE_NAMES)}")
     return out
 
 
@@ -81,14 +94,18 @@ def build(args) -> dict:
             raise InputError("--config", None, "is required without --thesis-case")
         cfg = build_configuration(_contacts(args.config), spec)
         ind, rates, phi, labels = {}, {}, {}, None
-    given = _pairs(args.angles or args.params, "--params")
+    given = _angles(args.angles) if args.angles else _pairs(args.params, "--params")
     if given:
         ind = {k: (v if k in ANGLE_NAMES else v * s) for k, v in given.items()}
     if args.rates:
         rates = {k: (v if k in ANGLE_NAMES else v * s)
                  for k, v in _pairs(args.rates, "--rates").items()}
     if args.phi:
-        phi = {int(k) - 1: v for k, v in _pairs(args.phi, "--phi").items()}
+        phi = {}
+        for k, v in _pairs(args.phi, "--phi").items():
+            if not k.isdigit() or not 1 <= int(k) <= len(cfg.contacts):
+                raise InputError("--phi", k, f"contact number must be 1..{len(cfg.contacts)}")
+            phi[int(k) - 1] = v
     pose = solve_pose(cfg, independent=ind)
     out = {"configuration": [f"{c.peg.name}:{c.hole.name}" for c in cfg.contacts],
            "units": spec.units, "pose": pose.display(), "contacts": []}
