@@ -17,6 +17,11 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="output directory (created; files replaced)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--weight", action="append", metavar="NAME=VALUE",
+                   help="3-D only: override a heuristic weight (step, dof, corner, move, break); "
+                        "rejected for planar specs")
+    p.add_argument("--formulation", choices=("thesis", "lp"),
+                   help="3-D only: sliding model, the thesis's (default) or the stricter LP")
     p.set_defaults(func=run)
 
 
@@ -36,9 +41,13 @@ def run(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "exists and is not a directory")
     if spec.kind == "planar":
+        for opt in ("weight", "formulation"):
+            if getattr(args, opt, None):
+                raise InputError(f"--{opt}", getattr(args, opt), "applies to spatial specs only")
         return _plan_planar(spec, out, args)
-    raise InputError("kind", spec.kind, "3-D planning is not part of this version yet; "
-                     "use 'chamferless state' and 'chamferless enumerate' for spatial specs")
+    from .spatial_plan import run as run_spatial
+
+    return run_spatial(spec, out, args)
 
 
 def _plan_planar(spec, out: Path, args) -> int:

@@ -1,0 +1,458 @@
+"""The 3-D planning job: ``chamferless plan SPEC --out DIR`` for ``kind: spatial``.
+
+spec -> start state -> lazy configuration graph + k-best search
+(:mod:`planner.spatial_search`) -> states and error cones
+(:mod:`planner.spatial_states`) -> regions and wrench strategy
+(:mod:`planner.spatial_strategy`) -> report.yaml / report.md.
+
+Spec options (all optional)::
+
+    planner:
+      k_paths: 3            # candidate paths
+      weights: {step: 1, dof: 2, corner: 1, move: 1, break: 3}
+      formulation: thesis   # thesis | lp
+      grid: 61              # (alpha, beta) grid points per axis
+      max_expansions: 400
+      goal_depth: 0.02      # length: how far the goal state slides deeper
+    start:
+      configuration: "SE--/TEy0,BEy-/TExl,BEx-/TEx0"   # any realizable id
+      parameters: {ap: 0.2666, b: 0.239, cp: 0.1478}    # lengths, or
+      angles: {tx: -0.3, ty: 0.14, tz: -0.23}           # roll-pitch-yaw (rad)
+    tool:
+      offset: [0, 0, 4.5]   # tool-frame origin from the peg-frame origin (peg frame, length)
+      axes: [-y, -x, -z]    # tool x, y, z axes as signed peg axes
+      force: 1.0            # N (or the spec's force unit)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from contacts.errors import InputError, MechanicsError
+from contacts.spatial_kinematics import solve_pose
+from contacts.spec import SpatialSpec
+
+from . import __version__
+from .output import dump_yaml, staged_output
+from .spatial_graph import (
+    GOAL_DEFINITION,
+    GraphBuilder,
+    canonical,
+    contact_params,
+    map_pose,
+    model,
+    node_id,
+    parse_id,
+    project,
+)
+from .spatial_heuristics import DEFAULT_WEIGHTS, validate_weights
+from .spatial_search import k_best_paths
+from .spatial_states import states_for_path
+from .spatial_strategy import _grid, check_state, plan_strategy, state_region
+
+# Written in the thesis's contact order (Fig. 3.10), so that the parameters are
+# the thesis's: a, a' on BEy-/TExl, b, b' on SE--/TEy0, c, c' on BEx-/TEx0.
+THESIS_START = "BEy-/TExl,SE--/TEy0,BEx-/TEx0"
+# Appendix C Case 1 position (a', b, c') as fractions of w', L, w' (thesis inches:
+# 0.2666/1.005, 0.2390/2.0, 0.1478/1.005), so that other specs get a comparable start.
+START_FRACTIONS = {"ap": 0.2666 / 1.005, "b": 0.2390 / 2.0, "cp": 0.1478 / 1.005}
+
+
+@dataclass
+class Options:
+    k_paths: int = 3
+    weights: dict = None
+    formulation: str = "thesis"
+    grid: int = 61
+    max_expansions: int = 400
+    goal_depth: float = 0.0
+    tool: dict = None
+
+    @staticmethod
+    def from_spec(spec: SpatialSpec, overrides: dict | None = None) -> Options:
+        raw = dict(spec.extra.get("planner") or {})
+        allowed = ("k_paths", "weights", "formulation", "grid", "max_expansions", "goal_depth")
+        for k in raw:
+            if k not in allowed:
+                raise InputError(f"planner.{k}", raw[k], f"unknown key (allowed: {', '.join(allowed)})")
+        o = Options()
+        o.k_paths = _int(raw, "k_paths", 3, 1, 10)
+        o.grid = _int(raw, "grid", 61, 11, 301)
+        o.max_expansions = _int(raw, "max_expansions", 400, 10, 100000)
+        o.weights = validate_weights(raw.get("weights"))
+        o.formulation = raw.get("formulation", "thesis")
+        if o.formulation not in ("thesis", "lp"):
+            raise InputError("planner.formulation", o.formulation, "must be thesis or lp")
+        gd = raw.get("goal_depth", 0.02 * spec.l / spec.scale / 1.25)
+        if isinstance(gd, bool) or not isinstance(gd, (int, float)) or not gd > 0:
+            raise InputError("planner.goal_depth", gd, "must be a number > 0")
+        o.goal_depth = float(gd) * spec.scale
+        for k, v in (overrides or {}).items():
+            if k == "weights":
+                o.weights = validate_weights({**{kk: vv for kk, vv in o.weights.items()
+                                                 if kk in DEFAULT_WEIGHTS}, **v}, "--weight")
+            elif k == "formulation":
+                o.formulation = v
+            elif k == "k_paths":
+                o.k_paths = v
+        o.tool = _tool(spec)
+        return o
+
+
+def _int(raw, key, default, lo, hi):
+    v = raw.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise InputError(f"planner.{key}", v, f"must be an integer in [{lo}, {hi}]")
+    return v
+
+
+AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def _tool(spec: SpatialSpec) -> dict | None:
+    raw = spec.extra.get("tool")
+    if raw is None:
+        return None
+    for k in raw:
+        if k not in ("offset", "axes", "force"):
+            raise InputError(f"tool.{k}", raw[k], "unknown key (allowed: offset, axes, force)")
+    off = raw.get("offset", [0, 0, 0])
+    if not isinstance(off, list) or len(off) != 3 or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in off):
+        raise InputError("tool.offset", off, "must be a list of three lengths")
+    axes = raw.get("axes", ["x", "y", "z"])
+    R = np.zeros((3, 3))
+    if not isinstance(axes, list) or len(axes) != 3:
+        raise InputError("tool.axes", axes, "must be three signed peg axes, e.g. [-y, -x, -z]")
+    for i, a in enumerate(axes):
+        if not isinstance(a, str) or a.lstrip("+-") not in AXES:
+            raise InputError("tool.axes", axes, "each axis must be x, y or z with optional sign")
+        R[i, AXES[a.lstrip("+-")]] = -1.0 if a.startswith("-") else 1.0
+    if abs(abs(np.linalg.det(R)) - 1) > 1e-9:
+        raise InputError("tool.axes", axes, "must name each peg axis once")
+    force = raw.get("force", 1.0)
+    if isinstance(force, bool) or not isinstance(force, (int, float)) or not force > 0:
+        raise InputError("tool.force", force, "must be a number > 0")
+    return {"offset": [float(v) for v in off], "R": R, "axes": axes, "force": float(force)}
+
+
+def tool_wrench(w: dict, tool: dict) -> dict:
+    """The peg-frame wrench (F = force) at the tool frame: moments about the tool origin
+    ``o`` are ``M - o x F``; components in tool axes (``R`` rows = tool axes in peg frame)."""
+    a, b = w["alpha"], w["beta"]
+    F = tool["force"] * np.array([math.sin(a) * math.cos(b), math.sin(a) * math.sin(b),
+                                  -math.cos(a)])
+    M = tool["force"] * np.array([w["mx_over_f"], w["my_over_f"], w["mz_over_f"]])
+    M_tool = M - np.cross(np.array(tool["offset"]), F)
+    R = tool["R"]
+    f, m = R @ F, R @ M_tool
+    return {"fx": _r(f[0]), "fy": _r(f[1]), "fz": _r(f[2]), "mx": _r(m[0]), "my": _r(m[1]),
+            "mz": _r(m[2]), "axes": list(tool["axes"]), "offset": [_r(v) for v in tool["offset"]]}
+
+
+def _r(x: float) -> float:
+    return float(f"{x:.10g}")
+
+
+def start_state(spec: SpatialSpec):
+    raw = spec.extra.get("start") or {}
+    for k in raw:
+        if k not in ("configuration", "parameters", "angles"):
+            raise InputError(f"start.{k}", raw[k], "unknown key (allowed: configuration, "
+                             "parameters, angles)")
+    cid = raw.get("configuration", THESIS_START)
+    if not isinstance(cid, str):
+        raise InputError("start.configuration", cid, "must be a configuration id string")
+    contacts = parse_id(cid)
+    from contacts.spatial_kinematics import build_configuration
+
+    # parameters are named by the contacts' order as written (contact k: letter k)
+    written = tuple(tuple(part.split("/")) for part in cid.split(","))
+    cfg = build_configuration(written, spec)
+    ind: dict[str, float] = {}
+    if "parameters" in raw and "angles" in raw:
+        raise InputError("start", raw, "give parameters or angles, not both")
+    if "parameters" in raw:
+        ind = {k: float(v) * spec.scale for k, v in _mapping(raw["parameters"],
+                                                             "start.parameters").items()}
+    elif "angles" in raw:
+        ind = {k: float(v) for k, v in _mapping(raw["angles"], "start.angles").items()}
+    elif canonical(written) == canonical(parse_id(THESIS_START)):
+        ind = {"ap": START_FRACTIONS["ap"] * spec.wp, "b": START_FRACTIONS["b"] * spec.L,
+               "cp": START_FRACTIONS["cp"] * spec.wp}
+    else:
+        raise InputError("start.parameters", None, f"a start configuration other than the "
+                         f"default {THESIS_START} needs parameters or angles")
+    try:
+        pose = solve_pose(cfg, independent=ind)
+    except MechanicsError as exc:
+        raise InputError("start", ind, f"no valid start pose ({exc})") from None
+    ccfg = model(contacts, spec)
+    x = project(ccfg, map_pose(cfg, pose.x, ccfg))
+    return canonical(contacts), x
+
+
+def _mapping(v, field):
+    if not isinstance(v, dict) or not all(isinstance(x, (int, float)) and
+                                          not isinstance(x, bool) for x in v.values()):
+        raise InputError(field, v, "must map names to numbers")
+    return v
+
+
+@dataclass
+class PathPlan:
+    rank: int
+    path: object
+    states: list
+    cones: list
+    regions: list
+    single: object
+    steps: list
+    reasons: list
+
+
+def plan(spec: SpatialSpec, opts: Options):
+    start, x0 = start_state(spec)
+    builder = GraphBuilder(spec)
+    res = k_best_paths(builder, start, x0, opts.k_paths, opts.weights,
+                       max_expansions=opts.max_expansions)
+    if not res.paths:
+        raise MechanicsError(f"no path from {node_id(start)} to the goal found within "
+                             f"{opts.max_expansions} expansions")
+    A, B = _grid(opts.grid)
+    L_disp = spec.to_display(spec.L)
+    cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
+    plans = []
+    for rank, p in enumerate(res.paths, 1):
+        states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
+        regions = [state_region(s, A, B, cap) for s in states]
+        single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
+        plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons))
+    return builder, res, plans, (start, x0)
+
+
+# --------------------------------------------------------------------------- report
+ASSUMPTIONS = [
+    "quasi-static, rigid parts, one Coulomb coefficient mu (thesis §3.3.6)",
+    "the hole is infinitely deep; the peg's side edges are unbounded above",
+    "configurations: edge-edge, vertex-face and edge-corner contacts, at most five "
+    "constraints (the enumerator's thesis rules); line contacts are not modelled",
+    "states between transition events are not sampled densely: transition states "
+    "plus the goal's entry and one deeper state (§3.2.1.5: regions change fast at transitions)",
+    "edge-corner normals are cross-sections at one phi per state (§3.5.2)",
+    "moments per unit force are capped at +-cap when a moment is bounded on one side only",
+    "error cones are linearized (3.76-3.81) with the spec's uncertainty on every transition; "
+    "an empty cone is reported (the search does not reject the transition)",
+]
+
+
+def _state_dict(i, s, reg, spec, wrench_ok):
+    to = spec.to_display
+    names = s.pose.config.unknowns
+    pos = {n: _r(to(s.pose.x[names.index(n)]) if n not in ("tx", "ty", "tz")
+                 else s.pose.x[names.index(n)]) for n in s.independent}
+    rv = np.array([s.rates[n] for n in s.independent])
+    unit = rv / np.linalg.norm(rv)
+    return {"index": i, "configuration": s.config_id, "role": s.role, "dof": s.dof,
+            "position": pos,
+            "unit_velocity": {n: _r(u) for n, u in zip(s.independent, unit, strict=True)},
+            "parameters": 2 * s.dof - 1,
+            "phi": {f"contact{k + 1}": _r(v) for k, v in sorted(reg.phi.items())},
+            "angles": {n: _r(s.pose.x[k]) for k, n in enumerate(("tx", "ty", "tz"))},
+            "contact_keeping_area_fraction": _r(reg.area_fraction),
+            "note": reg.note or None, "wrench_check": wrench_ok}
+
+
+def build_report(spec, opts, builder, res, plans, start, command="plan") -> dict:
+    to = spec.to_display
+    chosen = next((p for p in plans if p.single is not None), None) or next(
+        (p for p in plans if p.steps and not p.reasons[-1:] or p.steps), plans[0])
+    cand = []
+    for p in plans:
+        cand.append({
+            "rank": p.rank, "configurations": list(p.path.configurations),
+            "types": [builder.graph.nodes[c]["type"] for c in p.path.configurations],
+            "cost": _r(p.path.cost),
+            "score_explained": [
+                f"{t.kind} -> {node_id(t.target)}: " + ", ".join(
+                    f"{k} {v:.4g}" for k, v in sc.items()) + f"; {t.event}"
+                for t, sc in zip(p.path.transitions, p.path.scores, strict=True)],
+            "single_step_strategy_exists": p.single is not None,
+            "steps": len(p.steps),
+            "cones_empty": [c["transition"] for c in p.cones if c.get("empty")],
+        })
+    st = chosen
+    steps = []
+    for k, s in enumerate(st.steps):
+        w = s.wrench.as_dict(_r)
+        step = {"wrench": w, "segment": [s.first, s.last],
+                "margin": _r(s.wrench.margin), "angle_margin": _r(s.wrench.angle_margin),
+                "moment_halfwidths": [_r(v) for v in s.wrench.moment_halfwidths],
+                "switch_condition": None if s.switch_state is None else {
+                    "state": s.switch_state,
+                    "configuration": st.states[s.switch_state].config_id,
+                    "contacts": [f"{a}/{b}" for a, b in st.states[s.switch_state].contacts],
+                    "keeps_contacts": s.switch_keeps_contacts, "jams_there": s.switch_jams}}
+        if opts.tool:
+            step["tool_wrench"] = tool_wrench(w, opts.tool)
+        steps.append(step)
+        del k
+    checks = []
+    for i, reg in enumerate(st.regions):
+        seg = next((s for s in st.steps if s.first <= i <= s.last), None)
+        checks.append(None if seg is None else check_state(reg, seg.wrench, opts.formulation)["ok"])
+    x0 = start[1]
+    cfg0 = model(start[0], spec)
+    report = {
+        "chamferless_version": __version__,
+        "command": command,
+        "kind": "spatial",
+        "spec": spec.echo(),
+        "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
+        "conventions": {
+            "peg_frame": "origin on the peg axis L above the bottom face; z up the axis, "
+                         "x along l, y along w (Fig. 3.9)",
+            "hole_frame": "origin at corner C00; z' up out of the hole (Fig. 3.9)",
+            "pose": "the hole relative to the peg: R = C R' + R0, C = ROT(z',tz) ROT(y',ty) "
+                    "ROT(x',tx) (3.35-3.41)",
+            "force": "F (sin a cos b, sin a sin b, -cos a) through the peg-frame origin (3.73)",
+            "moments": "M/F about the peg-frame origin, in the spec's length unit",
+            "parameters": "contact parameters are named by contact position: contact k has "
+                          "peg parameter letter k and hole parameter letter k + 'p'",
+        },
+        "assumptions": ASSUMPTIONS,
+        "options": {"k_paths": opts.k_paths, "weights": dict(opts.weights),
+                    "formulation": opts.formulation, "grid": opts.grid,
+                    "max_expansions": opts.max_expansions,
+                    "goal_depth": _r(to(opts.goal_depth))},
+        "goal": GOAL_DEFINITION,
+        "initial_condition": {
+            "configuration": node_id(start[0]),
+            "pose": {n: _r(x0[i] if i < 3 else to(x0[i])) for i, n in
+                     enumerate(("tx", "ty", "tz", "Rx", "Ry", "Rz"))},
+            "contact_parameters": {k: _r(to(v)) for k, v in contact_params(cfg0, x0).items()},
+        },
+        "search": {"expansions": res.expansions, "exhausted": res.exhausted,
+                   "configurations_discovered": builder.graph.number_of_nodes(),
+                   "transitions_discovered": builder.graph.number_of_edges()},
+        "candidate_paths": cand,
+        "chosen_path": {"rank": st.rank, "configurations": list(st.path.configurations),
+                        "states": [_state_dict(i, s, r, spec, checks[i])
+                                   for i, (s, r) in enumerate(zip(st.states, st.regions,
+                                                                  strict=True))],
+                        "error_cones": [_cone_dict(c, spec) for c in st.cones]},
+        "strategy": {"formulation": opts.formulation,
+                     "single_step_exists": st.single is not None,
+                     "why_no_single_step": st.reasons or None,
+                     "complete": bool(st.steps) and st.steps[-1].last == len(st.states) - 1,
+                     "steps": steps},
+    }
+    return report
+
+
+def _cone_dict(c, spec):
+    to = spec.to_display
+    out = {"transition": c["transition"], "event_parameter": c.get("event_parameter"),
+           "empty": bool(c.get("empty")), "why_empty": c.get("reason")}
+    if c.get("bounds") is not None:
+        out["rate_bounds"] = {k: (None if v is None else [None if b is None else _r(b)
+                                                          for b in v])
+                              for k, v in c["bounds"].items()}
+    if c.get("center"):
+        out["chosen_rates"] = {k: _r(v) for k, v in c["center"].items()}
+    if c.get("propagated"):
+        out["propagated_halfwidth"] = {k: _r(to(v)) for k, v in c["propagated"].items()}
+    if c.get("note"):
+        out["note"] = c["note"]
+    return out
+
+
+def build_markdown(r: dict) -> str:
+    u = r["units"]["length"]
+    lines = [f"# 3-D insertion plan: {r['spec'].get('units')} spec", "",
+             f"chamferless {r['chamferless_version']}, formulation `{r['strategy']['formulation']}`",
+             "", "## Candidate paths", ""]
+    for p in r["candidate_paths"]:
+        lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g}; single step: "
+                     f"{'yes' if p['single_step_strategy_exists'] else 'no'})")
+        lines.append("")
+        for c, t in zip(p["configurations"], p["types"], strict=True):
+            lines.append(f"- `{c}` ({t})")
+        lines.append("")
+        lines.append("Score, per transition:")
+        lines.append("")
+        for s in p["score_explained"]:
+            lines.append(f"- {s}")
+        if p["cones_empty"]:
+            lines.append("")
+            lines.append("Empty velocity error cones (not guaranteed under the uncertainty): "
+                         + "; ".join(p["cones_empty"]))
+        lines.append("")
+    st = r["strategy"]
+    lines += ["## Strategy", "",
+              f"Single-step strategy under the {st['formulation']} model: "
+              f"**{'exists' if st['single_step_exists'] else 'does not exist'}**.", ""]
+    if st["why_no_single_step"]:
+        lines.append("Why not:")
+        lines += [f"- {x}" for x in st["why_no_single_step"]]
+        lines.append("")
+    for k, s in enumerate(st["steps"], 1):
+        w = s["wrench"]
+        lines.append(f"Step {k}, states {s['segment'][0]}..{s['segment'][1]}: alpha = "
+                     f"{w['alpha']:.4f} rad, beta = {w['beta']:.4f} rad, Mx/F = "
+                     f"{w['mx_over_f']:.4f}, My/F = {w['my_over_f']:.4f}, Mz/F = "
+                     f"{w['mz_over_f']:.4f} {u}; margin {s['margin']:.4g} {u}")
+        if s["switch_condition"]:
+            sc = s["switch_condition"]
+            lines.append(f"  switch at state {sc['state']} ({sc['configuration']}); keeps "
+                         f"contacts: {sc['keeps_contacts']}, jams there: {sc['jams_there']}")
+    if not st["complete"]:
+        lines.append("")
+        lines.append("The strategy does not cover the whole path (see why_no_single_step).")
+    lines += ["", "## States of the chosen path", ""]
+    for s in r["chosen_path"]["states"]:
+        lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
+                     f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
+                     f"{s['wrench_check']}")
+    lines += ["", "## Goal", "", r["goal"], "", "## Assumptions", ""]
+    lines += [f"- {a}" for a in r["assumptions"]]
+    return "\n".join(lines) + "\n"
+
+
+def run(spec: SpatialSpec, out_dir, args) -> int:
+    overrides = {}
+    weights = getattr(args, "weight", None) or []
+    if weights:
+        wd = {}
+        for item in weights:
+            if "=" not in item:
+                raise InputError("--weight", item, "must be NAME=VALUE")
+            k, v = item.split("=", 1)
+            try:
+                wd[k] = float(v)
+            except ValueError:
+                raise InputError(f"--weight {k}", v, "must be a number") from None
+        overrides["weights"] = wd
+    if getattr(args, "formulation", None):
+        overrides["formulation"] = args.formulation
+    opts = Options.from_spec(spec, overrides)
+    builder, res, plans, start = plan(spec, opts)
+    report = build_report(spec, opts, builder, res, plans, start)
+    with staged_output(Path(out_dir)) as stage:
+        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
+    st = report["strategy"]
+    print(f"chosen path: {' -> '.join(report['chosen_path']['configurations'])}")
+    print(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
+          f"{len(st['steps'])} step(s), complete: {st['complete']}")
+    print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml)")
+    return 0
+
+
+__all__ = ["run", "plan", "Options", "build_report", "build_markdown", "tool_wrench",
+           "start_state", "THESIS_START"]
+

@@ -1,0 +1,333 @@
+"""Discrete states along a 3-D path, their unit velocities and velocity error cones.
+
+A *state* (thesis §3.2.3, §3.5.1) is a pose of a configuration plus the unit
+velocity of the hole relative to the peg: ``DOF`` position parameters and
+``DOF - 1`` unit-velocity parameters (3.33).  The planner picks them:
+
+* every transition state (the event pose at which the path enters and leaves
+  each configuration) is a state;
+* between them, states are added by bisection in contact-parameter space
+  wherever neighbouring states' regions differ by more than ``tol_change``
+  (fraction of the (alpha, beta) grid whose contact-keeping verdict changes),
+  up to ``max_depth`` bisections -- "states where the regions change fast";
+* the goal configuration gets its entry state and one state ``goal_depth``
+  deeper.
+
+Position parameters are ``DOF`` contact parameters chosen as independent
+(the thesis's ``a', b, c'`` for Case 1).  The unit velocity comes from the
+linearized velocity error cone (3.76-3.81) of the transition that ends the
+configuration: the rates of the independent parameters with the event
+parameter's rate normalised to -1 (towards its bound) or +1, the others
+bounded so that, from anywhere in the uncertainty box ``+-eps`` of every
+position parameter, no other contact parameter leaves its element before the
+event one does.  Dependent parameters enter through the exact rate matrix of
+the contact equations (:func:`contacts.spatial_contacts.pose_rates`).  The
+cone is a polytope in the ``DOF - 1`` free rates (two linear inequalities per
+bound, one for each end of the travel interval ``dt in [d - eps, d + eps]``);
+its bounds come from linear programs, and the state's velocity is its
+Chebyshev centre (the rate farthest from every bound).  An empty cone rejects
+the transition.  Uncertainty is propagated to the event: each parameter's
+half-width grows by ``|rate| eps`` (Fig. 3.32).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linprog
+
+from contacts.errors import InputError, MechanicsError
+from contacts.spatial_contacts import pose_rates
+from contacts.spatial_kinematics import Configuration3D, Pose
+
+from .spatial_graph import Transition, model, param_index, project
+
+RATE_BOX = 20.0  # |rate| bound that keeps the cone's LPs bounded (rates per unit event rate)
+
+
+@dataclass
+class State:
+    config_id: str
+    contacts: tuple
+    pose: Pose
+    independent: tuple[str, ...]
+    rates: dict[str, float]
+    role: str  # "entry" | "event" | "intermediate" | "goal"
+    phi: dict = field(default_factory=dict)
+    cone: dict | None = None
+
+    @property
+    def dof(self) -> int:
+        return self.pose.config.dof
+
+
+def make_pose(cfg: Configuration3D, x: np.ndarray, independent=()) -> Pose:
+    return Pose(cfg, np.array(x, float), tuple(independent),
+                float(np.linalg.norm(cfg.residual(x))))
+
+
+def choose_independent(cfg: Configuration3D, x: np.ndarray, must: str | None = None
+                       ) -> tuple[str, ...]:
+    """``DOF`` contact parameters that can be prescribed independently at ``x``.
+
+    Hole-edge parameters first (the thesis's primed ones), then peg
+    parameters, then roll-pitch-yaw angles; ``must`` (an event parameter) is
+    always included.
+    """
+    names = cfg.unknowns
+    cands = [names[k] for *_, k in param_index(cfg)]
+    cands.sort(key=lambda n: (0 if n == must else 1, 0 if "p" in n else 1, n))
+    cands += ["tx", "ty", "tz"]  # when the contact parameters alone cannot fix the pose
+    J = cfg.jacobian(x)
+    for combo in itertools.combinations(cands, cfg.dof):
+        if must is not None and must not in combo:
+            continue
+        free = [i for i, n in enumerate(names) if n not in combo]
+        if np.linalg.cond(J[:, free]) < 1e10:
+            return tuple(combo)
+    raise MechanicsError(f"no {cfg.dof} contact parameters of "
+                         f"{'/'.join(c.peg.name + ':' + c.hole.name for c in cfg.contacts)} "
+                         "are independent here")
+
+
+def rate_jacobian(pose: Pose, independent: tuple[str, ...]) -> np.ndarray:
+    """``d x / d(independent rates)``: columns are the pose rates for unit rates."""
+    cols = []
+    for a in independent:
+        cols.append(pose_rates(pose, {b: (1.0 if b == a else 0.0) for b in independent}))
+    return np.column_stack(cols)
+
+
+def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: float) -> dict:
+    """Linearized velocity error cone (3.76-3.81) for reaching ``event`` first.
+
+    Returns a dict with ``independent`` names, ``event_parameter``, ``sense``,
+    ``distance`` (metres), ``bounds`` per free rate (or None), ``center``
+    (rates of all independent parameters, event one = sense), ``empty`` and
+    ``reason``, and ``propagated`` half-widths (metres) at the event.
+    """
+    names = cfg.unknowns
+    k, bound, _ = event.bound
+    ev = names[k]
+    ind = choose_independent(cfg, x, must=ev)
+    pose = make_pose(cfg, x, ind)
+    G = rate_jacobian(pose, ind)  # unknowns x dof
+    d = abs(x[k] - bound)
+    sense = -1.0 if bound < x[k] else 1.0
+    free = [n for n in ind if n != ev]
+    e_col = ind.index(ev)
+    f_cols = [ind.index(n) for n in free]
+    A_ub, b_ub, labels = [], [], []
+    dts = (max(d - eps, 0.0), d + eps)
+    for i, side, j, kk in param_index(cfg):
+        if kk == k:
+            continue
+        c = cfg.contacts[i]
+        el = c.peg if side == "peg" else c.hole
+        lo, hi = el.lower[j], el.upper[j]
+        g = G[kk]  # d q / d ind-rate
+        # uncertainty of q at the start: eps on independents, propagated on dependents
+        eq = eps if names[kk] in ind else eps * float(np.sum(np.abs(g)))
+        base = g[e_col] * sense  # contribution of the event rate
+        # The box is clipped by the configuration's own extent (Fig. 3.32): a start
+        # outside an element is not in this configuration at all.
+        eq_lo = min(eq, x[kk] - lo) if math.isfinite(lo) else eq
+        eq_hi = min(eq, hi - x[kk]) if math.isfinite(hi) else eq
+        for dt in dts:
+            # q(dt) = q0 + (base + g_f . r) dt  within [lo, hi] for all q0 in the box
+            if math.isfinite(lo):
+                A_ub.append(-np.array([g[c_] for c_ in f_cols]) * dt)
+                b_ub.append(x[kk] - eq_lo - lo + base * dt)
+                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} >= {lo:.4g}")
+            if math.isfinite(hi):
+                A_ub.append(np.array([g[c_] for c_ in f_cols]) * dt)
+                b_ub.append(hi - x[kk] - eq_hi - base * dt)
+                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} <= {hi:.4g}")
+    nf = len(free)
+    out = {"independent": list(ind), "event_parameter": ev, "sense": sense, "distance": d,
+           "eps": eps, "free": free}
+    if nf == 0:
+        viol = [lab for b, lab in zip(b_ub, labels, strict=True) if b < -1e-12 * cfg.spec.l]
+        out.update(bounds={}, center={ev: sense}, empty=bool(viol),
+                   reason=("; ".join(viol[:3]) if viol else None))
+    else:
+        A = np.array(A_ub).reshape(-1, nf)
+        b = np.array(b_ub)
+        norms = np.linalg.norm(A, axis=1)
+        # Chebyshev centre: max r s.t. A z + |A_i| r <= b
+        res = linprog(np.r_[np.zeros(nf), -1.0], A_ub=np.c_[A, norms], b_ub=b,
+                      bounds=[(-RATE_BOX, RATE_BOX)] * nf + [(0, None)], method="highs")
+        if res.status != 0:
+            z0 = np.zeros(nf)
+            worst = int(np.argmin(b - A @ z0))
+            out.update(bounds={n: None for n in free}, center=None, empty=True,
+                       reason=f"no rate satisfies every bound; tightest: {labels[worst]}")
+        else:
+            z = res.x[:nf]
+            bounds = {}
+            for m, n in enumerate(free):
+                lo_hi = []
+                for s in (1.0, -1.0):
+                    cvec = np.zeros(nf)
+                    cvec[m] = s
+                    r2 = linprog(cvec, A_ub=A, b_ub=b, bounds=[(-RATE_BOX, RATE_BOX)] * nf,
+                                 method="highs")
+                    lo_hi.append(s * r2.fun if r2.status == 0 else None)
+                bounds[n] = lo_hi
+            center = {ev: sense}
+            center.update({n: float(z[m]) for m, n in enumerate(free)})
+            out.update(bounds=bounds, center=center, empty=False, reason=None,
+                       chebyshev_radius=float(res.x[-1]))
+    if not out["empty"]:
+        rvec = np.array([out["center"][n] for n in ind])
+        qdot = G @ rvec
+        out["propagated"] = {
+            f"{cfg.contacts[i].peg.name}/{cfg.contacts[i].hole.name}:{names[kk]}":
+                float(eps + abs(qdot[kk]) * eps)
+            for i, _s, _j, kk in param_index(cfg) if kk != k}
+    return out
+
+
+def _rates_toward(cfg, x_from, x_to, ind) -> dict[str, float] | None:
+    names = cfg.unknowns
+    dv = {n: float(x_to[names.index(n)] - x_from[names.index(n)]) for n in ind}
+    m = max(abs(v) for v in dv.values())
+    if m < 1e-12 * cfg.spec.l:
+        return None
+    return {n: v / m for n, v in dv.items()}
+
+
+def _fit(state: State, ref: State | None) -> State:
+    """Make the state's rates prescribable at its own pose (re-choosing the independent
+    parameters there and carrying over the reference state's pose rates)."""
+    try:
+        pose_rates(state.pose, state.rates)
+        return state
+    except (MechanicsError, InputError):
+        pass
+    cfg, x = state.pose.config, state.pose.x
+    src = ref if ref is not None else state
+    try:
+        xdot = pose_rates(src.pose, src.rates)
+    except (MechanicsError, InputError):
+        xdot = np.ones(len(x))
+    for must in (None,):
+        ind = choose_independent(cfg, x, must=must)
+        names = cfg.unknowns
+        rates = {n: float(xdot[names.index(n)]) for n in ind}
+        m = max(abs(v) for v in rates.values())
+        if m == 0:
+            rates = {n: (1.0 if i == 0 else 0.0) for i, n in enumerate(ind)}
+        else:
+            rates = {n: v / m for n, v in rates.items()}
+        state.independent, state.rates = ind, rates
+        state.pose = make_pose(cfg, x, ind)
+    return state
+
+
+def goal_rates(cfg: Configuration3D, x: np.ndarray) -> tuple[tuple[str, ...], dict[str, float]]:
+    """Sliding deeper: the depth of a vertex on a face (e') or a side edge's contact
+    height (b) increases at unit rate, the other independent parameters held."""
+    names = cfg.unknowns
+    depth = []
+    for i, side, j, k in param_index(cfg):
+        c = cfg.contacts[i]
+        if side == "hole" and c.hole.kind == "face" and j == 1:
+            depth.append(names[k])
+        elif side == "peg" and c.peg.name.startswith("SE"):
+            depth.append(names[k])
+    for d in depth:
+        try:
+            ind = choose_independent(cfg, x, must=d)
+        except MechanicsError:
+            continue
+        return ind, {n: (1.0 if n == d else 0.0) for n in ind}
+    raise MechanicsError("the goal configuration has no depth parameter to slide along")
+
+
+def states_for_path(path, spec, eps: float, goal_depth: float) -> tuple[list[State], list[dict]]:
+    """Transition and goal states of a candidate path, with velocities from the cones.
+
+    Returns the states and one cone record per transition (in path order).
+    """
+    states: list[State] = []
+    cones: list[dict] = []
+    x_entry = path.start_x
+    for idx, t in enumerate(path.transitions):
+        cfg = model(t.source, spec)
+        cid = path.configurations[idx]
+        cone = None
+        if t.bound is not None:
+            try:
+                cone = error_cone(cfg, x_entry, t, eps)
+            except MechanicsError as exc:
+                cone = {"event_parameter": None, "empty": False, "reason": None,
+                        "note": f"not linearizable here ({exc}); the velocity points "
+                                "straight at the event pose"}
+        if cone is None:
+            cone = {"event_parameter": None, "empty": False, "reason": None,
+                    "note": f"{t.kind}: no contact parameter reaches a bound; the velocity "
+                            "points straight at the event pose (not a linearized cone)"}
+        cone["transition"] = f"{cid} -> {path.configurations[idx + 1]}"
+        cones.append(cone)
+        if cone.get("center"):
+            ind = tuple(cone["independent"])
+            rates = cone["center"]
+        else:
+            ind = choose_independent(cfg, x_entry)
+            rates = _rates_toward(cfg, x_entry, t.event_x, ind)
+            if rates is None:  # zero-length move (corner left, contact broken)
+                rates = {n: (1.0 if i == 0 else 0.0) for i, n in enumerate(ind)}
+        first = _fit(State(cid, t.source, make_pose(cfg, x_entry, ind), ind, dict(rates),
+                           "entry" if idx else "start", cone=cone), None)
+        states.append(first)
+        if t.move > 1e-9 * spec.l:
+            states.append(_fit(State(cid, t.source, make_pose(cfg, t.event_x, ind), ind,
+                                     dict(rates), "event"), first))
+        x_entry = t.target_x
+    # goal configuration
+    last = path.contacts[-1]
+    cfg = model(last, spec)
+    ind, rates = goal_rates(cfg, x_entry)
+    states.append(State(path.configurations[-1], last, make_pose(cfg, x_entry, ind), ind, rates,
+                        "goal"))
+    names = cfg.unknowns
+    deeper = dict(zip(ind, [x_entry[names.index(n)] for n in ind], strict=True))
+    d = next(n for n, r in rates.items() if r)
+    deeper[d] += goal_depth
+    y = project(cfg, x_entry, {names.index(n): v for n, v in deeper.items()})
+    if y is not None:
+        from contacts.spatial_kinematics import check_validity
+
+        if not check_validity(cfg, y):
+            states.append(State(path.configurations[-1], last, make_pose(cfg, y, ind), ind,
+                                rates, "goal"))
+    return states, cones
+
+
+def bisect(a: State, b: State) -> State | None:
+    """The state halfway (in contact parameters) between two states of one configuration."""
+    if a.config_id != b.config_id:
+        return None
+    cfg = a.pose.config
+    names = cfg.unknowns
+    mid = {names.index(n): 0.5 * (a.pose.x[names.index(n)] + b.pose.x[names.index(n)])
+           for n in a.independent}
+    y = project(cfg, 0.5 * (a.pose.x + b.pose.x), mid)
+    if y is None:
+        return None
+    return State(a.config_id, a.contacts, make_pose(cfg, y, a.independent), a.independent,
+                 a.rates, "intermediate", cone=None)
+
+
+def validate_eps(eps: float) -> float:
+    if not eps >= 0:
+        raise InputError("uncertainty", eps, "must be >= 0")
+    return eps
+
+
+__all__ = ["State", "states_for_path", "error_cone", "choose_independent", "goal_rates",
+           "bisect", "make_pose", "rate_jacobian"]
