@@ -1,0 +1,29 @@
+"""Benchmark: the full 3-D plan (search, states, regions, strategy, report; no figures)
+for configs/thesis-3d.yaml against the 5 s target, as a ratio measured in this run."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from contacts.spec import load_spec
+from planner.output import dump_yaml
+from planner.spatial_plan import Options, build_report, plan
+
+TARGET_S = 5.0
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
+    t0 = time.perf_counter()
+    opts = Options.from_spec(spec)
+    builder, res, plans, start = plan(spec, opts)
+    dump_yaml(build_report(spec, opts, builder, res, plans, start))
+    dt = time.perf_counter() - t0
+    print(f"full 3-D plan: {dt:.3f} s; target {TARGET_S:.1f} s; ratio {dt / TARGET_S:.3f} "
+          f"({'meets' if dt <= TARGET_S else 'misses'} the target)")
+
+
+if __name__ == "__main__":
+    main()
