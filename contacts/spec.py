@@ -121,9 +121,34 @@ def load_yaml(path: str | Path) -> dict:
     return data
 
 
+class _Lengths:
+    """Unit handling shared by both spec kinds: lengths are stored in metres."""
+
+    units: str
+
+    @property
+    def scale(self) -> float:
+        """Metres per display unit."""
+        return TO_METRE[self.units]
+
+    def to_display(self, metres: float) -> float:
+        return metres / self.scale
+
+    def replace(self, **changes):
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+    def _echo_tail(self, out: dict) -> dict:
+        if self.name:
+            out["name"] = self.name
+        out.update(self.extra)
+        return out
+
+
 # --------------------------------------------------------------------------- planar
 @dataclass(frozen=True)
-class PlanarSpec:
+class PlanarSpec(_Lengths):
     """Planar (tab-and-slot) peg and hole, thesis §2.4.3.  Lengths in metres."""
 
     d: float  # peg width
@@ -147,19 +172,6 @@ class PlanarSpec:
         """Corner-crossing tilt, eq. 2.32: arccos(d/D)."""
         return math.acos(self.d / self.D)
 
-    @property
-    def scale(self) -> float:
-        """Metres per display unit."""
-        return TO_METRE[self.units]
-
-    def to_display(self, metres: float) -> float:
-        return metres / self.scale
-
-    def replace(self, **changes) -> PlanarSpec:
-        from dataclasses import replace
-
-        return replace(self, **changes)
-
     def echo(self) -> dict:
         """The spec as the user would write it (display units)."""
         out = {
@@ -174,10 +186,7 @@ class PlanarSpec:
         if self.initial_tilt is not None:
             out["initial_tilt"] = _r(self.initial_tilt)
             out["angle_units"] = "rad"
-        if self.name:
-            out["name"] = self.name
-        out.update(self.extra)
-        return out
+        return self._echo_tail(out)
 
 
 def _r(x: float) -> float:
@@ -234,7 +243,7 @@ def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
 
 # --------------------------------------------------------------------------- spatial
 @dataclass(frozen=True)
-class SpatialSpec:
+class SpatialSpec(_Lengths):
     """Rectangular peg l x w and hole l' x w', thesis §3.3.1, Fig. 3.9.  Metres."""
 
     l: float
@@ -250,20 +259,8 @@ class SpatialSpec:
 
     kind = "spatial"
 
-    @property
-    def scale(self) -> float:
-        return TO_METRE[self.units]
-
-    def to_display(self, metres: float) -> float:
-        return metres / self.scale
-
-    def replace(self, **changes) -> SpatialSpec:
-        from dataclasses import replace
-
-        return replace(self, **changes)
-
     def echo(self) -> dict:
-        return {
+        return self._echo_tail({
             "kind": "spatial",
             "units": self.units,
             "peg": {"length": _r(self.to_display(self.l)), "width": _r(self.to_display(self.w))},
@@ -272,7 +269,7 @@ class SpatialSpec:
             "force_distance": _r(self.to_display(self.L)),
             "mu": _r(self.mu),
             "uncertainty": _r(self.to_display(self.uncertainty)),
-        }
+        })
 
 
 SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
