@@ -250,7 +250,7 @@ ASSUMPTIONS = [
 ]
 
 
-def _state_dict(i, s, reg, spec, wrench_ok):
+def _state_dict(i, s, reg, spec, wrench_ok, sens=None):
     to = spec.to_display
     names = s.pose.config.unknowns
     pos = {n: _r(to(s.pose.x[names.index(n)]) if n not in ("tx", "ty", "tz")
@@ -264,15 +264,44 @@ def _state_dict(i, s, reg, spec, wrench_ok):
             "phi": {f"contact{k + 1}": _r(v) for k, v in sorted(reg.phi.items())},
             "angles": {n: _r(s.pose.x[k]) for k, n in enumerate(("tx", "ty", "tz"))},
             "contact_keeping_area_fraction": _r(reg.area_fraction),
-            "note": reg.note or None, "wrench_check": wrench_ok}
+            "note": reg.note or None, "wrench_check": wrench_ok,
+            "sensitivity": None if sens is None else _sens_dict(sens)}
 
 
-def build_report(spec, opts, builder, res, plans, start, command="plan") -> dict:
+def _sens_dict(s) -> dict:
+    def rr(v):
+        return None if v is None else _r(v)
+
+    return {"position": rr(s.position), "mu": rr(s.mu), "clearance": rr(s.clearance),
+            "position_by_parameter": {k: _r(v) for k, v in s.by_parameter.items()},
+            "area_change": {k: _r(v) for k, v in s.area_change.items()},
+            "note": s.note or None}
+
+
+def _chosen(plans):
+    """The reported plan: the first with a single-step strategy, else the first with steps."""
+    return next((p for p in plans if p.single is not None), None) or next(
+        (p for p in plans if p.steps), plans[0])
+
+
+def build_report(spec, opts, builder, res, plans, start, command="plan",
+                 figures: list[str] | None = None) -> dict:
+    from .spatial_sensitivity import (
+        CLEARANCE_FRACTION,
+        D_MU,
+        path_sensitivity,
+        rank_key,
+    )
+
     to = spec.to_display
-    chosen = next((p for p in plans if p.single is not None), None) or next(
-        (p for p in plans if p.steps and not p.reasons[-1:] or p.steps), plans[0])
+    chosen = _chosen(plans)
+    A, B = _grid(opts.grid)
+    cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
+    sens = {p.rank: path_sensitivity(p.states, p.regions, spec, A, B, cap) for p in plans}
+    d_clear = CLEARANCE_FRACTION * min(spec.lp - spec.l, spec.wp - spec.w)
     cand = []
-    for p in plans:
+    # Listing order: score, then (ties only) the mean position sensitivity (§3.6.1).
+    for p in sorted(plans, key=lambda q: rank_key(q.path.cost, sens[q.rank][1]["position"])):
         cand.append({
             "rank": p.rank, "configurations": list(p.path.configurations),
             "types": [builder.graph.nodes[c]["type"] for c in p.path.configurations],
@@ -284,6 +313,8 @@ def build_report(spec, opts, builder, res, plans, start, command="plan") -> dict
             "single_step_strategy_exists": p.single is not None,
             "steps": len(p.steps),
             "cones_empty": [c["transition"] for c in p.cones if c.get("empty")],
+            "mean_sensitivity": {k: (None if v is None else _r(v))
+                                 for k, v in sens[p.rank][1].items()},
         })
     st = chosen
     steps = []
@@ -341,7 +372,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan") -> dict
                    "transitions_discovered": builder.graph.number_of_edges()},
         "candidate_paths": cand,
         "chosen_path": {"rank": st.rank, "configurations": list(st.path.configurations),
-                        "states": [_state_dict(i, s, r, spec, checks[i])
+                        "states": [_state_dict(i, s, r, spec, checks[i], sens[st.rank][0][i])
                                    for i, (s, r) in enumerate(zip(st.states, st.regions,
                                                                   strict=True))],
                         "error_cones": [_cone_dict(c, spec) for c in st.cones]},
@@ -350,6 +381,31 @@ def build_report(spec, opts, builder, res, plans, start, command="plan") -> dict
                      "why_no_single_step": st.reasons or None,
                      "complete": bool(st.steps) and st.steps[-1].last == len(st.states) - 1,
                      "steps": steps},
+        "sensitivity": {
+            "definition": "eq. 3.84: S_A = (1/d) sum over Mx/F, My/F, Mz/F of the integral, "
+                          "over the (alpha, beta) points kept by both A and A+d, of the length "
+                          "of the symmetric difference of the two M_i/F sliding intervals; "
+                          "central (mean of +d and -d); trapezoid rule on the strategy grid",
+            "perturbations": {
+                "position": f"each independent position parameter of the state by +-eps = "
+                            f"{_r(to(spec.uncertainty))} {spec.units} (angles by eps/L), the "
+                            "others held, dependents re-solved; S_position = Euclidean norm "
+                            "over the parameters",
+                "mu": f"+-{D_MU}",
+                "clearance": f"hole length and width by +-{CLEARANCE_FRACTION} x min(l'-l, "
+                             f"w'-w) = {_r(to(d_clear))} {spec.units}, independent "
+                             "parameters held",
+            },
+            "units": {"position": "rad^2", "mu": f"{spec.units} rad^2",
+                      "clearance": "rad^2",
+                      "area_change": "rad^2 per unit parameter (2-D region change, not in "
+                                     "3.84)"},
+            "chosen_path_mean": {k: (None if v is None else _r(v))
+                                 for k, v in sens[st.rank][1].items()},
+            "candidate_order": "by score; equal scores (relative 1e-9) by the lower mean "
+                               "position sensitivity",
+        },
+        "figures": list(figures or []),
     }
     return report
 
@@ -375,7 +431,13 @@ def build_markdown(r: dict) -> str:
     u = r["units"]["length"]
     lines = [f"# 3-D insertion plan: {r['spec'].get('units')} spec", "",
              f"chamferless {r['chamferless_version']}, formulation `{r['strategy']['formulation']}`",
-             "", "## Candidate paths", ""]
+             ""]
+    figs = r.get("figures") or []
+    if figs:
+        lines += ["## Figures", ""]
+        lines += [f"![{f}]({f})" for f in figs]
+        lines.append("")
+    lines += ["## Candidate paths", ""]
     for p in r["candidate_paths"]:
         lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g}; single step: "
                      f"{'yes' if p['single_step_strategy_exists'] else 'no'})")
@@ -383,6 +445,11 @@ def build_markdown(r: dict) -> str:
         for c, t in zip(p["configurations"], p["types"], strict=True):
             lines.append(f"- `{c}` ({t})")
         lines.append("")
+        ms = p.get("mean_sensitivity") or {}
+        if ms:
+            lines.append("Mean sensitivity factor (§3.6.1): " + ", ".join(
+                f"{k} {'n/a' if v is None else f'{v:.4g}'}" for k, v in ms.items()))
+            lines.append("")
         lines.append("Score, per transition:")
         lines.append("")
         for s in p["score_explained"]:
@@ -418,6 +485,22 @@ def build_markdown(r: dict) -> str:
         lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
                      f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
                      f"{s['wrench_check']}")
+    sv = r.get("sensitivity")
+    if sv:
+        lines += ["", "## Sensitivity (§3.6.1, eq. 3.84)", "", sv["definition"] + ".", ""]
+        lines += [f"- {k}: {v}" for k, v in sv["perturbations"].items()]
+        lines += ["", "| state | configuration | S position (rad²) | S mu "
+                  f"({u} rad²) | S clearance (rad²) | note |", "|---|---|---|---|---|---|"]
+
+        def f(v):
+            return "n/a" if v is None else f"{v:.4g}"
+
+        for s in r["chosen_path"]["states"]:
+            x = s.get("sensitivity") or {}
+            lines.append(f"| {s['index']} | `{s['configuration']}` | {f(x.get('position'))} | "
+                         f"{f(x.get('mu'))} | {f(x.get('clearance'))} | {x.get('note') or ''} |")
+        m = sv["chosen_path_mean"]
+        lines.append(f"| mean | | {f(m['position'])} | {f(m['mu'])} | {f(m['clearance'])} | |")
     lines += ["", "## Goal", "", r["goal"], "", "## Assumptions", ""]
     lines += [f"- {a}" for a in r["assumptions"]]
     return "\n".join(lines) + "\n"
@@ -441,15 +524,22 @@ def run(spec: SpatialSpec, out_dir, args) -> int:
         overrides["formulation"] = args.formulation
     opts = Options.from_spec(spec, overrides)
     builder, res, plans, start = plan(spec, opts)
-    report = build_report(spec, opts, builder, res, plans, start)
     with staged_output(Path(out_dir)) as stage:
+        figures = []
+        if not getattr(args, "no_figures", False):
+            from .spatial_figures import all_figures
+
+            A, B = _grid(opts.grid)
+            figures = all_figures(plans, _chosen(plans), spec, A, B, stage)
+        report = build_report(spec, opts, builder, res, plans, start, figures=figures)
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     st = report["strategy"]
     print(f"chosen path: {' -> '.join(report['chosen_path']['configurations'])}")
     print(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
           f"{len(st['steps'])} step(s), complete: {st['complete']}")
-    print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml)")
+    print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml, "
+          f"{len(figures)} figures)")
     return 0
 
 
