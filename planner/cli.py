@@ -20,6 +20,8 @@ COMMAND_MODULES = (
     "planner.cmd_study",
     "planner.cmd_state",
     "planner.cmd_enumerate",
+    "planner.cmd_check",
+    "planner.cmd_simulate",
 )
 
 

@@ -241,7 +241,7 @@ class Driver:
             trace.t.append(float(d.time))
             trace.depth.append(dep)
             trace.step.append(k_step)
-            if check_penetration:
+            if check_penetration and len(trace.t) % 5 == 0:
                 from .sim_geometry import penetration
 
                 max_pen = max(max_pen, penetration(g, p, R))

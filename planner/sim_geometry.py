@@ -35,20 +35,12 @@ def box_vertices(centre: np.ndarray, half: np.ndarray, R: np.ndarray | None = No
 
 def sat_depth(va: np.ndarray, axes_a: np.ndarray, vb: np.ndarray, axes_b: np.ndarray) -> float:
     """Penetration depth of two boxes (vertices and axes); 0 if they are separate."""
-    axes = [*axes_a, *axes_b]
-    for a, b in itertools.product(axes_a, axes_b):
-        c = np.cross(a, b)
-        n = np.linalg.norm(c)
-        if n > 1e-9:
-            axes.append(c / n)
-    best = math.inf
-    for ax in axes:
-        pa, pb = va @ ax, vb @ ax
-        overlap = min(pa.max(), pb.max()) - max(pa.min(), pb.min())
-        if overlap <= 0:
-            return 0.0
-        best = min(best, overlap)
-    return float(best)
+    cr = np.cross(axes_a[:, None, :], axes_b[None, :, :]).reshape(-1, 3)
+    n = np.linalg.norm(cr, axis=1)
+    axes = np.vstack([axes_a, axes_b, cr[n > 1e-9] / n[n > 1e-9, None]])
+    pa, pb = va @ axes.T, vb @ axes.T
+    overlap = np.minimum(pa.max(0), pb.max(0)) - np.maximum(pa.min(0), pb.min(0))
+    return float(max(0.0, overlap.min()))
 
 
 def penetration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:

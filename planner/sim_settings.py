@@ -16,7 +16,7 @@ penetrate about 20x the clearance and are never used.
 Force magnitude: ``force`` newtons (default 10 N).  The strategy fixes only
 the *direction* of the wrench (alpha, beta, M/F); the magnitude sets the
 time scale together with the damping, which is chosen so that a free peg
-under the full force would move at ``speed`` (default 0.05 m/s): linear
+under the full force would move at ``speed`` (default 0.2 m/s): linear
 damping c = force / speed, angular damping c (L + w)^2, i.e. the same
 relaxation time for rotation over the peg's own length scale.
 """
@@ -35,9 +35,9 @@ _KEYS = ("force", "speed", "dt", "timeout", "ramp", "tilt_uncertainty",
 @dataclass(frozen=True)
 class SimSettings:
     force: float = 10.0  # N, magnitude of the applied force
-    speed: float = 0.05  # m/s, free-peg speed under the full force (sets the damping)
+    speed: float = 0.2  # m/s, free-peg speed under the full force (sets the damping)
     dt: float = 1e-4  # s
-    timeout: float = 3.0  # s of simulated time per trial
+    timeout: float = 2.0  # s of simulated time per trial
     ramp: float = 0.05  # s, linear load ramp
     tilt_uncertainty: float | None = None  # rad; None: epsilon / peg width
     stall_time: float = 0.03  # s without motion before a jam is tested
