@@ -402,8 +402,8 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
                                      "3.84)"},
             "chosen_path_mean": {k: (None if v is None else _r(v))
                                  for k, v in sens[st.rank][1].items()},
-            "candidate_order": "by score; equal scores (relative 1e-9) by the lower mean "
-                               "position sensitivity",
+            "candidate_order": "by score; equal scores (9 significant digits) by the lower "
+                               "mean position sensitivity",
         },
         "figures": list(figures or []),
     }

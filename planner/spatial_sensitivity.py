@@ -250,19 +250,13 @@ def mean_sensitivity(per: list[StateSensitivity]) -> dict[str, float | None]:
     return out
 
 
-def rank_key(path_score: float, mean_sensitivity: float | None, tol: float = 1e-9
+def rank_key(path_score: float, mean_sensitivity: float | None, digits: int = 9
              ) -> tuple[float, float]:
     """Sort key for candidate paths: the heuristic score first (lower is better); paths
-    whose scores agree to ``tol`` (relative) are ordered by their mean position
-    sensitivity factor (lower = more robust, §3.6.1); a path without one goes last
-    among its equals.
-
-    The score is rounded to a bucket of relative width ``tol`` so that the key is a
-    total order usable with ``sorted``."""
-    if not math.isfinite(path_score):
-        return (path_score, math.inf)
-    scale = max(1.0, abs(path_score))
-    bucket = round(path_score / (tol * scale)) * tol * scale
+    whose scores agree to ``digits`` significant digits are ordered by their mean
+    position sensitivity factor (lower = more robust, §3.6.1); a path without one goes
+    last among its equals.  A total order, usable with ``sorted``."""
+    bucket = float(f"{path_score:.{digits}g}") if math.isfinite(path_score) else path_score
     return (bucket, math.inf if mean_sensitivity is None else float(mean_sensitivity))
 
 
