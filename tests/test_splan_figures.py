@@ -1,0 +1,80 @@
+"""3-D report figures: written, non-trivial, one per state, listed and embedded; --no-figures;
+reports byte-identical; candidate listing follows rank_key."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pytest
+import yaml
+
+from contacts.spec import load_spec
+from planner import spatial_plan
+from planner.spatial_sensitivity import rank_key
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def planned():
+    spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
+    opts = spatial_plan.Options.from_spec(spec)
+    return spec, spatial_plan.plan(spec, opts)
+
+
+def _run(planned, out: Path, monkeypatch, no_figures: bool):
+    spec, result = planned
+    monkeypatch.setattr(spatial_plan, "plan", lambda s, o: result)  # plan once per module
+    args = argparse.Namespace(no_figures=no_figures, weight=None, formulation=None, quiet=True)
+    assert spatial_plan.run(spec, out, args) == 0
+    return yaml.safe_load((out / "report.yaml").read_text(encoding="utf-8"))
+
+
+def test_figures_written_listed_and_embedded(planned, tmp_path, monkeypatch):
+    rep = _run(planned, tmp_path, monkeypatch, no_figures=False)
+    _, (_, _, plans, _) = planned
+    chosen = next(p for p in plans if p.rank == rep["chosen_path"]["rank"])
+    pngs = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert sorted(rep["figures"]) == pngs
+    states = [n for n in pngs if n.startswith("state_")]
+    assert len(states) == len(chosen.states) == len(rep["chosen_path"]["states"])
+    steps = [n for n in pngs if n.startswith("strategy_step")]
+    assert len(steps) == len(chosen.steps) == len(rep["strategy"]["steps"])
+    assert "config_space_paths.png" in pngs
+    for n in pngs:
+        data = (tmp_path / n).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        assert len(data) > 30_000, n  # a drawing, not an empty canvas
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    for n in pngs:
+        assert f"]({n})" in md
+    assert md.index("## Figures") < md.index("## Candidate paths")
+
+
+def test_no_figures_and_byte_identical_reports(planned, tmp_path, monkeypatch):
+    a, b = tmp_path / "a", tmp_path / "b"
+    rep = _run(planned, a, monkeypatch, no_figures=True)
+    _run(planned, b, monkeypatch, no_figures=True)
+    assert rep["figures"] == []
+    assert not list(a.glob("*.png"))
+    for f in ("report.yaml", "report.md"):
+        assert (a / f).read_bytes() == (b / f).read_bytes()
+
+
+def test_report_sensitivity_and_candidate_order(planned, tmp_path, monkeypatch):
+    rep = _run(planned, tmp_path, monkeypatch, no_figures=True)
+    cands = rep["candidate_paths"]
+    keys = [rank_key(c["cost"], c["mean_sensitivity"]["position"]) for c in cands]
+    assert keys == sorted(keys)
+    st = rep["chosen_path"]["states"]
+    vals = [s["sensitivity"]["position"] for s in st if s["sensitivity"]["position"] is not None]
+    assert vals and all(v >= 0 for v in vals)
+    mean = rep["sensitivity"]["chosen_path_mean"]["position"]
+    assert mean == pytest.approx(sum(vals) / len(vals), rel=1e-8)
+    # a state without statics has no factor and says why
+    for s in st:
+        if s["note"] and "parallel" in s["note"]:
+            assert s["sensitivity"]["position"] is None and s["sensitivity"]["note"]
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert "## Sensitivity" in md
