@@ -105,9 +105,9 @@ def _v(a) -> str:
 def model_xml(geom: Geometry, settings: SimSettings) -> str:
     c_lin, c_ang = settings.damping(geom.length_scale)
     centre, half = geom.peg_box_local()
-    # Small mass: relaxation time m / c well below the motion's time scale, but a few
-    # steps long so the implicit damping stays well conditioned.
-    mass = 20 * settings.dt * c_lin
+    # Small mass: relaxation time m / c (8 ms at the defaults) well below the motion's time scale;
+    # MuJoCo scales contact stiffness by mass, so a lighter peg penetrates more (measured).
+    mass = 80 * settings.dt * c_lin
     inertia = mass * geom.length_scale ** 2 / 12
     if geom.kind == "planar":
         joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'

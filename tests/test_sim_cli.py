@@ -1,0 +1,73 @@
+"""``chamferless check`` / ``simulate`` end to end on the planar thesis spec (few trials)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from planner.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan") / "p"
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out),
+                 "--no-figures", "--quiet"]) == 0
+    return out
+
+
+def test_check_writes_verdict(report, tmp_path, capsys):
+    rep = tmp_path / "r"
+    shutil.copytree(report, rep)
+    assert main(["check", str(rep), "--samples", "50"]) == 0
+    data = yaml.safe_load((rep / "report.yaml").read_text())
+    assert data["certification"]["verdict"] in ("certified", "not certified")
+    assert (rep / "certification.yaml").exists()
+    assert "Dense quasi-static certification" in (rep / "report.md").read_text()
+
+
+def test_bad_input_one_line_exit_2(report, tmp_path):
+    for argv in (["simulate", str(report), "--trials", "0"],
+                 ["check", str(tmp_path / "missing")]):
+        r = subprocess.run([sys.executable, "-m", "planner.cli", *argv], capture_output=True,
+                           text=True, cwd=ROOT)
+        assert r.returncode == 2
+        assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_simulate_small(report, tmp_path):
+    pytest.importorskip("mujoco")
+    rep = tmp_path / "r"
+    shutil.copytree(report, rep)
+    before = set(p.name for p in rep.iterdir())
+    assert main(["simulate", str(rep), "--trials", "2", "--seed", "3", "--quiet"]) == 0
+    sim = yaml.safe_load((rep / "report.yaml").read_text())["simulation"]
+    assert set(sim["summary"]) == {"planner strategy", "thesis robot wrench", "straight push"}
+    assert all(row["trials"] == 2 for row in sim["summary"].values())
+    assert sim["seed"] == 3
+    new = set(p.name for p in rep.iterdir()) - before
+    assert new == {"simulation.yaml", "simulation.md", "depth_vs_time.png"}
+
+
+def test_same_results_whatever_the_workers(report):
+    pytest.importorskip("mujoco")
+    from planner.cmd_simulate import PLANNER
+    from planner.sim_io import load_report
+    from planner.sim_model import geometry
+    from planner.sim_settings import SimSettings
+    from planner.sim_trials import TrialPlan, run_trials
+
+    rep = load_report(str(report))
+    plan = TrialPlan(geometry(rep.spec, rep.goal_depth), SimSettings(timeout=0.2),
+                     ((PLANNER, tuple(rep.steps)),), rep.start, rep.goal_depth,
+                     rep.spec.uncertainty, 0.02, 7)
+    a = run_trials(plan, 2, workers=1, progress=False)
+    b = run_trials(plan, 2, workers=2, progress=False)
+    assert a == b
