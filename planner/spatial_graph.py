@@ -248,11 +248,14 @@ def bottom_vertex_heights(spec: SpatialSpec, x: np.ndarray) -> dict[str, float]:
     return {v.name: float((C.T @ (geom[v.name].p - x[3:6]))[2]) for v in E.elements("V")}
 
 
-# rad: an edge-edge contact nearer parallel is a line contact.  0 disables the
-# check: with it on, the thesis spec's route into the hole is lost, because the
-# contact-made event BEy+/TEyw is found exactly parallel (a line contact that
-# the element model cannot name); see docs/planner.md, "Known gaps".
-MIN_EDGE_ANGLE = 0.0
+# sin of the crossing angle below which an edge-edge contact counts as a line
+# contact (parallel edges: a configuration the element model cannot name, whose
+# normal and statics are undefined).  1e-3: the normal is then still known to
+# ~1e-10 and a contact point moves at most 1000x a lateral error along the edges.
+MIN_EDGE_ANGLE = 1e-3
+# steps of the continuation that follows a configuration to a bound event when the
+# direct minimum-norm jump gives no valid pose (GraphBuilder._continue_to)
+CONTINUATION = 20
 
 
 def valid_pose(cfg: Configuration3D, x: np.ndarray) -> tuple[str, ...]:
@@ -266,6 +269,17 @@ def valid_pose(cfg: Configuration3D, x: np.ndarray) -> tuple[str, ...]:
             if s < MIN_EDGE_ANGLE or (MIN_EDGE_ANGLE == 0.0 and s == 0.0):
                 viol.append(f"{c.peg.name}/{c.hole.name}: edges parallel (line contact)")
     return tuple(viol)
+
+
+def _at_bound(cfg: Configuration3D, x: np.ndarray, tol: float) -> bool:
+    """Some contact parameter within ``tol`` of a finite end of its element."""
+    for i, side, j, k in param_index(cfg):
+        c = cfg.contacts[i]
+        el = c.peg if side == "peg" else c.hole
+        for b in (el.lower[j], el.upper[j]):
+            if math.isfinite(b) and abs(x[k] - b) < tol:
+                return True
+    return False
 
 
 def is_valid(cfg: Configuration3D, x: np.ndarray | None) -> tuple[str, ...] | None:
@@ -402,15 +416,34 @@ class GraphBuilder:
         except (InputError, MechanicsError):
             return None
         y0 = map_pose(src_cfg, xs, cfg)
+        absolute = {key for key, st in step.items() if isinstance(st, tuple)}
+        if absolute:
+            # seed new contacts given at a peg-edge position: that point, and its
+            # projection onto the hole element, instead of the elements' reference ends
+            C, r0 = rpy_matrix(*y0[:3]), y0[3:6]
+            for i, side, _j, k in param_index(cfg):
+                c = cfg.contacts[i]
+                if side == "peg" and (c.peg.name, c.hole.name, "peg") in absolute:
+                    y0[k] = step[(c.peg.name, c.hole.name, "peg")][1]
+                    q = C.T @ (c.peg.point(y0[k:k + 1]) - r0)
+                    for i2, side2, j2, k2 in param_index(cfg):
+                        if i2 == i and side2 == "hole":
+                            y0[k2] = float(c.hole.E[:, j2] @ (q - c.hole.p0))
         y0 = project(cfg, y0)
         if y0 is None:
             return None
         fixed = {}
-        for i, side, _j, k in param_index(cfg):
+        for i, side, j, k in param_index(cfg):
             c = cfg.contacts[i]
             key = (c.peg.name, c.hole.name, side)
+            if side == "hole" and c.hole.kind == "face" and j == 0:
+                continue  # a face's step is in its depth (second parameter) only
             if key in step:
-                fixed[k] = y0[k] + step[key]
+                st = step[key]
+                if not isinstance(st, tuple):
+                    fixed[k] = y0[k] + st
+                elif st[0] == "abs":
+                    fixed[k] = st[1]
         y = project(cfg, y0, fixed) if fixed else y0
         if y is None or valid_pose(cfg, y):
             return None
@@ -433,9 +466,13 @@ class GraphBuilder:
                 if side == "peg" and E.element(pe).kind == "SE":
                     continue  # side edge sliding down to its vertex: withdrawal
                 xe = project(cfg, x, {k: bound})
+                move = None
                 if xe is None or valid_pose(cfg, xe):
-                    continue
-                move = move_distance(cfg, x, xe)
+                    xe, move = self._continue_to(cfg, x, k, bound)
+                    if xe is None:
+                        continue
+                if move is None:
+                    move = move_distance(cfg, x, xe)
                 rest = tuple(cc for cc in contacts if cc != (pe, he))
                 what = (f"the contact point of {pe}/{he} on {el.name} reaches {end} "
                         f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
@@ -456,13 +493,25 @@ class GraphBuilder:
                                     {(se, he, "peg"): self.h}))
                     face = E.face_of(he).name
                     options.append((canonical(rest + ((v, face),)), "peg corner crossed",
-                                    {(v, face, "hole"): 0.0}))
+                                    {(v, face, "hole"): self.h}))
                 else:  # in a corner: the side edge stays in it or slides along one edge
                     options.append((canonical(rest + ((se, he),)), "peg corner crossed",
                                     {(se, he, "peg"): self.h}))
-                    for te in E.top_edges_at(he):
-                        options.append((canonical(rest + ((se, te.name),)), "peg corner crossed",
-                                        {(se, te.name, "peg"): self.h}))
+                    tes = [te.name for te in E.top_edges_at(he)]
+                    for te in tes:
+                        options.append((canonical(rest + ((se, te),)), "peg corner crossed",
+                                        {(se, te, "peg"): self.h}))
+                    # The vertex enters the corner itself: the corner's two top edges
+                    # now touch the two other peg edges at the vertex, the side edge
+                    # on one top edge and the other bottom edge on the other (issue 4
+                    # item 1; the edge-edge pair that a vertex-corner contact resolves
+                    # into once the vertex is below the rim).
+                    other = next(b.name for b in E.bottom_edges_at(v) if b.name != pe)
+                    s_in = self._from_vertex(other, v)
+                    for te, te2 in (tes, tes[::-1]):
+                        options.append((canonical(rest + ((se, te), (other, te2))),
+                                        "peg corner crossed",
+                                        {(se, te, "peg"): self.h, (other, te2, "peg"): s_in}))
                 if rest:
                     options.append((canonical(rest), "rim cleared", {}))
                 for tgt, kind, step in options:
@@ -483,6 +532,40 @@ class GraphBuilder:
                     out.append(Transition(contacts, tgt, kind, desc, xe, y, move,
                                           (k, bound, -1.0 if bound == el.lower[j] else 1.0)))
         return out
+
+    def _continue_to(self, cfg, x, k, bound) -> tuple[np.ndarray | None, float | None]:
+        """Follow the configuration from ``x`` to the pose with unknown ``k`` at ``bound``.
+
+        The single minimum-norm jump to the event can land on a pose the sliding
+        peg never reaches (past a rotation the contacts force on it: e.g. the
+        peg must straighten up before its far vertex can reach the rim).  This
+        continuation moves the event parameter to its bound in ``CONTINUATION``
+        equal steps, each a minimum-norm projection from the previous pose (small
+        steps: the min-norm path of the remaining freedom then stays near the
+        contact-parameter path of least motion), and accepts the event only if every
+        intermediate pose is valid for the configuration (no contact leaves its
+        element, no penetration).  The move is the path length in contact parameters.
+        """
+        xc = np.array(x, float)
+        v0 = xc[k]
+        move = 0.0
+        for n in range(1, CONTINUATION + 1):
+            xn = project(cfg, xc, {k: v0 + (bound - v0) * n / CONTINUATION})
+            if xn is None or valid_pose(cfg, xn):
+                return None, None
+            move += move_distance(cfg, xc, xn)
+            xc = xn
+        return xc, move
+
+    def _from_vertex(self, edge: str, vertex: str) -> tuple[str, float]:
+        """("seed", parameter value) a step ``h`` along peg edge ``edge`` from ``vertex``:
+        the witness search starts there (the value itself is not held)."""
+        from contacts.spatial_kinematics import element_frame
+
+        el = element_frame(edge, self.spec)
+        lo, hi = el.lower[0], el.upper[0]
+        at_lo = _element_end_cached(edge, float(lo), self.spec) == vertex
+        return ("seed", lo + self.h if at_lo else hi - self.h)
 
     def _released(self, tgt, src_cfg, xe, vertex) -> np.ndarray | None:
         if not self.allowed(tgt):
@@ -517,19 +600,54 @@ class GraphBuilder:
                 tcfg = model(tgt, self.spec)
             except (InputError, MechanicsError):
                 continue
-            y = project(tcfg, map_pose(cfg, x, tcfg))
-            if y is None or valid_pose(tcfg, y):
+            found = self._made_event(cfg, x, tcfg)
+            if found is None:
                 continue
-            # the event pose as a pose of the source configuration
-            xe = project(cfg, map_pose(tcfg, y, cfg))
-            if xe is None or valid_pose(cfg, xe):
-                continue
+            xe, y = found
             move = move_distance(cfg, x, xe)
             what = (f"{pair[0]} meets {pair[1]} "
                     f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
             out.append(Transition(contacts, tgt, "contact made", what, xe, y, move,
                                   new_contact=pair))
         return out
+
+    def _made_event(self, cfg, x, tcfg) -> tuple[np.ndarray, np.ndarray] | None:
+        """The nearest *non-degenerate* pose at which the new contact is made.
+
+        Candidates: the minimum-norm projection of the entry pose onto the target's
+        contact equations, and the same projection with one of the source's contact
+        parameters held at its entry value (the peg slides in the source
+        configuration with that parameter still; these are other points of the
+        target's solution set, reached by other sliding directions).  A candidate is
+        kept if it is valid for both configurations, non-degenerate (no edge-edge
+        contact within ``MIN_EDGE_ANGLE`` of parallel: a line contact) and does not put
+        a source contact parameter exactly at an element end (a simultaneous second
+        event, whose state is ambiguous).  Of the kept ones the smallest move wins.
+        """
+        y0 = map_pose(cfg, x, tcfg)
+        cands = [project(tcfg, y0)]
+        src_idx = {}
+        for i, side, j, k in param_index(cfg):
+            c = cfg.contacts[i]
+            src_idx[(c.peg.name, c.hole.name, side, j)] = k
+        for i, side, j, k in param_index(tcfg):
+            c = tcfg.contacts[i]
+            key = (c.peg.name, c.hole.name, side, j)
+            if key in src_idx:
+                cands.append(project(tcfg, y0, {k: x[src_idx[key]]}))
+        best = None
+        tol = 1e-6 * min(self.spec.lp - self.spec.l, self.spec.wp - self.spec.w)
+        for y in cands:
+            if y is None or valid_pose(tcfg, y) or _at_bound(tcfg, y, tol):
+                continue
+            # the event pose as a pose of the source configuration
+            xe = project(cfg, map_pose(tcfg, y, cfg))
+            if xe is None or valid_pose(cfg, xe) or _at_bound(cfg, xe, tol):
+                continue
+            move = move_distance(cfg, x, xe)
+            if best is None or move < best[0] - 1e-15:
+                best = (move, xe, y)
+        return None if best is None else (best[1], best[2])
 
     def _leave_and_break(self, contacts, cfg, x) -> list[Transition]:
         out = []
