@@ -2,7 +2,7 @@
 
 Re-evaluates every wrench of the report's strategy at states sampled densely
 along each path segment (:mod:`planner.certify` for planar reports,
-:mod:`planner.certify_spatial` for 3-D ones) and adds the verdict to the
+3-D reports are not certified yet) and adds the verdict to the
 report folder: ``certification.yaml`` and a ``certification`` section in
 report.yaml and report.md, each written atomically.
 """
@@ -31,9 +31,8 @@ def run(args) -> int:
     if rep.kind == "planar":
         result = check_planar(rep, args.samples)
     else:
-        from .certify_spatial import check_spatial
-
-        result = check_spatial(rep, args.samples)
+        raise InputError("kind", rep.kind, "dense certification is implemented for planar reports "
+                         "only in this version (3-D: use 'chamferless simulate')")
     md = certification_markdown(result, rep.spec)
     write_atomic(rep.path.with_name("certification.yaml"), dump_yaml(result))
     add_to_report(rep, "certification", result, "Dense quasi-static certification", md)

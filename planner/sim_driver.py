@@ -32,7 +32,7 @@ from .sim_settings import SimSettings
 @dataclass(frozen=True)
 class SwitchCondition:
     """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim) or
-    ``contacts`` (all the named contacts of :func:`contact_names` present)."""
+    ``contacts`` (all the named contacts of :func:`contact_name` present)."""
 
     kind: str  # "depth" | "contacts"
     depth: float | None = None
@@ -137,11 +137,11 @@ def contact_name(geom: Geometry, pt_peg: np.ndarray, pt_world: np.ndarray, hole_
     side face.  Hole: the rim corner (planar CL/CR), a wall, or a top surface.
     """
     hx, hy = geom.peg_half
-    tol = max(1e-3 * geom.clearance, 1e-7) + 5 * 1e-6
+    # Contact points lie within the penetration (a few um) of both surfaces.
+    tol = max(0.08 * geom.clearance, 2e-6)
     on_bottom = abs(pt_peg[2] + geom.L) < tol
     xs = "L" if pt_peg[0] < 0 else "R"
     at_x = abs(abs(pt_peg[0]) - hx) < tol
-    wall = hole_geom.split("_")[-1]
     rim = abs(pt_world[2]) < tol
     if geom.kind == "planar":
         peg = f"V{xs}" if (on_bottom and at_x) else ("FB" if on_bottom else f"F{xs}")
@@ -155,19 +155,31 @@ def contact_name(geom: Geometry, pt_peg: np.ndarray, pt_world: np.ndarray, hole_
         else:
             hole = f"W{side}"
         return f"{peg}-{hole}"
+    # Spatial: the element names of contacts.elements, "<peg element>/<hole element>".
     at_y = abs(abs(pt_peg[1]) - hy) < tol
-    ys = "-" if pt_peg[1] < 0 else "+"
-    xs3 = "-" if pt_peg[0] < 0 else "+"
-    if on_bottom and at_x and at_y:
-        peg = f"V{xs3}{ys}"
-    elif on_bottom:
-        peg = "FB"
-    elif at_x and at_y:
-        peg = f"SE{xs3}{ys}"
+    sx = "-" if pt_peg[0] < 0 else "+"
+    sy = "-" if pt_peg[1] < 0 else "+"
+    if on_bottom:
+        peg = f"V{sx}{sy}" if (at_x and at_y) else (f"BEy{sy}" if at_y else (f"BEx{sx}" if at_x else "Fb"))
     else:
-        peg = f"S{'x' if at_x else 'y'}{xs3 if at_x else ys}"
-    hole = ("T" if rim else "W") + wall
-    return f"{peg}-{hole}"
+        peg = f"SE{sx}{sy}" if (at_x and at_y) else (f"Fx{sx}" if at_x else f"Fy{sy}")
+    lp, wp = geom.opening
+    x, y = pt_world[0], pt_world[1]
+    ex = "0" if abs(x) < tol else ("l" if abs(x - lp) < tol else None)
+    ey = "0" if abs(y) < tol else ("w" if abs(y - wp) < tol else None)
+    if hole_geom == "base":
+        hole = "B"
+    elif rim and ex and ey:
+        hole = f"C{ex}{ey}"
+    elif rim and ey and 0 <= x <= lp:
+        hole = f"TEy{ey}"
+    elif rim and ex and 0 <= y <= wp:
+        hole = f"TEx{ex}"
+    elif rim:
+        hole = "T"
+    else:
+        hole = f"Sx{ex}" if ex else (f"Sy{ey}" if ey else "S")
+    return f"{peg}/{hole}"
 
 
 class Driver:

@@ -79,7 +79,7 @@ def load_report(arg: str) -> PlanReport:
     spec = spec_from_dict(_get(data, "spec"), name=str(data["spec"].get("name", "")))
     kind = spec.kind
     strategy = _get(data, "strategy")
-    if not strategy.get("exists"):
+    if not strategy.get("exists", bool(strategy.get("steps"))):
         raise InputError("strategy.exists", strategy.get("exists"),
                          "the report has no strategy to test (the planner found none)")
     steps = []
