@@ -169,7 +169,7 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
     ax.set_xlabel("α (rad)")
     ax.set_ylabel("β (rad)")
     ax.set_title(f"step {k + 1}: breaking-contact regions (cf. Fig. 3.28)", fontsize=9)
-    ax.legend(handles=handles, fontsize=6.5, loc="best", framealpha=0.6)
+    ax.legend(handles=handles, fontsize=6, loc="best", framealpha=0.5)
     j = int(np.argmin(np.abs(B[0, :] - w.beta)))
     a = A[:, j]
     for m, name in enumerate(MOMENTS):
@@ -194,13 +194,14 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
         ax.set_xlim(-math.pi / 2, math.pi / 2)
         ax.set_xlabel("α (rad)")
         ax.set_ylabel(f"{name}/F ({spec.units})")
-        ax.set_title(f"{name}/F at β = {B[0, j]:.3f} (cf. Fig. 3.29): solid upper, dashed "
-                     "lower; ±cap = one-sided", fontsize=8)
+        ax.set_title(f"{name}/F vs α at β = {B[0, j]:.3f} (cf. Fig. 3.29)", fontsize=9)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=6.5, loc="lower left")
     fig.suptitle(f"Strategy step {k + 1}, states {step.first}..{step.last}: α = {w.alpha:.3f}, "
                  f"β = {w.beta:.3f} rad, M/F = ({w.moments[0]:.3f}, {w.moments[1]:.3f}, "
-                 f"{w.moments[2]:.3f}) {spec.units}, margin {w.margin:.3g}", fontsize=10)
+                 f"{w.moments[2]:.3f}) {spec.units}, margin {w.margin:.3g}\n"
+                 "M/F panels: solid = upper surface, dashed = lower surface (a one-sided bound "
+                 "at the ±cap is not drawn), shaded = common interval", fontsize=10)
     fig.tight_layout()
     return _save(fig, out / f"strategy_step{k + 1}.png")
 
