@@ -228,8 +228,8 @@ class Driver:
         nlost = max(1, round(s.lost_time / record_dt))
         trace = Trace()
         k_step = 0
-        f = np.array(steps[0].force) * F
-        tau = np.array(steps[0].moment) * F
+        # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
+        Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
         hist_p: list[np.ndarray] = []
         hist_R: list[np.ndarray] = []
         no_contact = 0
@@ -241,10 +241,9 @@ class Driver:
         ls = g.length_scale
         for n in range(1, nmax + 1):
             mj.mj_step1(m, d)
-            Rm = xmat[body].reshape(3, 3)
-            ramp = min(1.0, d.time / s.ramp)
-            xfrc[body, :3] = ramp * (Rm @ f)
-            xfrc[body, 3:] = ramp * (Rm @ tau)
+            ramp = d.time / s.ramp
+            w = xmat[body].reshape(3, 3) @ (Wp * ramp if ramp < 1.0 else Wp)
+            xfrc[body] = w.T.ravel()
             mj.mj_step2(m, d)
             if n % every:
                 continue
@@ -266,13 +265,11 @@ class Driver:
                 cts = peg_contacts(m, d, g, body, self.peg_geom)
                 if cond.met(dep, {c.name for c in cts}):
                     k_step += 1
-                    f = np.array(steps[k_step].force) * F
-                    tau = np.array(steps[k_step].moment) * F
+                    Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
-                has = any(d.contact[i].geom1 == self.peg_geom or d.contact[i].geom2 == self.peg_geom
-                          for i in range(d.ncon))
+                has = d.ncon > 0  # the hole's geoms are all static: every contact is the peg's
                 no_contact = 0 if has else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"
