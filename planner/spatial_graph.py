@@ -174,6 +174,75 @@ def map_pose(src: Configuration3D, x: np.ndarray, dst: Configuration3D,
     return y
 
 
+class _Fast:
+    """Vectorised residual and Jacobian of a configuration's contact equations.
+
+    The same equations as :meth:`Configuration3D.residual` / ``jacobian``
+    (``C (q0 + G t) + R0 - (p0 + E s) = 0`` per contact), assembled with array
+    operations instead of a loop over contacts; the search evaluates them tens of
+    thousands of times.  ``tests/test_splan_route.py`` checks that both agree.
+    """
+
+    def __init__(self, cfg: Configuration3D):
+        n, m = len(cfg.contacts), len(cfg.unknowns) - 6
+        self.n, self.m = n, m
+        self.hp0 = np.array([c.hole.p0 for c in cfg.contacts])
+        self.pp0 = np.array([c.peg.p0 for c in cfg.contacts])
+        self.HE = np.zeros((n, 3, m))
+        self.PE = np.zeros((n, 3, m))
+        k = 0
+        for i, c in enumerate(cfg.contacts):
+            self.PE[i, :, k:k + c.peg.dim] = c.peg.E
+            k += c.peg.dim
+            self.HE[i, :, k:k + c.hole.dim] = c.hole.E
+            k += c.hole.dim
+        self.eye = np.tile(np.eye(3), (n, 1))
+
+    def both(self, x, jac: bool = True):
+        cx, sx = math.cos(x[0]), math.sin(x[0])
+        cy, sy = math.cos(x[1]), math.sin(x[1])
+        cz, sz = math.cos(x[2]), math.sin(x[2])
+        # C = ROT(z) ROT(y) ROT(x) (3.41) and its exact partials
+        C = np.array([[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+                      [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+                      [-sy, cy * sx, cy * cx]])
+        p = x[6:]
+        q = self.hp0 + self.HE @ p
+        r = (q @ C.T + x[3:6] - self.pp0 - self.PE @ p).ravel()
+        if not jac:
+            return r, None
+        dCx = np.array([[0.0, cz * sy * cx + sz * sx, -cz * sy * sx + sz * cx],
+                        [0.0, sz * sy * cx - cz * sx, -sz * sy * sx - cz * cx],
+                        [0.0, cy * cx, -cy * sx]])
+        dCy = np.array([[-cz * sy, cz * cy * sx, cz * cy * cx],
+                        [-sz * sy, sz * cy * sx, sz * cy * cx],
+                        [-cy, -sy * sx, -sy * cx]])
+        dCz = np.array([[-sz * cy, -sz * sy * sx - cz * cx, -sz * sy * cx + cz * sx],
+                        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+                        [0.0, 0.0, 0.0]])
+        J = np.empty((3 * self.n, 6 + self.m))
+        J[:, 0] = (q @ dCx.T).ravel()
+        J[:, 1] = (q @ dCy.T).ravel()
+        J[:, 2] = (q @ dCz.T).ravel()
+        J[:, 3:6] = self.eye
+        J[:, 6:] = (np.einsum("ab,nbm->nam", C, self.HE) - self.PE).reshape(3 * self.n, self.m)
+        return r, J
+
+    def residual(self, x):
+        return self.both(x, jac=False)[0]
+
+
+_FAST: dict[int, tuple[Configuration3D, _Fast]] = {}
+
+
+def fast(cfg: Configuration3D) -> _Fast:
+    hit = _FAST.get(id(cfg))
+    if hit is None or hit[0] is not cfg:
+        hit = (cfg, _Fast(cfg))
+        _FAST[id(cfg)] = hit
+    return hit[1]
+
+
 def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None = None,
             tol: float | None = None, max_iter: int = 40) -> np.ndarray | None:
     """Nearest solution of the contact equations to ``x0`` (minimum-norm Newton).
@@ -193,13 +262,14 @@ def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None
     wts = np.ones(len(x))
     wts[:3] = spec.L
     W = wts[free]
+    fk = fast(cfg)
     for _ in range(max_iter):
-        r = cfg.residual(x)
+        r, J = fk.both(x)
         if not np.all(np.isfinite(r)):
             return None
         if np.linalg.norm(r) < tol:
             return x
-        J = cfg.jacobian(x)[:, free] / W
+        J = J[:, free] / W
         # Minimum-norm step J^T (J J^T)^-1 r: the nearest point of the linearised set.
         try:
             dz = -J.T @ np.linalg.solve(J @ J.T, r)
@@ -212,7 +282,7 @@ def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None
         x[free] += dx
         if np.any(np.abs(x[:3]) > 1.2):
             return None
-    return x if np.linalg.norm(cfg.residual(x)) < tol * 100 else None
+    return x if np.linalg.norm(fk.residual(x)) < tol * 100 else None
 
 
 def contact_params(cfg: Configuration3D, x: np.ndarray) -> dict[str, float]:
@@ -262,10 +332,13 @@ def valid_pose(cfg: Configuration3D, x: np.ndarray) -> tuple[str, ...]:
     """:func:`check_validity` plus non-degeneracy: two edges in contact must cross
     (parallel edges would be a line contact, another configuration)."""
     viol = list(check_validity(cfg, x))
-    C = rpy_matrix(*x[:3])
+    C = None
     for c in cfg.contacts:
         if c.kind == "edge-edge":
-            s = np.linalg.norm(np.cross(c.peg.direction, C @ c.hole.direction))
+            if C is None:
+                C = rpy_matrix(*x[:3])
+            a, b = c.peg.direction, C @ c.hole.direction
+            s = math.sqrt(max(1.0 - float(a @ b) ** 2, 0.0))  # both unit vectors
             if s < MIN_EDGE_ANGLE or (MIN_EDGE_ANGLE == 0.0 and s == 0.0):
                 viol.append(f"{c.peg.name}/{c.hole.name}: edges parallel (line contact)")
     return tuple(viol)
@@ -289,10 +362,16 @@ def is_valid(cfg: Configuration3D, x: np.ndarray | None) -> tuple[str, ...] | No
     return check_validity(cfg, x)
 
 
+@lru_cache(maxsize=256)
+def element_frame(name: str, spec: SpatialSpec):
+    """:func:`contacts.spatial_kinematics.element_frame`, cached (geometry is per spec)."""
+    from contacts.spatial_kinematics import element_frame as ef
+
+    return ef(name, spec)
+
+
 def _gap(spec: SpatialSpec, x: np.ndarray, pair: tuple[str, str]) -> float:
     """Distance between two elements at a pose (segments/points/face planes), metres."""
-    from contacts.spatial_kinematics import element_frame
-
     C, r0 = rpy_matrix(*x[:3]), x[3:6]
     pe, he = element_frame(pair[0], spec), element_frame(pair[1], spec)
     if pe.kind == "vertex":  # vertex to the face's plane (hole frame)
@@ -336,8 +415,6 @@ class Transition:
 
 @lru_cache(maxsize=1024)
 def _element_end_cached(name: str, bound: float, spec) -> str | None:
-    from contacts.spatial_kinematics import element_frame
-
     el = element_frame(name, spec)
     p = el.point(np.array([bound]))
     geom = _geometry(spec)
@@ -467,10 +544,13 @@ class GraphBuilder:
                     continue  # side edge sliding down to its vertex: withdrawal
                 xe = project(cfg, x, {k: bound})
                 move = None
-                if xe is None or valid_pose(cfg, xe):
+                if (xe is None or valid_pose(cfg, xe)) and side == "peg":
+                    # a vertex reaching the rim: the peg may have to rotate first
                     xe, move = self._continue_to(cfg, x, k, bound)
                     if xe is None:
                         continue
+                elif xe is None or valid_pose(cfg, xe):
+                    continue
                 if move is None:
                     move = move_distance(cfg, x, xe)
                 rest = tuple(cc for cc in contacts if cc != (pe, he))
@@ -560,8 +640,6 @@ class GraphBuilder:
     def _from_vertex(self, edge: str, vertex: str) -> tuple[str, float]:
         """("seed", parameter value) a step ``h`` along peg edge ``edge`` from ``vertex``:
         the witness search starts there (the value itself is not held)."""
-        from contacts.spatial_kinematics import element_frame
-
         el = element_frame(edge, self.spec)
         lo, hi = el.lower[0], el.upper[0]
         at_lo = _element_end_cached(edge, float(lo), self.spec) == vertex
@@ -625,7 +703,7 @@ class GraphBuilder:
         event, whose state is ambiguous).  Of the kept ones the smallest move wins.
         """
         y0 = map_pose(cfg, x, tcfg)
-        cands = [project(tcfg, y0)]
+        cands: list = [None]
         src_idx = {}
         for i, side, j, k in param_index(cfg):
             c = cfg.contacts[i]
@@ -634,10 +712,13 @@ class GraphBuilder:
             c = tcfg.contacts[i]
             key = (c.peg.name, c.hole.name, side, j)
             if key in src_idx:
-                cands.append(project(tcfg, y0, {k: x[src_idx[key]]}))
+                cands.append({k: x[src_idx[key]]})
         best = None
         tol = 1e-6 * min(self.spec.lp - self.spec.l, self.spec.wp - self.spec.w)
-        for y in cands:
+        for n_c, y in enumerate(cands):
+            if n_c == 1 and best is not None:
+                break  # the plain projection is non-degenerate: it is the nearest
+            y = project(tcfg, y0, y)
             if y is None or valid_pose(tcfg, y) or _at_bound(tcfg, y, tol):
                 continue
             # the event pose as a pose of the source configuration
