@@ -49,6 +49,7 @@ class PlanResult:
     paths: list[PathResult]
     chosen: PathResult | None
     corner_crossing: dict
+    refinement: dict | None = None
 
 
 def _transitions(graph, path):
@@ -67,8 +68,18 @@ def corner_crossing_analysis(spec: PlanarSpec, cap: float) -> dict:
             "alpha_limits": both.alpha_extent(), "area": both.area()}
 
 
-def plan_planar(spec: PlanarSpec, progress=None) -> PlanResult:
+def plan_planar(spec: PlanarSpec, progress=None, refinement: dict | None = None) -> PlanResult:
+    """Plan the planar insertion.
+
+    ``refinement`` (from ``chamferless plan --refine-from``) may carry
+    ``extra_states``: a list of ``{"configuration": label, "tilt": rad}`` that
+    are added to the discretisation of the paths containing that configuration,
+    so that a state where a simulated trial failed is checked explicitly.
+    """
     opts = PlannerOptions.from_spec(spec)
+    extra: dict[str, list[float]] = {}
+    for item in (refinement or {}).get("extra_states", []):
+        extra.setdefault(str(item["configuration"]), []).append(float(item["tilt"]))
     graph = build_graph(opts.costs)
     start = START
     paths = candidate_paths(graph, start, opts.k_paths)
@@ -76,7 +87,7 @@ def plan_planar(spec: PlanarSpec, progress=None) -> PlanResult:
     for rank, path in enumerate(paths, 1):
         if progress:
             progress(rank, len(paths), "->".join(path))
-        states = path_states(path, spec, opts)
+        states = path_states(path, spec, opts, extra)
         region = Region.of([s.constraints for s in states], opts.mf_cap)
         if region.is_empty():
             wrench, reasons = None, empty_reasons(states, opts.mf_cap)
@@ -90,7 +101,7 @@ def plan_planar(spec: PlanarSpec, progress=None) -> PlanResult:
     edges = [{"from": a, "to": b, "kind": d["kind"], "cost": d["cost"]}
              for a, b, d in sorted(graph.edges(data=True), key=lambda e: (e[0], e[1]))]
     return PlanResult(spec, opts, edges, results, chosen,
-                      corner_crossing_analysis(spec, opts.mf_cap))
+                      corner_crossing_analysis(spec, opts.mf_cap), refinement)
 
 
 def describe_configuration(label: str) -> dict:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from contacts.planar_statics import LinearConstraint, Region
+from contacts.planar_statics import LinearConstraint, Region, hold_cone
 
 from . import __version__
 from .planar_plan import PathResult, PlanResult, describe_configuration, goal_tilt_of, path_margins
@@ -174,13 +174,50 @@ def build_report(res: PlanResult, figures: list[str]) -> dict:
             },
             "inside_every_state": bool(all(bool(es.region.contains(w.alpha, w.m))
                                            for es in chosen.states)),
+            "static_hold_check": hold_summary(chosen, res.spec),
         }
     if "passive" in sp.extra:
         from .planar_passive import passive_summary
 
         report["passive_mechanism"] = passive_summary(sp, cc)
+    if res.refinement:
+        report["refined_from"] = {
+            "source": str(res.refinement.get("source", "")),
+            "extra_states": [{"configuration": str(e["configuration"]), "tilt": _r(float(e["tilt"]))}
+                             for e in res.refinement.get("extra_states", [])],
+        }
     report["figures"] = figures
     return report
+
+
+def hold_summary(chosen: PathResult, spec) -> dict:
+    """The stricter test, reported beside the thesis's: can the contacts *hold* the
+    chosen wrench with every force inside its friction cone (so the peg may stick)?
+
+    Exact (the hold cone of :func:`contacts.planar_statics.hold_cone`, internal
+    forces allowed).  Where the cones of the two contacts overlap the contacts can
+    hold *every* wrench: the wedging geometry of §2.2.2, which the thesis's model
+    assumes away.
+    """
+    w = chosen.wrench
+    can_stick, wedging = [], []
+    for es in chosen.states:
+        cone = hold_cone(es.state, spec.mu)
+        tag = f"{es.state.label}@{es.state.tilt:.6g}"
+        if not cone.holds_nothing and all(e.cm == 0 and e.a == 0 and e.b < 0 for e in cone.escapes):
+            wedging.append(tag)
+        if bool(cone.holds(w.alpha, w.m)):
+            can_stick.append(tag)
+    return {
+        "test": "exact friction-cone hold test at the chosen wrench (internal forces allowed)",
+        "states": len(chosen.states),
+        "states_where_the_peg_can_stick": len(can_stick),
+        "states_where_any_wrench_can_be_held": len(wedging),
+        "first_states_that_can_stick": can_stick[:5],
+        "meaning": "the thesis's delta test is necessary for sliding, not sufficient; where the "
+                   "contacts can hold the wrench a rigid peg may stick (jam or wedge) instead of "
+                   "sliding; chamferless simulate/check measure what happens",
+    }
 
 
 def _fmt_interval(iv):
@@ -216,6 +253,16 @@ def build_markdown(report: dict) -> str:
                  f"(checked: {st['inside_every_state']}). Its clearance from the nearest boundary is "
                  f"{mg['as_alpha']:.4g} rad in α, or equivalently {mg['as_m_over_f']:.4g} {u} in M/F "
                  f"({report['options']['margin_scale']}).")
+        hs = st["static_hold_check"]
+        L.append(f"**Stricter check (reported, not used to choose):** with any contact forces "
+                 f"inside their friction cones, the contacts could *hold* this wrench at "
+                 f"{hs['states_where_the_peg_can_stick']} of the {hs['states']} states, so a rigid "
+                 f"peg may stick there instead of sliding. At "
+                 f"{hs['states_where_any_wrench_can_be_held']} states the two friction cones overlap "
+                 "and *any* wrench can be held (the wedging geometry of thesis §2.2.2, which its "
+                 "model assumes away). The thesis's δ test is necessary for sliding, not "
+                 "sufficient; use `chamferless check` and `chamferless simulate` on this report to "
+                 "see what happens.")
         if mg["cap_binding"]:
             cap = report["options"]["m_over_f_cap"]
             L.append(f"The margin is limited by the stated cap |M/F| ≤ {cap} {u}.")

@@ -189,8 +189,15 @@ def one_point_states(label: str, spec: PlanarSpec, tilts: list[float]) -> list[P
     return out
 
 
-def path_states(path: list[str], spec: PlanarSpec, opts: PlannerOptions) -> list[EvaluatedState]:
-    """Discretise every configuration of a path into evaluated states."""
+def path_states(path: list[str], spec: PlanarSpec, opts: PlannerOptions,
+                extra_tilts: dict[str, list[float]] | None = None) -> list[EvaluatedState]:
+    """Discretise every configuration of a path into evaluated states.
+
+    ``extra_tilts`` maps a two-point configuration to tilts that must be states
+    too (e.g. where a simulated trial failed, ``--refine-from``); those inside
+    the configuration's stretch of the path are merged in tilt order.
+    """
+    extra_tilts = extra_tilts or {}
     tc = corner_crossing_tilt(spec)
     t_goal = goal_tilt(spec, opts.goal_depth)
     t0 = opts.initial_tilt
@@ -205,6 +212,12 @@ def path_states(path: list[str], spec: PlanarSpec, opts: PlannerOptions) -> list
         else:
             seq = one_point_states(label, spec, [t0, 0.5 * (t0 + tc), tc] if base in "1247"
                                    else [tc, 0.5 * (tc + t_goal), t_goal])
+        if base in ("3", "5") and extra_tilts.get(label):
+            lo, hi = sorted((seq[0].tilt, seq[-1].tilt))
+            have = {s.tilt for s in seq}
+            add = [planar_state(label, t, spec) for t in extra_tilts[label]
+                   if lo < t < hi and t not in have]
+            seq = sorted(seq + add, key=lambda s: s.tilt, reverse=True)  # tilt falls along the path
         for j, st in enumerate(seq):
             if i == 0 and j == 0:
                 role = "start"

@@ -118,3 +118,33 @@ def test_console_script_no_traceback(tmp_path):
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and r.stderr.count("\n") == 1
     assert r.stderr.startswith("chamferless: error: hole.width:")
+
+
+def test_refinement_adds_states_and_is_reported():
+    from planner.planar_plan import plan_planar
+    from planner.planar_report import build_report
+
+    spec = load_spec(ROOT / "configs/planar-thesis.yaml")
+    extra = [{"configuration": "3", "tilt": 0.123456}, {"configuration": "5", "tilt": 0.0654321}]
+    res = plan_planar(spec, refinement={"source": "x/report.yaml", "extra_states": extra})
+    tilts = {(es.state.label, round(es.state.tilt, 7)) for es in res.chosen.states}
+    assert ("3", 0.123456) in tilts and ("5", 0.0654321) in tilts
+    order = [es.state.tilt for es in res.chosen.states if es.state.label == "3"]
+    assert order == sorted(order, reverse=True)
+    rep = build_report(res, [])
+    assert rep["refined_from"]["extra_states"][0] == {"configuration": "3", "tilt": 0.123456}
+
+
+def test_report_states_the_stricter_hold_check(thesis_run):
+    from contacts.planar_statics import hold_cone
+
+    rep = yaml.safe_load((thesis_run / "report.yaml").read_text())
+    spec = spec_from_dict(rep["spec"])
+    hs = rep["strategy"]["static_hold_check"]
+    w = rep["strategy"]["steps"][0]["wrench"]
+    n = 0
+    for s in rep["chosen_path"]["state_list"]:
+        lo, hi = tilt_range(s["configuration"], spec)
+        st = planar_state(s["configuration"], min(max(s["tilt"], lo), hi), spec)
+        n += bool(hold_cone(st, spec.mu).holds(w["alpha"], w["m_over_f"] * spec.scale))
+    assert hs["states_where_the_peg_can_stick"] == n

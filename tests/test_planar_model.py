@@ -162,3 +162,31 @@ def test_simplified_region_is_the_same_set(t3, t5, mu, pts):
     m = np.array([p[1] for p in pts])
     np.testing.assert_array_equal(full.contains(a, m), simple.contains(a, m))
     assert simple.area() == pytest.approx(full.area(), rel=1e-12, abs=1e-15)
+
+
+@settings(max_examples=25, deadline=None)
+@given(label=st.sampled_from(["3", "5", "3'", "5'", "2", "6"]), frac=st.floats(0.02, 0.98),
+       mu=st.floats(0.1, 1.2), a=st.floats(-1.5, 1.5), m=st.floats(-0.15, 0.15))
+def test_hold_cone_closed_form_matches_lp(label, frac, mu, a, m):
+    """The closed-form hold cone against the unbounded friction-cone LP (HiGHS)."""
+    from contacts.planar_statics import hold_cone
+
+    sp = SP.replace(mu=mu)
+    lo, hi = tilt_range(label, sp)
+    t = max(lo + (hi - lo) * frac, 1e-3)
+    s = planar_state(label, t, sp)
+    lp = static_hold(s.contacts, mu, a, m, force_bound=None)
+    if lp["slack"] is not None and abs(lp["slack"]) < 1e-9:
+        return  # on the boundary: either answer is right to rounding
+    assert bool(hold_cone(s, mu).holds(a, m)) == lp["holds"]
+
+
+def test_wedging_geometry_holds_everything():
+    """Configuration 5 near θc at μ = 0.9: the contact height l < μ d, the friction
+    cones overlap (Fig. 2.5) and every wrench can be held; deep in the hole it cannot."""
+    from contacts.planar_statics import hold_cone
+
+    shallow = hold_cone(planar_state("5", 0.05, SP), SP.mu)
+    assert bool(np.all(shallow.holds(np.linspace(-1.4, 1.4, 9), np.linspace(-0.1, 0.1, 9))))
+    deep = hold_cone(planar_state("5", 0.004, SP), SP.mu)
+    assert not bool(np.all(deep.holds(np.linspace(-1.4, 1.4, 9), np.linspace(-0.1, 0.1, 9))))
