@@ -2,7 +2,7 @@
 
 Re-evaluates every wrench of the report's strategy at states sampled densely
 along each path segment (:mod:`planner.certify` for planar reports,
-3-D reports are not certified yet) and adds the verdict to the
+:mod:`planner.certify_spatial` for 3-D reports) and adds the verdict to the
 report folder: ``certification.yaml`` and a ``certification`` section in
 report.yaml and report.md, each written atomically.
 """
@@ -17,23 +17,25 @@ from .output import dump_yaml
 def register(sub) -> None:
     p = sub.add_parser("check", help="densely certify a report's strategy (quasi-static)")
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
-    p.add_argument("--samples", type=int, default=400,
-                   help="states per path segment (default 400)")
+    p.add_argument("--samples", type=int, default=None,
+                   help="states per path segment (default 400 planar, 100 3-D)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from .sim_io import add_to_report, load_report, write_atomic
 
-    if not 10 <= args.samples <= 100000:
+    if args.samples is not None and not 10 <= args.samples <= 100000:
         raise InputError("--samples", args.samples, "must be an integer in 10..100000")
     rep = load_report(args.report)
     if rep.kind == "planar":
-        result = check_planar(rep, args.samples)
+        result = check_planar(rep, args.samples or 400)
+        md = certification_markdown(result, rep.spec)
     else:
-        raise InputError("kind", rep.kind, "dense certification is implemented for planar reports "
-                         "only in this version (3-D: use 'chamferless simulate')")
-    md = certification_markdown(result, rep.spec)
+        from .certify_spatial import certify_spatial
+
+        result = certify_spatial(rep.spec, rep.data, args.samples or 100)
+        md = spatial_markdown(result)
     write_atomic(rep.path.with_name("certification.yaml"), dump_yaml(result))
     add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
     print(f"verdict: {result['verdict']}")
@@ -41,7 +43,9 @@ def run(args) -> int:
         ff = seg["first_failure"]
         what = "certified" if ff is None else \
             f"first failure at {ff['state']} ({', '.join(ff['failed'])})"
-        print(f"  {seg['configuration']}: {seg['states_checked']} states, {what}")
+        where = seg["configuration"] + (f" (states {seg['states'][0]}-{seg['states'][1]})"
+                                        if "states" in seg else "")
+        print(f"  {where}: {seg['states_checked']} states, {what}")
     print(f"written to {rep.path.with_name('certification.yaml')} and the report")
     return 0
 
@@ -80,4 +84,26 @@ def certification_markdown(result: dict, spec) -> str:
         lines.append(f"| {s['configuration']} | {s['states_checked']} | {s['certified']} | "
                      + ("—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}")
                      + f" | {f('contact')} | {f('no_hold')} | {f('sliding')} | {f('delta')} |")
+    return "\n".join(lines) + "\n"
+
+
+def spatial_markdown(result: dict) -> str:
+    lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
+             "| segment (states) | step | samples | certified | first failure | min contact | "
+             "min no_hold | min sliding | min delta (thesis) | max mode angle (rad) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for s in result["segments"]:
+        ff = s["first_failure"]
+        mg = s["margins"]
+
+        def f(k, key="min", mg=mg):
+            v = mg[k][key]
+            return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+
+        fail = "—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}"
+        lines.append(f"| {s['configuration']} ({s['states'][0]}-{s['states'][1]}) | {s['step']} | "
+                     f"{s['states_checked']} | {s['certified']} | {fail} | {f('contact')} | "
+                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {f('mode_angle', 'max')} |")
+    lines += ["", "Sample `i+s`: fraction s of the way from planner state i to the next state "
+              "of the same configuration."]
     return "\n".join(lines) + "\n"
