@@ -149,9 +149,6 @@ def test_cli_plans_square_and_loose_and_rejects_planar_options(tmp_path):
     assert not (tmp_path / "p").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (docs/planner.md): with parallel edge "
-                   "contacts rejected, the square peg's last move (V++ reaching TEyw) is not "
-                   "reached by the minimum-norm continuation; no route into the hole is found")
 def test_cli_plans_square_peg(tmp_path):
     import subprocess
     exe = str(ROOT / ".venv" / "bin" / "chamferless")

@@ -124,3 +124,37 @@ def test_thesis_case_sets_on_the_chosen_path(thesis):
         (("SE--", "C00"), ("SE-+", "TEx0"), ("V++", "Syw")))]
     pos = [ids.index(node_id(c)) for c in cases]
     assert pos == sorted(pos)
+
+
+def test_square_peg_route_slides_validly_into_the_hole():
+    """configs/square-peg.yaml (no code specific to it): a path reaches the goal, and each
+    bound event's pose is reached by a valid sliding path from the entry pose -- re-followed
+    here at twice the planner's resolution, every pose checked by the mechanics."""
+    from planner.spatial_graph import GraphBuilder, project, valid_pose
+    from planner.spatial_heuristics import DEFAULT_WEIGHTS
+    from planner.spatial_plan import start_state
+    from planner.spatial_search import k_best_paths
+
+    spec = load_spec(ROOT / "configs" / "square-peg.yaml")
+    start, x0 = start_state(spec)
+    res = k_best_paths(GraphBuilder(spec), start, x0, 1, DEFAULT_WEIGHTS)
+    assert res.paths, "no route into the hole for the square peg"
+    p = res.paths[0]
+    assert all(z < 0 for z in bottom_vertex_heights(spec, p.transitions[-1].target_x).values())
+    # the last move (V++ reaching TEyw) needs the event-set continuation (two unknowns)
+    assert any(len(t.extra.get("continuation", ())) == 2 for t in p.transitions)
+    x = p.start_x
+    for t in p.transitions:
+        cfg = model(t.source, spec)
+        if t.bound is not None:
+            k, bound, _ = t.bound
+            assert abs(t.event_x[k] - bound) < 1e-9 * spec.l
+            # the continuation the planner followed (unknowns moved linearly), if any
+            held = t.extra.get("continuation", ())
+            xc = x.copy()
+            for n in range(1, 41 if held else 1):
+                f = n / 40
+                xc = project(cfg, xc, {kk: x[kk] + (t.event_x[kk] - x[kk]) * f for kk in held})
+                assert xc is not None and valid_pose(cfg, xc) == (), (node_id(t.source), n)
+        assert check_validity(model(t.target, spec), t.target_x) == ()
+        x = t.target_x
