@@ -7,10 +7,23 @@ wrenches (alpha, M/F) map to ``f = (sin alpha, 0, -cos alpha)`` and a torque
 ``-M/F`` about the body y axis (a CCW moment in the x'-y' plane is a
 rotation about world -y, see :mod:`planner.sim_geometry`).
 
-Every step the wrench is rotated into world coordinates with the pose that
-``mj_step1`` has just computed and written to ``xfrc_applied`` before
-``mj_step2`` integrates, so it follows the peg exactly.  The load is ramped
-in linearly over ``settings.ramp``.
+Two equivalent ways of applying it, both evaluated at the pose of the step
+being integrated, so the wrench follows the peg exactly:
+
+* ``per_step=True`` (reference): every step the wrench is rotated into world
+  coordinates with the pose that ``mj_step1`` has just computed and written
+  to ``xfrc_applied`` before ``mj_step2`` integrates (one Python round trip
+  per step);
+* default: a MuJoCo ``general`` actuator with a *site* transmission at the
+  force point whose ``gear`` is the 6-D wrench in the site (= peg) frame;
+  MuJoCo maps it to joint forces through the site Jacobian inside every
+  step's forward pass, the same computation as the rotated ``xfrc_applied``
+  (the suite compares the two trajectories).  ``ctrl`` carries the load
+  ramp.  Between the 1 ms records the model is advanced with
+  ``mj_step(nstep)``, without Python callbacks.
+
+The load is ramped in linearly over ``settings.ramp`` (updated every step
+during the ramp in both modes).
 
 A multi-step strategy switches on a *state* condition, never on time: a
 step ends when its ``until`` condition holds (depth reached, or a named set
@@ -197,6 +210,7 @@ class Driver:
         self.data = mujoco.MjData(self.model)
         self.body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "peg")
         self.peg_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "peg")
+        self.act = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "wrench")
 
     def set_pose(self, p: np.ndarray, R: np.ndarray) -> None:
         mj, d = self.mj, self.data
@@ -211,25 +225,35 @@ class Driver:
         mj.mj_forward(self.model, d)
 
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
-            check_penetration: bool = True, certify=None) -> RunResult:
+            check_penetration: bool = True, certify=None, per_step: bool = False,
+            penetration_every: int = 5, switch_every: int = 2) -> RunResult:
         """Integrate until inserted, jammed, contact lost or timeout.
 
         ``certify(contacts, step)`` is called when the peg has stopped moving
         (``stall_time`` below ``stall_speed``); when it returns True the run
         ends as "jammed", otherwise it goes on.  Without it a stop ends the run
-        as "stalled".
+        as "stalled".  Every ``record_dt`` the depth is recorded and the
+        outcome tests run; the solver-independent penetration check runs every
+        ``penetration_every`` records, a step's switch condition every
+        ``switch_every`` records.
         """
         mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
         body = self.body
         F = s.force
         every = max(1, round(record_dt / s.dt))
         nmax = int(round(s.timeout / s.dt))
+        nramp = int(math.ceil(s.ramp / s.dt))
         nstall = max(1, round(s.stall_time / record_dt))
         nlost = max(1, round(s.lost_time / record_dt))
+        still = s.stall_speed * s.stall_time
         trace = Trace()
         k_step = 0
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
         Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
+        gear = m.actuator_gear[self.act]
+        gear[:] = 0.0 if per_step else np.concatenate([steps[0].force, steps[0].moment]) * F
+        ctrl = d.ctrl
+        ctrl[self.act] = 0.0
         hist_p: list[np.ndarray] = []
         hist_R: list[np.ndarray] = []
         no_contact = 0
@@ -237,35 +261,52 @@ class Driver:
         status = "timeout"
         xfrc = d.xfrc_applied
         xmat = d.xmat
+        xpos = d.xpos
         n = 0
+        nrec = 0
         ls = g.length_scale
-        for n in range(1, nmax + 1):
-            mj.mj_step1(m, d)
-            ramp = d.time / s.ramp
-            w = xmat[body].reshape(3, 3) @ (Wp * ramp if ramp < 1.0 else Wp)
-            xfrc[body] = w.T.ravel()
-            mj.mj_step2(m, d)
+        loc = bottom_corners(g)
+        while n < nmax:
+            if per_step:
+                mj.mj_step1(m, d)
+                ramp = d.time / s.ramp
+                w = xmat[body].reshape(3, 3) @ (Wp * ramp if ramp < 1.0 else Wp)
+                xfrc[body] = w.T.ravel()
+                mj.mj_step2(m, d)
+                n += 1
+            elif n < nramp:
+                ctrl[self.act] = min(1.0, d.time / s.ramp)
+                mj.mj_step(m, d)
+                n += 1
+            else:
+                ctrl[self.act] = 1.0
+                k = min(every - n % every, nmax - n)
+                mj.mj_step(m, d, k)
+                n += k
             if n % every:
                 continue
-            p, R = peg_pose(m, d, body)
-            dep = depth(g, p, R)
+            nrec += 1
+            p = xpos[body].copy()
+            R = xmat[body].reshape(3, 3).copy()
+            dep = float(-(p[2] + loc @ R[2]).max())
             trace.t.append(float(d.time))
             trace.depth.append(dep)
             trace.step.append(k_step)
-            if check_penetration and len(trace.t) % 5 == 0:
+            if check_penetration and nrec % penetration_every == 0:
                 from .sim_geometry import penetration
 
                 max_pen = max(max_pen, penetration(g, p, R))
             if dep >= goal_depth:
                 status = "inserted"
                 break
-            cts = None
             cond = steps[k_step].until
-            if cond is not None and k_step + 1 < len(steps):
+            if cond is not None and k_step + 1 < len(steps) and nrec % switch_every == 0:
                 cts = peg_contacts(m, d, g, body, self.peg_geom)
                 if cond.met(dep, {c.name for c in cts}):
                     k_step += 1
                     Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
+                    if not per_step:
+                        gear[:] = np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
@@ -281,7 +322,7 @@ class Driver:
                     hist_R.pop(0)
                     moved = np.linalg.norm(hist_p[-1] - hist_p[0])
                     turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * ls
-                    if max(moved, turned) < s.stall_speed * s.stall_time:
+                    if max(moved, turned) < still:
                         if certify is None:
                             status = "stalled"
                             break
@@ -294,3 +335,9 @@ class Driver:
         p, R = peg_pose(m, d, body)
         return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
                          peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
+
+
+def bottom_corners(geom: Geometry) -> np.ndarray:
+    """The peg's four bottom corners in the peg frame (4 x 3)."""
+    hx, hy = geom.peg_half
+    return np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])

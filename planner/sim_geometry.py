@@ -43,8 +43,42 @@ def sat_depth(va: np.ndarray, axes_a: np.ndarray, vb: np.ndarray, axes_b: np.nda
     return float(max(0.0, overlap.min()))
 
 
+_BOXES: dict = {}
+
+
+def _hole_boxes(geom: Geometry) -> tuple[np.ndarray, np.ndarray]:
+    """Centres and half sizes (k x 3) of the hole's boxes, cached per geometry."""
+    if geom not in _BOXES:
+        boxes = geom.hole_boxes()
+        _BOXES[geom] = (np.array([c for _, c, _ in boxes]), np.array([h for _, _, h in boxes]))
+    return _BOXES[geom]
+
+
 def penetration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:
-    """Largest penetration depth (m) of the peg into any solid of the hole."""
+    """Largest penetration depth (m) of the peg into any solid of the hole.
+
+    The separating-axis test of :func:`sat_depth` for all hole boxes at once,
+    with every box's projection onto an axis ``a`` written in closed form
+    (centre ``c . a``, half-width ``sum_k h_k |a . e_k|``) instead of from
+    its vertices: the same intervals, hence the same depth.
+    """
+    centre, half = geom.peg_box_local()
+    cb, hb = _hole_boxes(geom)
+    e = np.eye(3)
+    cr = np.cross(e[:, None, :], R.T[None, :, :]).reshape(-1, 3)
+    n = np.linalg.norm(cr, axis=1)
+    good = n > 1e-9
+    axes = np.vstack([e, R.T, cr[good] / n[good, None]])  # m x 3
+    cp = (p + R @ centre) @ axes.T  # m
+    rp = np.abs(axes @ R) @ half  # m: peg half-widths along each axis
+    cbp = cb @ axes.T  # k x m
+    rbp = hb @ np.abs(axes.T)  # k x m
+    overlap = np.minimum(cp + rp, cbp + rbp) - np.maximum(cp - rp, cbp - rbp)
+    return float(max(0.0, overlap.min(axis=1).max()))
+
+
+def penetration_reference(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:
+    """:func:`penetration` from the boxes' vertices, one box at a time (for the tests)."""
     centre, half = geom.peg_box_local()
     vp = box_vertices(centre, half, R, p)
     eye = np.eye(3)

@@ -135,8 +135,12 @@ def model_xml(geom: Geometry, settings: SimSettings) -> str:
       {joints}
       <inertial pos="0 0 0" mass="{mass:.9g}" diaginertia="{inertia:.9g} {inertia:.9g} {inertia:.9g}"/>
       <geom name="peg" type="box" pos="{_v(centre)}" size="{_v(half)}"/>
+      <site name="force_point" pos="0 0 0"/>
     </body>
   </worldbody>
+  <actuator>
+    <general name="wrench" site="force_point" gear="0 0 -1 0 0 0"/>
+  </actuator>
 </mujoco>
 """
 

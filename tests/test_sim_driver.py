@@ -1,0 +1,58 @@
+"""The simulation driver's fast path against its per-step reference, and the vectorised
+penetration check against the vertex-based separating-axis test."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from contacts.planar import planar_state
+from contacts.spec import load_spec
+
+SPEC = load_spec("configs/planar-thesis.yaml")
+
+
+def test_actuator_wrench_equals_per_step_xfrc():
+    # The site-actuator wrench (mj_step in blocks) and the wrench rotated into
+    # xfrc_applied between mj_step1 and mj_step2 give the same trajectory.
+    pytest.importorskip("mujoco")
+    from planner.sim_driver import Driver, WrenchStep
+    from planner.sim_geometry import planar_state_world
+    from planner.sim_model import geometry
+    from planner.sim_settings import SimSettings
+
+    s = SPEC.replace(mu=0.6)
+    g = geometry(s)
+    p, R = planar_state_world(planar_state("3", 0.2, s))
+    dr = Driver(g, SimSettings(timeout=0.2))
+    out = []
+    for per_step in (True, False):
+        dr.set_pose(p, R)
+        res = dr.run([WrenchStep.planar(0.0, 0.0)], goal_depth=s.d, per_step=per_step)
+        out.append(res)
+    a, b = out
+    assert a.nsteps == b.nsteps
+    turned = np.abs(a.R - R).max()
+    assert turned > 2e-3  # it slid (mu = 0.6): the comparison is not of two resting pegs
+    assert np.abs(a.R - b.R).max() < 1e-4 * turned
+    assert np.linalg.norm(a.p - b.p) < 1e-9
+    assert np.allclose(a.trace.depth, b.trace.depth, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("cfg", ["configs/planar-thesis.yaml", "configs/thesis-3d.yaml"])
+def test_penetration_vectorised_equals_vertex_sat(cfg):
+    from planner.sim_geometry import penetration, penetration_reference
+    from planner.sim_model import geometry
+    from planner.sim_trials import _rot
+
+    g = geometry(load_spec(cfg))
+    rng = np.random.default_rng(1)
+    hits = 0
+    for _ in range(300):
+        R = _rot(0, rng.uniform(-.3, .3)) @ _rot(1, rng.uniform(-.3, .3)) @ _rot(2, rng.uniform(-.3, .3))
+        p = np.array([rng.uniform(-2e-3, g.opening[0] + 2e-3),
+                      rng.uniform(-2e-3, g.opening[1] + 2e-3), g.L + rng.uniform(-0.02, 0.005)])
+        ref = penetration_reference(g, p, R)
+        hits += ref > 0
+        assert penetration(g, p, R) == pytest.approx(ref, abs=1e-15)
+    assert hits > 50
