@@ -50,8 +50,8 @@ from .spatial_graph import (
     project,
 )
 from .spatial_heuristics import DEFAULT_WEIGHTS, validate_weights
-from .spatial_search import k_best_paths
-from .spatial_states import states_for_path
+from .spatial_search import SearchResult, k_best_paths
+from .spatial_states import max_eps, states_for_path
 from .spatial_strategy import _grid, check_state, plan_strategy, state_region
 
 # Written in the thesis's contact order (Fig. 3.10), so that the parameters are
@@ -213,13 +213,25 @@ class PathPlan:
     single: object
     steps: list
     reasons: list
+    max_eps: float = 0.0  # largest uncertainty with every bound event's cone non-empty
 
 
 def plan(spec: SpatialSpec, opts: Options):
     start, x0 = start_state(spec)
     builder = GraphBuilder(spec)
+    # Transitions with an empty velocity error cone for the spec's uncertainty are
+    # rejected in the search (issue 4 item 4).  If that leaves no path, the search is run
+    # again without the rejection (same lazily built graph) so that the report can still
+    # show the candidates -- marked as not guaranteed under the uncertainty -- and the
+    # largest uncertainty each survives (max_eps).
     res = k_best_paths(builder, start, x0, opts.k_paths, opts.weights,
-                       max_expansions=opts.max_expansions)
+                       max_expansions=opts.max_expansions, eps=spec.uncertainty)
+    if not res.paths:
+        strict = res
+        res = k_best_paths(builder, start, x0, opts.k_paths, opts.weights,
+                           max_expansions=opts.max_expansions)
+        res = SearchResult(res.paths, res.expansions, res.exhausted, strict.rejected,
+                           spec.uncertainty, True, strict.expansions)
     if not res.paths:
         raise MechanicsError(f"no path from {node_id(start)} to the goal found within "
                              f"{opts.max_expansions} expansions")
@@ -231,7 +243,8 @@ def plan(spec: SpatialSpec, opts: Options):
         states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
         regions = [state_region(s, A, B, cap) for s in states]
         single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
-        plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons))
+        plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons,
+                              max_eps(p, spec)))
     return builder, res, plans, (start, x0)
 
 
@@ -245,8 +258,10 @@ ASSUMPTIONS = [
     "plus the goal's entry and one deeper state (§3.2.1.5: regions change fast at transitions)",
     "edge-corner normals are cross-sections at one phi per state (§3.5.2)",
     "moments per unit force are capped at +-cap when a moment is bounded on one side only",
-    "error cones are linearized (3.76-3.81) with the spec's uncertainty on every transition; "
-    "an empty cone is reported (the search does not reject the transition)",
+    "error cones are linearized (3.76-3.81) about the exact nominal path with the spec's "
+    "uncertainty on every bound event; the search rejects a transition whose cone is empty "
+    "(search.cone_rejection); contact-made, corner-left and broken-contact moves have no "
+    "linearized cone",
 ]
 
 
@@ -313,6 +328,8 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
             "single_step_strategy_exists": p.single is not None,
             "steps": len(p.steps),
             "cones_empty": [c["transition"] for c in p.cones if c.get("empty")],
+            "guaranteed_under_uncertainty": not any(c.get("empty") for c in p.cones),
+            "max_uncertainty_with_nonempty_cones": _r(to(p.max_eps)),
             "mean_sensitivity": {k: (None if v is None else _r(v))
                                  for k, v in sens[p.rank][1].items()},
         })
@@ -369,7 +386,8 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
         },
         "search": {"expansions": res.expansions, "exhausted": res.exhausted,
                    "configurations_discovered": builder.graph.number_of_nodes(),
-                   "transitions_discovered": builder.graph.number_of_edges()},
+                   "transitions_discovered": builder.graph.number_of_edges(),
+                   "cone_rejection": _rejection_dict(res, spec)},
         "candidate_paths": cand,
         "chosen_path": {"rank": st.rank, "configurations": list(st.path.configurations),
                         "states": [_state_dict(i, s, r, spec, checks[i], sens[st.rank][0][i])
@@ -410,6 +428,23 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
     return report
 
 
+def _rejection_dict(res, spec) -> dict:
+    to = spec.to_display
+    rej = [{"transition": f"{node_id(t.source)} -> {node_id(t.target)}", "kind": t.kind,
+            "why": why} for t, why, _x in res.rejected]
+    out = {"uncertainty": _r(to(spec.uncertainty)),
+           "rule": "a bound event whose linearized velocity error cone (3.76-3.81) is empty "
+                   "for the spec's uncertainty from the entry pose is rejected",
+           "rejected_transitions": rej, "paths_surviving": not res.strict_failed}
+    if res.strict_failed:
+        out["note"] = (f"no path to the goal survives the cone rejection at uncertainty "
+                       f"{to(spec.uncertainty):.4g} {spec.units} ({res.strict_expansions} "
+                       "expansions); the candidate paths below come from the search without "
+                       "it and are not guaranteed under that uncertainty (see each path's "
+                       "max_uncertainty_with_nonempty_cones)")
+    return out
+
+
 def _cone_dict(c, spec):
     to = spec.to_display
     out = {"transition": c["transition"], "event_parameter": c.get("event_parameter"),
@@ -437,6 +472,17 @@ def build_markdown(r: dict) -> str:
         lines += ["## Figures", ""]
         lines += [f"![{f}]({f})" for f in figs]
         lines.append("")
+    cr = r["search"]["cone_rejection"]
+    lines += ["## Velocity error cones in the search", "",
+              f"Rule: {cr['rule']} (uncertainty {cr['uncertainty']:.4g} {u}).", ""]
+    if cr.get("note"):
+        lines += [f"**{cr['note']}.**", ""]
+    if cr["rejected_transitions"]:
+        lines.append("Rejected transitions:")
+        lines.append("")
+        lines += [f"- `{x['transition']}` ({x['kind']}): {x['why']}"
+                  for x in cr["rejected_transitions"]]
+        lines.append("")
     lines += ["## Candidate paths", ""]
     for p in r["candidate_paths"]:
         lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g}; single step: "
@@ -458,6 +504,9 @@ def build_markdown(r: dict) -> str:
             lines.append("")
             lines.append("Empty velocity error cones (not guaranteed under the uncertainty): "
                          + "; ".join(p["cones_empty"]))
+        lines.append("")
+        lines.append(f"Largest uncertainty with every cone of this path non-empty: "
+                     f"{p['max_uncertainty_with_nonempty_cones']:.4g} {u}")
         lines.append("")
     st = r["strategy"]
     lines += ["## Strategy", "",

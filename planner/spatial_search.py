@@ -11,6 +11,12 @@ simple paths found by this label-setting scheme.  Expansion stops at goal
 configurations and after ``max_expansions`` pops (reported); a path holds at most
 ``max_breaks`` breaking moves (``contact broken``, ``rim cleared``).  Ties are broken
 by the configuration ids of the path, so the result is deterministic.
+
+With ``eps`` given, a bound event whose linearized velocity error cone
+(:func:`planner.spatial_states.error_cone`, 3.76-3.81) is empty for that
+uncertainty from the entry pose is rejected: no unit velocity guarantees that
+the intended event comes first from everywhere in the uncertainty box.  The
+rejected transitions and the reasons are returned (``SearchResult.rejected``).
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from contacts.spec import SpatialSpec
 
 from .spatial_graph import Contacts, GraphBuilder, Transition, is_goal, node_id
 from .spatial_heuristics import BREAKING_KINDS, score
+from .spatial_states import cone_verdict
 
 
 @dataclass(frozen=True)
@@ -45,12 +52,20 @@ class SearchResult:
     paths: list[CandidatePath]
     expansions: int
     exhausted: bool  # the frontier emptied before max_expansions
+    # transitions rejected for an empty velocity error cone: (transition, reason, entry x)
+    rejected: tuple = ()
+    eps: float | None = None  # the uncertainty the cones were checked with (None: not)
+    # the search with cone rejection found no path; these paths come from a second
+    # search without it (not guaranteed under the uncertainty)
+    strict_failed: bool = False
+    strict_expansions: int | None = None
 
 
 def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k: int,
                  weights: dict, max_expansions: int = 400, max_depth: int = 10,
-                 max_breaks: int = 1) -> SearchResult:
+                 max_breaks: int = 1, eps: float | None = None) -> SearchResult:
     spec: SpatialSpec = builder.spec
+    rejected: dict[tuple, tuple] = {}
     builder.add_node(start, start_x)
     counter = 0
     heap = [(0.0, (node_id(start),), counter, start, start_x, ())]
@@ -76,12 +91,18 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
             if t.kind in BREAKING_KINDS and \
                     sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
                 continue
+            if eps is not None:
+                v = cone_verdict(t, x, spec, eps)
+                if v is not None and v["empty"]:
+                    rejected.setdefault((node_id(t.source), tid, t.kind), (t, v["reason"], x))
+                    continue
             builder.add_edge(t)
             c = cost + score(t, spec, weights)["total"]
             counter += 1
             heapq.heappush(heap, (round(c, 12), ids + (tid,), counter, t.target, t.target_x,
                                   trail + (t,)))
-    return SearchResult(found, expansions, not heap)
+    rej = tuple(rejected[k] for k in sorted(rejected))
+    return SearchResult(found, expansions, not heap, rej, eps)
 
 
 def _path(ids, trail, start_x, spec, weights, cost) -> CandidatePath:

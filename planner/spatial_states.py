@@ -45,7 +45,12 @@ from contacts.spatial_kinematics import Configuration3D, Pose
 
 from .spatial_graph import Transition, model, param_index, project
 
-RATE_BOX = 20.0  # |rate| bound that keeps the cone's LPs bounded (rates per unit event rate)
+# |rate - chord rate| bound that keeps the cone's LPs bounded (rates per unit event rate;
+# an angle's rate is per unit length, so its bound is RATE_BOX / L)
+RATE_BOX = 20.0
+# an independent parameter within this fraction of the clearance of an element end at the
+# entry pose was put there by the previous event: no start uncertainty (Fig. 3.32)
+EVENT_FIXED = 0.1
 
 
 @dataclass
@@ -101,13 +106,15 @@ def rate_jacobian(pose: Pose, independent: tuple[str, ...]) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: float) -> dict:
+def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: float,
+               rate_bounds: bool = True) -> dict:
     """Linearized velocity error cone (3.76-3.81) for reaching ``event`` first.
 
     Returns a dict with ``independent`` names, ``event_parameter``, ``sense``,
     ``distance`` (metres), ``bounds`` per free rate (or None), ``center``
     (rates of all independent parameters, event one = sense), ``empty`` and
     ``reason``, and ``propagated`` half-widths (metres) at the event.
+    ``rate_bounds=False`` skips the per-rate bound LPs (the search only needs emptiness).
     """
     names = cfg.unknowns
     k, bound, _ = event.bound
@@ -118,37 +125,71 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
     d = abs(x[k] - bound)
     sense = -1.0 if bound < x[k] else 1.0
     free = [n for n in ind if n != ev]
-    e_col = ind.index(ev)
     f_cols = [ind.index(n) for n in free]
     A_ub, b_ub, labels = [], [], []
-    dts = (max(d - eps, 0.0), d + eps)
+    # Travel to the event (3.78: dt = c'_0 for the unit event rate): d from the nominal
+    # start, d -+ eps from a start offset along the event parameter (clipped: a start past
+    # the bound is not before the event, one past the element's other end is not in it).
+    # Half-widths of the start box (Fig. 3.32): eps on each independent parameter, except
+    # one that the event ending the previous configuration put at an element end (the
+    # entry pose is the graph's interior step past it): the peg is there by construction,
+    # as state B of Fig. 3.32 lies in the plane c' = 0 of the event that made it.
+    fix_tol = EVENT_FIXED * min(cfg.spec.lp - cfg.spec.l, cfg.spec.wp - cfg.spec.w)
+    ends: dict[int, tuple[float, float]] = {}
+    for i, sd, jj, kk in param_index(cfg):
+        el = cfg.contacts[i].peg if sd == "peg" else cfg.contacts[i].hole
+        ends[kk] = (el.lower[jj], el.upper[jj])
+    hw = {}
+    for n in ind:
+        kk = names.index(n)
+        lo_, hi_ = ends.get(kk, (-math.inf, math.inf))
+        hw[n] = 0.0 if min(abs(x[kk] - lo_), abs(hi_ - x[kk])) < fix_tol else eps
+    other = ends[k][1] if sense < 0 else ends[k][0]
+    room = abs(other - x[k]) if math.isfinite(other) else hw[ev]
+    dts = (max(d - hw[ev], 0.0), d + min(hw[ev], room))
+    xe = event.event_x
+    z0 = np.array([(xe[names.index(n)] - x[names.index(n)]) / d if d > 0 else 0.0
+                   for n in free])
     for i, side, j, kk in param_index(cfg):
         if kk == k:
             continue
         c = cfg.contacts[i]
         el = c.peg if side == "peg" else c.hole
         lo, hi = el.lower[j], el.upper[j]
-        g = G[kk]  # d q / d ind-rate
-        # uncertainty of q at the start: eps on independents, propagated on dependents
-        eq = eps if names[kk] in ind else eps * float(np.sum(np.abs(g)))
-        base = g[e_col] * sense  # contribution of the event rate
+        g = G[kk]  # d q / d ind-rate (= d q / d independent position, linearized)
+        # Where q can end at the event, for a start anywhere in the +-eps box of the
+        # independent parameters and the free rates z (3.79):
+        #   q1 = q0 + sum_{i != event} g_i delta_i + g_event sense d + (g_free . z) dt,
+        # dt the travel: the event parameter's own offset only changes dt (it ends at the
+        # bound whatever its start), so it enters through dt, not through the box.
+        spread = float(sum(hw[ind[c_]] * abs(g[c_]) for c_ in f_cols))
+        gf = np.array([g[c_] for c_ in f_cols])
+        # Linearized about the exact nominal path (the graph's event pose xe, reached with
+        # the chord rates z0): q1 = qe + sum g_i delta_i + g_free . (z dt - z0 d).  Where
+        # the rates are constant this is 3.79 (qe = q0 + (g_event sense + g_free . z0) d);
+        # on a curved path (Case 3, the vertex entering the corner) 3.79's extrapolation of
+        # the entry rates over the whole move leaves the element even at eps = 0, which the
+        # exact mechanics contradicts.
+        base = float(xe[kk] - x[kk]) - float(gf @ z0) * d
         # The box is clipped by the configuration's own extent (Fig. 3.32): a start
         # outside an element is not in this configuration at all.
-        eq_lo = min(eq, x[kk] - lo) if math.isfinite(lo) else eq
-        eq_hi = min(eq, hi - x[kk]) if math.isfinite(hi) else eq
+        eq_lo = min(spread, x[kk] - lo) if math.isfinite(lo) else spread
+        eq_hi = min(spread, hi - x[kk]) if math.isfinite(hi) else spread
         for dt in dts:
-            # q(dt) = q0 + (base + g_f . r) dt  within [lo, hi] for all q0 in the box
+            # q1 within [lo, hi] for every start in the box and both ends of the travel
             if math.isfinite(lo):
-                A_ub.append(-np.array([g[c_] for c_ in f_cols]) * dt)
-                b_ub.append(x[kk] - eq_lo - lo + base * dt)
-                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} >= {lo:.4g}")
+                A_ub.append(-gf * dt)
+                b_ub.append(x[kk] - eq_lo - lo + base)
+                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} >= "
+                              f"{cfg.spec.to_display(lo):.4g}")
             if math.isfinite(hi):
-                A_ub.append(np.array([g[c_] for c_ in f_cols]) * dt)
-                b_ub.append(hi - x[kk] - eq_hi - base * dt)
-                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} <= {hi:.4g}")
+                A_ub.append(gf * dt)
+                b_ub.append(hi - x[kk] - eq_hi - base)
+                labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} <= "
+                              f"{cfg.spec.to_display(hi):.4g}")
     nf = len(free)
     out = {"independent": list(ind), "event_parameter": ev, "sense": sense, "distance": d,
-           "eps": eps, "free": free}
+           "eps": eps, "free": free, "halfwidths": hw}
     if nf == 0:
         viol = [lab for b, lab in zip(b_ub, labels, strict=True) if b < -1e-12 * cfg.spec.l]
         out.update(bounds={}, center={ev: sense}, empty=bool(viol),
@@ -156,26 +197,34 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
     else:
         A = np.array(A_ub).reshape(-1, nf)
         b = np.array(b_ub)
-        norms = np.linalg.norm(A, axis=1)
-        # Chebyshev centre: max r s.t. A z + |A_i| r <= b
-        res = linprog(np.r_[np.zeros(nf), -1.0], A_ub=np.c_[A, norms], b_ub=b,
-                      bounds=[(-RATE_BOX, RATE_BOX)] * nf + [(0, None)], method="highs")
+        # Work in u = z sc (sc = L for an angle's rate: every u per unit event rate is
+        # dimensionless), inside the box |u - u0| <= RATE_BOX about the chord rates u0;
+        # the box's faces bound the Chebyshev radius too (else it is unbounded where no
+        # element bound constrains a rate).
+        sc = np.array([cfg.spec.L if n in ("tx", "ty", "tz") else 1.0 for n in free])
+        Au = A / sc
+        u0 = z0 * sc
+        box = [(float(v) - RATE_BOX, float(v) + RATE_BOX) for v in u0]
+        Ab = np.r_[Au, np.eye(nf), -np.eye(nf)]
+        bb = np.r_[b, u0 + RATE_BOX, RATE_BOX - u0]
+        norms = np.linalg.norm(Ab, axis=1)
+        # Chebyshev centre: max r s.t. A u + |A_i| r <= b
+        res = linprog(np.r_[np.zeros(nf), -1.0], A_ub=np.c_[Ab, norms], b_ub=bb,
+                      bounds=[(None, None)] * nf + [(0, None)], method="highs")
         if res.status != 0:
-            z0 = np.zeros(nf)
             worst = int(np.argmin(b - A @ z0))
             out.update(bounds={n: None for n in free}, center=None, empty=True,
                        reason=f"no rate satisfies every bound; tightest: {labels[worst]}")
         else:
-            z = res.x[:nf]
+            z = res.x[:nf] / sc
             bounds = {}
-            for m, n in enumerate(free):
+            for m, n in enumerate(free if rate_bounds else ()):
                 lo_hi = []
                 for s in (1.0, -1.0):
                     cvec = np.zeros(nf)
                     cvec[m] = s
-                    r2 = linprog(cvec, A_ub=A, b_ub=b, bounds=[(-RATE_BOX, RATE_BOX)] * nf,
-                                 method="highs")
-                    lo_hi.append(s * r2.fun if r2.status == 0 else None)
+                    r2 = linprog(cvec, A_ub=Au, b_ub=b, bounds=box, method="highs")
+                    lo_hi.append(s * r2.fun / sc[m] if r2.status == 0 else None)
                 bounds[n] = lo_hi
             center = {ev: sense}
             center.update({n: float(z[m]) for m, n in enumerate(free)})
@@ -189,6 +238,45 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
                 float(eps + abs(qdot[kk]) * eps)
             for i, _s, _j, kk in param_index(cfg) if kk != k}
     return out
+
+
+def cone_verdict(t: Transition, x_entry: np.ndarray, spec, eps: float) -> dict | None:
+    """Emptiness of a bound event's linearized cone for the search (None: no cone --
+    not a bound event, or not linearizable at the entry pose)."""
+    if t.bound is None:
+        return None
+    try:
+        c = error_cone(model(t.source, spec), x_entry, t, eps, rate_bounds=False)
+    except MechanicsError:
+        return None
+    return {"empty": bool(c["empty"]), "reason": c.get("reason"),
+            "event_parameter": c["event_parameter"]}
+
+
+def max_eps(path, spec, hi: float | None = None, iters: int = 30) -> float:
+    """Largest uncertainty (metres) for which every bound event's cone on ``path`` is
+    non-empty (bisection; cones are monotone in eps: the box and the travel interval
+    grow with it).  0 if some cone is empty already at eps = 0."""
+    hi = 0.5 * max(spec.l, spec.w) if hi is None else hi
+    x = path.start_x
+    entries = []
+    for t in path.transitions:
+        entries.append((t, x))
+        x = t.target_x
+
+    def ok(eps):
+        return all(not (v := cone_verdict(t, xe, spec, eps)) or not v["empty"]
+                   for t, xe in entries)
+
+    if not ok(0.0):
+        return 0.0
+    if ok(hi):
+        return hi
+    lo = 0.0
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo
 
 
 def _rates_toward(cfg, x_from, x_to, ind) -> dict[str, float] | None:
@@ -329,5 +417,5 @@ def validate_eps(eps: float) -> float:
     return eps
 
 
-__all__ = ["State", "states_for_path", "error_cone", "choose_independent", "goal_rates",
-           "bisect", "make_pose", "rate_jacobian"]
+__all__ = ["State", "states_for_path", "error_cone", "cone_verdict", "max_eps",
+           "choose_independent", "goal_rates", "bisect", "make_pose", "rate_jacobian"]

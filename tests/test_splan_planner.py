@@ -49,7 +49,11 @@ def _images(contacts):
 
 
 def test_thesis_path_in_top_three(thesis_plan):
-    _, _, _, res, plans, _ = thesis_plan
+    _, opts, _, res, plans, _ = thesis_plan
+    # k candidates (issue 4 item 3): as many as asked for, pairwise different moves
+    assert len(plans) == opts.k_paths == 3
+    moves = {tuple((node_id(t.target), t.kind) for t in p.path.transitions) for p in plans}
+    assert len(moves) == len(plans)
     syms = E.rectangle_symmetries()
     found = False
     for p in plans[:3]:

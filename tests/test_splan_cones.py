@@ -1,0 +1,108 @@
+"""Velocity error cones (3.76-3.81, Fig. 3.32) recomputed from the mechanics, and their
+use in the search (empty cone -> transition rejected)."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contacts.spec import load_spec
+from planner.spatial_graph import GraphBuilder, model, node_id, param_index, project
+from planner.spatial_heuristics import DEFAULT_WEIGHTS
+from planner.spatial_plan import start_state
+from planner.spatial_search import k_best_paths
+from planner.spatial_states import error_cone, max_eps
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def thesis_search():
+    spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
+    start, x0 = start_state(spec)
+    res = k_best_paths(GraphBuilder(spec), start, x0, 3, DEFAULT_WEIGHTS,
+                       eps=spec.uncertainty)
+    return spec, res
+
+
+def test_case1_cone_guarantees_the_corner_first_from_every_box_corner(thesis_search):
+    """Case 1 -> 2 (3.77-3.80): from every corner of the +-eps box of (a', b, c') the exact
+    motion at the cone's centre rates reaches c' = 0 with every other contact parameter
+    still on its element (nonlinear check, not the linearized model)."""
+    spec, res = thesis_search
+    p = res.paths[0]
+    t = p.transitions[0]
+    cfg = model(t.source, spec)
+    eps = spec.uncertainty
+    cone = error_cone(cfg, p.start_x, t, eps)
+    assert not cone["empty"] and cone["event_parameter"] == "cp"
+    names = cfg.unknowns
+    ind = cone["independent"]
+    k = names.index("cp")
+    rates = np.array([cone["center"][n] for n in ind])
+    for signs in itertools.product((-1.0, 1.0), repeat=len(ind)):
+        start = {names.index(n): p.start_x[names.index(n)] + s * eps
+                 for n, s in zip(ind, signs, strict=True)}
+        x = project(cfg, p.start_x, start)
+        assert x is not None
+        travel = abs(x[k] - t.bound[1])  # unit event rate: dt = c'_0 (3.78)
+        for f in np.linspace(0.05, 1.0, 20):
+            x = project(cfg, x, {names.index(n): v + r * travel * f for (n, v, r) in
+                                 zip(ind, [start[names.index(n)] for n in ind], rates,
+                                     strict=True)})
+            assert x is not None
+            for i, side, j, kk in param_index(cfg):
+                if kk == k:
+                    continue
+                c = cfg.contacts[i]
+                el = c.peg if side == "peg" else c.hole
+                assert el.lower[j] - 1e-9 <= x[kk] <= el.upper[j] + 1e-9, (signs, f, names[kk])
+        assert abs(x[k] - t.bound[1]) < 1e-9
+
+
+def test_rejected_transitions_have_empty_cones_and_are_not_used(thesis_search):
+    spec, res = thesis_search
+    assert res.rejected  # the rule is active on this spec
+    used = {(node_id(t.source), node_id(t.target), t.kind) for p in res.paths
+            for t in p.transitions}
+    for t, why, x in res.rejected:
+        c = error_cone(model(t.source, spec), x, t, spec.uncertainty)
+        assert c["empty"] and why
+        # the same move may be kept from another entry pose, never with an empty cone
+        if (node_id(t.source), node_id(t.target), t.kind) in used:
+            for p in res.paths:
+                xe = p.start_x
+                for u in p.transitions:
+                    if (u.source, u.target, u.kind) == (t.source, t.target, t.kind):
+                        assert not error_cone(model(u.source, spec), xe, u,
+                                              spec.uncertainty)["empty"]
+                    xe = u.target_x
+
+
+def test_every_cone_of_the_found_paths_is_non_empty_and_max_eps_is_tight(thesis_search):
+    spec, res = thesis_search
+    for p in res.paths:
+        x = p.start_x
+        for t in p.transitions:
+            if t.bound is not None:
+                assert not error_cone(model(t.source, spec), x, t, spec.uncertainty)["empty"]
+            x = t.target_x
+    p = res.paths[0]
+    m = max_eps(p, spec)
+    assert m >= spec.uncertainty
+
+    def any_empty(eps):
+        x = p.start_x
+        out = False
+        for t in p.transitions:
+            if t.bound is not None:
+                out |= error_cone(model(t.source, spec), x, t, eps)["empty"]
+            x = t.target_x
+        return out
+
+    assert not any_empty(0.99 * m)
+    if m < 0.5 * max(spec.l, spec.w):
+        assert any_empty(1.01 * m + 1e-9 * spec.l)
