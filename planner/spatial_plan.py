@@ -51,7 +51,7 @@ from .spatial_graph import (
 )
 from .spatial_heuristics import DEFAULT_WEIGHTS, validate_weights
 from .spatial_search import SearchResult, k_best_paths
-from .spatial_states import max_eps, states_for_path
+from .spatial_states import MAX_BISECT, TOL_CHANGE, max_eps, refine_states, states_for_path
 from .spatial_strategy import _grid, check_state, plan_strategy, state_region
 
 # Written in the thesis's contact order (Fig. 3.10), so that the parameters are
@@ -242,6 +242,8 @@ def plan(spec: SpatialSpec, opts: Options):
     for rank, p in enumerate(res.paths, 1):
         states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
         regions = [state_region(s, A, B, cap) for s in states]
+        states, regions = refine_states(states, regions,
+                                        lambda s: state_region(s, A, B, cap))
         single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
         plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons,
                               max_eps(p, spec)))
@@ -254,8 +256,10 @@ ASSUMPTIONS = [
     "the hole is infinitely deep; the peg's side edges are unbounded above",
     "configurations: edge-edge, vertex-face and edge-corner contacts, at most five "
     "constraints (the enumerator's thesis rules); line contacts are not modelled",
-    "states between transition events are not sampled densely: transition states "
-    "plus the goal's entry and one deeper state (§3.2.1.5: regions change fast at transitions)",
+    "states: the transition states, the goal's entry and one deeper state, and bisection "
+    f"states where the (alpha, beta) contact-keeping verdict of neighbouring states of one "
+    f"configuration differs on more than {TOL_CHANGE:g} of the grid (at most {MAX_BISECT} "
+    "bisection levels)",
     "edge-corner normals are cross-sections at one phi per state (§3.5.2)",
     "moments per unit force are capped at +-cap when a moment is bounded on one side only",
     "error cones are linearized (3.76-3.81) about the exact nominal path with the spec's "

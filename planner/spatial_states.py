@@ -41,7 +41,7 @@ from scipy.optimize import linprog
 
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial_contacts import pose_rates
-from contacts.spatial_kinematics import Configuration3D, Pose
+from contacts.spatial_kinematics import Configuration3D, Pose, check_validity
 
 from .spatial_graph import Transition, model, param_index, project
 
@@ -405,10 +405,56 @@ def bisect(a: State, b: State) -> State | None:
     mid = {names.index(n): 0.5 * (a.pose.x[names.index(n)] + b.pose.x[names.index(n)])
            for n in a.independent}
     y = project(cfg, 0.5 * (a.pose.x + b.pose.x), mid)
-    if y is None:
+    if y is None or check_validity(cfg, y):
         return None
     return State(a.config_id, a.contacts, make_pose(cfg, y, a.independent), a.independent,
                  a.rates, "intermediate", cone=None)
+
+
+# Adaptive states (issue 4 item 4): between two states of one configuration a state is
+# added halfway (in the independent contact parameters) while their (alpha, beta)
+# contact-keeping masks differ on more than TOL_CHANGE of the grid, at most MAX_BISECT
+# levels deep (so at most 2**MAX_BISECT - 1 states between two transition states).
+TOL_CHANGE = 0.10
+MAX_BISECT = 2
+
+
+def region_change(ra, rb) -> float:
+    """Fraction of the (alpha, beta) grid whose contact-keeping verdict differs."""
+    return float(np.mean(ra.mask != rb.mask))
+
+
+def refine_states(states: list[State], regions: list, region_fn, tol: float = TOL_CHANGE,
+                  max_depth: int = MAX_BISECT) -> tuple[list[State], list]:
+    """Insert bisection states where neighbouring regions change fast.
+
+    ``region_fn(state)`` computes a state's region (``.mask`` on the grid).  Only
+    neighbours of the same configuration are bisected (across a transition the
+    region changes by construction).  Returns the new states and regions, in path order.
+    """
+    out_s, out_r = [states[0]], [regions[0]]
+    for a, b, rb in zip(states, states[1:], regions[1:], strict=False):
+        ra = out_r[-1]
+        out_s_mid, out_r_mid = _refine_pair(a, ra, b, rb, region_fn, tol, max_depth)
+        out_s += out_s_mid + [b]
+        out_r += out_r_mid + [rb]
+    return out_s, out_r
+
+
+def _refine_pair(a, ra, b, rb, region_fn, tol, depth):
+    if depth <= 0 or a.config_id != b.config_id or region_change(ra, rb) <= tol:
+        return [], []
+    m = bisect(a, b)
+    if m is None:
+        return [], []
+    try:
+        m = _fit(m, a)
+        rm = region_fn(m)
+    except (MechanicsError, InputError):
+        return [], []
+    left_s, left_r = _refine_pair(a, ra, m, rm, region_fn, tol, depth - 1)
+    right_s, right_r = _refine_pair(m, rm, b, rb, region_fn, tol, depth - 1)
+    return left_s + [m] + right_s, left_r + [rm] + right_r
 
 
 def validate_eps(eps: float) -> float:
@@ -418,4 +464,5 @@ def validate_eps(eps: float) -> float:
 
 
 __all__ = ["State", "states_for_path", "error_cone", "cone_verdict", "max_eps",
-           "choose_independent", "goal_rates", "bisect", "make_pose", "rate_jacobian"]
+           "choose_independent", "goal_rates", "bisect", "refine_states", "region_change",
+           "TOL_CHANGE", "MAX_BISECT", "make_pose", "rate_jacobian"]

@@ -106,3 +106,39 @@ def test_every_cone_of_the_found_paths_is_non_empty_and_max_eps_is_tight(thesis_
     assert not any_empty(0.99 * m)
     if m < 0.5 * max(spec.l, spec.w):
         assert any_empty(1.01 * m + 1e-9 * spec.l)
+
+
+def test_adaptive_states_bisect_where_regions_change(thesis_search):
+    """refine_states: tol 1 adds nothing, tol 0 with one level adds one valid midpoint per
+    same-configuration pair; every added state lies between its neighbours."""
+    from contacts.spatial_kinematics import check_validity
+    from planner.spatial_states import refine_states, region_change, states_for_path
+    from planner.spatial_strategy import _grid, state_region
+
+    spec, res = thesis_search
+    A, B = _grid(21)
+    cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
+    states, _ = states_for_path(res.paths[0], spec, spec.uncertainty, 0.02 * spec.scale)
+    regions = [state_region(s, A, B, cap) for s in states]
+
+    def fn(s):
+        return state_region(s, A, B, cap)
+
+    s1, _ = refine_states(states, regions, fn, tol=1.0)
+    assert len(s1) == len(states)
+    s0, r0 = refine_states(states, regions, fn, tol=0.0, max_depth=1)
+    pairs = sum(1 for i in range(len(states) - 1)
+                if states[i].config_id == states[i + 1].config_id
+                and region_change(regions[i], regions[i + 1]) > 0)
+    added = [i for i, s in enumerate(s0) if s.role == "intermediate"]
+    assert 0 < len(added) <= pairs
+    for i in added:
+        m, a, b = s0[i], s0[i - 1], s0[i + 1]
+        assert a.config_id == m.config_id == b.config_id
+        assert check_validity(m.pose.config, m.pose.x) == ()
+        names = m.pose.config.unknowns
+        for n in m.independent:
+            k = names.index(n)
+            assert min(a.pose.x[k], b.pose.x[k]) - 1e-12 <= m.pose.x[k] <= \
+                max(a.pose.x[k], b.pose.x[k]) + 1e-12
+        assert r0[i].mask.shape == A.shape
