@@ -13,7 +13,8 @@ from .output import dump_yaml, staged_output
 
 def register(sub) -> None:
     p = sub.add_parser("plan", help="plan an insertion strategy for a part spec and write a report")
-    p.add_argument("spec", help="YAML part spec (see configs/)")
+    p.add_argument("spec", nargs="?", help="YAML part spec (see configs/); with --refine-from "
+                   "it defaults to the report's own spec")
     p.add_argument("--out", required=True, help="output directory (created; files replaced)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
@@ -22,6 +23,8 @@ def register(sub) -> None:
                         "rejected for planar specs")
     p.add_argument("--formulation", choices=("thesis", "lp"),
                    help="3-D only: sliding model, the thesis's (default) or the stricter LP")
+    p.add_argument("--refine-from", metavar="REPORT",
+                   help="a simulated report: take its failed trials back as constraints")
     p.set_defaults(func=run)
 
 
@@ -36,7 +39,14 @@ def _progress(quiet: bool):
 
 
 def run(args) -> int:
-    spec = load_spec(args.spec)
+    refinement = None
+    if args.spec is None and not getattr(args, "refine_from", None):
+        raise InputError("spec", None, "is required (or give --refine-from REPORT)")
+    spec = load_spec(args.spec) if args.spec is not None else None
+    if getattr(args, "refine_from", None):
+        from .refine import load_refinement
+
+        spec, refinement = load_refinement(args.refine_from, spec)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "exists and is not a directory")
@@ -44,17 +54,22 @@ def run(args) -> int:
         for opt in ("weight", "formulation"):
             if getattr(args, opt, None):
                 raise InputError(f"--{opt}", getattr(args, opt), "applies to spatial specs only")
-        return _plan_planar(spec, out, args)
+        return _plan_planar(spec, out, args, refinement)
     from .spatial_plan import run as run_spatial
 
-    return run_spatial(spec, out, args)
+    rc = run_spatial(spec, out, args)
+    if rc == 0 and refinement is not None:
+        from .refine import record_spatial
+
+        record_spatial(out, refinement)
+    return rc
 
 
-def _plan_planar(spec, out: Path, args) -> int:
+def _plan_planar(spec, out: Path, args, refinement=None) -> int:
     from .planar_plan import plan_planar
     from .planar_report import build_markdown, build_report
 
-    res = plan_planar(spec, progress=_progress(args.quiet))
+    res = plan_planar(spec, progress=_progress(args.quiet), refinement=refinement)
     with staged_output(out) as stage:
         figures = []
         if not args.no_figures:
