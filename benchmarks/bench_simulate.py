@@ -53,6 +53,8 @@ def main() -> None:
         print(f"{a.trials} trials x 3 strategies, {a.workers} workers: {wall:.1f} s "
               f"({wall / a.trials:.3f} s per trial); target 60 s for 100 trials: "
               f"projected {100 * wall / a.trials:.1f} s = {100 * wall / a.trials / 60:.2f} x target")
+        print(f"largest penetration (geometric check): "
+              f"{100 * section['max_penetration_fraction_of_clearance']:.1f} % of the clearance")
         for name, row in section["summary"].items():
             print(f"  {name}: {row['inserted']}/{row['trials']} inserted, {row['jammed']} jammed, "
                   f"{row['contact lost']} contact lost, {row['timeout']} timeout")

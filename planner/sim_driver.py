@@ -37,9 +37,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .sim_geometry import depth
+from .sim_geometry import depth, penetration
 from .sim_model import Geometry
 from .sim_settings import SimSettings
+
+PENETRATION_TRIGGER = 0.01  # fraction of the clearance (see Driver.run)
 
 
 @dataclass(frozen=True)
@@ -233,9 +235,12 @@ class Driver:
         (``stall_time`` below ``stall_speed``); when it returns True the run
         ends as "jammed", otherwise it goes on.  Without it a stop ends the run
         as "stalled".  Every ``record_dt`` the depth is recorded and the
-        outcome tests run; the solver-independent penetration check runs every
-        ``penetration_every`` records, a step's switch condition every
-        ``switch_every`` records.
+        outcome tests run; the solver-independent penetration check runs at every
+        record where MuJoCo's collision detection reports a contact overlapping by
+        more than ``PENETRATION_TRIGGER`` of the clearance (a trigger only: the
+        depth recorded is the geometric one) and, whatever MuJoCo reports, every
+        ``penetration_every`` records; a step's switch condition
+        is tested every ``switch_every`` records.
         """
         mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
         body = self.body
@@ -246,6 +251,7 @@ class Driver:
         nstall = max(1, round(s.stall_time / record_dt))
         nlost = max(1, round(s.lost_time / record_dt))
         still = s.stall_speed * s.stall_time
+        trigger = -PENETRATION_TRIGGER * g.clearance
         trace = Trace()
         k_step = 0
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
@@ -292,9 +298,8 @@ class Driver:
             trace.t.append(float(d.time))
             trace.depth.append(dep)
             trace.step.append(k_step)
-            if check_penetration and nrec % penetration_every == 0:
-                from .sim_geometry import penetration
-
+            if check_penetration and (nrec % penetration_every == 0 or (
+                    d.ncon and d.contact.dist[:d.ncon].min() < trigger)):
                 max_pen = max(max_pen, penetration(g, p, R))
             if dep >= goal_depth:
                 status = "inserted"
