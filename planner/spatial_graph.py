@@ -196,37 +196,44 @@ class _Fast:
             k += c.peg.dim
             self.HE[i, :, k:k + c.hole.dim] = c.hole.E
             k += c.hole.dim
-        self.eye = np.tile(np.eye(3), (n, 1))
+        self.J = np.zeros((3 * n, 6 + m))
+        self.J[:, 3:6] = np.tile(np.eye(3), (n, 1))
 
     def both(self, x, jac: bool = True):
         cx, sx = math.cos(x[0]), math.sin(x[0])
         cy, sy = math.cos(x[1]), math.sin(x[1])
         cz, sz = math.cos(x[2]), math.sin(x[2])
-        # C = ROT(z) ROT(y) ROT(x) (3.41) and its exact partials
-        C = np.array([[cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-                      [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
-                      [-sy, cy * sx, cy * cx]])
+        # C = ROT(z) ROT(y) ROT(x) (3.41) and its exact partials, built in one array
+        czsy, szsy = cz * sy, sz * sy
+        if not jac:
+            C = np.array((cz * cy, czsy * sx - sz * cx, czsy * cx + sz * sx,
+                          sz * cy, szsy * sx + cz * cx, szsy * cx - cz * sx,
+                          -sy, cy * sx, cy * cx)).reshape(3, 3)
+            p = x[6:]
+            q = self.hp0 + self.HE @ p
+            return (q @ C.T + x[3:6] - self.pp0 - self.PE @ p).ravel(), None
+        M = np.array((
+            cz * cy, czsy * sx - sz * cx, czsy * cx + sz * sx,
+            sz * cy, szsy * sx + cz * cx, szsy * cx - cz * sx,
+            -sy, cy * sx, cy * cx,
+            0.0, czsy * cx + sz * sx, -czsy * sx + sz * cx,
+            0.0, szsy * cx - cz * sx, -szsy * sx - cz * cx,
+            0.0, cy * cx, -cy * sx,
+            -czsy, cz * cy * sx, cz * cy * cx,
+            -szsy, sz * cy * sx, sz * cy * cx,
+            -cy, -sy * sx, -sy * cx,
+            -sz * cy, -szsy * sx - cz * cx, -szsy * cx + cz * sx,
+            cz * cy, czsy * sx - sz * cx, czsy * cx + sz * sx,
+            0.0, 0.0, 0.0)).reshape(4, 3, 3)
+        C = M[0]
         p = x[6:]
         q = self.hp0 + self.HE @ p
         r = (q @ C.T + x[3:6] - self.pp0 - self.PE @ p).ravel()
-        if not jac:
-            return r, None
-        dCx = np.array([[0.0, cz * sy * cx + sz * sx, -cz * sy * sx + sz * cx],
-                        [0.0, sz * sy * cx - cz * sx, -sz * sy * sx - cz * cx],
-                        [0.0, cy * cx, -cy * sx]])
-        dCy = np.array([[-cz * sy, cz * cy * sx, cz * cy * cx],
-                        [-sz * sy, sz * cy * sx, sz * cy * cx],
-                        [-cy, -sy * sx, -sy * cx]])
-        dCz = np.array([[-sz * cy, -sz * sy * sx - cz * cx, -sz * sy * cx + cz * sx],
-                        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-                        [0.0, 0.0, 0.0]])
-        J = np.empty((3 * self.n, 6 + self.m))
-        J[:, 0] = (q @ dCx.T).ravel()
-        J[:, 1] = (q @ dCy.T).ravel()
-        J[:, 2] = (q @ dCz.T).ravel()
-        J[:, 3:6] = self.eye
+        J = self.J
+        # columns tx, ty, tz: (dC/dt_i) q per contact
+        J[:, :3] = np.einsum("kab,nb->nak", M[1:], q).reshape(3 * self.n, 3)
         J[:, 6:] = (np.einsum("ab,nbm->nam", C, self.HE) - self.PE).reshape(3 * self.n, self.m)
-        return r, J
+        return r, J.copy()
 
     def residual(self, x):
         return self.both(x, jac=False)[0]
@@ -254,21 +261,24 @@ def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None
     spec = cfg.spec
     scale = max(spec.l, spec.w, spec.L)
     tol = 1e-12 * scale if tol is None else tol
+    tol2 = tol * tol
     x = np.array(x0, float)
     fixed = dict(fixed or {})
     for k, v in fixed.items():
         x[k] = v
     free = np.array([i for i in range(len(x)) if i not in fixed], dtype=int)
-    wts = np.ones(len(x))
-    wts[:3] = spec.L
-    W = wts[free]
+    W = np.where(free < 3, spec.L, 1.0)
+    ang = free < 3
+    has_ang = bool(ang.any())
     fk = fast(cfg)
     for _ in range(max_iter):
-        r, J = fk.both(x)
-        if not np.all(np.isfinite(r)):
+        r, _ = fk.both(x, jac=False)
+        rr = float(r @ r)
+        if not math.isfinite(rr):
             return None
-        if np.linalg.norm(r) < tol:
+        if rr < tol2:
             return x
+        _, J = fk.both(x)
         J = J[:, free] / W
         # Minimum-norm step J^T (J J^T)^-1 r: the nearest point of the linearised set.
         try:
@@ -276,11 +286,12 @@ def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None
         except np.linalg.LinAlgError:
             return None
         dx = dz / W
-        big = np.max(np.abs(dx[free < 3])) if np.any(free < 3) else 0.0
-        if big > 0.2:
-            dx *= 0.2 / big
+        if has_ang:
+            big = float(np.max(np.abs(dx[ang])))
+            if big > 0.2:
+                dx *= 0.2 / big
         x[free] += dx
-        if np.any(np.abs(x[:3]) > 1.2):
+        if abs(x[0]) > 1.2 or abs(x[1]) > 1.2 or abs(x[2]) > 1.2:
             return None
     return x if np.linalg.norm(fk.residual(x)) < tol * 100 else None
 
@@ -325,7 +336,7 @@ def bottom_vertex_heights(spec: SpatialSpec, x: np.ndarray) -> dict[str, float]:
 MIN_EDGE_ANGLE = 1e-3
 # steps of the continuation that follows a configuration to a bound event when the
 # direct minimum-norm jump gives no valid pose (GraphBuilder._continue_to)
-CONTINUATION = 20
+CONTINUATION = 10
 
 
 def valid_pose(cfg: Configuration3D, x: np.ndarray) -> tuple[str, ...]:
@@ -430,10 +441,12 @@ def _element_end(el, value_index: int, bound: float, spec) -> str | None:
     return _element_end_cached(el.name, float(bound), spec)
 
 
-# samples each way per parameter when the event set is scanned (GraphBuilder._event_set)
-EVENT_SCAN = 40
+# the event set is scanned (GraphBuilder._event_set) in steps of max(l, w) / EVENT_SCAN,
+# at most EVENT_REACH x max(l, w) each way
+EVENT_SCAN = 20
+EVENT_REACH = 0.5
 # valid event poses tried, nearest first, by the straight-path continuation
-EVENT_TRIES = 6
+EVENT_TRIES = 4
 
 
 def _path_to(cfg: Configuration3D, x: np.ndarray, ks: list[int], targets: list[float]
@@ -692,8 +705,9 @@ class GraphBuilder:
     def _event_set(self, cfg, x, k, bound) -> list[tuple[float, int, np.ndarray]]:
         """Valid poses of ``cfg`` with unknown ``k`` at ``bound``, nearest first.
 
-        Each other contact parameter ``j`` is scanned in turn (``EVENT_SCAN`` steps
-        each way of ``max(l, w) / EVENT_SCAN``, within its element), ``k`` held at
+        Each other contact parameter ``j`` that can be held together with ``k`` is
+        scanned in turn (steps of ``max(l, w) / EVENT_SCAN``, at most
+        ``EVENT_REACH max(l, w)`` each way, within its element), ``k`` held at
         the bound, every sample a minimum-norm projection from the previous one;
         a sample is kept if it is valid, non-degenerate and puts no other parameter
         exactly at an element end.  Distances are in contact parameters
@@ -714,15 +728,21 @@ class GraphBuilder:
         tol = 1e-6 * min(spec.lp - spec.l, spec.wp - spec.w)
         step = max(spec.l, spec.w) / EVENT_SCAN
         out = []
+        J = cfg.jacobian(x0)
         for i, side, jj, j in param_index(cfg):
             if j == k:
+                continue
+            # only parameters that can be held together with the event one (the others
+            # are functions of those along the event set: scanning them repeats it)
+            rest = [m for m in range(len(x0)) if m not in (k, j)]
+            if np.linalg.cond(J[:, rest]) > 1e10:
                 continue
             c = cfg.contacts[i]
             el = c.peg if side == "peg" else c.hole
             lo, hi = el.lower[jj], el.upper[jj]
             for sgn in (1.0, -1.0):
                 prev = x0
-                for n in range(1, EVENT_SCAN + 1):
+                for n in range(1, int(EVENT_SCAN * EVENT_REACH) + 1):
                     v = x0[j] + sgn * n * step
                     if v < lo or v > hi:
                         break

@@ -26,6 +26,7 @@ Spec options (all optional)::
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,7 +52,14 @@ from .spatial_graph import (
 )
 from .spatial_heuristics import DEFAULT_WEIGHTS, validate_weights
 from .spatial_search import SearchResult, k_best_paths
-from .spatial_states import MAX_BISECT, TOL_CHANGE, max_eps, refine_states, states_for_path
+from .spatial_states import (
+    MAX_BISECT,
+    TOL_CHANGE,
+    max_eps,
+    refine_states,
+    state_key,
+    states_for_path,
+)
 from .spatial_strategy import _grid, check_state, plan_strategy, state_region
 
 # Written in the thesis's contact order (Fig. 3.10), so that the parameters are
@@ -239,11 +247,20 @@ def plan(spec: SpatialSpec, opts: Options):
     L_disp = spec.to_display(spec.L)
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
     plans = []
+    cache: dict = {}
+
+    def region(s):  # candidate paths share their first states: compute each region once
+        key = state_key(s)
+        if key not in cache:
+            cache[key] = state_region(s, A, B, cap)
+        reg = cache[key]
+        s.phi = reg.phi
+        return dataclasses.replace(reg, state=s)
+
     for rank, p in enumerate(res.paths, 1):
         states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
-        regions = [state_region(s, A, B, cap) for s in states]
-        states, regions = refine_states(states, regions,
-                                        lambda s: state_region(s, A, B, cap))
+        regions = [region(s) for s in states]
+        states, regions = refine_states(states, regions, region)
         single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
         plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons,
                               max_eps(p, spec)))
@@ -316,7 +333,9 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
     chosen = _chosen(plans)
     A, B = _grid(opts.grid)
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
-    sens = {p.rank: path_sensitivity(p.states, p.regions, spec, A, B, cap) for p in plans}
+    scache: dict = {}
+    sens = {p.rank: path_sensitivity(p.states, p.regions, spec, A, B, cap, cache=scache)
+            for p in plans}
     d_clear = CLEARANCE_FRACTION * min(spec.lp - spec.l, spec.wp - spec.w)
     cand = []
     # Listing order: score, then (ties only) the mean position sensitivity (§3.6.1).

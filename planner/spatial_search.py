@@ -68,15 +68,27 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
     rejected: dict[tuple, tuple] = {}
     builder.add_node(start, start_x)
     counter = 0
-    heap = [(0.0, (node_id(start),), counter, start, start_x, ())]
+    heap = [(0.0, (node_id(start),), counter, start, start_x, (), None)]
     pops: dict[str, int] = {}
     found: list[CandidatePath] = []
     expansions = 0
+    verdicts: dict[int, tuple] = {}
     while heap and len(found) < k and expansions < max_expansions:
-        cost, ids, _, cur, x, trail = heapq.heappop(heap)
+        cost, ids, _, cur, x, trail, x_parent = heapq.heappop(heap)
         cid = ids[-1]
         if pops.get(cid, 0) >= k:
             continue
+        if eps is not None and trail:
+            # the cone of the move into this label, checked when the label is popped
+            # (labels left on the frontier never need it; the order is unchanged)
+            t = trail[-1]
+            hit = verdicts.get(id(t))
+            if hit is None or hit[0] is not t or hit[1] is not x_parent:
+                hit = verdicts[id(t)] = (t, x_parent, cone_verdict(t, x_parent, spec, eps))
+            v = hit[2]
+            if v is not None and v["empty"]:
+                rejected.setdefault((node_id(t.source), cid, t.kind), (t, v["reason"], x_parent))
+                continue
         pops[cid] = pops.get(cid, 0) + 1
         if len(ids) > 1 and is_goal(cur, spec, x):
             found.append(_path(ids, trail, start_x, spec, weights, cost))
@@ -91,16 +103,11 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
             if t.kind in BREAKING_KINDS and \
                     sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
                 continue
-            if eps is not None:
-                v = cone_verdict(t, x, spec, eps)
-                if v is not None and v["empty"]:
-                    rejected.setdefault((node_id(t.source), tid, t.kind), (t, v["reason"], x))
-                    continue
             builder.add_edge(t)
             c = cost + score(t, spec, weights)["total"]
             counter += 1
             heapq.heappush(heap, (round(c, 12), ids + (tid,), counter, t.target, t.target_x,
-                                  trail + (t,)))
+                                  trail + (t,), x))
     rej = tuple(rejected[k] for k in sorted(rejected))
     return SearchResult(found, expansions, not heap, rej, eps)
 

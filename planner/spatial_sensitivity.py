@@ -232,13 +232,24 @@ def state_sensitivity(state: State, region: StateRegion, spec, A, B, cap: float,
     return out
 
 
-def path_sensitivity(states, regions, spec, A, B, cap: float, **kw
+def path_sensitivity(states, regions, spec, A, B, cap: float, cache: dict | None = None, **kw
                      ) -> tuple[list[StateSensitivity], dict[str, float | None]]:
     """Per-state factors and the trajectory's mean per parameter (over the states that
-    have one; None if none has)."""
+    have one; None if none has).  ``cache`` (optional, keyed by
+    :func:`planner.spatial_states.state_key` and phi) shares factors between paths."""
+    from .spatial_states import state_key
+
     W = trapezoid_weights(A, B)
-    per = [state_sensitivity(s, r, spec, A, B, cap, W=W, **kw)
-           for s, r in zip(states, regions, strict=True)]
+    per = []
+    for s, r in zip(states, regions, strict=True):
+        key = (state_key(s), tuple(sorted(r.phi.items())))
+        if cache is not None and key in cache:
+            per.append(cache[key])
+            continue
+        v = state_sensitivity(s, r, spec, A, B, cap, W=W, **kw)
+        if cache is not None:
+            cache[key] = v
+        per.append(v)
     return per, mean_sensitivity(per)
 
 

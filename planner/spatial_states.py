@@ -69,6 +69,13 @@ class State:
         return self.pose.config.dof
 
 
+def state_key(s: State) -> tuple:
+    """Identity of a state for caching its region/sensitivity (candidate paths share their
+    first states): configuration, pose and rates."""
+    return (s.config_id, tuple(np.round(s.pose.x, 13)),
+            tuple(sorted((k, round(v, 13)) for k, v in s.rates.items())))
+
+
 def make_pose(cfg: Configuration3D, x: np.ndarray, independent=()) -> Pose:
     return Pose(cfg, np.array(x, float), tuple(independent),
                 float(np.linalg.norm(cfg.residual(x))))
@@ -253,7 +260,7 @@ def cone_verdict(t: Transition, x_entry: np.ndarray, spec, eps: float) -> dict |
             "event_parameter": c["event_parameter"]}
 
 
-def max_eps(path, spec, hi: float | None = None, iters: int = 30) -> float:
+def max_eps(path, spec, hi: float | None = None, iters: int = 14) -> float:
     """Largest uncertainty (metres) for which every bound event's cone on ``path`` is
     non-empty (bisection; cones are monotone in eps: the box and the travel interval
     grow with it).  0 if some cone is empty already at eps = 0."""
@@ -463,6 +470,6 @@ def validate_eps(eps: float) -> float:
     return eps
 
 
-__all__ = ["State", "states_for_path", "error_cone", "cone_verdict", "max_eps",
+__all__ = ["State", "state_key", "states_for_path", "error_cone", "cone_verdict", "max_eps",
            "choose_independent", "goal_rates", "bisect", "refine_states", "region_change",
            "TOL_CHANGE", "MAX_BISECT", "make_pose", "rate_jacobian"]
