@@ -654,7 +654,7 @@ class GraphBuilder:
                     if y is None:
                         continue
                     desc = what + ("; " + ("contact moves to " + node_id(
-                        tuple(set(tgt) - set(contacts))) if kind != "rim cleared"
+                        canonical(set(tgt) - set(contacts))) if kind != "rim cleared"
                         else f"{pe}/{he} is released"))
                     out.append(Transition(contacts, tgt, kind, desc, xe, y, move,
                                           (k, bound, -1.0 if bound == el.lower[j] else 1.0),

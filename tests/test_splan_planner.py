@@ -141,10 +141,12 @@ def test_tool_wrench_puma_axes():
 def test_cli_plans_square_and_loose_and_rejects_planar_options(tmp_path):
     import subprocess
     exe = str(ROOT / ".venv" / "bin" / "chamferless")
-    for name in ("loose-3d",):
-        out = tmp_path / name
-        r = subprocess.run([exe, "plan", str(ROOT / "configs" / f"{name}.yaml"), "--out",
-                            str(out), "--quiet"], capture_output=True, text=True)
+    import os
+    for seed in ("1",):
+        out = tmp_path / f"loose-{seed}"
+        r = subprocess.run([exe, "plan", str(ROOT / "configs" / "loose-3d.yaml"), "--out",
+                            str(out), "--quiet", "--no-figures"], capture_output=True,
+                           text=True, env={**os.environ, "PYTHONHASHSEED": seed})
         assert r.returncode == 0, r.stderr
         assert yaml.safe_load((out / "report.yaml").read_text())["kind"] == "spatial"
     r = subprocess.run([exe, "plan", str(ROOT / "configs" / "planar-thesis.yaml"), "--out",
@@ -154,8 +156,20 @@ def test_cli_plans_square_and_loose_and_rejects_planar_options(tmp_path):
 
 
 def test_cli_plans_square_peg(tmp_path):
+    """configs/square-peg.yaml plans (issue done-when), completely, and its reports are
+    byte-identical whatever the string hash seed (its path has two-contact moves)."""
+    import os
     import subprocess
     exe = str(ROOT / ".venv" / "bin" / "chamferless")
-    r = subprocess.run([exe, "plan", str(ROOT / "configs" / "square-peg.yaml"), "--out",
-                        str(tmp_path / "sq"), "--quiet"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    outs = []
+    for seed in ("1", "2"):
+        out = tmp_path / f"sq{seed}"
+        r = subprocess.run([exe, "plan", str(ROOT / "configs" / "square-peg.yaml"), "--out",
+                            str(out), "--quiet", "--no-figures"], capture_output=True,
+                           text=True, env={**os.environ, "PYTHONHASHSEED": seed})
+        assert r.returncode == 0, r.stderr
+        outs.append(out)
+    rep = yaml.safe_load((outs[0] / "report.yaml").read_text())
+    assert rep["strategy"]["complete"]
+    for f in ("report.yaml", "report.md"):
+        assert (outs[0] / f).read_bytes() == (outs[1] / f).read_bytes()
