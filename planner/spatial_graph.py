@@ -424,6 +424,26 @@ class Transition:
     extra: dict = field(default_factory=dict)
 
 
+@dataclass(frozen=True, eq=False)
+class Pending:
+    """A bound event whose pose needs a continuation, not yet computed: from state
+    ``(source, x)``, unknown ``k`` (parameter ``j`` of contact ``i``, ``side``) to
+    ``bound``.  ``min_move`` (the event parameter's own travel) is a lower bound on the
+    move of every transition it can give, ``targets`` the contact sets it can lead to:
+    the search uses both for a lower bound on the cost before resolving it."""
+
+    source: Contacts
+    x: np.ndarray
+    i: int
+    side: str
+    j: int
+    k: int
+    bound: float
+    min_move: float
+    targets: tuple
+    resolved: tuple | None = None
+
+
 @lru_cache(maxsize=1024)
 def _element_end_cached(name: str, bound: float, spec) -> str | None:
     el = element_frame(name, spec)
@@ -517,17 +537,41 @@ class GraphBuilder:
 
     # -- edges from a state
     def transitions(self, contacts: Contacts, x: np.ndarray) -> list[Transition]:
+        """Every transition from the state (continuation events resolved)."""
+        out, pending = self.transitions_lazy(contacts, x)
+        for p in pending:
+            out = out + self.resolve(p)
+        out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
+        return out
+
+    def transitions_lazy(self, contacts: Contacts, x: np.ndarray
+                         ) -> tuple[list[Transition], list[Pending]]:
+        """The transitions from the state, except bound events that need a continuation
+        (:meth:`_continue_to`, the costly part): those come back as :class:`Pending`
+        events with the target sets they can lead to, for :meth:`resolve` later."""
         key = (contacts, tuple(np.round(x, 12)))
         if key in self._cache:
             return self._cache[key]
         cfg = model(contacts, self.spec)
         out: list[Transition] = []
-        out += self._bound_events(contacts, cfg, x)
+        pending: list[Pending] = []
+        out += self._bound_events(contacts, cfg, x, pending)
         out += self._contacts_made(contacts, cfg, x)
         out += self._leave_and_break(contacts, cfg, x)
         out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
-        self._cache[key] = out
-        return out
+        self._cache[key] = (out, pending)
+        return out, pending
+
+    def resolve(self, p: Pending) -> list[Transition]:
+        """The transitions of a pending bound event (continuation, then its options)."""
+        if p.resolved is None:
+            cfg = model(p.source, self.spec)
+            xe, move, held = self._continue_to(cfg, p.x, p.k, p.bound)
+            out = [] if xe is None else self._event_transitions(
+                p.source, cfg, p.x, p.i, p.side, p.j, p.k, p.bound, xe, move, held)
+            out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
+            object.__setattr__(p, "resolved", tuple(out))
+        return list(p.resolved)
 
     def _witness(self, target: Contacts, src_cfg: Configuration3D, xs: np.ndarray,
                  step: dict[tuple[str, str, str], float]) -> np.ndarray | None:
@@ -572,14 +616,15 @@ class GraphBuilder:
             return None
         return y
 
-    def _bound_events(self, contacts, cfg, x) -> list[Transition]:
+    def _bound_events(self, contacts, cfg, x, pending: list | None = None
+                      ) -> list[Transition]:
         out = []
         for i, side, j, k in param_index(cfg):
             c = cfg.contacts[i]
             el = c.peg if side == "peg" else c.hole
             if el.kind != "edge":
                 continue  # face parameters: withdrawal/along-wall moves are not events here
-            pe, he = c.peg.name, c.hole.name
+            pe = c.peg.name
             for bound in (el.lower[j], el.upper[j]):
                 if not math.isfinite(bound):
                     continue
@@ -593,6 +638,11 @@ class GraphBuilder:
                 held: tuple[int, ...] = ()
                 if (xe is None or valid_pose(cfg, xe)) and side == "peg":
                     # a vertex reaching the rim: the peg may have to rotate first
+                    if pending is not None:
+                        targets = tuple(t for t, _k, _s in self._options(contacts, i, cfg, end))
+                        pending.append(Pending(contacts, x, i, side, j, k, float(bound),
+                                               abs(float(x[k]) - float(bound)), targets))
+                        continue
                     xe, move, held = self._continue_to(cfg, x, k, bound)
                     if xe is None:
                         continue
@@ -600,65 +650,80 @@ class GraphBuilder:
                     continue
                 if move is None:
                     move = move_distance(cfg, x, xe)
-                rest = tuple(cc for cc in contacts if cc != (pe, he))
-                what = (f"the contact point of {pe}/{he} on {el.name} reaches {end} "
-                        f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
-                if side == "hole":
-                    # corner reached: the peg edge now lies in corner `end`
-                    tgt = canonical(rest + ((pe, end),))
-                    y = self._witness(tgt, cfg, xe, {})
-                    if y is not None:
-                        out.append(Transition(contacts, tgt, "corner reached", what, xe, y, move,
-                                              (k, bound, -1.0 if bound == el.lower[j] else 1.0)))
-                    continue
-                # peg corner crossed: vertex `end` of a bottom edge passes the rim
-                v = end
-                se = E.side_edge_at(v).name
-                options = []
-                if E.element(he).kind == "TE":
-                    options.append((canonical(rest + ((se, he),)), "peg corner crossed",
-                                    {(se, he, "peg"): self.h}))
-                    face = E.face_of(he).name
-                    options.append((canonical(rest + ((v, face),)), "peg corner crossed",
-                                    {(v, face, "hole"): self.h}))
-                else:  # in a corner: the side edge stays in it or slides along one edge
-                    options.append((canonical(rest + ((se, he),)), "peg corner crossed",
-                                    {(se, he, "peg"): self.h}))
-                    tes = [te.name for te in E.top_edges_at(he)]
-                    for te in tes:
-                        options.append((canonical(rest + ((se, te),)), "peg corner crossed",
-                                        {(se, te, "peg"): self.h}))
-                    # The vertex enters the corner itself: the corner's two top edges
-                    # now touch the two other peg edges at the vertex, the side edge
-                    # on one top edge and the other bottom edge on the other (issue 4
-                    # item 1; the edge-edge pair that a vertex-corner contact resolves
-                    # into once the vertex is below the rim).
-                    other = next(b.name for b in E.bottom_edges_at(v) if b.name != pe)
-                    s_in = self._from_vertex(other, v)
-                    for te, te2 in (tes, tes[::-1]):
-                        options.append((canonical(rest + ((se, te), (other, te2))),
-                                        "peg corner crossed",
-                                        {(se, te, "peg"): self.h, (other, te2, "peg"): s_in}))
-                if rest:
-                    options.append((canonical(rest), "rim cleared", {}))
-                for tgt, kind, step in options:
-                    if tgt == contacts:
-                        continue
-                    if kind == "rim cleared":
-                        y = self._released(tgt, cfg, xe, v)
-                    else:
-                        y = self._witness(tgt, cfg, xe, step)
-                        if y is not None and kind == "peg corner crossed" and \
-                                bottom_vertex_heights(self.spec, y)[v] >= 0:
-                            y = None
-                    if y is None:
-                        continue
-                    desc = what + ("; " + ("contact moves to " + node_id(
-                        canonical(set(tgt) - set(contacts))) if kind != "rim cleared"
-                        else f"{pe}/{he} is released"))
-                    out.append(Transition(contacts, tgt, kind, desc, xe, y, move,
-                                          (k, bound, -1.0 if bound == el.lower[j] else 1.0),
-                                          extra={"continuation": held} if held else {}))
+                out += self._event_transitions(contacts, cfg, x, i, side, j, k, bound, xe,
+                                               move, held)
+        return out
+
+    def _options(self, contacts, i, cfg, v) -> list[tuple[Contacts, str, dict]]:
+        """Targets when vertex ``v`` at the end of contact ``i``'s bottom edge passes the
+        rim: (contact set, kind, interior step of the new contacts)."""
+        c = cfg.contacts[i]
+        pe, he = c.peg.name, c.hole.name
+        rest = tuple(cc for cc in contacts if cc != (pe, he))
+        se = E.side_edge_at(v).name
+        options = []
+        if E.element(he).kind == "TE":
+            options.append((canonical(rest + ((se, he),)), "peg corner crossed",
+                            {(se, he, "peg"): self.h}))
+            face = E.face_of(he).name
+            options.append((canonical(rest + ((v, face),)), "peg corner crossed",
+                            {(v, face, "hole"): self.h}))
+        else:  # in a corner: the side edge stays in it or slides along one edge
+            options.append((canonical(rest + ((se, he),)), "peg corner crossed",
+                            {(se, he, "peg"): self.h}))
+            tes = [te.name for te in E.top_edges_at(he)]
+            for te in tes:
+                options.append((canonical(rest + ((se, te),)), "peg corner crossed",
+                                {(se, te, "peg"): self.h}))
+            # The vertex enters the corner itself: the corner's two top edges
+            # now touch the two other peg edges at the vertex, the side edge
+            # on one top edge and the other bottom edge on the other (issue 4
+            # item 1; the edge-edge pair that a vertex-corner contact resolves
+            # into once the vertex is below the rim).
+            other = next(b.name for b in E.bottom_edges_at(v) if b.name != pe)
+            s_in = self._from_vertex(other, v)
+            for te, te2 in (tes, tes[::-1]):
+                options.append((canonical(rest + ((se, te), (other, te2))),
+                                "peg corner crossed",
+                                {(se, te, "peg"): self.h, (other, te2, "peg"): s_in}))
+        if rest:
+            options.append((canonical(rest), "rim cleared", {}))
+        return [o for o in options if o[0] != contacts and self.allowed(o[0])]
+
+    def _event_transitions(self, contacts, cfg, x, i, side, j, k, bound, xe, move, held
+                           ) -> list[Transition]:
+        c = cfg.contacts[i]
+        el = c.peg if side == "peg" else c.hole
+        pe, he = c.peg.name, c.hole.name
+        end = _element_end(el, j, bound, self.spec)
+        sense = -1.0 if bound == el.lower[j] else 1.0
+        what = (f"the contact point of {pe}/{he} on {el.name} reaches {end} "
+                f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
+        rest = tuple(cc for cc in contacts if cc != (pe, he))
+        if side == "hole":
+            # corner reached: the peg edge now lies in corner `end`
+            tgt = canonical(rest + ((pe, end),))
+            y = self._witness(tgt, cfg, xe, {})
+            return [] if y is None else [Transition(contacts, tgt, "corner reached", what,
+                                                    xe, y, move, (k, bound, sense))]
+        # peg corner crossed: vertex `end` of a bottom edge passes the rim
+        v = end
+        out = []
+        for tgt, kind, step in self._options(contacts, i, cfg, v):
+            if kind == "rim cleared":
+                y = self._released(tgt, cfg, xe, v)
+            else:
+                y = self._witness(tgt, cfg, xe, step)
+                if y is not None and kind == "peg corner crossed" and \
+                        bottom_vertex_heights(self.spec, y)[v] >= 0:
+                    y = None
+            if y is None:
+                continue
+            desc = what + ("; " + ("contact moves to " + node_id(
+                canonical(set(tgt) - set(contacts))) if kind != "rim cleared"
+                else f"{pe}/{he} is released"))
+            out.append(Transition(contacts, tgt, kind, desc, xe, y, move, (k, bound, sense),
+                                  extra={"continuation": held} if held else {}))
         return out
 
     def _continue_to(self, cfg, x, k, bound
@@ -887,6 +952,6 @@ def is_goal(contacts: Contacts, spec: SpatialSpec, x: np.ndarray) -> bool:
     return all(z < 0 for z in bottom_vertex_heights(spec, x).values())
 
 
-__all__ = ["GraphBuilder", "Transition", "canonical", "node_id", "parse_id", "model",
+__all__ = ["GraphBuilder", "Transition", "Pending", "canonical", "node_id", "parse_id", "model",
            "project", "move_distance", "contact_params", "is_goal", "GOAL_DEFINITION",
            "bottom_vertex_heights", "param_index", "map_pose", "catalog"]

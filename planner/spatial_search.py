@@ -26,9 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contacts.errors import InputError, MechanicsError
 from contacts.spec import SpatialSpec
 
-from .spatial_graph import Contacts, GraphBuilder, Transition, is_goal, node_id
+from .spatial_graph import Contacts, GraphBuilder, Pending, Transition, is_goal, node_id
 from .spatial_heuristics import BREAKING_KINDS, score
 from .spatial_states import cone_verdict
 
@@ -68,13 +69,35 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
     rejected: dict[tuple, tuple] = {}
     builder.add_node(start, start_x)
     counter = 0
-    heap = [(0.0, (node_id(start),), counter, start, start_x, (), None)]
+    heap = [(0.0, (node_id(start),), counter, start, start_x, (), None, None)]
     pops: dict[str, int] = {}
     found: list[CandidatePath] = []
     expansions = 0
     verdicts: dict[int, tuple] = {}
+
+    def push(cost, ids, x, trail, t):
+        nonlocal counter
+        tid = node_id(t.target)
+        if tid in ids:
+            return
+        if t.kind in BREAKING_KINDS and \
+                sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
+            return
+        builder.add_edge(t)
+        c = cost + score(t, spec, weights)["total"]
+        counter += 1
+        heapq.heappush(heap, (round(c, 12), ids + (tid,), counter, t.target, t.target_x,
+                              trail + (t,), x, None))
+
     while heap and len(found) < k and expansions < max_expansions:
-        cost, ids, _, cur, x, trail, x_parent = heapq.heappop(heap)
+        cost, ids, _, cur, x, trail, x_parent, pend = heapq.heappop(heap)
+        if pend is not None:
+            # a bound event needing a continuation, queued at a lower bound of its cost:
+            # resolve it now and queue its transitions at their real costs (>= the bound,
+            # so the order of real labels is that of eager expansion)
+            for t in builder.resolve(pend):
+                push(x_parent, ids, x, trail, t)
+            continue
         cid = ids[-1]
         if pops.get(cid, 0) >= k:
             continue
@@ -96,20 +119,43 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
         if len(ids) > max_depth:
             continue
         expansions += 1
-        for t in builder.transitions(cur, x):
-            tid = node_id(t.target)
-            if tid in ids:
+        ts, pending = builder.transitions_lazy(cur, x)
+        for t in ts:
+            push(cost, ids, x, trail, t)
+        for p in pending:
+            lb = _lower_bound(p, spec, weights, ids, trail, max_breaks)
+            if lb is None:
                 continue
-            if t.kind in BREAKING_KINDS and \
-                    sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
-                continue
-            builder.add_edge(t)
-            c = cost + score(t, spec, weights)["total"]
             counter += 1
-            heapq.heappush(heap, (round(c, 12), ids + (tid,), counter, t.target, t.target_x,
-                                  trail + (t,), x))
+            # (cost slot: the lower bound; x_parent slot: the parent's cost)
+            heapq.heappush(heap, (round(cost + lb, 12), ids, counter, cur, x, trail, cost, p))
     rej = tuple(rejected[k] for k in sorted(rejected))
     return SearchResult(found, expansions, not heap, rej, eps)
+
+
+def _lower_bound(p: Pending, spec, weights, ids, trail, max_breaks) -> float | None:
+    """Least score any transition of pending event ``p`` can have (None: none allowed):
+    its move is at least the event parameter's own travel; the other terms are those
+    of its possible targets."""
+    from .spatial_graph import model as _model
+    from .spatial_heuristics import SCORES
+
+    breaks = sum(1 for u in trail if u.kind in BREAKING_KINDS)
+    best = None
+    for tgt in p.targets:
+        if node_id(tgt) in ids:
+            continue
+        kind = "rim cleared" if len(tgt) < len(p.source) else "peg corner crossed"
+        if kind in BREAKING_KINDS and breaks >= max_breaks:
+            continue
+        probe = Transition(p.source, tgt, kind, "", p.x, p.x, p.min_move)
+        try:
+            _model(tgt, spec)
+        except (InputError, MechanicsError):  # an unbuildable target gives no transition
+            continue
+        v = sum(weights[n] * f(probe, spec) for n, f in SCORES.items())
+        best = v if best is None else min(best, v)
+    return best
 
 
 def _path(ids, trail, start_x, spec, weights, cost) -> CandidatePath:

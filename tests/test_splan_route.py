@@ -158,3 +158,24 @@ def test_square_peg_route_slides_validly_into_the_hole():
                 assert xc is not None and valid_pose(cfg, xc) == (), (node_id(t.source), n)
         assert check_validity(model(t.target, spec), t.target_x) == ()
         x = t.target_x
+
+
+def test_pending_events_lower_bound_their_transitions(thesis):
+    """Lazy continuation events are queued at a lower bound of their cost: every
+    transition a resolved pending event gave scores at least that bound (so the search
+    pops real labels in the order of eager expansion)."""
+    from planner.spatial_heuristics import score
+    from planner.spatial_search import _lower_bound
+
+    spec, opts, (builder, _, _, _) = thesis
+    checked = 0
+    for _out, pending in builder._cache.values():
+        for p in pending:
+            if not p.resolved:
+                continue
+            lb = _lower_bound(p, spec, opts.weights, (), (), 1)
+            for t in p.resolved:
+                assert t.move >= p.min_move - 1e-12
+                assert score(t, spec, opts.weights)["total"] >= lb - 1e-12
+                checked += 1
+    assert checked > 0
