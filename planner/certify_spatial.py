@@ -195,8 +195,11 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray) -> di
             delta = min(r["delta"] for r in tp["rows"].values())
     except (MechanicsError, InputError):
         delta = None
-    return {"contact": float(contact), "no_hold": float(no_hold), "sliding": float(sliding),
-            "delta": delta, "mode_angle": angle, "hold": lp.hold}
+    out = {"contact": float(contact), "no_hold": float(no_hold), "sliding": float(sliding),
+           "delta": delta, "mode_angle": angle, "hold": lp.hold}
+    if mode["singular"]:
+        out["error"] = f"damped sliding mode: {mode['why']}"
+    return out
 
 
 def _alpha(w) -> float:
@@ -310,6 +313,7 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
         worst = {t: (math.inf, None) for t in (*TESTS, "delta")}
         worst_angle = (0.0, None)
         first = None
+        first_thesis = None
         n_checked = 0
         try:
             pa = state_pose(sa, spec)
@@ -349,6 +353,8 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
                     worst[t] = (v, label)
             if mg["mode_angle"] is not None and mg["mode_angle"] > worst_angle[0]:
                 worst_angle = (mg["mode_angle"], label)
+            if first_thesis is None and mg["delta"] is not None and mg["delta"] < 0:
+                first_thesis = {"state": label, "delta": _num(mg["delta"])}
             bad = failed_tests(mg)
             if bad and first is None:
                 first = {"state": label, "position": {n: _num(spec.to_display(v) if n not in
@@ -360,8 +366,11 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
                     first["error"] = mg["error"]
         ok = first is None
         all_ok &= ok
-        seg_out.append(_seg_record(sa, sb, a, b, k, steps, n_checked, ok, first, worst,
-                                   worst_angle))
+        rec = _seg_record(sa, sb, a, b, k, steps, n_checked, ok, first, worst, worst_angle)
+        # The thesis's own sliding test (delta >= 0) failing between the planner's states
+        # is the discrete-state assumption of §3.2.1.5 at work.
+        rec["first_thesis_delta_failure"] = first_thesis
+        seg_out.append(rec)
     return {"verdict": "certified" if all_ok else "not certified", "segments": seg_out,
             "method": (f"3-D: independent position parameters moved along each segment with the "
                        f"strategy's unit velocity, {samples} samples per segment (planner states "
