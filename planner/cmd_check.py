@@ -90,8 +90,8 @@ def certification_markdown(result: dict, spec) -> str:
 def spatial_markdown(result: dict) -> str:
     lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
              "| segment (states) | step | samples | certified | first failure | min contact | "
-             "min no_hold | min sliding | min delta (thesis) | max mode angle (rad) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "min no_hold | min sliding | min delta (thesis) | first delta < 0 | max mode angle (rad) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in result["segments"]:
         ff = s["first_failure"]
         mg = s["margins"]
@@ -101,9 +101,11 @@ def spatial_markdown(result: dict) -> str:
             return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
 
         fail = "—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}"
+        th = s.get("first_thesis_delta_failure")
+        th = "—" if not th else th["state"]
         lines.append(f"| {s['configuration']} ({s['states'][0]}-{s['states'][1]}) | {s['step']} | "
                      f"{s['states_checked']} | {s['certified']} | {fail} | {f('contact')} | "
-                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {f('mode_angle', 'max')} |")
+                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {th} | {f('mode_angle', 'max')} |")
     lines += ["", "Sample `i+s`: fraction s of the way from planner state i to the next state "
               "of the same configuration."]
     return "\n".join(lines) + "\n"
