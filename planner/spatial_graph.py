@@ -426,11 +426,13 @@ class Transition:
 
 @dataclass(frozen=True, eq=False)
 class Pending:
-    """A bound event whose pose needs a continuation, not yet computed: from state
-    ``(source, x)``, unknown ``k`` (parameter ``j`` of contact ``i``, ``side``) to
-    ``bound``.  ``min_move`` (the event parameter's own travel) is a lower bound on the
-    move of every transition it can give, ``targets`` the contact sets it can lead to:
-    the search uses both for a lower bound on the cost before resolving it."""
+    """An event not yet computed (the costly part of expanding a state): a bound event
+    whose pose needs a continuation -- from state ``(source, x)``, unknown ``k``
+    (parameter ``j`` of contact ``i``, ``side``) to ``bound`` -- or a ``contact made``
+    candidate (``pair``).  ``min_move`` (a bound event's own travel; 0 for a contact
+    made) is a lower bound on the move of every transition it can give, ``targets`` the
+    contact sets it can lead to: the search uses both for a lower bound on the cost
+    before resolving it (:meth:`GraphBuilder.resolve`)."""
 
     source: Contacts
     x: np.ndarray
@@ -441,6 +443,8 @@ class Pending:
     bound: float
     min_move: float
     targets: tuple
+    kind: str = "bound"
+    pair: tuple | None = None
     resolved: tuple | None = None
 
 
@@ -556,7 +560,7 @@ class GraphBuilder:
         out: list[Transition] = []
         pending: list[Pending] = []
         out += self._bound_events(contacts, cfg, x, pending)
-        out += self._contacts_made(contacts, cfg, x)
+        out += self._contacts_made(contacts, cfg, x, pending)
         out += self._leave_and_break(contacts, cfg, x)
         out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
         self._cache[key] = (out, pending)
@@ -564,6 +568,9 @@ class GraphBuilder:
 
     def resolve(self, p: Pending) -> list[Transition]:
         """The transitions of a pending bound event (continuation, then its options)."""
+        if p.resolved is None and p.kind == "contact made":
+            out = self._made_transition(p.source, model(p.source, self.spec), p.x, p.pair)
+            object.__setattr__(p, "resolved", tuple(out))
         if p.resolved is None:
             cfg = model(p.source, self.spec)
             xe, move, held = self._continue_to(cfg, p.x, p.k, p.bound)
@@ -838,7 +845,8 @@ class GraphBuilder:
             return None
         return y
 
-    def _contacts_made(self, contacts, cfg, x) -> list[Transition]:
+    def _contacts_made(self, contacts, cfg, x, pending: list | None = None
+                       ) -> list[Transition]:
         out = []
         used_p = {p for p, _ in contacts}
         used_h = {h for _, h in contacts}
@@ -858,19 +866,26 @@ class GraphBuilder:
             if _gap(self.spec, x, pair) > self.max_gap:
                 continue
             try:
-                tcfg = model(tgt, self.spec)
+                model(tgt, self.spec)
             except (InputError, MechanicsError):
                 continue
-            found = self._made_event(cfg, x, tcfg)
-            if found is None:
+            if pending is not None:
+                pending.append(Pending(contacts, x, -1, "made", -1, -1, math.nan, 0.0,
+                                       (tgt,), kind="contact made", pair=pair))
                 continue
-            xe, y = found
-            move = move_distance(cfg, x, xe)
-            what = (f"{pair[0]} meets {pair[1]} "
-                    f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
-            out.append(Transition(contacts, tgt, "contact made", what, xe, y, move,
-                                  new_contact=pair))
+            out += self._made_transition(contacts, cfg, x, pair)
         return out
+
+    def _made_transition(self, contacts, cfg, x, pair) -> list[Transition]:
+        tgt = canonical(contacts + (pair,))
+        found = self._made_event(cfg, x, model(tgt, self.spec))
+        if found is None:
+            return []
+        xe, y = found
+        move = move_distance(cfg, x, xe)
+        what = (f"{pair[0]} meets {pair[1]} "
+                f"(moves {self.spec.to_display(move):.4g} {self.spec.units})")
+        return [Transition(contacts, tgt, "contact made", what, xe, y, move, new_contact=pair)]
 
     def _made_event(self, cfg, x, tcfg) -> tuple[np.ndarray, np.ndarray] | None:
         """The nearest *non-degenerate* pose at which the new contact is made.

@@ -145,7 +145,8 @@ def _lower_bound(p: Pending, spec, weights, ids, trail, max_breaks) -> float | N
     for tgt in p.targets:
         if node_id(tgt) in ids:
             continue
-        kind = "rim cleared" if len(tgt) < len(p.source) else "peg corner crossed"
+        kind = p.kind if p.kind != "bound" else (
+            "rim cleared" if len(tgt) < len(p.source) else "peg corner crossed")
         if kind in BREAKING_KINDS and breaks >= max_breaks:
             continue
         probe = Transition(p.source, tgt, kind, "", p.x, p.x, p.min_move)

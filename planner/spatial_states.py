@@ -260,7 +260,7 @@ def cone_verdict(t: Transition, x_entry: np.ndarray, spec, eps: float) -> dict |
             "event_parameter": c["event_parameter"]}
 
 
-def max_eps(path, spec, hi: float | None = None, iters: int = 14) -> float:
+def max_eps(path, spec, hi: float | None = None, iters: int = 10) -> float:
     """Largest uncertainty (metres) for which every bound event's cone on ``path`` is
     non-empty (bisection; cones are monotone in eps: the box and the travel interval
     grow with it).  0 if some cone is empty already at eps = 0."""

@@ -20,9 +20,10 @@ three moments" onto the plane is Fig. 3.29.  The wrench of largest margin is
 the grid point maximising ``min(angle margin * L, moment half-widths)`` with the
 moments at the interval midpoints (moments are capped at ``+-mf_cap``).  An
 edge-corner contact's normal angle ``phi`` is a cross-section (§3.5.2): per
-state the planner takes, of ``phi`` in ``{0, pi/8, ..., pi/2}``, the one with the
-largest contact-keeping area.  States with more than three force unknowns
-need cross-sections in a moment too; they are checked at the chosen wrench only.
+state the planner searches ``phi`` in ``[0, pi/2]`` for the largest contact-keeping
+area (grid ``{0, pi/8, ..., pi/2}``, then hill-climb to ``pi/32``; see
+:func:`state_region`).  States with more than three force unknowns need
+cross-sections in a moment too; they are checked at the chosen wrench only.
 
 ``formulation="lp"`` keeps the search but accepts a wrench only if the stricter
 LP (b) (one common ``delta >= 0`` for all six equations) holds at every state.
@@ -53,6 +54,7 @@ from contacts.spatial_statics import (
 from .spatial_states import State
 
 PHIS = tuple(k * math.pi / 8 for k in range(5))
+PHI_REFINE = (math.pi / 16, math.pi / 32)  # hill-climb steps after the PHIS grid
 MOMENTS = ("Mx", "My", "Mz")
 
 
@@ -100,31 +102,62 @@ def _region_for(st: StaticsState, A, B, cap: float):
 
 
 def state_region(state: State, A, B, cap: float) -> StateRegion:
+    """The state's region; edge-corner normals by the margin-maximising cross-section.
+
+    §3.5.2: an edge-corner contact's normal angle ``phi`` in ``[0, pi/2]`` is a
+    cross-section variable whose useful values must be searched for.  The planner
+    takes the ``phi`` (per corner contact) that maximises the contact-keeping area of
+    the (alpha, beta) plane: first the best of ``PHIS`` (0, pi/8, ..., pi/2, every
+    combination), then a coordinate hill-climb in steps ``PHI_REFINE`` (pi/16, then
+    pi/32), keeping a move only if the area grows.  Resolution pi/32 (5.6 deg).
+    """
     pose = state.pose
     corner = [i for i, c in enumerate(pose.config.contacts) if c.kind == "edge-corner"]
     best = None
     last_error = ""
     import itertools
 
-    for combo in itertools.product(PHIS, repeat=len(corner)):
-        phi = dict(zip(corner, combo, strict=True))
+    def evaluate(phi):
+        nonlocal last_error
         try:
             st = statics_state(pose, state.rates, phi)
         except MechanicsError as exc:
             last_error = str(exc)
-            break
+            return "stop"
         try:
             mask, lo, hi = _region_for(st, A, B, cap)
         except InputError:  # needs a moment cross-section
-            return StateRegion(state, st, np.ones(A.shape, bool), np.full((3,) + A.shape, -cap),
-                               np.full((3,) + A.shape, cap), phi, True)
+            return ("section", st)
         except MechanicsError as exc:
             # e.g. a row from which delta drops out: sliding needs W_j = G_j exactly
             last_error = str(exc)
+            return None
+        return (float(mask.mean()), st, mask, lo, hi, phi)
+
+    for combo in itertools.product(PHIS, repeat=len(corner)):
+        phi = dict(zip(corner, combo, strict=True))
+        r = evaluate(phi)
+        if r == "stop":
+            break
+        if isinstance(r, tuple) and r[0] == "section":
+            st = r[1]
+            return StateRegion(state, st, np.ones(A.shape, bool), np.full((3,) + A.shape, -cap),
+                               np.full((3,) + A.shape, cap), phi, True)
+        if r is None:
             continue
-        area = float(mask.mean())
-        if best is None or area > best[0] + 1e-12:
-            best = (area, st, mask, lo, hi, phi)
+        if best is None or r[0] > best[0] + 1e-12:
+            best = r
+    if best is not None and corner:
+        for step in PHI_REFINE:
+            for c in corner:
+                for sgn in (-1.0, 1.0):
+                    phi = dict(best[5])
+                    phi[c] = min(max(phi[c] + sgn * step, 0.0), math.pi / 2)
+                    if phi[c] == best[5][c]:
+                        continue
+                    r = evaluate(phi)
+                    if isinstance(r, tuple) and r[0] != "section" and r[0] > best[0] + 1e-12:
+                        best = r
     if best is None:
         st = None
         empty = np.zeros(A.shape, bool)

@@ -142,3 +142,45 @@ def test_adaptive_states_bisect_where_regions_change(thesis_search):
             assert min(a.pose.x[k], b.pose.x[k]) - 1e-12 <= m.pose.x[k] <= \
                 max(a.pose.x[k], b.pose.x[k]) + 1e-12
         assert r0[i].mask.shape == A.shape
+
+
+def test_corner_phi_is_a_local_area_maximum_at_pi_over_32(thesis_search):
+    """§3.5.2 cross-section: the chosen phi of every edge-corner contact keeps at least the
+    contact-keeping area of every PHIS grid combination and of each one-corner step of
+    pi/32 from it (recomputed with the statics)."""
+    import math
+
+    from contacts.errors import InputError, MechanicsError
+    from contacts.spatial_statics import statics_state
+    from planner.spatial_states import states_for_path
+    from planner.spatial_strategy import PHIS, _grid, _region_for, state_region
+
+    spec, res = thesis_search
+    A, B = _grid(31)
+    cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
+    states, _ = states_for_path(res.paths[0], spec, spec.uncertainty, 0.02 * spec.scale)
+
+    def area(s, phi):
+        try:
+            return float(_region_for(statics_state(s.pose, s.rates, phi), A, B, cap)[0].mean())
+        except (InputError, MechanicsError):
+            return -1.0
+
+    checked = 0
+    for s in states:
+        corner = [i for i, c in enumerate(s.pose.config.contacts) if c.kind == "edge-corner"]
+        if len(corner) != 1:
+            continue
+        reg = state_region(s, A, B, cap)
+        if reg.sectioned or reg.statics is None:
+            continue
+        c = corner[0]
+        best = area(s, reg.phi)
+        assert math.isclose(best, reg.area_fraction)
+        for p in PHIS:
+            assert area(s, {c: p}) <= best + 1e-12
+        for d in (-math.pi / 32, math.pi / 32):
+            p = min(max(reg.phi[c] + d, 0.0), math.pi / 2)
+            assert area(s, {c: p}) <= best + 1e-12
+        checked += 1
+    assert checked >= 2
