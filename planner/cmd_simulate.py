@@ -150,7 +150,8 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     tmp_png = folder / f".depth_vs_time.{os.getpid()}.png"
     try:
         depth_plot(results, names, rep.goal_depth, sc, spec.units, tmp_png)
-        write_atomic(folder / "simulation.yaml", dump_yaml({**section, "trial_records": results}))
+        write_atomic(folder / "simulation.yaml", dump_yaml({**section, "all_failures": failures,
+                                                            "trial_records": results}))
         write_atomic(folder / "simulation.md", "# Simulated trials\n\n" + md)
         os.replace(tmp_png, depth_png)
     finally:

@@ -17,8 +17,9 @@ into constraints for a new plan:
 * 3-D reports: the failures are written as refinement data
   (``refinement.yaml`` in the new plan's folder and a ``refinement`` section
   of its report): per failure the final contact set, the configuration id
-  when the contacts name one, the final pose (thesis angles tx, ty, tz and
-  the force point, spec units), the outcome and the assumption.  The 3-D
+  when the contacts name a configuration of the 3-D catalogue, the final
+  pose as ``simulate`` writes it (force point x, y, z in metres, thesis
+  angles tx, ty, tz in radians), the outcome and the assumption.  The 3-D
   planner does not read it in this version; see docs/simulation.md for how
   it is meant to consume it.
 
@@ -50,6 +51,14 @@ def load_refinement(report_arg: str, spec=None) -> tuple[object, dict]:
         raise InputError("--refine-from", report_arg,
                          "has no simulation section: run 'chamferless simulate' on it first")
     fails = sim["failures_of_planner_strategy"].get("trials") or []
+    full = rep.path.with_name("simulation.yaml")  # every failure (report.yaml keeps 50)
+    if full.exists() and int(sim["failures_of_planner_strategy"].get("count", 0)) > len(fails):
+        import yaml
+
+        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+        extra = yaml.load(full.read_text(encoding="utf-8"), Loader=loader)
+        if isinstance(extra, dict) and isinstance(extra.get("all_failures"), list):
+            fails = extra["all_failures"]
     spec = spec if spec is not None else rep.spec
     base = {"source": str(rep.path), "seed": sim.get("seed"), "trials": sim.get("trials"),
             "failures": int(sim["failures_of_planner_strategy"].get("count", len(fails))),
