@@ -277,7 +277,8 @@ ASSUMPTIONS = [
     f"states where the (alpha, beta) contact-keeping verdict of neighbouring states of one "
     f"configuration differs on more than {TOL_CHANGE:g} of the grid (at most {MAX_BISECT} "
     "bisection levels)",
-    "edge-corner normals are cross-sections at one phi per state (§3.5.2)",
+    "edge-corner normals are cross-sections at one phi per state (§3.5.2), searched in "
+    "[0, pi/2] for the largest contact-keeping area (grid pi/8, hill-climb to pi/32)",
     "moments per unit force are capped at +-cap when a moment is bounded on one side only",
     "error cones are linearized (3.76-3.81) about the exact nominal path with the spec's "
     "uncertainty on every bound event; the search rejects a transition whose cone is empty "
