@@ -136,7 +136,7 @@ def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int 
             A[:3, q] = g
             A[3:, q] = np.cross(pts[i], g)
         A[:, c:] = Cm @ T  # W + A_f f + C T r = 0
-        if np.linalg.cond(A) > 1e12:
+        if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1e12:
             return {"singular": True, "why": "the balance is singular"}
         x = np.linalg.solve(A, -W)
         r = x[c:]
@@ -149,8 +149,10 @@ def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int 
             converged = True
             u = u_new
             break
-        u = 0.5 * (u + u_new)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        avg = 0.5 * (u + u_new)
+        na = np.linalg.norm(avg, axis=1, keepdims=True)
+        # a reversed direction averages to ~0: take the new one there
+        u = np.where(na > 1e-6, avg / np.maximum(na, 1e-300), u_new)
     f, r = x[:c], x[c:]
     vh = np.einsum("j,jnd->nd", r, VEL)
     totals = [float(sum(f[q] for q, (i, _n) in enumerate(cols) if i == ii))
@@ -344,7 +346,7 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
                 pose = make_pose(pa.config, x, ind)
                 x_prev = x
                 mg = evaluate_state(pose, rates, phi, spec, W)
-            except (MechanicsError, InputError) as exc:
+            except (MechanicsError, InputError, np.linalg.LinAlgError) as exc:
                 mg = _failed(str(exc))
             n_checked += 1
             for t in (*TESTS, "delta"):
