@@ -41,7 +41,7 @@ from .sim_geometry import depth, penetration
 from .sim_model import Geometry
 from .sim_settings import SimSettings
 
-PENETRATION_TRIGGER = 0.01  # fraction of the clearance (see Driver.run)
+PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
 
 
 @dataclass(frozen=True)
@@ -228,7 +228,7 @@ class Driver:
 
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
             check_penetration: bool = True, certify=None, per_step: bool = False,
-            penetration_every: int = 5, switch_every: int = 2) -> RunResult:
+            penetration_every: int = 10, switch_every: int = 2) -> RunResult:
         """Integrate until inserted, jammed, contact lost or timeout.
 
         ``certify(contacts, step)`` is called when the peg has stopped moving
