@@ -46,13 +46,25 @@ def main() -> None:
         t0 = time.perf_counter()
         mujoco.mj_step(m, d, nstep=n)
         bare = (time.perf_counter() - t0) / n
+        import os
+        import resource
+
         t0 = time.perf_counter()
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        s0 = os.times()
         section, _, _ = simulate_report(rep, a.trials, seed=0, workers=a.workers, progress=True)
         wall = time.perf_counter() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        s1 = os.times()
+        cpu = (c1.ru_utime - c0.ru_utime + c1.ru_stime - c0.ru_stime
+               + s1.user - s0.user + s1.system - s0.system)
         print(f"bare MuJoCo step: {1e6 * bare:.1f} us")
         print(f"{a.trials} trials x 3 strategies, {a.workers} workers: {wall:.1f} s "
               f"({wall / a.trials:.3f} s per trial); target 60 s for 100 trials: "
               f"projected {100 * wall / a.trials:.1f} s = {100 * wall / a.trials / 60:.2f} x target")
+        print(f"CPU time (this process and the workers): {cpu:.1f} s = {cpu / a.trials:.3f} s per "
+              f"trial; on {a.workers} free cores about {cpu / a.workers:.1f} s; load average at "
+              f"the end {os.getloadavg()[0]:.2f}")
         print(f"largest penetration (geometric check): "
               f"{100 * section['max_penetration_fraction_of_clearance']:.1f} % of the clearance")
         for name, row in section["summary"].items():

@@ -228,7 +228,8 @@ class Driver:
 
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
             check_penetration: bool = True, certify=None, per_step: bool = False,
-            penetration_every: int = 10, switch_every: int = 2) -> RunResult:
+            penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5
+            ) -> RunResult:
         """Integrate until inserted, jammed, contact lost or timeout.
 
         ``certify(contacts, step)`` is called when the peg has stopped moving
@@ -240,7 +241,8 @@ class Driver:
         more than ``PENETRATION_TRIGGER`` of the clearance (a trigger only: the
         depth recorded is the geometric one) and, whatever MuJoCo reports, every
         ``penetration_every`` records; a step's switch condition
-        is tested every ``switch_every`` records.
+        is tested every ``switch_every`` records, the stop (over the last
+        ``stall_time``) every ``stall_every`` records.
         """
         mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
         body = self.body
@@ -325,6 +327,7 @@ class Driver:
                 if len(hist_p) > nstall:
                     hist_p.pop(0)
                     hist_R.pop(0)
+                if len(hist_p) == nstall and nrec % stall_every == 0:
                     moved = np.linalg.norm(hist_p[-1] - hist_p[0])
                     turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * ls
                     if max(moved, turned) < still:
