@@ -865,11 +865,7 @@ class GraphBuilder:
                 continue
             if _gap(self.spec, x, pair) > self.max_gap:
                 continue
-            try:
-                model(tgt, self.spec)
-            except (InputError, MechanicsError):
-                continue
-            if pending is not None:
+            if pending is not None:  # buildability is checked when it is resolved
                 pending.append(Pending(contacts, x, -1, "made", -1, -1, math.nan, 0.0,
                                        (tgt,), kind="contact made", pair=pair))
                 continue
@@ -878,7 +874,11 @@ class GraphBuilder:
 
     def _made_transition(self, contacts, cfg, x, pair) -> list[Transition]:
         tgt = canonical(contacts + (pair,))
-        found = self._made_event(cfg, x, model(tgt, self.spec))
+        try:
+            tcfg = model(tgt, self.spec)
+        except (InputError, MechanicsError):
+            return []
+        found = self._made_event(cfg, x, tcfg)
         if found is None:
             return []
         xe, y = found

@@ -32,7 +32,7 @@ from contacts import elements as E
 from contacts.errors import InputError
 from contacts.spec import SpatialSpec
 
-from .spatial_graph import Transition, model
+from .spatial_graph import Transition, catalog, model
 
 DEFAULT_WEIGHTS = {"step": 1.0, "dof": 2.0, "corner": 1.0, "move": 1.0, "break": 3.0}
 BREAKING_KINDS = ("contact broken", "rim cleared")
@@ -43,7 +43,8 @@ def step_cost(t: Transition, spec: SpatialSpec) -> float:
 
 
 def dof_cost(t: Transition, spec: SpatialSpec) -> float:
-    dof = model(t.target, spec).dof
+    info = catalog().get(frozenset(t.target))  # the enumerator's DOF (= the model's)
+    dof = info.dof if info is not None else model(t.target, spec).dof
     return (2 * dof - 1) / 11.0
 
 

@@ -8,7 +8,9 @@ non-negative, :mod:`planner.spatial_heuristics`); every configuration is
 expanded at most ``k`` times and a path never revisits a configuration, so
 the first ``k`` labels that reach a goal configuration are the ``k`` cheapest
 simple paths found by this label-setting scheme.  Expansion stops at goal
-configurations and after ``max_expansions`` pops (reported); a path holds at most
+configurations and after ``max_expansions`` pops (reported); labels are popped by
+cost plus an admissible, consistent estimate of the cost to go (:func:`_h`, A*), which
+keeps the order of goal labels; a path holds at most
 ``max_breaks`` breaking moves (``contact broken``, ``rim cleared``).  Ties are broken
 by the configuration ids of the path, so the result is deterministic.
 
@@ -26,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contacts.errors import InputError, MechanicsError
 from contacts.spec import SpatialSpec
 
 from .spatial_graph import Contacts, GraphBuilder, Pending, Transition, is_goal, node_id
@@ -69,7 +70,10 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
     rejected: dict[tuple, tuple] = {}
     builder.add_node(start, start_x)
     counter = 0
-    heap = [(0.0, (node_id(start),), counter, start, start_x, (), None, None)]
+    # heap entries: (priority = cost + h, ids, counter, cost, contacts, x, trail,
+    #                x_parent, pending)
+    heap = [(round(_h(start, weights), 12), (node_id(start),), counter, 0.0, start, start_x,
+             (), None, None)]
     pops: dict[str, int] = {}
     found: list[CandidatePath] = []
     expansions = 0
@@ -84,19 +88,19 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
                 sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
             return
         builder.add_edge(t)
-        c = cost + score(t, spec, weights)["total"]
+        c = round(cost + score(t, spec, weights)["total"], 12)
         counter += 1
-        heapq.heappush(heap, (round(c, 12), ids + (tid,), counter, t.target, t.target_x,
-                              trail + (t,), x, None))
+        heapq.heappush(heap, (round(c + _h(t.target, weights), 12), ids + (tid,), counter, c,
+                              t.target, t.target_x, trail + (t,), x, None))
 
     while heap and len(found) < k and expansions < max_expansions:
-        cost, ids, _, cur, x, trail, x_parent, pend = heapq.heappop(heap)
+        _prio, ids, _, cost, cur, x, trail, x_parent, pend = heapq.heappop(heap)
         if pend is not None:
-            # a bound event needing a continuation, queued at a lower bound of its cost:
-            # resolve it now and queue its transitions at their real costs (>= the bound,
-            # so the order of real labels is that of eager expansion)
+            # an event queued at a lower bound of its cost (continuation or contact
+            # made): resolve it now and queue its transitions at their real costs
+            # (>= the bound, so the order of real labels is that of eager expansion)
             for t in builder.resolve(pend):
-                push(x_parent, ids, x, trail, t)
+                push(cost, ids, x, trail, t)
             continue
         cid = ids[-1]
         if pops.get(cid, 0) >= k:
@@ -127,17 +131,26 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
             if lb is None:
                 continue
             counter += 1
-            # (cost slot: the lower bound; x_parent slot: the parent's cost)
-            heapq.heappush(heap, (round(cost + lb, 12), ids, counter, cur, x, trail, cost, p))
+            heapq.heappush(heap, (round(cost + lb, 12), ids, counter, cost, cur, x, trail,
+                                  None, p))
     rej = tuple(rejected[k] for k in sorted(rejected))
     return SearchResult(found, expansions, not heap, rej, eps)
 
 
+def _h(contacts: Contacts, weights: dict) -> float:
+    """Admissible, consistent estimate of the cost still to go (A*): a goal has no
+    bottom-edge contact and one transition ends at most one (its event contact), so a
+    configuration with n bottom-edge contacts needs at least n more transitions, each
+    costing at least step + dof (DOF >= 1: 1/11) + corner (at most two corner contacts:
+    1/3) in the weights of :mod:`planner.spatial_heuristics`."""
+    n = sum(1 for p, _ in contacts if p.startswith("BE"))
+    return n * (weights["step"] + weights["dof"] / 11.0 + weights["corner"] / 3.0)
+
+
 def _lower_bound(p: Pending, spec, weights, ids, trail, max_breaks) -> float | None:
-    """Least score any transition of pending event ``p`` can have (None: none allowed):
-    its move is at least the event parameter's own travel; the other terms are those
-    of its possible targets."""
-    from .spatial_graph import model as _model
+    """Least score plus estimate-to-go (:func:`_h`) of any transition of pending event
+    ``p`` (None: none allowed): its move is at least the event parameter's own travel;
+    the other terms are those of its possible targets."""
     from .spatial_heuristics import SCORES
 
     breaks = sum(1 for u in trail if u.kind in BREAKING_KINDS)
@@ -150,11 +163,7 @@ def _lower_bound(p: Pending, spec, weights, ids, trail, max_breaks) -> float | N
         if kind in BREAKING_KINDS and breaks >= max_breaks:
             continue
         probe = Transition(p.source, tgt, kind, "", p.x, p.x, p.min_move)
-        try:
-            _model(tgt, spec)
-        except (InputError, MechanicsError):  # an unbuildable target gives no transition
-            continue
-        v = sum(weights[n] * f(probe, spec) for n, f in SCORES.items())
+        v = sum(weights[n] * f(probe, spec) for n, f in SCORES.items()) + _h(tgt, weights)
         best = v if best is None else min(best, v)
     return best
 

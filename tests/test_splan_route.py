@@ -161,11 +161,12 @@ def test_square_peg_route_slides_validly_into_the_hole():
 
 
 def test_pending_events_lower_bound_their_transitions(thesis):
-    """Lazy continuation events are queued at a lower bound of their cost: every
-    transition a resolved pending event gave scores at least that bound (so the search
-    pops real labels in the order of eager expansion)."""
+    """Lazy events are queued at a lower bound of their cost: every transition a resolved
+    pending event gave scores at least that bound (so the search pops real labels in the
+    order of eager expansion), and the A* estimate is consistent along every found path
+    (h(u) <= score(u -> v) + h(v), h = 0 at the goal)."""
     from planner.spatial_heuristics import score
-    from planner.spatial_search import _lower_bound
+    from planner.spatial_search import _h, _lower_bound
 
     spec, opts, (builder, _, _, _) = thesis
     checked = 0
@@ -176,6 +177,16 @@ def test_pending_events_lower_bound_their_transitions(thesis):
             lb = _lower_bound(p, spec, opts.weights, (), (), 1)
             for t in p.resolved:
                 assert t.move >= p.min_move - 1e-12
-                assert score(t, spec, opts.weights)["total"] >= lb - 1e-12
+                assert score(t, spec, opts.weights)["total"] + _h(t.target, opts.weights) \
+                    >= lb - 1e-12
                 checked += 1
     assert checked > 0
+    for p in _plans_of(thesis):
+        for t in p.path.transitions:
+            assert _h(t.source, opts.weights) <= score(t, spec, opts.weights)["total"] + \
+                _h(t.target, opts.weights) + 1e-12
+        assert _h(p.path.contacts[-1], opts.weights) == 0
+
+
+def _plans_of(thesis):
+    return thesis[2][2]
