@@ -184,3 +184,20 @@ def test_corner_phi_is_a_local_area_maximum_at_pi_over_32(thesis_search):
             assert area(s, {c: p}) <= best + 1e-12
         checked += 1
     assert checked >= 2
+
+
+def test_case1_cone_at_zero_uncertainty_is_eq_3_80(thesis_search):
+    """At eps = 0 the Case 1 cone's lower rate bounds of the independent hole parameters are
+    3.80's -q0/c'0 (q0 the parameter's start value, c'0 the event parameter's), e.g.
+    a' of BEy-/TExl: -0.2666/0.1478 = -1.804 (no dependent parameter binds first)."""
+    spec, res = thesis_search
+    p = res.paths[0]
+    t = p.transitions[0]
+    cfg = model(t.source, spec)
+    cone = error_cone(cfg, p.start_x, t, 0.0)
+    names = cfg.unknowns
+    c0 = p.start_x[names.index(cone["event_parameter"])]
+    for n in cone["free"]:
+        q0 = p.start_x[names.index(n)]
+        assert cone["bounds"][n][0] == pytest.approx(-q0 / c0, rel=1e-6), n
+    assert cone["bounds"]["bp"][0] == pytest.approx(-0.2666 / 0.1478, abs=2e-3)
