@@ -487,33 +487,71 @@ def _cone_dict(c, spec):
 
 
 def build_markdown(r: dict) -> str:
+    """report.md: the answer first, then the path, the evidence and the details."""
     u = r["units"]["length"]
-    lines = [f"# 3-D insertion plan: {r['spec'].get('units')} spec", "",
-             f"chamferless {r['chamferless_version']}, formulation `{r['strategy']['formulation']}`",
-             ""]
+    sp = r["spec"]
+    st = r["strategy"]
     figs = r.get("figures") or []
-    if figs:
-        lines += ["## Figures", ""]
-        lines += [f"![{f}]({f})" for f in figs]
+    lines = [f"# 3-D insertion plan: {sp.get('name') or 'rectangular peg'}", "",
+             f"chamferless {r['chamferless_version']} · sliding model: `{st['formulation']}`", "",
+             "## The parts", "",
+             f"- peg {sp['peg']['length']} × {sp['peg']['width']} {u}, hole "
+             f"{sp['hole']['length']} × {sp['hole']['width']} {u} (clearances "
+             f"{sp['hole']['length'] - sp['peg']['length']:.4g} and "
+             f"{sp['hole']['width'] - sp['peg']['width']:.4g} {u})",
+             f"- the force acts on the peg axis {sp['force_distance']} {u} above the bottom face; "
+             f"friction μ = {sp['mu']}; position uncertainty ε = {sp['uncertainty']} {u}",
+             f"- start: `{r['initial_condition']['configuration']}` (peg frame and angles as in "
+             "the thesis, Fig. 3.9)", ""]
+    lines += ["## Result", ""]
+    if st["single_step_exists"]:
+        lines.append("**One wrench carries the peg along the whole chosen path.**")
+    else:
+        lines.append(f"**No single wrench works for the whole chosen path** under the "
+                     f"{st['formulation']} model; a {len(st['steps'])}-step strategy "
+                     f"{'covers it' if st['complete'] else 'covers only part of it'}:")
+    lines += ["", "| step | states | α (rad) | β (rad) | Mx/F | My/F | Mz/F | margin | switch to the "
+              "next step when |", "|---|---|---|---|---|---|---|---|---|"]
+    for k, s in enumerate(st["steps"], 1):
+        w = s["wrench"]
+        sc = s["switch_condition"]
+        when = "—" if not sc else (f"contacts {', '.join(sc['contacts'])} are made (state "
+                                   f"{sc['state']}; contacts kept: {sc['keeps_contacts']}, "
+                                   f"jams there: {sc['jams_there']})")
+        lines.append(f"| {k} | {s['segment'][0]}–{s['segment'][1]} | {w['alpha']:.4f} | "
+                     f"{w['beta']:.4f} | {w['mx_over_f']:.4g} | {w['my_over_f']:.4g} | "
+                     f"{w['mz_over_f']:.4g} | {s['margin']:.3g} {u} | {when} |")
+    lines += ["", f"Moments per unit force (unit: {u}) are about the force point, in the peg frame. "
+              "A switch at a state where the peg jams is deliberate (§3.5.4): the next wrench "
+              "starts from that known state.", ""]
+    if st["why_no_single_step"]:
+        lines.append("Why one wrench is not enough:")
+        lines += [f"- {x}" for x in st["why_no_single_step"]]
         lines.append("")
-    cr = r["search"]["cone_rejection"]
-    lines += ["## Velocity error cones in the search", "",
-              f"Rule: {cr['rule']} (uncertainty {cr['uncertainty']:.4g} {u}).", ""]
-    if cr.get("note"):
-        lines += [f"**{cr['note']}.**", ""]
-    if cr["rejected_transitions"]:
-        lines.append("Rejected transitions:")
-        lines.append("")
-        lines += [f"- `{x['transition']}` ({x['kind']}): {x['why']}"
-                  for x in cr["rejected_transitions"]]
-        lines.append("")
+    if not st["complete"]:
+        lines += ["The strategy does not cover the whole path (see above).", ""]
+    key = [f for f in figs if f.startswith(("config_space", "strategy_step"))]
+    lines += [f"![{f}]({f})" for f in key] + [""]
+    ch = r["chosen_path"]
+    lines += ["## The chosen path", ""]
+    lines += [f"{i + 1}. `{c}`" for i, c in enumerate(ch["configurations"])]
+    lines += ["", "### Its states", ""]
+    for s in ch["states"]:
+        lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
+                     f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
+                     f"{s['wrench_check']}")
+    lines.append("")
+    drawings = [f for f in figs if f.startswith("state_")]
+    if drawings:
+        lines += ["### The peg and hole at each state", ""]
+        lines += [f"![{f}]({f})" for f in drawings] + [""]
     lines += ["## Candidate paths", ""]
     for p in r["candidate_paths"]:
         lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g}; single step: "
                      f"{'yes' if p['single_step_strategy_exists'] else 'no'})")
         lines.append("")
-        for c, t in zip(p["configurations"], p["types"], strict=True):
-            lines.append(f"- `{c}` ({t})")
+        for c, ty in zip(p["configurations"], p["types"], strict=True):
+            lines.append(f"- `{c}` ({ty})")
         lines.append("")
         ms = p.get("mean_sensitivity") or {}
         if ms:
@@ -532,35 +570,20 @@ def build_markdown(r: dict) -> str:
         lines.append(f"Largest uncertainty with every cone of this path non-empty: "
                      f"{p['max_uncertainty_with_nonempty_cones']:.4g} {u}")
         lines.append("")
-    st = r["strategy"]
-    lines += ["## Strategy", "",
-              f"Single-step strategy under the {st['formulation']} model: "
-              f"**{'exists' if st['single_step_exists'] else 'does not exist'}**.", ""]
-    if st["why_no_single_step"]:
-        lines.append("Why not:")
-        lines += [f"- {x}" for x in st["why_no_single_step"]]
+    cr = r["search"]["cone_rejection"]
+    lines += ["## Velocity error cones in the search", "",
+              f"Rule: {cr['rule']} (uncertainty {cr['uncertainty']:.4g} {u}).", ""]
+    if cr.get("note"):
+        lines += [f"**{cr['note']}.**", ""]
+    if cr["rejected_transitions"]:
+        lines.append("Rejected transitions:")
         lines.append("")
-    for k, s in enumerate(st["steps"], 1):
-        w = s["wrench"]
-        lines.append(f"Step {k}, states {s['segment'][0]}..{s['segment'][1]}: alpha = "
-                     f"{w['alpha']:.4f} rad, beta = {w['beta']:.4f} rad, Mx/F = "
-                     f"{w['mx_over_f']:.4f}, My/F = {w['my_over_f']:.4f}, Mz/F = "
-                     f"{w['mz_over_f']:.4f} {u}; margin {s['margin']:.4g} {u}")
-        if s["switch_condition"]:
-            sc = s["switch_condition"]
-            lines.append(f"  switch at state {sc['state']} ({sc['configuration']}); keeps "
-                         f"contacts: {sc['keeps_contacts']}, jams there: {sc['jams_there']}")
-    if not st["complete"]:
+        lines += [f"- `{x['transition']}` ({x['kind']}): {x['why']}"
+                  for x in cr["rejected_transitions"]]
         lines.append("")
-        lines.append("The strategy does not cover the whole path (see why_no_single_step).")
-    lines += ["", "## States of the chosen path", ""]
-    for s in r["chosen_path"]["states"]:
-        lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
-                     f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
-                     f"{s['wrench_check']}")
     sv = r.get("sensitivity")
     if sv:
-        lines += ["", "## Sensitivity (§3.6.1, eq. 3.84)", "", sv["definition"] + ".", ""]
+        lines += ["## Sensitivity (§3.6.1, eq. 3.84)", "", sv["definition"] + ".", ""]
         lines += [f"- {k}: {v}" for k, v in sv["perturbations"].items()]
         lines += ["", "| state | configuration | S position (rad²) | S mu "
                   f"({u} rad²) | S clearance (rad²) | note |", "|---|---|---|---|---|---|"]
@@ -568,13 +591,14 @@ def build_markdown(r: dict) -> str:
         def f(v):
             return "n/a" if v is None else f"{v:.4g}"
 
-        for s in r["chosen_path"]["states"]:
+        for s in ch["states"]:
             x = s.get("sensitivity") or {}
             lines.append(f"| {s['index']} | `{s['configuration']}` | {f(x.get('position'))} | "
                          f"{f(x.get('mu'))} | {f(x.get('clearance'))} | {x.get('note') or ''} |")
         m = sv["chosen_path_mean"]
         lines.append(f"| mean | | {f(m['position'])} | {f(m['mu'])} | {f(m['clearance'])} | |")
-    lines += ["", "## Goal", "", r["goal"], "", "## Assumptions", ""]
+        lines.append("")
+    lines += ["## Goal", "", r["goal"], "", "## Assumptions", ""]
     lines += [f"- {a}" for a in r["assumptions"]]
     return "\n".join(lines) + "\n"
 

@@ -49,7 +49,9 @@ def test_figures_written_listed_and_embedded(planned, tmp_path, monkeypatch):
     md = (tmp_path / "report.md").read_text(encoding="utf-8")
     for n in pngs:
         assert f"]({n})" in md
-    assert md.index("## Figures") < md.index("## Candidate paths")
+    # the drawings come with the answer, before the details
+    assert md.index("](strategy_step1.png)") < md.index("## Candidate paths")
+    assert md.index("## Result") < md.index("](strategy_step1.png)")
 
 
 def test_no_figures_and_byte_identical_reports(planned, tmp_path, monkeypatch):
