@@ -99,6 +99,17 @@ def _choice(data: dict, key: str, choices: tuple[str, ...], path: str, default: 
     return v
 
 
+def _name_and_sections(data: dict, default_name: str) -> tuple[str, dict]:
+    """The spec's name and the sections other components validate (each a mapping)."""
+    spec_name = data.get("name", default_name)
+    if not isinstance(spec_name, str):
+        raise SpecError("name", spec_name, "must be a string")
+    extra = {k: data[k] for k in EXTRA_SECTIONS if k in data}
+    for k, v in extra.items():
+        _mapping(v, k)
+    return spec_name, extra
+
+
 def load_yaml(path: str | Path) -> dict:
     """Read a YAML file into a mapping, turning every failure into a SpecError."""
     p = Path(path)
@@ -231,12 +242,7 @@ def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
         if not 0 < tilt < math.pi / 2:
             raise SpecError("initial_tilt", data["initial_tilt"], "must be in (0, 90) degrees")
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
-    spec_name = data.get("name", name)
-    if not isinstance(spec_name, str):
-        raise SpecError("name", spec_name, "must be a string")
-    extra = {k: data[k] for k in EXTRA_SECTIONS if k in data}
-    for k, v in extra.items():
-        _mapping(v, k)
+    spec_name, extra = _name_and_sections(data, name)
     return PlanarSpec(d=d, D=D, L=L, mu=mu, units=units, initial_tilt=tilt,
                       uncertainty=eps, name=spec_name, extra=extra)
 
@@ -315,12 +321,7 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     L = _number(data, "force_distance", "", nonnegative=True) * s
     mu = _number(data, "mu", "", nonnegative=True)
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
-    spec_name = data.get("name", name)
-    if not isinstance(spec_name, str):
-        raise SpecError("name", spec_name, "must be a string")
-    extra = {k: data[k] for k in EXTRA_SECTIONS if k in data}
-    for k, v in extra.items():
-        _mapping(v, k)
+    spec_name, extra = _name_and_sections(data, name)
     return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
                        uncertainty=eps, name=spec_name, extra=extra)
 
