@@ -92,20 +92,25 @@ SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 
 
+def _random_motion(data, cfg, pose):
+    """Random independent rates (DOF of them, the first normalised to −1) and the motion."""
+    names = list(("tx", "ty", "tz") + cfg.param_names)
+    rate_names = data.draw(st.permutations(names))[: cfg.dof]
+    rates = {n: data.draw(st.floats(-1, 1)) for n in rate_names}
+    rates[rate_names[0]] = -1.0
+    try:
+        return motion(pose, rates)
+    except MechanicsError:
+        assume(False)
+
+
 @SETTINGS
 @given(st.data())
 def test_residuals_normals_velocities(data):
     cfg, pose = random_state(data)
     assert np.abs(cfg.residual(pose.x)).max() / SPEC.scale < 1e-10
     frames = contact_frames(pose)
-    names = list(("tx", "ty", "tz") + cfg.param_names)
-    rate_names = data.draw(st.permutations(names))[: cfg.dof]
-    rates = {n: data.draw(st.floats(-1, 1)) for n in rate_names}
-    rates[rate_names[0]] = -1.0
-    try:
-        mot = motion(pose, rates)
-    except MechanicsError:
-        assume(False)
+    mot = _random_motion(data, cfg, pose)
     for fr, v in zip(frames, mot.unit_velocities, strict=True):
         assert abs(np.linalg.norm(v) - 1) < 1e-12
         ns = fr.normals if fr.normals is not None else (fr.normal,)
@@ -130,14 +135,7 @@ def test_formulations_agree_where_both_certain(data):
     cfg, pose = random_state(data)
     assume(len(cfg.contacts) == 3)
     frames = contact_frames(pose)
-    names = list(("tx", "ty", "tz") + cfg.param_names)
-    rate_names = data.draw(st.permutations(names))[: cfg.dof]
-    rates = {n: data.draw(st.floats(-1, 1)) for n in rate_names}
-    rates[rate_names[0]] = -1.0
-    try:
-        mot = motion(pose, rates)
-    except MechanicsError:
-        assume(False)
+    mot = _random_motion(data, cfg, pose)
     phi = tuple(data.draw(st.floats(0, math.pi / 2)) if fr.normals else None for fr in frames)
     normals = tuple(fr.normals if fr.normals else fr.normal for fr in frames)
     state = StaticsState(np.array([f.point for f in frames]) / SPEC.scale, normals,
