@@ -197,12 +197,17 @@ def vertices_of(edge: Element | str) -> tuple[Element, ...]:
     raise ValueError(f"{e.name} is not a peg edge or face")
 
 
+def _incident_pair(point: Element, kind: str) -> tuple[Element, Element]:
+    """The two edges of ``kind`` meeting at a vertex or corner, the x-running one first."""
+    a, b = (e for e in elements(kind) if _incident_sig(point.sig, e.sig))
+    return (a, b) if a.sig[0] == 0 else (b, a)
+
+
 def bottom_edges_at(vertex: Element | str) -> tuple[Element, Element]:
     """The two bottom edges meeting at a bottom vertex (the x-running one first)."""
     v = _el(vertex)
     _expect(v, "V")
-    a, b = (e for e in elements("BE") if _incident_sig(v.sig, e.sig))
-    return (a, b) if a.sig[0] == 0 else (b, a)
+    return _incident_pair(v, "BE")
 
 
 def side_edge_at(vertex: Element | str) -> Element:
@@ -223,8 +228,7 @@ def top_edges_at(corner: Element | str) -> tuple[Element, Element]:
     """The two top edges meeting at a hole corner (the x'-running one first)."""
     c = _el(corner)
     _expect(c, "C")
-    a, b = (t for t in elements("TE") if _incident_sig(c.sig, t.sig))
-    return (a, b) if a.sig[0] == 0 else (b, a)
+    return _incident_pair(c, "TE")
 
 
 def face_of(top_edge: Element | str) -> Element:

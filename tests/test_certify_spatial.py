@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import plan_shipped
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -69,10 +70,7 @@ def test_segment_pairs():
 
 @pytest.fixture(scope="module")
 def report3d(tmp_path_factory):
-    out = tmp_path_factory.mktemp("plan3d") / "p"
-    assert main(["plan", str(ROOT / "configs/thesis-3d.yaml"), "--out", str(out),
-                 "--no-figures", "--quiet"]) == 0
-    return out
+    return plan_shipped(tmp_path_factory, "thesis-3d.yaml")
 
 
 def test_check_3d_writes_verdict(report3d, tmp_path, capsys):

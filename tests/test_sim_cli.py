@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import plan_shipped
 
 from planner.cli import main
 
@@ -17,10 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("plan") / "p"
-    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out),
-                 "--no-figures", "--quiet"]) == 0
-    return out
+    return plan_shipped(tmp_path_factory, "planar-thesis.yaml")
 
 
 def test_check_writes_verdict(report, tmp_path, capsys):
