@@ -13,7 +13,9 @@ import itertools as it
 import time
 
 from contacts import elements as E
-from contacts.enumeration import Options, _geometric_masks, enumerate_uncached
+from contacts.catalogue import Options
+from contacts.configurations import enumerate_uncached
+from contacts.spatial.enumeration import _geometric_masks
 
 TARGET_S = 0.050
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from contacts.spec import load_spec
 from planner.output import dump_yaml
-from planner.spatial_plan import Options, build_report, plan
+from planner.spatial.plan import Options, build_report, plan
 
 TARGET_S = 5.0
 ROOT = Path(__file__).resolve().parent.parent

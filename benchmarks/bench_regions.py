@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from contacts import thesis_cases as tc
-from contacts.spatial_statics import lp_check, thesis_regions, wrench_from
+from contacts.spatial import thesis_cases as tc
+from contacts.spatial.statics import lp_check, thesis_regions, wrench_from
 
 
 def main() -> None:

@@ -4,9 +4,9 @@ kinematics, normals and velocities, and quasi-static statics.
 This package knows nothing of search or planning (that is :mod:`planner`).
 """
 
-from .enumeration import configuration, enumerate_configurations
-from .errors import InputError, MechanicsError, SpecError
-from .spec import PlanarSpec, SpatialSpec, load_spec
+from contacts.configurations import configuration, enumerate_configurations
+from contacts.errors import InputError, MechanicsError, SpecError
+from contacts.spec import PlanarSpec, SpatialSpec, load_spec
 
 __all__ = [
     "configuration", "enumerate_configurations",

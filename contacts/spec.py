@@ -44,8 +44,8 @@ from typing import Any
 
 import yaml
 
-from .errors import SpecError
-from .units import TO_METRE
+from contacts.errors import SpecError
+from contacts.units import TO_METRE
 
 ANGLE_UNITS = ("rad", "deg")
 # Sections owned by other components (validated there, echoed here).

@@ -8,9 +8,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contacts.planar import corner_crossing_tilt, planar_state
+from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.spec import load_spec
-from planner.certify import certify_planar, damped_sliding, evaluate_state, failed_tests
+from planner.feasibility.check.planar import certify_planar, damped_sliding, evaluate_state, failed_tests
 
 SPEC = load_spec("configs/planar-thesis.yaml")
 TC = corner_crossing_tilt(SPEC)

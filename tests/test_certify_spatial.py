@@ -13,13 +13,13 @@ from conftest import plan_shipped
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contacts.spatial_statics import wrench_from
+from contacts.spatial.statics import wrench_from
 from contacts.spec import load_spec
-from planner.certify_spatial import damped_sliding, damping_metric, evaluate_state, segment_pairs
 from planner.cli import main
-from planner.spatial_graph import model
-from planner.spatial_plan import start_state
-from planner.spatial_states import choose_independent, make_pose
+from planner.feasibility.check.spatial import damped_sliding, damping_metric, evaluate_state, segment_pairs
+from planner.spatial.graph import model
+from planner.spatial.plan import start_state
+from planner.spatial.states import choose_independent, make_pose
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = load_spec(str(ROOT / "configs/thesis-3d.yaml"))

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from contacts.errors import InputError
-from planner import cmd_enumerate
+from planner.cli import enumerate as cmd_enumerate
 
 
 def _run(capsys, *argv: str) -> str:

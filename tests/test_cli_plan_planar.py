@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from contacts.planar import planar_state, tilt_range
-from contacts.planar_statics import Region, state_constraints
+from contacts.planar.model import planar_state, tilt_range
+from contacts.planar.statics import Region, state_constraints
 from contacts.spec import load_spec, spec_from_dict
 from planner.cli import main
 
@@ -121,8 +121,8 @@ def test_console_script_no_traceback(tmp_path):
 
 
 def test_refinement_adds_states_and_is_reported():
-    from planner.planar_plan import plan_planar
-    from planner.planar_report import build_report
+    from planner.planar.plan import plan_planar
+    from planner.planar.report import build_report
 
     spec = load_spec(ROOT / "configs/planar-thesis.yaml")
     extra = [{"configuration": "3", "tilt": 0.123456}, {"configuration": "5", "tilt": 0.0654321}]
@@ -136,7 +136,7 @@ def test_refinement_adds_states_and_is_reported():
 
 
 def test_report_states_the_stricter_hold_check(thesis_run):
-    from contacts.planar_statics import hold_cone
+    from contacts.planar.statics import hold_cone
 
     rep = yaml.safe_load((thesis_run / "report.yaml").read_text())
     spec = spec_from_dict(rep["spec"])

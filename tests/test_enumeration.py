@@ -17,9 +17,10 @@ from hypothesis import strategies as st
 
 from contacts import configuration, enumerate_configurations
 from contacts import elements as E
-from contacts.enum_planar import planar_transitions
-from contacts.enumeration import THESIS_COLUMNS, contact_dof
+from contacts.catalogue import contact_dof
 from contacts.errors import InputError
+from contacts.planar.enumeration import planar_transitions
+from contacts.spatial.enumeration import THESIS_COLUMNS
 
 SPATIAL = enumerate_configurations(dim=3)
 LITERAL = enumerate_configurations(dim=3, rules="literal")

@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from contacts.planar import planar_state
-from contacts.planar_statics import Region, state_constraints
+from contacts.planar.model import planar_state
+from contacts.planar.statics import Region, state_constraints
 from contacts.spec import PlanarSpec
 
 IN = 0.0254

@@ -13,9 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contacts.planar import LABELS, planar_state, tilt_range
-from contacts.planar_closed_forms import closed_form, delta_coefficient_3, delta_coefficient_5
-from contacts.planar_statics import Region, state_constraints
+from contacts.planar.closed_forms import closed_form, delta_coefficient_3, delta_coefficient_5
+from contacts.planar.model import LABELS, planar_state, tilt_range
+from contacts.planar.statics import Region, state_constraints
 from contacts.spec import PlanarSpec
 
 ALPHA = np.linspace(-1.5, 1.5, 41)

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contacts.passive_linkage import linkage_length, linkage_wrench
-from contacts.planar import (
+from contacts.linkage import linkage_length, linkage_wrench
+from contacts.planar.model import (
     CONFIGS,
     LABELS,
     corner_crossing_tilt,
@@ -18,9 +18,9 @@ from contacts.planar import (
     two_point_inside,
     two_point_outside,
 )
-from contacts.planar_statics import Region, state_constraints, static_hold
+from contacts.planar.statics import Region, state_constraints, static_hold
 from contacts.spec import PlanarSpec
-from planner.planar_graph import GOAL, build_graph, candidate_paths
+from planner.planar.graph import GOAL, build_graph, candidate_paths
 
 IN = 0.0254
 SP = PlanarSpec(d=0.995 * IN, D=1.0 * IN, L=2.0 * IN, mu=0.9)
@@ -96,7 +96,7 @@ def test_mirror_symmetry_of_constraints(label, frac, mu):
 @given(t=st.floats(0.1001, 1.4), mu=st.floats(0.05, 0.99), a=st.floats(-1.5, 1.5))
 def test_normal_forces_positive_inside_contact_limits(t, mu, a):
     """f_i ≥ 0 constraints agree with the sign of the force balance solution."""
-    from contacts.planar_statics import normal_forces
+    from contacts.planar.statics import normal_forces
 
     sp = SP.replace(mu=mu)
     s = planar_state("3", t, sp)
@@ -169,7 +169,7 @@ def test_simplified_region_is_the_same_set(t3, t5, mu, pts):
        mu=st.floats(0.1, 1.2), a=st.floats(-1.5, 1.5), m=st.floats(-0.15, 0.15))
 def test_hold_cone_closed_form_matches_lp(label, frac, mu, a, m):
     """The closed-form hold cone against the unbounded friction-cone LP (HiGHS)."""
-    from contacts.planar_statics import hold_cone
+    from contacts.planar.statics import hold_cone
 
     sp = SP.replace(mu=mu)
     lo, hi = tilt_range(label, sp)
@@ -184,7 +184,7 @@ def test_hold_cone_closed_form_matches_lp(label, frac, mu, a, m):
 def test_wedging_geometry_holds_everything():
     """Configuration 5 near θc at μ = 0.9: the contact height l < μ d, the friction
     cones overlap (Fig. 2.5) and every wrench can be held; deep in the hole it cannot."""
-    from contacts.planar_statics import hold_cone
+    from contacts.planar.statics import hold_cone
 
     shallow = hold_cone(planar_state("5", 0.05, SP), SP.mu)
     assert bool(np.all(shallow.holds(np.linspace(-1.4, 1.4, 9), np.linspace(-0.1, 0.1, 9))))

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from contacts.planar import tilt_range
+from contacts.planar.model import tilt_range
 from contacts.spec import load_spec
 from planner.cli import main
-from planner.refine import MAX_STATES, TILT_TOL, planar_states
+from planner.feasibility.refine import MAX_STATES, TILT_TOL, planar_states
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = load_spec(str(ROOT / "configs/planar-thesis.yaml"))

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from contacts.planar import planar_state
-from contacts.planar_statics import static_hold
+from contacts.planar.model import planar_state
+from contacts.planar.statics import static_hold
 from contacts.spec import load_spec
-from planner.certify import damped_sliding
+from planner.feasibility.check.planar import damped_sliding
 
 SPEC = load_spec("configs/planar-thesis.yaml")
 
@@ -37,11 +37,11 @@ def test_no_consistent_sliding_at_09(mu, slides):
 
 
 def _run(mu: float, timeout: float):
-    from planner.sim_driver import Driver, WrenchStep
-    from planner.sim_geometry import planar_from_world, planar_state_world
-    from planner.sim_model import geometry
-    from planner.sim_outcome import certifier
-    from planner.sim_settings import SimSettings
+    from planner.feasibility.sim.driver import Driver, WrenchStep
+    from planner.feasibility.sim.geometry import planar_from_world, planar_state_world
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.outcome import certifier
+    from planner.feasibility.sim.settings import SimSettings
 
     s = SPEC.replace(mu=mu)
     g = geometry(s)
@@ -76,8 +76,8 @@ def test_simulation_slides_at_mu_06():
 
 
 def test_penetration_check_is_geometric():
-    from planner.sim_geometry import penetration, planar_pose_world
-    from planner.sim_model import geometry
+    from planner.feasibility.sim.geometry import penetration, planar_pose_world
+    from planner.feasibility.sim.model import geometry
 
     g = geometry(SPEC)
     # Upright peg, centred, its tip 1 mm into the hole: no overlap.

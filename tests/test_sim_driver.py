@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contacts.planar import planar_state
+from contacts.planar.model import planar_state
 from contacts.spec import load_spec
 
 SPEC = load_spec("configs/planar-thesis.yaml")
@@ -16,10 +16,10 @@ def test_actuator_wrench_equals_per_step_xfrc():
     # The site-actuator wrench (mj_step in blocks) and the wrench rotated into
     # xfrc_applied between mj_step1 and mj_step2 give the same trajectory.
     pytest.importorskip("mujoco")
-    from planner.sim_driver import Driver, WrenchStep
-    from planner.sim_geometry import planar_state_world
-    from planner.sim_model import geometry
-    from planner.sim_settings import SimSettings
+    from planner.feasibility.sim.driver import Driver, WrenchStep
+    from planner.feasibility.sim.geometry import planar_state_world
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.settings import SimSettings
 
     s = SPEC.replace(mu=0.6)
     g = geometry(s)
@@ -41,9 +41,9 @@ def test_actuator_wrench_equals_per_step_xfrc():
 
 @pytest.mark.parametrize("cfg", ["configs/planar-thesis.yaml", "configs/thesis-3d.yaml"])
 def test_penetration_vectorised_equals_vertex_sat(cfg):
-    from planner.sim_geometry import penetration, penetration_reference
-    from planner.sim_model import geometry
-    from planner.sim_trials import _rot
+    from planner.feasibility.sim.geometry import penetration, penetration_reference
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.trials import _rot
 
     g = geometry(load_spec(cfg))
     rng = np.random.default_rng(1)

@@ -4,11 +4,11 @@ import math
 
 import pytest
 
-from contacts import thesis_cases as tc
 from contacts.errors import InputError, MechanicsError
-from contacts.spatial_contacts import check_phi, motion
-from contacts.spatial_kinematics import solve_pose
-from contacts.spatial_statics import statics_state
+from contacts.spatial import thesis_cases as tc
+from contacts.spatial.contact_frames import check_phi, motion
+from contacts.spatial.kinematics import solve_pose
+from contacts.spatial.statics import statics_state
 
 
 def test_singular_jacobian_at_zero_roll():

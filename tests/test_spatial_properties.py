@@ -14,11 +14,11 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from contacts import thesis_cases as tc
 from contacts.errors import MechanicsError
-from contacts.spatial_contacts import contact_frames, motion
-from contacts.spatial_kinematics import build_configuration, solve_pose
-from contacts.spatial_statics import StaticsState, lp_check, thesis_point, thesis_regions
+from contacts.spatial import thesis_cases as tc
+from contacts.spatial.contact_frames import contact_frames, motion
+from contacts.spatial.kinematics import build_configuration, solve_pose
+from contacts.spatial.statics import StaticsState, lp_check, thesis_point, thesis_regions
 
 SPEC = tc.thesis_spec()
 PARENTS = {

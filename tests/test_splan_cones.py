@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from contacts.spec import load_spec
-from planner.spatial_graph import GraphBuilder, model, node_id, param_index, project
-from planner.spatial_heuristics import DEFAULT_WEIGHTS
-from planner.spatial_plan import start_state
-from planner.spatial_search import k_best_paths
-from planner.spatial_states import error_cone, max_eps
+from planner.spatial.graph import GraphBuilder, model, node_id, param_index, project
+from planner.spatial.heuristics import DEFAULT_WEIGHTS
+from planner.spatial.plan import start_state
+from planner.spatial.search import k_best_paths
+from planner.spatial.states import error_cone, max_eps
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -111,9 +111,9 @@ def test_every_cone_of_the_found_paths_is_non_empty_and_max_eps_is_tight(thesis_
 def test_adaptive_states_bisect_where_regions_change(thesis_search):
     """refine_states: tol 1 adds nothing, tol 0 with one level adds one valid midpoint per
     same-configuration pair; every added state lies between its neighbours."""
-    from contacts.spatial_kinematics import check_validity
-    from planner.spatial_states import refine_states, region_change, states_for_path
-    from planner.spatial_strategy import _grid, state_region
+    from contacts.spatial.kinematics import check_validity
+    from planner.spatial.states import refine_states, region_change, states_for_path
+    from planner.spatial.strategy import _grid, state_region
 
     spec, res = thesis_search
     A, B = _grid(21)
@@ -151,9 +151,9 @@ def test_corner_phi_is_a_local_area_maximum_at_pi_over_32(thesis_search):
     import math
 
     from contacts.errors import InputError, MechanicsError
-    from contacts.spatial_statics import statics_state
-    from planner.spatial_states import states_for_path
-    from planner.spatial_strategy import PHIS, _grid, _region_for, state_region
+    from contacts.spatial.statics import statics_state
+    from planner.spatial.states import states_for_path
+    from planner.spatial.strategy import PHIS, _grid, _region_for, state_region
 
     spec, res = thesis_search
     A, B = _grid(31)

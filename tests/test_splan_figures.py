@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from contacts.spec import load_spec
-from planner import spatial_plan
-from planner.spatial_sensitivity import rank_key
+from planner.spatial import plan as spatial_plan
+from planner.spatial.sensitivity import rank_key
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -11,13 +11,13 @@ import yaml
 
 from contacts import elements as E
 from contacts.errors import InputError
-from contacts.spatial_kinematics import check_validity
+from contacts.spatial.kinematics import check_validity
 from contacts.spec import load_spec
 from planner.output import dump_yaml
-from planner.spatial_graph import bottom_vertex_heights, model, node_id, parse_id
-from planner.spatial_heuristics import validate_weights
-from planner.spatial_plan import Options, build_report, plan, tool_wrench
-from planner.spatial_strategy import check_state
+from planner.spatial.graph import bottom_vertex_heights, model, node_id, parse_id
+from planner.spatial.heuristics import validate_weights
+from planner.spatial.plan import Options, build_report, plan, tool_wrench
+from planner.spatial.strategy import check_state
 
 ROOT = Path(__file__).resolve().parent.parent
 THESIS = {  # Appendix C contact sets of Cases 1-4

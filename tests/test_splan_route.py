@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from contacts.spatial_contacts import contact_frames
-from contacts.spatial_kinematics import check_validity, rpy_matrix
-from contacts.spatial_statics import statics_state, thesis_point
+from contacts.spatial.contact_frames import contact_frames
+from contacts.spatial.kinematics import check_validity, rpy_matrix
+from contacts.spatial.statics import statics_state, thesis_point
 from contacts.spec import load_spec
-from planner.spatial_graph import (
+from planner.spatial.graph import (
     MIN_EDGE_ANGLE,
     bottom_vertex_heights,
     canonical,
@@ -25,7 +25,7 @@ from planner.spatial_graph import (
     model,
     node_id,
 )
-from planner.spatial_plan import Options, plan
+from planner.spatial.plan import Options, plan
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -130,10 +130,10 @@ def test_square_peg_route_slides_validly_into_the_hole():
     """configs/square-peg.yaml (no code specific to it): a path reaches the goal, and each
     bound event's pose is reached by a valid sliding path from the entry pose -- re-followed
     here at twice the planner's resolution, every pose checked by the mechanics."""
-    from planner.spatial_graph import GraphBuilder, project, valid_pose
-    from planner.spatial_heuristics import DEFAULT_WEIGHTS
-    from planner.spatial_plan import start_state
-    from planner.spatial_search import k_best_paths
+    from planner.spatial.graph import GraphBuilder, project, valid_pose
+    from planner.spatial.heuristics import DEFAULT_WEIGHTS
+    from planner.spatial.plan import start_state
+    from planner.spatial.search import k_best_paths
 
     spec = load_spec(ROOT / "configs" / "square-peg.yaml")
     start, x0 = start_state(spec)
@@ -165,8 +165,8 @@ def test_pending_events_lower_bound_their_transitions(thesis):
     pending event gave scores at least that bound (so the search pops real labels in the
     order of eager expansion), and the A* estimate is consistent along every found path
     (h(u) <= score(u -> v) + h(v), h = 0 at the goal)."""
-    from planner.spatial_heuristics import score
-    from planner.spatial_search import _h, _lower_bound
+    from planner.spatial.heuristics import score
+    from planner.spatial.search import _h, _lower_bound
 
     spec, opts, (builder, _, _, _) = thesis
     checked = 0

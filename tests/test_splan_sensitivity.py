@@ -11,12 +11,12 @@ import pytest
 from scipy.integrate import quad
 
 from contacts import elements as E
-from contacts.spatial_kinematics import solve_pose
-from contacts.spatial_statics import statics_state, thesis_regions
+from contacts.spatial.kinematics import solve_pose
+from contacts.spatial.statics import statics_state, thesis_regions
 from contacts.spec import load_spec
-from planner.spatial_graph import canonical, model, node_id
-from planner.spatial_plan import start_state
-from planner.spatial_sensitivity import (
+from planner.spatial.graph import canonical, model, node_id
+from planner.spatial.plan import start_state
+from planner.spatial.sensitivity import (
     D_MU,
     interval_symdiff,
     rank_key,
@@ -24,8 +24,8 @@ from planner.spatial_sensitivity import (
     trapezoid_weights,
     volume_change,
 )
-from planner.spatial_states import State, choose_independent, make_pose
-from planner.spatial_strategy import _grid, _region_for, state_region
+from planner.spatial.states import State, choose_independent, make_pose
+from planner.spatial.strategy import _grid, _region_for, state_region
 
 ROOT = Path(__file__).resolve().parent.parent
 ANGLES = ("tx", "ty", "tz")
@@ -152,7 +152,7 @@ def test_mirror_placement_gives_the_same_factors(case1):
     spec, contacts, x, st = case1
     A, B = _grid(61)
     cap = 9.75
-    from contacts.spatial_contacts import pose_rates
+    from contacts.spatial.contact_frames import pose_rates
 
     xd = pose_rates(st.pose, st.rates)
     ra = dict(zip(ANGLES, map(float, xd[:3]), strict=True))

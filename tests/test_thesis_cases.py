@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from contacts import thesis_cases as tc
-from contacts.spatial_statics import thesis_regions
+from contacts.spatial import thesis_cases as tc
+from contacts.spatial.statics import thesis_regions
 
 HALF = 5e-5 + 1e-9
 POS = ("a", "b", "c", "ap", "bp", "cp", "nc", "dp", "ep", "Rx", "Ry", "Rz")

@@ -1,0 +1,110 @@
+"""``chamferless check REPORT``: dense quasi-static certification of a strategy.
+
+Re-evaluates every wrench of the report's strategy at states sampled densely
+along each path segment (:mod:`planner.certify` for planar reports,
+:mod:`planner.certify_spatial` for 3-D reports) and adds the verdict to the
+report folder: ``certification.yaml`` and a ``certification`` section in
+report.yaml and report.md, each written atomically.
+"""
+
+from __future__ import annotations
+
+from contacts.errors import InputError
+from planner.output import dump_yaml
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="densely certify a report's strategy (quasi-static)")
+    p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
+    p.add_argument("--samples", type=int, default=None,
+                   help="states per path segment (default 400 planar, 100 3-D)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from planner.feasibility.sim.report_io import add_to_report, load_report, write_atomic
+
+    if args.samples is not None and not 10 <= args.samples <= 100000:
+        raise InputError("--samples", args.samples, "must be an integer in 10..100000")
+    rep = load_report(args.report)
+    if rep.kind == "planar":
+        result = check_planar(rep, args.samples or 400)
+        md = certification_markdown(result, rep.spec)
+    else:
+        from planner.feasibility.check.spatial import certify_spatial
+
+        result = certify_spatial(rep.spec, rep.data, args.samples or 100)
+        md = spatial_markdown(result)
+    write_atomic(rep.path.with_name("certification.yaml"), dump_yaml(result))
+    add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
+    print(f"verdict: {result['verdict']}")
+    for seg in result["segments"]:
+        ff = seg["first_failure"]
+        what = "certified" if ff is None else \
+            f"first failure at {ff['state']} ({', '.join(ff['failed'])})"
+        where = seg["configuration"] + (f" (states {seg['states'][0]}-{seg['states'][1]})"
+                                        if "states" in seg else "")
+        print(f"  {where}: {seg['states_checked']} states, {what}")
+    print(f"written to {rep.path.with_name('certification.yaml')} and the report")
+    return 0
+
+
+def check_planar(rep, samples: int) -> dict:
+    from planner.feasibility.check.planar import certify_planar
+
+    data = rep.data
+    configs = [str(c) for c in data["chosen_path"]["configurations"]]
+    t0 = float(data["initial_condition"]["tilt"])
+    t_goal = float(data["options"]["goal_tilt"])
+    planner_tilts: dict[str, list[float]] = {}
+    for st in data["chosen_path"].get("state_list", []):
+        planner_tilts.setdefault(str(st["configuration"]), []).append(float(st["tilt"]))
+    wrenches = [s.planar_alpha_m() for s in rep.steps]
+    res = certify_planar(rep.spec, configs, wrenches, t0, t_goal, samples, planner_tilts)
+    res["method"] = ("planar: tilt integrated along each 1-DOF segment, "
+                     f"{samples} samples per segment plus the planner's states; tests contact "
+                     "(normal forces >= 0), no_hold (friction-cone LP finds no holding forces), "
+                     "sliding (damped quasi-static sliding in the intended sense); margins per unit force")
+    return res
+
+
+def certification_markdown(result: dict, spec) -> str:
+    lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
+             "| segment | states | certified | first failure | min contact | min no_hold | "
+             "min sliding | min delta (thesis) |", "|---|---|---|---|---|---|---|---|"]
+    for s in result["segments"]:
+        ff = s["first_failure"]
+        mg = s["margins"]
+
+        def f(k, mg=mg):
+            v = mg[k]["min"]
+            return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+
+        lines.append(f"| {s['configuration']} | {s['states_checked']} | {s['certified']} | "
+                     + ("—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}")
+                     + f" | {f('contact')} | {f('no_hold')} | {f('sliding')} | {f('delta')} |")
+    return "\n".join(lines) + "\n"
+
+
+def spatial_markdown(result: dict) -> str:
+    lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
+             "| segment (states) | step | samples | certified | first failure | min contact | "
+             "min no_hold | min sliding | min delta (thesis) | first delta < 0 | max mode angle (rad) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for s in result["segments"]:
+        ff = s["first_failure"]
+        mg = s["margins"]
+
+        def f(k, key="min", mg=mg):
+            v = mg[k][key]
+            return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+
+        fail = "—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}"
+        th = s.get("first_thesis_delta_failure")
+        th = "—" if not th else th["state"]
+        lines.append(f"| {s['configuration']} ({s['states'][0]}-{s['states'][1]}) | {s['step']} | "
+                     f"{s['states_checked']} | {s['certified']} | {fail} | {f('contact')} | "
+                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {th} | {f('mode_angle', 'max')} |")
+    lines += ["", "Sample `i+s`: fraction s of the way from planner state i to the next state "
+              "of the same configuration."]
+    return "\n".join(lines) + "\n"

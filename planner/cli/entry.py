@@ -1,0 +1,59 @@
+"""The ``chamferless`` command line.
+
+Each sub-command lives in its own module ``planner.cmd_<name>`` exposing
+``register(subparsers)``, which adds its parser and sets ``func``.  Bad input
+(a spec, an option, an impossible state) ends with one line on stderr and
+exit code 2; nothing else is ever printed as a traceback to the user.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from contacts.errors import InputError, MechanicsError
+
+# Sub-command modules, in the order ``--help`` lists them.
+COMMAND_MODULES = (
+    "planner.cli.plan",
+    "planner.cli.study",
+    "planner.cli.state",
+    "planner.cli.enumerate",
+    "planner.cli.check",
+    "planner.cli.simulate",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2, no usage dump
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from planner import __version__
+
+    parser = _Parser(prog="chamferless", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"chamferless {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        rc = args.func(args)
+    except (InputError, MechanicsError) as exc:
+        print(f"chamferless: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("chamferless: interrupted", file=sys.stderr)
+        return 130
+    return int(rc or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""``chamferless simulate REPORT --trials N --seed S [--workers K]``: MuJoCo trials.
+
+Runs the report's strategy and the two baselines (thesis robot wrench,
+straight push) from the same N perturbed starts, and adds to the report
+folder: ``simulation.yaml`` (every trial), ``simulation.md`` (results
+table), ``depth_vs_time.png``, plus a ``simulation`` section in report.yaml
+and report.md.  Each file is written atomically.  Needs the optional extra
+``sim`` (``pip install .[sim]``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+from contacts.errors import InputError
+from planner.output import dump_yaml
+
+PLANNER = "planner strategy"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="physics-simulated trials of a report's strategy (MuJoCo)")
+    p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
+    p.add_argument("--trials", type=int, default=20, help="number of perturbed trials (default 20)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (reported)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _check_args(args) -> None:
+    if not 1 <= args.trials <= 100000:
+        raise InputError("--trials", args.trials, "must be an integer in 1..100000")
+    if args.seed < 0:
+        raise InputError("--seed", args.seed, "must be >= 0")
+    if not 1 <= args.workers <= (os.cpu_count() or 1) * 4:
+        raise InputError("--workers", args.workers, f"must be in 1..{(os.cpu_count() or 1) * 4}")
+
+
+def run(args) -> int:
+    _check_args(args)
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        raise InputError("simulate", "mujoco", "needs the optional extra: pip install .[sim]") from None
+    from planner.feasibility.sim.report_io import load_report
+
+    rep = load_report(args.report)
+    section, table_md, files = simulate_report(rep, args.trials, args.seed, args.workers,
+                                               progress=not args.quiet)
+    from planner.feasibility.sim.report_io import add_to_report
+
+    add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+    s = section["summary"]
+    for name, row in s.items():
+        print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
+              f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
+              f"{row['contact lost']} contact lost, {row['timeout']} timeout")
+    print(f"results written to {rep.path.parent} ({', '.join(files)})")
+    return 0
+
+
+def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = True):
+    from planner.feasibility.sim.baselines import baselines
+    from planner.feasibility.sim.diagnose import diagnose_planar
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.plots import depth_plot
+    from planner.feasibility.sim.report_io import write_atomic
+    from planner.feasibility.sim.settings import settings_from_spec
+    from planner.feasibility.sim.trials import TrialPlan, run_trials, summarise
+
+    spec = rep.spec
+    settings = settings_from_spec(spec)
+    geom = geometry(spec, rep.goal_depth)
+    width = spec.d if spec.kind == "planar" else min(spec.l, spec.w)
+    eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
+        else spec.uncertainty / width
+    strategies = ((PLANNER, tuple(rep.steps)),) + tuple((k, tuple(v)) for k, v in
+                                                        baselines(spec.kind).items())
+    plan = TrialPlan(geom, settings, strategies, rep.start, rep.goal_depth, spec.uncertainty,
+                     eps_t, seed)
+    t0 = time.perf_counter()
+    results = run_trials(plan, trials, workers, progress)
+    wall = time.perf_counter() - t0
+    names = [n for n, _ in strategies]
+    summary = summarise(results, names)
+    failures = []
+    if spec.kind == "planar":
+        configs = [str(c) for c in rep.data.get("chosen_path", {}).get("configurations", [])]
+        w = rep.steps[0].planar_alpha_m()
+        for r in results:
+            run = r["runs"][PLANNER]
+            if run["outcome"] != "inserted":
+                failures.append({"trial": r["index"], **diagnose_planar(run, spec, configs, w)})
+    else:
+        from planner.feasibility.sim.spatial import diagnose_spatial
+
+        for r in results:
+            run = r["runs"][PLANNER]
+            if run["outcome"] != "inserted":
+                failures.append({"trial": r["index"], **diagnose_spatial(run, spec)})
+    attribution: dict[str, int] = {}
+    for f in failures:
+        attribution[f["assumption"]] = attribution.get(f["assumption"], 0) + 1
+    sc = spec.scale
+    section = {
+        "command": f"simulate --trials {trials} --seed {seed} --workers {workers}",
+        "seed": seed, "trials": trials, "model": spec.kind,
+        "settings": {"force_N": settings.force, "free_speed_m_per_s": settings.speed,
+                     "dt_s": settings.dt, "timeout_s": settings.timeout, "ramp_s": settings.ramp,
+                     "integrator": "implicitfast", "solver": "Newton", "cone": "elliptic",
+                     "impratio": settings.impratio, "solref": list(settings.solref),
+                     "solimp": list(settings.solimp), "margin_m": settings.margin,
+                     "noslip_iterations": settings.noslip,
+                     "perturbation": {"position": spec.to_display(spec.uncertainty),
+                                      "tilt_rad": eps_t, "units": spec.units}},
+        "goal_depth": spec.to_display(rep.goal_depth),
+        "strategies": {n: [s.label for s in st] for n, st in strategies},
+        "summary": summary,
+        "max_penetration_fraction_of_clearance": max(v["max_penetration"] for v in summary.values())
+        / geom.clearance,
+        "failures_of_planner_strategy": {"count": len(failures), "by_assumption": attribution,
+                                         "trials": failures[:50]},
+        "wall_time_s": wall, "time_per_trial_s": wall / trials,
+        "files": ["simulation.yaml", "simulation.md", "depth_vs_time.png"],
+    }
+    folder = rep.path.parent
+    lines = [f"Seed {seed}, {trials} trials, each from the planner's initial state perturbed within "
+             f"epsilon = {spec.to_display(spec.uncertainty):g} {spec.units} and "
+             f"{eps_t:.4g} rad (the seed of trial i is [seed, i]).", "",
+             "| strategy | inserted | jammed | contact lost | timeout | success rate |",
+             "|---|---|---|---|---|---|"]
+    for n, row in summary.items():
+        lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
+                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % |")
+    lines += ["", f"Largest penetration (geometric check): "
+              f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance.", ""]
+    if failures:
+        lines.append("Failures of the planner's strategy by the assumption they point at: "
+                     + ", ".join(f"{k}: {v}" for k, v in attribution.items()) + ".")
+        lines.append("")
+        for f in failures[:5]:
+            lines.append(f"- trial {f['trial']}: {f['outcome']} at depth {f['depth']:.4g} {spec.units}, "
+                         f"contacts {f['contacts']}; {f['assumption']}: {f['evidence']}")
+    lines += ["", "![depth versus time](depth_vs_time.png)", ""]
+    md = "\n".join(lines)
+    depth_png = folder / "depth_vs_time.png"
+    tmp_png = folder / f".depth_vs_time.{os.getpid()}.png"
+    try:
+        depth_plot(results, names, rep.goal_depth, sc, spec.units, tmp_png)
+        write_atomic(folder / "simulation.yaml", dump_yaml({**section, "all_failures": failures,
+                                                            "trial_records": results}))
+        write_atomic(folder / "simulation.md", "# Simulated trials\n\n" + md)
+        os.replace(tmp_png, depth_png)
+    finally:
+        tmp_png.unlink(missing_ok=True)
+    return section, md, section["files"]

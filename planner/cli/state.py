@@ -1,0 +1,198 @@
+"""``chamferless state``: print a spatial state (pose, contacts, normals, velocities, forces)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from contacts.errors import InputError
+from contacts.spatial import thesis_cases as tc
+from contacts.spatial.contact_frames import contact_frames, motion
+from contacts.spatial.kinematics import ANGLE_NAMES, build_configuration, solve_pose
+from contacts.spatial.statics import statics_state, thesis_point, thesis_regions
+from contacts.spec import SpatialSpec, load_spec
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("state", help="print a spatial state (thesis §3.3)")
+    p.add_argument("spec", nargs="?", help="spatial spec YAML (default: thesis-3d)")
+    p.add_argument("--config", help="contacts as PEG:HOLE,PEG:HOLE,... or an enumerator id")
+    p.add_argument("--thesis-case", type=int, choices=(1, 2, 3, 4))
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--angles", nargs="+", metavar="TX TY TZ",
+                   help="roll-pitch-yaw angles (rad): three numbers TX TY TZ, or NAME=RAD pairs "
+                        "for a subset (tx=.. ty=.. tz=..)")
+    g.add_argument("--params", nargs="+", metavar="NAME=VALUE",
+                   help="independent unknowns (angles rad, lengths in spec units)")
+    p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
+    p.add_argument("--phi", nargs="+", metavar="K=RAD", help="edge-corner angle of contact K")
+    p.add_argument("--alpha", type=float, default=0.0)
+    p.add_argument("--beta", type=float, default=0.0)
+    p.add_argument("--format", choices=("text", "yaml", "json"), default="text")
+    p.add_argument("--plot", metavar="DIR")
+    p.set_defaults(func=run)
+
+
+def _pairs(items, field) -> dict[str, float]:
+    out = {}
+    for it in items or ():
+        if "=" not in it:
+            raise InputError(field, it, "must be NAME=VALUE")
+        k, v = it.split("=", 1)
+        try:
+            out[k] = float(v)
+        except ValueError:
+            raise InputError(f"{field}.{k}", v, "must be a number") from None
+        if not math.isfinite(out[k]):
+            raise InputError(f"{field}.{k}", v, "must be finite")
+    return out
+
+
+def _angles(items) -> dict[str, float]:
+    """``--angles``: three bare numbers mean (tx, ty, tz); otherwise NAME=RAD pairs."""
+    if items and len(items) == 3 and not any("=" in it for it in items):
+        items = [f"{n}={v}" for n, v in zip(ANGLE_NAMES, items, strict=True)]
+    out = _pairs(items, "--angles")
+    for k in out:
+        if k not in ANGLE_NAMES:
+            raise InputError("--angles", k, f"angle names are {', '.join(ANGLE_NAMES)}")
+    return out
+
+
+def _contacts(text: str):
+    try:
+        from contacts import configuration  # the enumerator, when present
+
+        return configuration(text).contacts
+    except Exception:  # noqa: BLE001 - fall back to an explicit list
+        pass
+    pairs = []
+    for part in text.split(","):
+        if ":" not in part:
+            raise InputError("--config", text, "must be PEG:HOLE,... or a configuration id")
+        pairs.append(tuple(part.split(":", 1)))
+    return pairs
+
+
+def build(args) -> dict:
+    spec = load_spec(args.spec) if args.spec else tc.thesis_spec()
+    if not isinstance(spec, SpatialSpec):
+        raise InputError("spec", args.spec, "must be a spatial spec (kind: spatial)")
+    s = spec.scale
+    if args.thesis_case:
+        key = f"case{args.thesis_case}"
+        st = tc.STATES[key]
+        cfg = tc.configuration(args.thesis_case, spec)
+        ind = {k: (v if k in ANGLE_NAMES else v * s) for k, v in st.independent.items()}
+        rates = {k: (v if k in ANGLE_NAMES else v * s) for k, v in st.rates.items()}
+        phi = dict(st.phi)
+        labels = tc.CASES[args.thesis_case].labels
+    else:
+        if not args.config:
+            raise InputError("--config", None, "is required without --thesis-case")
+        cfg = build_configuration(_contacts(args.config), spec)
+        ind, rates, phi, labels = {}, {}, {}, None
+    given = _angles(args.angles) if args.angles else _pairs(args.params, "--params")
+    if given:
+        ind = {k: (v if k in ANGLE_NAMES else v * s) for k, v in given.items()}
+    if args.rates:
+        rates = {k: (v if k in ANGLE_NAMES else v * s)
+                 for k, v in _pairs(args.rates, "--rates").items()}
+    if args.phi:
+        phi = {}
+        for k, v in _pairs(args.phi, "--phi").items():
+            if not k.isdigit() or not 1 <= int(k) <= len(cfg.contacts):
+                raise InputError("--phi", k, f"contact number must be 1..{len(cfg.contacts)}")
+            phi[int(k) - 1] = v
+    pose = solve_pose(cfg, independent=ind)
+    out = {"configuration": [f"{c.peg.name}:{c.hole.name}" for c in cfg.contacts],
+           "units": spec.units, "pose": pose.display(), "contacts": []}
+    frames = contact_frames(pose)
+    mot = motion(pose, rates) if rates else None
+    for i, fr in enumerate(frames):
+        d = {"kind": fr.kind, "point_peg": list(fr.point / s), "point_hole": list(fr.point_hole / s)}
+        if fr.normals is not None:
+            d["normals"] = [list(fr.normals[0]), list(fr.normals[1])]
+        else:
+            d["normal"] = list(fr.normal)
+        if mot is not None:
+            d["unit_velocity"] = list(mot.unit_velocities[i])
+        out["contacts"].append(d)
+    state = None
+    if mot is not None:
+        out["theta_dot"] = list(mot.theta_dot)
+        state = statics_state(pose, rates, phi)
+        if labels:
+            state = type(state)(state.points, state.normals, state.velocities, state.mu,
+                                state.phi, labels)
+        pt = thesis_point(state, args.alpha, args.beta, (0.0, 0.0, 0.0)) if state.n <= 3 else None
+        if pt is not None:
+            out["normal_forces"] = {"alpha": args.alpha, "beta": args.beta, **pt["forces"]}
+    return {"report": _plain(out), "state": state}
+
+
+def _plain(x):
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        return float(x)
+    return x
+
+
+def plot(state, out_dir) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from planner.output import staged_output
+
+    b = np.linspace(-1.57, 1.57, 200)
+    al, be = np.meshgrid(b, b, indexing="ij")
+    reg = thesis_regions(state, al, be)
+    with staged_output(out_dir) as stage:
+        fig, ax = plt.subplots()
+        for i, lab in enumerate(state.labels):
+            ax.contour(be, al, reg.forces[i], levels=[0.0], colors=f"C{i}")
+            ax.plot([], [], color=f"C{i}", label=f"{lab} = 0")
+        ax.contourf(be, al, reg.contact_kept.astype(float), levels=[0.5, 1.5], alpha=0.2)
+        ax.set_xlabel("beta"), ax.set_ylabel("alpha"), ax.legend()
+        ax.set_title("breaking-contact curves (shaded: all f >= 0)")
+        fig.savefig(stage / "breaking_contact.png"), plt.close(fig)
+        fig, axes = plt.subplots(1, len(reg.surfaces), figsize=(5 * len(reg.surfaces), 4))
+        for ax, s in zip(np.atleast_1d(axes), reg.surfaces, strict=True):
+            cs = ax.contour(be, al, reg.values[s.row], levels=15)
+            ax.clabel(cs, fontsize=6)
+            ax.set_title(f"{s.row}/F surface (sliding {s.sliding_side})")
+            ax.set_xlabel("beta"), ax.set_ylabel("alpha")
+        fig.savefig(stage / "sliding_surfaces.png"), plt.close(fig)
+
+
+def run(args) -> int:
+    res = build(args)
+    rep = res["report"]
+    if args.plot:
+        if res["state"] is None:
+            raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
+        plot(res["state"], args.plot)
+    if args.format == "json":
+        print(json.dumps(rep, indent=1))
+    elif args.format == "yaml":
+        from planner.output import dump_yaml
+
+        print(dump_yaml(rep), end="")
+    else:
+        print("configuration:", ", ".join(rep["configuration"]), f"({rep['units']})")
+        print("pose:", "  ".join(f"{k}={v:.6g}" for k, v in rep["pose"].items()))
+        for i, c in enumerate(rep["contacts"], 1):
+            print(f"contact {i} [{c['kind']}]: point {np.round(c['point_peg'], 6).tolist()}"
+                  f" normal {np.round(c.get('normal', c.get('normals')), 6).tolist()}"
+                  + (f" v {np.round(c['unit_velocity'], 6).tolist()}" if "unit_velocity" in c
+                     else ""))
+        if "normal_forces" in rep:
+            print("normal forces:", rep["normal_forces"])
+    return 0

@@ -1,0 +1,351 @@
+"""Drive one simulated trial: apply a (multi-step) wrench strategy to the peg.
+
+The wrench of a step is given in the peg frame, per unit force: the force
+direction ``f`` (unit 3-vector) and ``M/F`` (3-vector, metres) about the
+force point (the peg-frame origin, on the axis at L above the tip).  Planar
+wrenches (alpha, M/F) map to ``f = (sin alpha, 0, -cos alpha)`` and a torque
+``-M/F`` about the body y axis (a CCW moment in the x'-y' plane is a
+rotation about world -y, see :mod:`planner.sim_geometry`).
+
+Two equivalent ways of applying it, both evaluated at the pose of the step
+being integrated, so the wrench follows the peg exactly:
+
+* ``per_step=True`` (reference): every step the wrench is rotated into world
+  coordinates with the pose that ``mj_step1`` has just computed and written
+  to ``xfrc_applied`` before ``mj_step2`` integrates (one Python round trip
+  per step);
+* default: a MuJoCo ``general`` actuator with a *site* transmission at the
+  force point whose ``gear`` is the 6-D wrench in the site (= peg) frame;
+  MuJoCo maps it to joint forces through the site Jacobian inside every
+  step's forward pass, the same computation as the rotated ``xfrc_applied``
+  (the suite compares the two trajectories).  ``ctrl`` carries the load
+  ramp.  Between the 1 ms records the model is advanced with
+  ``mj_step(nstep)``, without Python callbacks.
+
+The load is ramped in linearly over ``settings.ramp`` (updated every step
+during the ramp in both modes).
+
+A multi-step strategy switches on a *state* condition, never on time: a
+step ends when its ``until`` condition holds (depth reached, or a named set
+of contacts present).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.feasibility.sim.geometry import depth, penetration
+from planner.feasibility.sim.model import Geometry
+from planner.feasibility.sim.settings import SimSettings
+
+PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
+
+
+@dataclass(frozen=True)
+class SwitchCondition:
+    """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim) or
+    ``contacts`` (all the named contacts of :func:`contact_name` present)."""
+
+    kind: str  # "depth" | "contacts"
+    depth: float | None = None
+    contacts: tuple[str, ...] = ()
+
+    def met(self, d_now: float, names: set[str]) -> bool:
+        if self.kind == "depth":
+            return d_now >= self.depth
+        return set(self.contacts) <= names
+
+    def describe(self) -> dict:
+        return ({"depth": self.depth} if self.kind == "depth"
+                else {"contacts": list(self.contacts)})
+
+
+@dataclass(frozen=True)
+class WrenchStep:
+    force: tuple[float, float, float]  # unit force direction, peg frame
+    moment: tuple[float, float, float]  # M/F (m), peg frame
+    until: SwitchCondition | None = None
+    label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
+
+    @staticmethod
+    def planar(alpha: float, m: float, until: SwitchCondition | None = None,
+               label: dict | None = None) -> WrenchStep:
+        return WrenchStep((math.sin(alpha), 0.0, -math.cos(alpha)), (0.0, -m, 0.0), until,
+                          label or {})
+
+    @staticmethod
+    def spatial(alpha: float, beta: float, moments, until: SwitchCondition | None = None,
+                label: dict | None = None) -> WrenchStep:
+        f = (math.sin(alpha) * math.cos(beta), math.sin(alpha) * math.sin(beta), -math.cos(alpha))
+        return WrenchStep(f, tuple(float(x) for x in moments), until, label or {})
+
+    def planar_alpha_m(self) -> tuple[float, float]:
+        return math.atan2(self.force[0], -self.force[2]), -self.moment[1]
+
+
+@dataclass(frozen=True)
+class SimContact:
+    """A MuJoCo contact of the peg, in the peg frame: point (m), unit normal of the force
+    on the peg, the hole geom, and its name (peg element - hole element)."""
+
+    point: np.ndarray
+    normal: np.ndarray
+    hole_geom: str
+    name: str
+
+
+@dataclass
+class Trace:
+    t: list[float] = field(default_factory=list)
+    depth: list[float] = field(default_factory=list)
+    step: list[int] = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    status: str  # "inserted" | "jammed" | "stalled" | "contact lost" | "timeout"
+    time: float
+    depth: float
+    step_index: int
+    p: np.ndarray
+    R: np.ndarray
+    contacts: list[SimContact]
+    trace: Trace
+    max_penetration: float  # from the solver-independent geometric check, m
+    nsteps: int
+
+
+def peg_pose(model, data, body: int) -> tuple[np.ndarray, np.ndarray]:
+    return data.xpos[body].copy(), data.xmat[body].reshape(3, 3).copy()
+
+
+def peg_contacts(model, data, geom: Geometry, body: int, peg_geom: int) -> list[SimContact]:
+    import mujoco
+
+    p, R = peg_pose(model, data, body)
+    out = []
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.geom1 != peg_geom and c.geom2 != peg_geom:
+            continue
+        if c.dist > 1e-9 + 2 * model.geom_margin[peg_geom]:
+            continue
+        n = c.frame[:3].copy()
+        # MuJoCo's normal points from geom1 to geom2: the force on geom2 is along +n.
+        other = c.geom1 if c.geom2 == peg_geom else c.geom2
+        if c.geom1 == peg_geom:
+            n = -n
+        pt = R.T @ (c.pos - p)
+        nl = R.T @ n
+        hname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, other)
+        out.append(SimContact(pt, nl, hname, contact_name(geom, pt, c.pos, hname)))
+    return out
+
+
+def contact_name(geom: Geometry, pt_peg: np.ndarray, pt_world: np.ndarray, hole_geom: str) -> str:
+    """Element names of a contact (thesis names where they exist).
+
+    Peg: a bottom corner (planar VL/VR, spatial V+-), the bottom face FB, or a
+    side face.  Hole: the rim corner (planar CL/CR), a wall, or a top surface.
+    """
+    hx, hy = geom.peg_half
+    # Contact points lie within the penetration (a few um) of both surfaces.
+    tol = max(0.08 * geom.clearance, 2e-6)
+    on_bottom = abs(pt_peg[2] + geom.L) < tol
+    xs = "L" if pt_peg[0] < 0 else "R"
+    at_x = abs(abs(pt_peg[0]) - hx) < tol
+    rim = abs(pt_world[2]) < tol
+    if geom.kind == "planar":
+        peg = f"V{xs}" if (on_bottom and at_x) else ("FB" if on_bottom else f"F{xs}")
+        side = "L" if hole_geom == "wall_left" else "R"
+        if hole_geom == "base":
+            hole = "B"
+        elif rim and abs(pt_world[0] - (0.0 if side == "L" else geom.opening[0])) < tol:
+            hole = f"C{side}"
+        elif rim:
+            hole = f"T{side}"
+        else:
+            hole = f"W{side}"
+        return f"{peg}-{hole}"
+    # Spatial: the element names of contacts.elements, "<peg element>/<hole element>".
+    at_y = abs(abs(pt_peg[1]) - hy) < tol
+    sx = "-" if pt_peg[0] < 0 else "+"
+    sy = "-" if pt_peg[1] < 0 else "+"
+    if on_bottom:
+        peg = f"V{sx}{sy}" if (at_x and at_y) else (f"BEy{sy}" if at_y else (f"BEx{sx}" if at_x else "Fb"))
+    else:
+        peg = f"SE{sx}{sy}" if (at_x and at_y) else (f"Fx{sx}" if at_x else f"Fy{sy}")
+    lp, wp = geom.opening
+    x, y = pt_world[0], pt_world[1]
+    ex = "0" if abs(x) < tol else ("l" if abs(x - lp) < tol else None)
+    ey = "0" if abs(y) < tol else ("w" if abs(y - wp) < tol else None)
+    if hole_geom == "base":
+        hole = "B"
+    elif rim and ex and ey:
+        hole = f"C{ex}{ey}"
+    elif rim and ey and 0 <= x <= lp:
+        hole = f"TEy{ey}"
+    elif rim and ex and 0 <= y <= wp:
+        hole = f"TEx{ex}"
+    elif rim:
+        hole = "T"
+    else:
+        hole = f"Sx{ex}" if ex else (f"Sy{ey}" if ey else "S")
+    return f"{peg}/{hole}"
+
+
+class Driver:
+    """One model, reused across trials (``reset`` between them)."""
+
+    def __init__(self, geom: Geometry, settings: SimSettings):
+        import mujoco
+
+        from planner.feasibility.sim.model import build_model
+
+        self.mj = mujoco
+        self.geom = geom
+        self.settings = settings
+        self.model = build_model(geom, settings)
+        self.data = mujoco.MjData(self.model)
+        self.body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "peg")
+        self.peg_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "peg")
+        self.act = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, "wrench")
+
+    def set_pose(self, p: np.ndarray, R: np.ndarray) -> None:
+        mj, d = self.mj, self.data
+        mj.mj_resetData(self.model, d)
+        if self.geom.kind == "planar":
+            d.qpos[:] = [p[0], p[2], math.atan2(R[0, 2], R[0, 0])]
+        else:
+            quat = np.zeros(4)
+            mj.mju_mat2Quat(quat, np.ascontiguousarray(R).reshape(9))
+            d.qpos[:3] = p
+            d.qpos[3:7] = quat
+        mj.mj_forward(self.model, d)
+
+    def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
+            check_penetration: bool = True, certify=None, per_step: bool = False,
+            penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5
+            ) -> RunResult:
+        """Integrate until inserted, jammed, contact lost or timeout.
+
+        ``certify(contacts, step)`` is called when the peg has stopped moving
+        (``stall_time`` below ``stall_speed``); when it returns True the run
+        ends as "jammed", otherwise it goes on.  Without it a stop ends the run
+        as "stalled".  Every ``record_dt`` the depth is recorded and the
+        outcome tests run; the solver-independent penetration check runs at every
+        record where MuJoCo's collision detection reports a contact overlapping by
+        more than ``PENETRATION_TRIGGER`` of the clearance (a trigger only: the
+        depth recorded is the geometric one) and, whatever MuJoCo reports, every
+        ``penetration_every`` records; a step's switch condition
+        is tested every ``switch_every`` records, the stop (over the last
+        ``stall_time``) every ``stall_every`` records.
+        """
+        mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
+        body = self.body
+        F = s.force
+        every = max(1, round(record_dt / s.dt))
+        nmax = int(round(s.timeout / s.dt))
+        nramp = int(math.ceil(s.ramp / s.dt))
+        nstall = max(1, round(s.stall_time / record_dt))
+        nlost = max(1, round(s.lost_time / record_dt))
+        still = s.stall_speed * s.stall_time
+        trigger = -PENETRATION_TRIGGER * g.clearance
+        trace = Trace()
+        k_step = 0
+        # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
+        Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
+        gear = m.actuator_gear[self.act]
+        gear[:] = 0.0 if per_step else np.concatenate([steps[0].force, steps[0].moment]) * F
+        ctrl = d.ctrl
+        ctrl[self.act] = 0.0
+        hist_p: list[np.ndarray] = []
+        hist_R: list[np.ndarray] = []
+        no_contact = 0
+        max_pen = 0.0
+        status = "timeout"
+        xfrc = d.xfrc_applied
+        xmat = d.xmat
+        xpos = d.xpos
+        n = 0
+        nrec = 0
+        ls = g.length_scale
+        loc = bottom_corners(g)
+        while n < nmax:
+            if per_step:
+                mj.mj_step1(m, d)
+                ramp = d.time / s.ramp
+                w = xmat[body].reshape(3, 3) @ (Wp * ramp if ramp < 1.0 else Wp)
+                xfrc[body] = w.T.ravel()
+                mj.mj_step2(m, d)
+                n += 1
+            elif n < nramp:
+                ctrl[self.act] = min(1.0, d.time / s.ramp)
+                mj.mj_step(m, d)
+                n += 1
+            else:
+                ctrl[self.act] = 1.0
+                k = min(every - n % every, nmax - n)
+                mj.mj_step(m, d, k)
+                n += k
+            if n % every:
+                continue
+            nrec += 1
+            p = xpos[body].copy()
+            R = xmat[body].reshape(3, 3).copy()
+            dep = float(-(p[2] + loc @ R[2]).max())
+            trace.t.append(float(d.time))
+            trace.depth.append(dep)
+            trace.step.append(k_step)
+            if check_penetration and (nrec % penetration_every == 0 or (
+                    d.ncon and d.contact.dist[:d.ncon].min() < trigger)):
+                max_pen = max(max_pen, penetration(g, p, R))
+            if dep >= goal_depth:
+                status = "inserted"
+                break
+            cond = steps[k_step].until
+            if cond is not None and k_step + 1 < len(steps) and nrec % switch_every == 0:
+                cts = peg_contacts(m, d, g, body, self.peg_geom)
+                if cond.met(dep, {c.name for c in cts}):
+                    k_step += 1
+                    Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
+                    if not per_step:
+                        gear[:] = np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
+                    hist_p.clear()
+                    hist_R.clear()
+            if d.time > s.ramp:
+                has = d.ncon > 0  # the hole's geoms are all static: every contact is the peg's
+                no_contact = 0 if has else no_contact + 1
+                if no_contact >= nlost:
+                    status = "contact lost"
+                    break
+                hist_p.append(p)
+                hist_R.append(R)
+                if len(hist_p) > nstall:
+                    hist_p.pop(0)
+                    hist_R.pop(0)
+                if len(hist_p) == nstall and nrec % stall_every == 0:
+                    moved = np.linalg.norm(hist_p[-1] - hist_p[0])
+                    turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * ls
+                    if max(moved, turned) < still:
+                        if certify is None:
+                            status = "stalled"
+                            break
+                        cts = peg_contacts(m, d, g, body, self.peg_geom)
+                        if certify(cts, steps[k_step]):
+                            status = "jammed"
+                            break
+                        hist_p.clear()
+                        hist_R.clear()
+        p, R = peg_pose(m, d, body)
+        return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
+                         peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
+
+
+def bottom_corners(geom: Geometry) -> np.ndarray:
+    """The peg's four bottom corners in the peg frame (4 x 3)."""
+    hx, hy = geom.peg_half
+    return np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])

@@ -1,0 +1,155 @@
+"""Reading a plan report and adding results to its folder (atomically).
+
+The only layer that knows the report's layout.  Planar reports (planner
+issue 2): ``spec``, ``initial_condition`` {configuration, tilt},
+``chosen_path`` {configurations, state_list}, ``options.goal_depth`` and
+``strategy.steps[].wrench`` {alpha, m_over_f} in the spec's units.  Spatial
+reports (``kind: spatial``): ``strategy.steps[].wrench`` {alpha, beta,
+mx_over_f, my_over_f, mz_over_f}, ``switch_condition`` and
+``initial_condition`` (pose angles tx, ty, tz, Rx, Ry, Rz in spec units).
+
+Every write goes to a temporary file in the same folder and is renamed into
+place, so a failed run never leaves a partial file.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from contacts.errors import InputError
+from contacts.spec import PlanarSpec, SpatialSpec, spec_from_dict
+from planner.feasibility.sim.driver import SwitchCondition, WrenchStep
+from planner.output import dump_yaml
+
+
+@dataclass
+class PlanReport:
+    path: Path  # report.yaml
+    data: dict
+    spec: PlanarSpec | SpatialSpec
+    kind: str
+    steps: list[WrenchStep]
+    start: tuple[np.ndarray, np.ndarray]  # nominal start pose (world p, R)
+    goal_depth: float  # m
+    start_info: dict = field(default_factory=dict)
+
+
+def report_file(arg: str) -> Path:
+    p = Path(arg)
+    if p.is_dir():
+        p = p / "report.yaml"
+    if not p.is_file():
+        raise InputError("REPORT", arg,
+                         "must be a report folder or its report.yaml (from 'chamferless plan')")
+    return p
+
+
+def _get(d: dict, dotted: str):
+    cur = d
+    for k in dotted.split("."):
+        if not isinstance(cur, dict) or k not in cur:
+            raise InputError(dotted, None, "is missing from the report")
+        cur = cur[k]
+    return cur
+
+
+def _num(d: dict, key: str, where: str) -> float:
+    v = d.get(key) if isinstance(d, dict) else None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError(f"{where}.{key}", v, "must be a finite number")
+    return float(v)
+
+
+def load_report(arg: str) -> PlanReport:
+    path = report_file(arg)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError:
+        raise InputError("REPORT", str(path), "is not valid YAML") from None
+    if not isinstance(data, dict) or data.get("command") != "plan":
+        raise InputError("REPORT", str(path), "is not a report written by 'chamferless plan'")
+    spec = spec_from_dict(_get(data, "spec"), name=str(data["spec"].get("name", "")))
+    kind = spec.kind
+    strategy = _get(data, "strategy")
+    if not strategy.get("exists", bool(strategy.get("steps"))):
+        raise InputError("strategy.exists", strategy.get("exists"),
+                         "the report has no strategy to test (the planner found none)")
+    steps = []
+    for i, st in enumerate(_get(data, "strategy.steps")):
+        w = st.get("wrench") if isinstance(st, dict) else None
+        where = f"strategy.steps[{i}].wrench"
+        until = _switch(st.get("switch_condition"), spec, f"strategy.steps[{i}].switch_condition")
+        if kind == "planar":
+            steps.append(WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
+                                           until, dict(w)))
+        else:
+            mom = [_num(w, k, where) * spec.scale for k in ("mx_over_f", "my_over_f", "mz_over_f")]
+            steps.append(WrenchStep.spatial(_num(w, "alpha", where), _num(w, "beta", where), mom,
+                                            until, dict(w)))
+    if not steps:
+        raise InputError("strategy.steps", [], "must list at least one wrench")
+    if kind == "planar":
+        from contacts.planar.model import planar_state
+        from planner.feasibility.sim.geometry import planar_state_world
+
+        ic = _get(data, "initial_condition")
+        st = planar_state(str(ic["configuration"]), _num(ic, "tilt", "initial_condition"), spec)
+        start = planar_state_world(st)
+        goal = _num(_get(data, "options"), "goal_depth", "options") * spec.scale
+        info = {"configuration": st.label, "tilt": st.tilt}
+    else:
+        from planner.feasibility.sim.spatial import spatial_start
+
+        start, info = spatial_start(data, spec)
+        opts = data.get("options", {}) or {}
+        goal = (float(opts["goal_depth"]) * spec.scale if isinstance(opts.get("goal_depth"), (int, float))
+                else spec.w)
+    return PlanReport(path, data, spec, kind, steps, start, goal, info)
+
+
+def _switch(raw, spec, where: str) -> SwitchCondition | None:
+    if raw is None:
+        return None
+    if isinstance(raw, dict):
+        if "depth" in raw:
+            return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
+        if "contacts" in raw and isinstance(raw["contacts"], list):
+            return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]))
+    raise InputError(where, raw, "must be null, {depth: D} or {contacts: [names]}")
+
+
+def write_atomic(path: Path, text: str | bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(text.encode("utf-8") if isinstance(text, str) else text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def add_to_report(rep: PlanReport, key: str, section: dict, md_title: str, md_body: str) -> None:
+    """Put ``section`` under ``key`` in report.yaml and a section in report.md (replaced
+    if present), each file rewritten atomically."""
+    data = dict(rep.data)
+    data[key] = section
+    write_atomic(rep.path, dump_yaml(data))
+    rep.data = data
+    md = rep.path.with_name("report.md")
+    begin, end = f"<!-- {key}: begin -->", f"<!-- {key}: end -->"
+    block = f"{begin}\n## {md_title}\n\n{md_body.rstrip()}\n{end}\n"
+    text = md.read_text(encoding="utf-8") if md.exists() else ""
+    if begin in text and end in text:
+        a, b = text.index(begin), text.index(end) + len(end)
+        text = text[:a] + block.rstrip("\n") + text[b:]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block
+    write_atomic(md, text)

@@ -1,0 +1,167 @@
+"""Randomised simulated trials, run in worker processes (``--workers``).
+
+Each trial starts from the planner's initial state, perturbed within the
+spec's uncertainty: the peg is shifted by a uniform random offset in
+[-eps, eps] along each horizontal world axis and turned by a uniform random
+angle in [-eps_t, eps_t] about each world axis through the force point
+(planar: x and the hinge only), with ``eps_t = simulation.tilt_uncertainty``
+(default eps / peg width, the tilt that moves the peg's far corner by eps).
+It is then moved vertically until it just touches the hole without
+penetrating (solver-independent geometry), so that every trial starts in
+contact, and the strategy and both baselines are run from that same start.
+
+Trial ``i`` draws from ``numpy.random.default_rng([seed, i])``: the results
+do not depend on how trials are spread over workers.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.feasibility.sim.driver import Driver, WrenchStep
+from planner.feasibility.sim.geometry import lift_to_contact, planar_from_world
+from planner.feasibility.sim.model import Geometry
+from planner.feasibility.sim.outcome import certifier
+from planner.feasibility.sim.settings import SimSettings
+
+
+@dataclass(frozen=True)
+class TrialPlan:
+    """Everything a worker needs (picklable)."""
+
+    geom: Geometry
+    settings: SimSettings
+    strategies: tuple[tuple[str, tuple[WrenchStep, ...]], ...]
+    start: tuple[np.ndarray, np.ndarray]
+    goal_depth: float
+    eps: float
+    eps_tilt: float
+    seed: int
+    trace_dt: float = 5e-3
+
+
+def _rot(axis: int, a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    R = np.eye(3)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def perturbed_start(plan: TrialPlan, index: int) -> tuple[np.ndarray, np.ndarray, dict]:
+    rng = np.random.default_rng([plan.seed, index])
+    p, R = plan.start
+    if plan.geom.kind == "planar":
+        dx = rng.uniform(-plan.eps, plan.eps)
+        dq = rng.uniform(-plan.eps_tilt, plan.eps_tilt)
+        shift = np.array([dx, 0.0, 0.0])
+        rot = _rot(1, dq)
+        pert = {"dx": dx, "dtilt": dq}
+    else:
+        dx, dy = rng.uniform(-plan.eps, plan.eps, size=2)
+        angs = rng.uniform(-plan.eps_tilt, plan.eps_tilt, size=3)
+        shift = np.array([dx, dy, 0.0])
+        rot = _rot(2, angs[2]) @ _rot(1, angs[1]) @ _rot(0, angs[0])
+        pert = {"dx": dx, "dy": dy, "rx": angs[0], "ry": angs[1], "rz": angs[2]}
+    p1, R1 = p + shift, rot @ R
+    p1 = lift_to_contact(plan.geom, p1, R1)
+    return p1, R1, {k: float(v) for k, v in pert.items()}
+
+
+_DRIVERS: dict = {}
+
+
+def _driver(plan: TrialPlan) -> Driver:
+    key = (plan.geom, plan.settings)
+    if key not in _DRIVERS:
+        _DRIVERS[key] = Driver(plan.geom, plan.settings)
+    return _DRIVERS[key]
+
+
+def pose_summary(geom: Geometry, p: np.ndarray, R: np.ndarray) -> dict:
+    if geom.kind == "planar":
+        x, y, t = planar_from_world(p, R)
+        return {"x": x, "y": y, "tilt": -t}
+    from planner.feasibility.sim.spatial import rpy_of
+
+    return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2]), **rpy_of(R)}
+
+
+def run_trial(plan: TrialPlan, index: int) -> dict:
+    """All strategies from the same perturbed start; one record per strategy."""
+    p0, R0, pert = perturbed_start(plan, index)
+    dr = _driver(plan)
+    out = {"index": index, "perturbation": pert, "start": pose_summary(plan.geom, p0, R0), "runs": {}}
+    for name, steps in plan.strategies:
+        dr.set_pose(p0, R0)
+        log: list = []
+        res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log))
+        status = res.status if res.status != "stalled" else "timeout"
+        every = max(1, round(plan.trace_dt / 1e-3))
+        out["runs"][name] = {
+            "outcome": status,
+            "time": res.time,
+            "depth": res.depth,
+            "step": res.step_index,
+            "final_pose": pose_summary(plan.geom, res.p, res.R),
+            "contacts": sorted({c.name for c in res.contacts}),
+            "contact_points": [[*map(float, c.point), *map(float, c.normal)] for c in res.contacts],
+            "hold_lp": log[-1] if log else None,
+            "uncertified_stops": sum(1 for x in log if not x["holds"]),
+            "max_penetration": res.max_penetration,
+            "trace": [res.trace.t[::every], res.trace.depth[::every]],
+            "steps_simulated": res.nsteps,
+        }
+    return out
+
+
+def _work(args):
+    plan, index = args
+    return run_trial(plan, index)
+
+
+def run_trials(plan: TrialPlan, n: int, workers: int = 1, progress: bool = True) -> list[dict]:
+    """n trials, in index order whatever the number of workers."""
+    results: list[dict] = [None] * n  # type: ignore[list-item]
+    jobs = [(plan, i) for i in range(n)]
+
+    def show(done):
+        if progress:
+            w = 30
+            k = int(w * done / max(n, 1))
+            print(f"\rsimulating [{'#' * k}{'.' * (w - k)}] {done}/{n} trials", end="",
+                  file=sys.stderr, flush=True)
+
+    show(0)
+    if workers <= 1:
+        for j, job in enumerate(jobs):
+            results[j] = _work(job)
+            show(j + 1)
+    else:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(workers) as pool:
+            for j, r in enumerate(pool.imap_unordered(_work, jobs, chunksize=1)):
+                results[r["index"]] = r
+                show(j + 1)
+    if progress:
+        print(file=sys.stderr)
+    return results
+
+
+def summarise(results: list[dict], names: list[str]) -> dict:
+    out = {}
+    for name in names:
+        runs = [r["runs"][name] for r in results]
+        counts = {k: sum(1 for x in runs if x["outcome"] == k)
+                  for k in ("inserted", "jammed", "contact lost", "timeout")}
+        ins = [x["time"] for x in runs if x["outcome"] == "inserted"]
+        out[name] = {"trials": len(runs), **counts,
+                     "success_rate": counts["inserted"] / len(runs) if runs else 0.0,
+                     "mean_insertion_time": float(np.mean(ins)) if ins else None,
+                     "max_penetration": float(max(x["max_penetration"] for x in runs)) if runs else 0.0}
+    return out

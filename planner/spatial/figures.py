@@ -1,0 +1,292 @@
+"""Figures of the 3-D report, after thesis Figs 3.28-3.32.
+
+* ``config_space_paths.png`` (Figs 3.31-3.32): every candidate path in
+  configuration space -- the peg's roll-pitch-yaw angles ``tx, ty, tz`` (rad)
+  and the depth of its bottom-face centre below the rim (``z'``, spec length
+  unit) against the state index, configuration changes marked (filled markers
+  = a configuration's entry state, open = its event state), the chosen path
+  drawn thick; and the chosen path's states projected on ``(tx, ty)`` with
+  their error boxes (the ``+-eps`` box of the independent position parameters
+  mapped to the angles through the rate Jacobian, linearized).
+* ``strategy_step<k>.png`` (Figs 3.28-3.29): for strategy step ``k`` the
+  breaking-contact regions of its segment's states superposed in the
+  ``(alpha, beta)`` plane (one outline per state), their intersection shaded
+  light, the part where all three moment intervals are non-empty (the
+  Fig. 3.29 projection) shaded dark, the chosen ``(alpha, beta)`` a red star;
+  and the ``Mx/F, My/F, Mz/F`` intervals against ``alpha`` at the chosen
+  ``beta`` (each state's lower/upper surfaces, the common interval shaded,
+  the chosen moment a red star).
+* ``state_<ii>.png``: a 3-D drawing of each state of the chosen path in the
+  hole frame (Fig. 3.9): the hole's rim rectangle and walls, the peg as a
+  box from its bottom face up to the force point (the peg-frame origin), the
+  contact points (red), and the applied force of the strategy step covering
+  the state (arrow at the peg-frame origin; none if no step covers it).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+from contacts.errors import InputError, MechanicsError  # noqa: E402
+from contacts.spatial.kinematics import rpy_matrix  # noqa: E402
+from planner.spatial.states import rate_jacobian  # noqa: E402
+from planner.spatial.strategy import MOMENTS, intersect  # noqa: E402
+
+COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+ANGLES = ("tx", "ty", "tz")
+
+
+def _save(fig, path: Path) -> str:
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    return path.name
+
+
+def _to_hole(x: np.ndarray, pts_peg: np.ndarray) -> np.ndarray:
+    """Peg-frame points (n x 3, metres) in hole coordinates: R' = C^T (R - R0)."""
+    C = rpy_matrix(*x[:3])
+    return (np.asarray(pts_peg) - x[3:6]) @ C
+
+
+def depth(spec, x: np.ndarray) -> float:
+    """z' of the peg's bottom-face centre (display units; negative = below the rim)."""
+    return spec.to_display(float(_to_hole(x, np.array([[0.0, 0.0, -spec.L]]))[0, 2]))
+
+
+def error_box(state, spec) -> np.ndarray | None:
+    """Half-widths of (tx, ty, tz) for the +-eps box of the independent parameters."""
+    eps = spec.uncertainty
+    try:
+        G = rate_jacobian(state.pose, state.independent)
+    except (MechanicsError, InputError):
+        return None
+    steps = np.array([eps / spec.L if n in ANGLES else eps for n in state.independent])
+    return np.abs(G[:3]) @ steps
+
+
+# --------------------------------------------------------------------------- paths
+def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
+    fig, axes = plt.subplots(2, 3, figsize=(14, 8))
+    panels = [(axes[0, 0], "tx (rad)"), (axes[0, 1], "ty (rad)"), (axes[0, 2], "tz (rad)"),
+              (axes[1, 0], f"bottom-centre depth z' ({spec.units})")]
+    for p in sorted(plans, key=lambda q: q.rank == chosen_rank):  # the chosen one on top
+        chosen = p.rank == chosen_rank
+        c = COLORS[(p.rank - 1) % len(COLORS)]
+        idx = np.arange(len(p.states))
+        vals = [[s.pose.x[k] for s in p.states] for k in range(3)]
+        vals.append([depth(spec, s.pose.x) for s in p.states])
+        entry = np.array([k == 0 or p.states[k].config_id != p.states[k - 1].config_id
+                          for k in idx])
+        for (ax, _), v in zip(panels, vals, strict=True):
+            v = np.asarray(v)
+            ax.plot(idx, v, "-", color=c, lw=2.6 if chosen else 1.0, alpha=1 if chosen else 0.7,
+                    label=f"path {p.rank}" + (" (chosen)" if chosen else ""))
+            ax.plot(idx[entry], v[entry], "o", color=c, ms=6 if chosen else 4)
+            ax.plot(idx[~entry], v[~entry], "o", mfc="none", color=c, ms=6 if chosen else 4)
+        if chosen:
+            for ax, _ in panels:
+                for k in idx[entry][1:]:
+                    ax.axvline(k - 0.5, color="0.7", lw=0.7, ls=":")
+    for ax, lab in panels:
+        ax.set_xlabel("state index")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    panels[0][0].legend(fontsize=8)
+    panels[3][0].axhline(0, color="k", lw=0.8)
+    panels[3][0].text(0, 0, " rim", va="bottom", fontsize=8)
+    ch = next(p for p in plans if p.rank == chosen_rank)
+    ax = axes[1, 1]
+    for k, s in enumerate(ch.states):
+        c = COLORS[k % len(COLORS)]
+        hw = error_box(s, spec)
+        tx, ty = s.pose.x[0], s.pose.x[1]
+        if hw is not None:
+            ax.add_patch(plt.Rectangle((tx - hw[0], ty - hw[1]), 2 * hw[0], 2 * hw[1],
+                                       fc=c, ec=c, alpha=0.18))
+        ax.plot([tx], [ty], "o", color=c, ms=4)
+        ax.annotate(str(k), (tx, ty), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.plot([s.pose.x[0] for s in ch.states], [s.pose.x[1] for s in ch.states], "-", color="k",
+            lw=0.8)
+    ax.set_xlabel("tx (rad)")
+    ax.set_ylabel("ty (rad)")
+    ax.set_title(f"chosen path {chosen_rank}: states and ±ε error boxes (linearized)",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    ax = axes[1, 2]
+    ax.axis("off")
+    lines = []
+    prev = None
+    for k, s in enumerate(ch.states):
+        if s.config_id != prev:
+            lines.append(f"{k}: {s.config_id}")
+            prev = s.config_id
+    ax.text(0, 1, "chosen path, configuration entered at state:\n" + "\n".join(lines),
+            va="top", family="monospace", fontsize=7.5, transform=ax.transAxes)
+    fig.suptitle("Candidate paths in configuration space (cf. Figs 3.31–3.32); "
+                 "filled = entry state, open = event state, dotted = configuration change",
+                 fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out / "config_space_paths.png")
+
+
+# --------------------------------------------------------------------------- strategy
+def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
+    step = p.steps[k]
+    regs = p.regions[step.first:step.last + 1]
+    w = step.wrench
+    mask, lo, hi, ok = intersect(regs)
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4.6))
+    ax = axes[0]
+    if mask.any():
+        ax.contourf(A, B, mask.astype(float), levels=[0.5, 1.5], colors=["0.85"])
+    if ok.any():
+        ax.contourf(A, B, ok.astype(float), levels=[0.5, 1.5], colors=["0.55"])
+    handles = []
+    for i, r in enumerate(regs):
+        c = COLORS[i % len(COLORS)]
+        idx = step.first + i
+        if r.sectioned or not r.mask.any() or r.mask.all():
+            lab = f"state {idx} ({'sectioned: at the wrench only' if r.sectioned else 'no outline'})"
+        else:
+            ax.contour(A, B, r.mask.astype(float), levels=[0.5], colors=[c], linewidths=1.3)
+            lab = f"state {idx}"
+        handles.append(plt.Line2D([], [], color=c, label=lab))
+    handles += [plt.Rectangle((0, 0), 1, 1, fc="0.85", label="contacts kept by all"),
+                plt.Rectangle((0, 0), 1, 1, fc="0.55", label="…and all M/F intervals non-empty")]
+    ax.plot([w.alpha], [w.beta], "r*", ms=13)
+    handles.append(plt.Line2D([], [], color="r", marker="*", ls="", ms=10, label="chosen (α, β)"))
+    ax.set_xlim(-math.pi / 2, math.pi / 2)
+    ax.set_ylim(-math.pi / 2, math.pi / 2)
+    ax.set_xlabel("α (rad)")
+    ax.set_ylabel("β (rad)")
+    ax.set_title(f"step {k + 1}: breaking-contact regions (cf. Fig. 3.28)", fontsize=9)
+    ax.legend(handles=handles, fontsize=6, loc="best", framealpha=0.5)
+    j = int(np.argmin(np.abs(B[0, :] - w.beta)))
+    a = A[:, j]
+    for m, name in enumerate(MOMENTS):
+        ax = axes[m + 1]
+        for i, r in enumerate(regs):
+            if r.sectioned:
+                continue
+            c = COLORS[i % len(COLORS)]
+            keep = r.mask[:, j]
+            capv = float(np.max(np.abs(r.upper[m]))) * (1 - 1e-9)
+            lo_i = np.where(keep & (r.lower[m, :, j] > -capv), r.lower[m, :, j], np.nan)
+            hi_i = np.where(keep & (r.upper[m, :, j] < capv), r.upper[m, :, j], np.nan)
+            ax.plot(a, lo_i, "--", color=c, lw=1)
+            ax.plot(a, hi_i, "-", color=c, lw=1, label=f"state {step.first + i}")
+        good = ok[:, j]
+        ax.fill_between(a, lo[m, :, j], hi[m, :, j], where=good, color="0.5", alpha=0.45,
+                        lw=0, label="common interval")
+        ax.plot([w.alpha], [w.moments[m]], "r*", ms=12)
+        ax.axvline(w.alpha, color="r", lw=0.6, ls=":")
+        cap = float(np.max(np.abs(regs[0].upper))) if regs else 1.0
+        ax.set_ylim(-cap * 1.05, cap * 1.05)
+        ax.set_xlim(-math.pi / 2, math.pi / 2)
+        ax.set_xlabel("α (rad)")
+        ax.set_ylabel(f"{name}/F ({spec.units})")
+        ax.set_title(f"{name}/F vs α at β = {B[0, j]:.3f} (cf. Fig. 3.29)", fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=6.5, loc="lower left")
+    fig.suptitle(f"Strategy step {k + 1}, states {step.first}..{step.last}: α = {w.alpha:.3f}, "
+                 f"β = {w.beta:.3f} rad, M/F = ({w.moments[0]:.3f}, {w.moments[1]:.3f}, "
+                 f"{w.moments[2]:.3f}) {spec.units}, margin {w.margin:.3g}\n"
+                 "M/F panels: solid = upper surface, dashed = lower surface (a one-sided bound "
+                 "at the ±cap is not drawn), shaded = common interval", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, out / f"strategy_step{k + 1}.png")
+
+
+# --------------------------------------------------------------------------- 3-D states
+def _box_faces(spec, H: float) -> list[np.ndarray]:
+    hl, hw = spec.l / 2, spec.w / 2
+    z0, z1 = -spec.L, -spec.L + H
+    v = np.array([[sx * hl, sy * hw, z] for z in (z0, z1) for sx, sy in
+                  ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    quads = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+    return [v[list(q)] for q in quads]
+
+
+def state_figure(p, i: int, spec, out: Path) -> str:
+    s = p.states[i]
+    x = s.pose.x
+    to = spec.to_display
+    H = spec.L
+    fig = plt.figure(figsize=(6.4, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    D = 0.5 * spec.L
+    lp, wp = spec.lp, spec.wp
+    m = 0.35 * max(lp, wp)
+    rim = np.array([[0, 0, 0], [lp, 0, 0], [lp, wp, 0], [0, wp, 0], [0, 0, 0]])
+    ax.plot(*to(rim).T, color="k", lw=1.6)
+    outer = np.array([[-m, -m, 0], [lp + m, -m, 0], [lp + m, wp + m, 0], [-m, wp + m, 0],
+                      [-m, -m, 0]])
+    ax.plot(*to(outer).T, color="0.6", lw=0.8)
+    walls = []
+    for a, b in ((0, 1), (1, 2), (2, 3), (3, 0)):
+        walls.append(np.array([rim[a], rim[b], rim[b] - [0, 0, D], rim[a] - [0, 0, D]]))
+    ax.add_collection3d(Poly3DCollection([to(wl) for wl in walls], facecolor="0.75",
+                                         edgecolor="0.45", alpha=0.25, lw=0.6))
+    faces = [to(_to_hole(x, f)) for f in _box_faces(spec, H)]
+    ax.add_collection3d(Poly3DCollection(faces, facecolor="tab:blue", edgecolor="navy",
+                                         alpha=0.35, lw=0.9))
+    try:
+        cp = to(np.asarray(s.pose.points_hole()))
+        ax.scatter(*cp.T, color="red", edgecolor="k", s=45, depthshade=False, zorder=10,
+                   label="contact points")
+    except (MechanicsError, InputError, ValueError):
+        pass
+    step = next((st for st in p.steps if st.first <= i <= st.last), None)
+    origin = to(_to_hole(x, np.zeros((1, 3)))[0])
+    if step is not None:
+        w = step.wrench
+        F = np.array([math.sin(w.alpha) * math.cos(w.beta), math.sin(w.alpha) * math.sin(w.beta),
+                      -math.cos(w.alpha)])
+        Fh = rpy_matrix(*x[:3]).T @ F
+        Lf = 0.6 * to(spec.L)
+        tail = origin - Fh * Lf
+        ax.quiver(*tail, *(Fh * Lf), color="darkred", lw=2, arrow_length_ratio=0.2)
+        force = (f"force α = {w.alpha:.3f}, β = {w.beta:.3f} rad "
+                 f"(step {p.steps.index(step) + 1})")
+    else:
+        force = "no strategy step covers this state"
+    ax.scatter(*origin, color="k", s=12)
+    pts = np.vstack([np.vstack(faces), to(outer), to(rim) - [0, 0, to(D)]]
+                    + ([tail[None, :]] if step is not None else []))
+    lo_, hi_ = pts.min(axis=0), pts.max(axis=0)
+    c = (lo_ + hi_) / 2
+    r = 0.5 * float(np.max(hi_ - lo_))
+    ax.set_xlim(c[0] - r, c[0] + r)
+    ax.set_ylim(c[1] - r, c[1] + r)
+    ax.set_zlim(c[2] - r, c[2] + r)
+    ax.set_box_aspect((1, 1, 1))
+    ax.view_init(elev=22, azim=-58)
+    ax.set_xlabel(f"x' ({spec.units})")
+    ax.set_ylabel(f"y' ({spec.units})")
+    ax.set_zlabel(f"z' ({spec.units})")
+    ax.set_title(f"state {i} ({s.role}): {s.config_id}\n"
+                 f"tx, ty, tz = {x[0]:.3f}, {x[1]:.3f}, {x[2]:.3f} rad; {force}", fontsize=8.5)
+    fig.tight_layout()
+    return _save(fig, out / f"state_{i:02d}.png")
+
+
+def all_figures(plans, chosen, spec, A, B, out: Path) -> list[str]:
+    """Write every figure into ``out``; return their file names (report order)."""
+    names = [paths_figure(plans, chosen.rank, spec, out)]
+    for k in range(len(chosen.steps)):
+        names.append(strategy_figure(chosen, k, A, B, spec, out))
+    for i in range(len(chosen.states)):
+        names.append(state_figure(chosen, i, spec, out))
+    return names
+
+
+__all__ = ["all_figures", "paths_figure", "strategy_figure", "state_figure", "depth",
+           "error_box"]

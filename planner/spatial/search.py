@@ -1,0 +1,176 @@
+"""k best candidate paths from a start state to the goal (lazy best-first search).
+
+The search runs over *states* ``(configuration, entry pose)``: a transition's
+move cost depends on where the peg entered the configuration, so a
+configuration reached along two different paths is expanded from two
+different poses.  Labels are popped in order of path cost (all costs are
+non-negative, :mod:`planner.spatial_heuristics`); every configuration is
+expanded at most ``k`` times and a path never revisits a configuration, so
+the first ``k`` labels that reach a goal configuration are the ``k`` cheapest
+simple paths found by this label-setting scheme.  Expansion stops at goal
+configurations and after ``max_expansions`` pops (reported); labels are popped by
+cost plus an admissible, consistent estimate of the cost to go (:func:`_h`, A*), which
+keeps the order of goal labels; a path holds at most
+``max_breaks`` breaking moves (``contact broken``, ``rim cleared``).  Ties are broken
+by the configuration ids of the path, so the result is deterministic.
+
+With ``eps`` given, a bound event whose linearized velocity error cone
+(:func:`planner.spatial_states.error_cone`, 3.76-3.81) is empty for that
+uncertainty from the entry pose is rejected: no unit velocity guarantees that
+the intended event comes first from everywhere in the uncertainty box.  The
+rejected transitions and the reasons are returned (``SearchResult.rejected``).
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+
+from contacts.spec import SpatialSpec
+from planner.spatial.graph import Contacts, GraphBuilder, Pending, Transition, is_goal, node_id
+from planner.spatial.heuristics import BREAKING_KINDS, score
+from planner.spatial.states import cone_verdict
+
+
+@dataclass(frozen=True)
+class CandidatePath:
+    configurations: tuple[str, ...]
+    contacts: tuple[Contacts, ...]
+    transitions: tuple[Transition, ...]
+    scores: tuple[dict, ...]  # per transition
+    cost: float
+    start_x: np.ndarray
+
+    @property
+    def breaks(self) -> int:
+        return sum(1 for t in self.transitions if t.kind in ("contact broken", "rim cleared"))
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    paths: list[CandidatePath]
+    expansions: int
+    exhausted: bool  # the frontier emptied before max_expansions
+    # transitions rejected for an empty velocity error cone: (transition, reason, entry x)
+    rejected: tuple = ()
+    eps: float | None = None  # the uncertainty the cones were checked with (None: not)
+    # the search with cone rejection found no path; these paths come from a second
+    # search without it (not guaranteed under the uncertainty)
+    strict_failed: bool = False
+    strict_expansions: int | None = None
+
+
+def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k: int,
+                 weights: dict, max_expansions: int = 400, max_depth: int = 10,
+                 max_breaks: int = 1, eps: float | None = None) -> SearchResult:
+    spec: SpatialSpec = builder.spec
+    rejected: dict[tuple, tuple] = {}
+    builder.add_node(start, start_x)
+    counter = 0
+    # heap entries: (priority = cost + h, ids, counter, cost, contacts, x, trail,
+    #                x_parent, pending)
+    heap = [(round(_h(start, weights), 12), (node_id(start),), counter, 0.0, start, start_x,
+             (), None, None)]
+    pops: dict[str, int] = {}
+    found: list[CandidatePath] = []
+    expansions = 0
+    verdicts: dict[int, tuple] = {}
+
+    def push(cost, ids, x, trail, t):
+        nonlocal counter
+        tid = node_id(t.target)
+        if tid in ids:
+            return
+        if t.kind in BREAKING_KINDS and \
+                sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
+            return
+        builder.add_edge(t)
+        c = round(cost + score(t, spec, weights)["total"], 12)
+        counter += 1
+        heapq.heappush(heap, (round(c + _h(t.target, weights), 12), ids + (tid,), counter, c,
+                              t.target, t.target_x, trail + (t,), x, None))
+
+    while heap and len(found) < k and expansions < max_expansions:
+        _prio, ids, _, cost, cur, x, trail, x_parent, pend = heapq.heappop(heap)
+        if pend is not None:
+            # an event queued at a lower bound of its cost (continuation or contact
+            # made): resolve it now and queue its transitions at their real costs
+            # (>= the bound, so the order of real labels is that of eager expansion)
+            for t in builder.resolve(pend):
+                push(cost, ids, x, trail, t)
+            continue
+        cid = ids[-1]
+        if pops.get(cid, 0) >= k:
+            continue
+        if eps is not None and trail:
+            # the cone of the move into this label, checked when the label is popped
+            # (labels left on the frontier never need it; the order is unchanged)
+            t = trail[-1]
+            hit = verdicts.get(id(t))
+            if hit is None or hit[0] is not t or hit[1] is not x_parent:
+                hit = verdicts[id(t)] = (t, x_parent, cone_verdict(t, x_parent, spec, eps))
+            v = hit[2]
+            if v is not None and v["empty"]:
+                rejected.setdefault((node_id(t.source), cid, t.kind), (t, v["reason"], x_parent))
+                continue
+        pops[cid] = pops.get(cid, 0) + 1
+        if len(ids) > 1 and is_goal(cur, spec, x):
+            found.append(_path(ids, trail, start_x, spec, weights, cost))
+            continue
+        if len(ids) > max_depth:
+            continue
+        expansions += 1
+        ts, pending = builder.transitions_lazy(cur, x)
+        for t in ts:
+            push(cost, ids, x, trail, t)
+        for p in pending:
+            lb = _lower_bound(p, spec, weights, ids, trail, max_breaks)
+            if lb is None:
+                continue
+            counter += 1
+            heapq.heappush(heap, (round(cost + lb, 12), ids, counter, cost, cur, x, trail,
+                                  None, p))
+    rej = tuple(rejected[k] for k in sorted(rejected))
+    return SearchResult(found, expansions, not heap, rej, eps)
+
+
+def _h(contacts: Contacts, weights: dict) -> float:
+    """Admissible, consistent estimate of the cost still to go (A*): a goal has no
+    bottom-edge contact and one transition ends at most one (its event contact), so a
+    configuration with n bottom-edge contacts needs at least n more transitions, each
+    costing at least step + dof (DOF >= 1: 1/11) + corner (at most two corner contacts:
+    1/3) in the weights of :mod:`planner.spatial_heuristics`."""
+    n = sum(1 for p, _ in contacts if p.startswith("BE"))
+    return n * (weights["step"] + weights["dof"] / 11.0 + weights["corner"] / 3.0)
+
+
+def _lower_bound(p: Pending, spec, weights, ids, trail, max_breaks) -> float | None:
+    """Least score plus estimate-to-go (:func:`_h`) of any transition of pending event
+    ``p`` (None: none allowed): its move is at least the event parameter's own travel;
+    the other terms are those of its possible targets."""
+    from planner.spatial.heuristics import SCORES
+
+    breaks = sum(1 for u in trail if u.kind in BREAKING_KINDS)
+    best = None
+    for tgt in p.targets:
+        if node_id(tgt) in ids:
+            continue
+        kind = p.kind if p.kind != "bound" else (
+            "rim cleared" if len(tgt) < len(p.source) else "peg corner crossed")
+        if kind in BREAKING_KINDS and breaks >= max_breaks:
+            continue
+        probe = Transition(p.source, tgt, kind, "", p.x, p.x, p.min_move)
+        v = sum(weights[n] * f(probe, spec) for n, f in SCORES.items()) + _h(tgt, weights)
+        best = v if best is None else min(best, v)
+    return best
+
+
+def _path(ids, trail, start_x, spec, weights, cost) -> CandidatePath:
+    contacts = (trail[0].source,) + tuple(t.target for t in trail)
+    return CandidatePath(tuple(ids), contacts, tuple(trail),
+                         tuple(score(t, spec, weights) for t in trail), float(cost), start_x)
+
+
+__all__ = ["CandidatePath", "SearchResult", "k_best_paths"]
