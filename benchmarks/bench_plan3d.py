@@ -11,7 +11,8 @@ from pathlib import Path
 
 from contacts.spec import load_spec
 from planner.output import dump_yaml
-from planner.spatial.plan import Options, build_report, plan
+from planner.spatial.plan import Options, plan
+from planner.spatial.report import build_report
 
 TARGET_S = 5.0
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,7 +1,7 @@
 """Element model of the rectangular peg and hole (spatial) and of the planar peg.
 
 This is the shared vocabulary of peg and hole geometry: the enumerator
-(:mod:`contacts.enumeration`) names contacts with these elements, and the
+(:mod:`contacts.configurations`) names contacts with these elements, and the
 spatial mechanics builds constraint equations from :func:`spatial_geometry`.
 
 Spatial frames (thesis Fig. 3.9), lengths in metres

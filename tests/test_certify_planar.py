@@ -1,4 +1,4 @@
-"""Dense planar certification (planner.certify)."""
+"""Dense planar certification (planner.feasibility.check.planar)."""
 
 from __future__ import annotations
 

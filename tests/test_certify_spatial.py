@@ -1,4 +1,4 @@
-"""Dense 3-D certification (planner.certify_spatial): mechanics properties and the CLI."""
+"""Dense 3-D certification (planner.feasibility.check.spatial): mechanics properties and the CLI."""
 
 from __future__ import annotations
 

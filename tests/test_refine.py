@@ -1,4 +1,4 @@
-"""``chamferless plan --refine-from REPORT`` (planner.refine)."""
+"""``chamferless plan --refine-from REPORT`` (planner.feasibility.refine)."""
 
 from __future__ import annotations
 

@@ -16,7 +16,8 @@ from contacts.spec import load_spec
 from planner.output import dump_yaml
 from planner.spatial.graph import bottom_vertex_heights, model, node_id, parse_id
 from planner.spatial.heuristics import validate_weights
-from planner.spatial.plan import Options, build_report, plan, tool_wrench
+from planner.spatial.plan import Options, plan
+from planner.spatial.report import build_report, tool_wrench
 from planner.spatial.strategy import check_state
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,7 +1,7 @@
 """The thesis's closed-form planar constraints, eqs 2.10–2.31, typed separately.
 
 These are written from the printed equations (with the corrections listed in
-``docs/errata.md``), *not* derived from :mod:`contacts.planar_statics`; the
+``docs/errata.md``), *not* derived from :mod:`contacts.planar.statics`; the
 test-suite checks that both agree to 1e-9.  Conventions as in
 :mod:`contacts.planar`: θ is the tilt of unprimed configurations, φ of primed
 ones (both > 0), m = M/F, F = 1.

@@ -1,6 +1,6 @@
 """Contact normals and unit contact velocities of a spatial pose (thesis §3.3.4-3.3.5).
 
-All vectors are in peg coordinates (see :mod:`contacts.spatial_kinematics`).
+All vectors are in peg coordinates (see :mod:`contacts.spatial.kinematics`).
 
 Normals (3.54-3.56) are unit vectors pointing *into the peg* (the hole can only
 push): for an edge-edge contact ``n = +-(e_peg x e_hole)/|e_peg x e_hole|``,

@@ -1,8 +1,8 @@
 """``chamferless check REPORT``: dense quasi-static certification of a strategy.
 
 Re-evaluates every wrench of the report's strategy at states sampled densely
-along each path segment (:mod:`planner.certify` for planar reports,
-:mod:`planner.certify_spatial` for 3-D reports) and adds the verdict to the
+along each path segment (:mod:`planner.feasibility.check.planar` for planar reports,
+:mod:`planner.feasibility.check.spatial` for 3-D reports) and adds the verdict to the
 report folder: ``certification.yaml`` and a ``certification`` section in
 report.yaml and report.md, each written atomically.
 """

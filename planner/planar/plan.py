@@ -2,8 +2,8 @@
 
 spec → configuration graph → candidate paths → states → regions →
 intersection → wrench.  The result is a plain dataclass; reports and figures
-are written from it by :mod:`planner.planar_report` and
-:mod:`planner.planar_figures`.
+are written from it by :mod:`planner.planar.report` and
+:mod:`planner.planar.figures`.
 """
 
 from __future__ import annotations

@@ -193,7 +193,7 @@ def hold_summary(chosen: PathResult, spec) -> dict:
     """The stricter test, reported beside the thesis's: can the contacts *hold* the
     chosen wrench with every force inside its friction cone (so the peg may stick)?
 
-    Exact (the hold cone of :func:`contacts.planar_statics.hold_cone`, internal
+    Exact (the hold cone of :func:`contacts.planar.statics.hold_cone`, internal
     forces allowed).  Where the cones of the two contacts overlap the contacts can
     hold *every* wrench: the wedging geometry of §2.2.2, which the thesis's model
     assumes away.

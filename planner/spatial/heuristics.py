@@ -1,6 +1,6 @@
 """Heuristic scores of a 3-D transition (thesis §3.2.1, §3.3.2).
 
-Each score is a separate function of one :class:`planner.spatial_graph.Transition`
+Each score is a separate function of one :class:`planner.spatial.graph.Transition`
 and returns a non-negative *cost* (lower is better), so that path costs add up
 and a best-first search stays exact.  The weights multiply them; defaults are
 in :data:`DEFAULT_WEIGHTS` and a spec's ``planner: {weights: {...}}`` section or
@@ -20,7 +20,7 @@ the CLI option ``--weight NAME=VALUE`` overrides them.
   contact: ``1 / (1 + number of corner contacts after the transition)``.
 * :func:`move_cost` -- §3.3.2: small moves, measured by the kinematics as the
   distance in contact parameters between the entry state and the event state
-  (:func:`planner.spatial_graph.move_distance`), in units of the peg width ``w``.
+  (:func:`planner.spatial.graph.move_distance`), in units of the peg width ``w``.
 * :func:`break_cost` -- breaking a contact (``contact broken``) or releasing
   it when a bottom edge clears the rim (``rim cleared``) raises the degrees of
   freedom and the uncertainty (§3.2.5): 1 for those moves, else 0.

@@ -4,7 +4,7 @@ The search runs over *states* ``(configuration, entry pose)``: a transition's
 move cost depends on where the peg entered the configuration, so a
 configuration reached along two different paths is expanded from two
 different poses.  Labels are popped in order of path cost (all costs are
-non-negative, :mod:`planner.spatial_heuristics`); every configuration is
+non-negative, :mod:`planner.spatial.heuristics`); every configuration is
 expanded at most ``k`` times and a path never revisits a configuration, so
 the first ``k`` labels that reach a goal configuration are the ``k`` cheapest
 simple paths found by this label-setting scheme.  Expansion stops at goal
@@ -15,7 +15,7 @@ keeps the order of goal labels; a path holds at most
 by the configuration ids of the path, so the result is deterministic.
 
 With ``eps`` given, a bound event whose linearized velocity error cone
-(:func:`planner.spatial_states.error_cone`, 3.76-3.81) is empty for that
+(:func:`planner.spatial.states.error_cone`, 3.76-3.81) is empty for that
 uncertainty from the entry pose is rejected: no unit velocity guarantees that
 the intended event comes first from everywhere in the uncertainty box.  The
 rejected transitions and the reasons are returned (``SearchResult.rejected``).
@@ -141,7 +141,7 @@ def _h(contacts: Contacts, weights: dict) -> float:
     bottom-edge contact and one transition ends at most one (its event contact), so a
     configuration with n bottom-edge contacts needs at least n more transitions, each
     costing at least step + dof (DOF >= 1: 1/11) + corner (at most two corner contacts:
-    1/3) in the weights of :mod:`planner.spatial_heuristics`."""
+    1/3) in the weights of :mod:`planner.spatial.heuristics`."""
     n = sum(1 for p, _ in contacts if p.startswith("BE"))
     return n * (weights["step"] + weights["dof"] / 11.0 + weights["corner"] / 3.0)
 

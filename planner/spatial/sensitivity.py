@@ -8,7 +8,7 @@ region (no contact breaks, and the force rows of states with fewer than three
 contacts slide: the thesis's "bounding surfaces that vary in two or less
 dimensions", ``alpha_bound``) and ``M_i/F`` on the sliding side of its
 surface(s) (an interval ``[lower_i, upper_i]``, one side capped at ``+-cap``
-when only one surface bounds it, exactly as :mod:`planner.spatial_strategy`
+when only one surface bounds it, exactly as :mod:`planner.spatial.strategy`
 builds it).  Eq. 3.84 integrates, over the ``(alpha, beta)`` points that lie
 in *both* state ``A``'s and the perturbed state ``A+eps``'s 2-D regions
 (``alpha_bound = [∩ alpha^A] ∩ [∩ alpha^{A+eps}]``), the length
@@ -235,7 +235,7 @@ def path_sensitivity(states, regions, spec, A, B, cap: float, cache: dict | None
                      ) -> tuple[list[StateSensitivity], dict[str, float | None]]:
     """Per-state factors and the trajectory's mean per parameter (over the states that
     have one; None if none has).  ``cache`` (optional, keyed by
-    :func:`planner.spatial_states.state_key` and phi) shares factors between paths."""
+    :func:`planner.spatial.states.state_key` and phi) shares factors between paths."""
     from planner.spatial.states import state_key
 
     W = trapezoid_weights(A, B)

@@ -21,7 +21,7 @@ parameter's rate normalised to -1 (towards its bound) or +1, the others
 bounded so that, from anywhere in the uncertainty box ``+-eps`` of every
 position parameter, no other contact parameter leaves its element before the
 event one does.  Dependent parameters enter through the exact rate matrix of
-the contact equations (:func:`contacts.spatial_contacts.pose_rates`).  The
+the contact equations (:func:`contacts.spatial.contact_frames.pose_rates`).  The
 cone is a polytope in the ``DOF - 1`` free rates (two linear inequalities per
 bound, one for each end of the travel interval ``dt in [d - eps, d + eps]``);
 its bounds come from linear programs, and the state's velocity is its

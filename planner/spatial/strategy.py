@@ -4,7 +4,7 @@ Frames and units: peg frame; the wrench is ``(alpha, beta, Mx/F, My/F, Mz/F)``
 with the force ``F (sin a cos b, sin a sin b, -cos a)`` (3.73) through the
 peg-frame origin, moments per unit force in the spec's length unit.
 
-Thesis formulation (default, :func:`contacts.spatial_statics.thesis_regions`)
+Thesis formulation (default, :func:`contacts.spatial.statics.thesis_regions`)
 on an ``(alpha, beta)`` grid over ``[-pi/2, pi/2]^2``:
 
 1. *breaking contact*: every contact force ``f_i >= 0`` at ``delta = 0`` --

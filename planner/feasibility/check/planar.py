@@ -6,7 +6,7 @@ a strategy is re-evaluated at states sampled densely along each segment of
 the chosen path, with three tests per state:
 
 ``contact``  every normal force is at least 0 (contacts are kept);
-``no_hold``  the friction-cone LP (:func:`contacts.planar_statics.static_hold`)
+``no_hold``  the friction-cone LP (:func:`contacts.planar.statics.static_hold`)
              finds no holding forces: the peg cannot stick;
 ``sliding``  the intended sliding mode is consistent: with every friction
              force on its cone edge, opposite the intended sliding velocity,

@@ -1,6 +1,6 @@
 """Dense quasi-static certification of a 3-D strategy (``chamferless check`` on spatial reports).
 
-The 3-D planner (:mod:`planner.spatial_states`) checks its wrenches at the
+The 3-D planner (:mod:`planner.spatial.states`) checks its wrenches at the
 transition states of the chosen path only (entry and event pose of every
 configuration, the goal's entry and one deeper state).  Here every wrench is
 re-evaluated at states sampled densely between consecutive planner states of
@@ -12,16 +12,16 @@ independent position parameters (the report's ``position`` and
 ``unit_velocity``), so integrating the kinematics with it moves the
 independent parameters along the straight line from one state to the next;
 every sample's pose is re-solved from the contact equations with those
-parameters held (:func:`planner.spatial_graph.project`, continued from the
+parameters held (:func:`planner.spatial.graph.project`, continued from the
 previous sample, the first one seeded with the report's angles).  The
 friction directions are those of the state's unit velocity at the sample's
-own pose (:func:`contacts.spatial_contacts.motion`).
+own pose (:func:`contacts.spatial.contact_frames.motion`).
 
 Three tests per sample, per unit force (F = 1), lengths in the spec's units:
 
 ``contact``  every normal force is >= 0 in the damped sliding mode below
              (margin: the smallest normal-force component);
-``no_hold``  the friction-cone LP (:func:`contacts.spatial_statics.lp_check`,
+``no_hold``  the friction-cone LP (:func:`contacts.spatial.statics.lp_check`,
              formulation (b)(ii), edge-corner contacts as the Minkowski sum of
              their two edge cones) finds no holding forces: ``hold == "no"``
              (margin: the LP's least L1 residual with the circumscribed cones;
@@ -35,7 +35,7 @@ Three tests per sample, per unit force (F = 1), lengths in the spec's units:
              sliding the intended way at every contact: ``u_i . (-(v + w x p_i))
              > 0`` (margin: the smallest such speed, length per unit damping).
              ``C = diag(1, 1, 1, l^2, l^2, l^2)`` with ``l = L + max(l, w)``,
-             the metric the MuJoCo model damps with (:mod:`planner.sim_model`).
+             the metric the MuJoCo model damps with (:mod:`planner.feasibility.sim.model`).
              An edge-corner contact has two normal components (the normals
              ``n_a, n_b`` of its two edges, both perpendicular to the peg edge)
              and two velocity constraints; its friction is ``mu (g_a + g_b)``,

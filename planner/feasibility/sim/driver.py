@@ -5,7 +5,7 @@ direction ``f`` (unit 3-vector) and ``M/F`` (3-vector, metres) about the
 force point (the peg-frame origin, on the axis at L above the tip).  Planar
 wrenches (alpha, M/F) map to ``f = (sin alpha, 0, -cos alpha)`` and a torque
 ``-M/F`` about the body y axis (a CCW moment in the x'-y' plane is a
-rotation about world -y, see :mod:`planner.sim_geometry`).
+rotation about world -y, see :mod:`planner.feasibility.sim.geometry`).
 
 Two equivalent ways of applying it, both evaluated at the pose of the step
 being integrated, so the wrench follows the peg exactly:

@@ -1,6 +1,6 @@
 """Solver-independent geometry of a simulated pose: penetration, lift-off, depth, poses.
 
-World frame as in :mod:`planner.sim_model` (the hole frame; z up).  A peg
+World frame as in :mod:`planner.feasibility.sim.model` (the hole frame; z up).  A peg
 pose is ``(p, R)``: ``p`` the force point (peg-frame origin) in the world,
 ``R`` the 3 x 3 matrix whose columns are the peg axes in the world.
 

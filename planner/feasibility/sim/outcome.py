@@ -12,8 +12,8 @@ A trial ends
   stopped where the LP finds *no* holding forces: the stop is not a jam by
   Coulomb statics, e.g. a soft-contact creep, and is reported as such).
 
-The planar LP is :func:`contacts.planar_statics.static_hold`; the spatial one
-is the static-hold part (ii) of :func:`contacts.spatial_statics.lp_check`
+The planar LP is :func:`contacts.planar.statics.static_hold`; the spatial one
+is the static-hold part (ii) of :func:`contacts.spatial.statics.lp_check`
 (linearised cones: only a "yes" certifies).
 """
 

@@ -1,6 +1,6 @@
 """The 3-D side of the simulation: start pose from a spatial report, pose angles, diagnosis.
 
-Thesis convention (:mod:`contacts.spatial_kinematics`): the hole moves around
+Thesis convention (:mod:`contacts.spatial.kinematics`): the hole moves around
 the peg, a hole point R' is the peg point R = C R' + R0 with
 C = ROT(z', tz) ROT(y', ty) ROT(x', tx).  The simulation's world is the hole
 frame, so the peg's force point is at p = -C^T R0 and its axes are the
