@@ -45,8 +45,8 @@ from contacts.errors import InputError, MechanicsError
 from contacts.planar.model import CONFIGS, PlanarState, corner_crossing_tilt, planar_state, tilt_range
 from contacts.planar.statics import state_constraints, static_hold
 from contacts.spec import PlanarSpec
-
-TESTS = ("contact", "no_hold", "sliding")
+from planner.feasibility.check import common
+from planner.feasibility.check.common import TESTS
 
 
 def _cross(p, v) -> float:
@@ -54,8 +54,8 @@ def _cross(p, v) -> float:
 
 
 def damping_metric(spec: PlanarSpec) -> np.ndarray:
-    ell = spec.L + spec.d
-    return np.diag([1.0, 1.0, ell * ell])
+    """(vx, vy, omega) metric in SI units: rotational damping length L + d."""
+    return common.damping_metric(2, 1, spec.L + spec.d)
 
 
 def damped_sliding(state: PlanarState, spec: PlanarSpec, alpha: float, m: float,
@@ -124,14 +124,7 @@ def evaluate_state(state: PlanarState, spec: PlanarSpec, alpha: float, m: float)
 
 
 def failed_tests(margins: dict) -> list[str]:
-    out = []
-    if margins["contact"] < 0:
-        out.append("contact")
-    if margins["no_hold"] < 0:
-        out.append("no_hold")
-    if margins["sliding"] <= 0:
-        out.append("sliding")
-    return out
+    return common.failed_tests(margins["contact"], margins["no_hold"] < 0, margins["sliding"])
 
 
 @dataclass(frozen=True)
@@ -221,10 +214,7 @@ def _state_name(st: PlanarState) -> str:
     return f"{st.label}@{st.tilt:.6g}" + ("" if st.parameter is None else f",{st.parameter:.6g}")
 
 
-def _num(v):
-    if v is None:
-        return None
-    return float(v) if math.isfinite(v) else (".inf" if v > 0 else "-.inf")
+_num = common.yaml_number
 
 
 def _round(d: dict) -> dict:

@@ -59,14 +59,16 @@ import numpy as np
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial.contact_frames import contact_frames
 from contacts.spatial.statics import StaticsState, lp_check, thesis_point, wrench_from
+from planner.feasibility.check import common
+from planner.feasibility.check.common import TESTS
 
-TESTS = ("contact", "no_hold", "sliding")
 INFO = ("delta", "mode_angle")
 
 
 def damping_metric(spec) -> np.ndarray:
-    ell = spec.to_display(spec.L + max(spec.l, spec.w))
-    return np.diag([1.0, 1.0, 1.0, ell * ell, ell * ell, ell * ell])
+    """(v, omega) metric in the spec's length unit: rotational damping length
+    L + max(l, w)."""
+    return common.damping_metric(3, 3, spec.to_display(spec.L + max(spec.l, spec.w)))
 
 
 def _rate_basis(pose, ind: tuple[str, ...], spec):
@@ -218,14 +220,7 @@ def _failed(msg: str) -> dict:
 
 
 def failed_tests(m: dict) -> list[str]:
-    out = []
-    if m["contact"] < 0:
-        out.append("contact")
-    if m["hold"] != "no":
-        out.append("no_hold")
-    if m["sliding"] <= 0:
-        out.append("sliding")
-    return out
+    return common.failed_tests(m["contact"], m["hold"] != "no", m["sliding"])
 
 
 def _independent_si(pos: dict, spec) -> dict[str, float]:
@@ -394,7 +389,4 @@ def _seg_record(sa, sb, a, b, k, steps, n, ok, first, worst, worst_angle) -> dic
 
 
 def _num(v):
-    if v is None:
-        return None
-    v = float(v)
-    return float(f"{v:.6g}") if math.isfinite(v) else (".inf" if v > 0 else "-.inf")
+    return common.yaml_number(v, 6)
