@@ -1,0 +1,1 @@
+"""``chamferless check``: dense certification of a strategy along its path, planar and spatial."""

@@ -1,0 +1,1 @@
+"""``chamferless simulate``: MuJoCo trials of a strategy and two baselines from perturbed starts."""
