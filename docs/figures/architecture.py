@@ -32,15 +32,17 @@ ROOMS = [
     ("planner.spatial", ("planner.spatial",)),
     ("planner.feasibility.check", ("planner.feasibility.check",)),
     ("planner.feasibility.sim", ("planner.feasibility.sim", "planner.feasibility")),
+    ("planner.sweep", ("planner.sweep",)),
     ("planner.cli", ("planner.cli",)),
-    ("planner (output, version)", ("planner",)),
+    ("planner (output,\ncluster, version)", ("planner",)),
 ]
 POS = {
     "contacts (spec, elements,\ncatalogue, configurations)": (0.0, 0.0),
     "contacts.planar": (1.0, 0.8), "contacts.spatial": (1.0, -0.8),
     "planner.planar": (2.2, 0.8), "planner.spatial": (2.2, -0.8),
     "planner.feasibility.check": (3.4, 0.8), "planner.feasibility.sim": (3.4, -0.8),
-    "planner.cli": (4.6, 0.0), "planner (output, version)": (2.2, 2.0),
+    "planner.cli": (4.6, 0.0), "planner (output,\ncluster, version)": (2.2, 2.0),
+    "planner.sweep": (4.6, 1.6),
 }
 
 

@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "planner.cli.enumerate",
     "planner.cli.check",
     "planner.cli.simulate",
+    "planner.cli.sweep",
 )
 
 

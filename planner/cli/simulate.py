@@ -26,6 +26,11 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (reported)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
+                   help="run the trials on Dask: an existing scheduler, or 'local' for an embedded "
+                        "cluster of --workers processes (needs the extra 'sweep')")
+    p.add_argument("--batch", type=int, default=None,
+                   help="with --scheduler: trials per Dask task (default 10)")
     p.set_defaults(func=run)
 
 
@@ -36,6 +41,14 @@ def _check_args(args) -> None:
         raise InputError("--seed", args.seed, "must be >= 0")
     if not 1 <= args.workers <= (os.cpu_count() or 1) * 4:
         raise InputError("--workers", args.workers, f"must be in 1..{(os.cpu_count() or 1) * 4}")
+    scheduler = getattr(args, "scheduler", None)
+    batch = getattr(args, "batch", None)
+    if scheduler is not None and scheduler != "local":
+        from planner.cluster import validate
+
+        validate(scheduler, None)
+    if batch is not None and (scheduler is None or not 1 <= batch <= 100000):
+        raise InputError("--batch", batch, "must be an integer in 1..100000, with --scheduler")
 
 
 def run(args) -> int:
@@ -48,7 +61,9 @@ def run(args) -> int:
 
     rep = load_report(args.report)
     section, table_md, files = simulate_report(rep, args.trials, args.seed, args.workers,
-                                               progress=not args.quiet)
+                                               progress=not args.quiet,
+                                               scheduler=getattr(args, "scheduler", None),
+                                               batch=getattr(args, "batch", None))
     from planner.feasibility.sim.report_io import add_to_report
 
     add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
@@ -61,7 +76,8 @@ def run(args) -> int:
     return 0
 
 
-def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = True):
+def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = True,
+                    scheduler: str | None = None, batch: int | None = None):
     from planner.feasibility.sim.baselines import baselines
     from planner.feasibility.sim.diagnose import diagnose_planar
     from planner.feasibility.sim.model import geometry
@@ -81,7 +97,12 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     plan = TrialPlan(geom, settings, strategies, rep.start, rep.goal_depth, spec.uncertainty,
                      eps_t, seed)
     t0 = time.perf_counter()
-    results = run_trials(plan, trials, workers, progress)
+    if scheduler is None:
+        results = run_trials(plan, trials, workers, progress)
+    else:
+        from planner.feasibility.sim.distributed import DEFAULT_BATCH, run_trials_dask
+
+        results = run_trials_dask(plan, trials, scheduler, workers, batch or DEFAULT_BATCH, progress)
     wall = time.perf_counter() - t0
     names = [n for n, _ in strategies]
     summary = summarise(results, names)

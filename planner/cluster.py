@@ -1,0 +1,71 @@
+"""Dask clusters for work beyond one process: an embedded ``LocalCluster`` by
+default, or an existing scheduler given by address.
+
+Used by ``chamferless sweep`` (one task per parameter point) and
+``chamferless simulate --scheduler`` (one task per batch of trials).  Needs the
+optional extra ``sweep`` (``pip install .[sweep]``).  The local cluster binds
+to the loopback interface only and starts no dashboard.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from contacts.errors import InputError
+
+_ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:\d{1,5}$")
+CONNECT_TIMEOUT_S = 10
+
+
+def max_workers() -> int:
+    return (os.cpu_count() or 1) * 4
+
+
+def validate(scheduler: str | None, workers: int | None) -> None:
+    """One-line errors for the options, before anything is started."""
+    if scheduler is not None and not _ADDRESS.match(scheduler):
+        raise InputError("--scheduler", scheduler, "must be an address tcp://HOST:PORT")
+    if workers is not None and not 1 <= workers <= max_workers():
+        raise InputError("--workers", workers, f"must be an integer in 1..{max_workers()}")
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
+    """A ``distributed.Client``: to ``scheduler`` when given, else to a new local
+    cluster of ``workers`` single-threaded worker processes (default: one per
+    core).  The cluster is closed on exit, whatever happens inside."""
+    validate(scheduler, workers)
+    try:
+        import dask  # noqa: F401
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError("--scheduler" if scheduler else "sweep", "dask",
+                         "needs the optional extra: pip install .[sweep]") from None
+    import logging
+
+    # The scheduler's and workers' own INFO logs would bury the progress line.
+    for name in ("distributed", "distributed.scheduler", "distributed.worker", "distributed.nanny"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError) as exc:
+            raise InputError("--scheduler", scheduler,
+                             f"cannot be reached ({type(exc).__name__})") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or (os.cpu_count() or 1)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None, silence_logs=logging.WARNING)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()

@@ -1,0 +1,205 @@
+"""Running a sweep: points -> Dask tasks -> the table, maps and summary.
+
+Folder protocol.  While a sweep runs, its results grow in ``DIR.partial/``
+(``sweep.yaml``, ``table.csv``, ``table.parquet``; every row is complete and
+each file is replaced atomically, at most every ``FLUSH_S`` seconds and at the
+end).  When every point is done the maps and ``sweep.md`` are drawn there and
+the folder is swapped in as ``DIR`` whole, so ``DIR`` is never a mix of two
+runs.  An interrupted sweep leaves ``DIR.partial/``; the same command with
+``--resume`` runs only the points not yet in its table.  Results do not depend
+on the number of workers or the order of completion: each point's simulation
+seed comes from the sweep's seed and the point's index (``grid.point_seed``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from contacts.errors import InputError
+from planner import __version__
+from planner.output import dump_yaml
+from planner.sweep import grid, table
+from planner.sweep.point import PointTask, run_point
+
+FLUSH_S = 2.0
+
+
+@dataclass
+class SweepOptions:
+    spec_path: str
+    raw_spec: dict
+    vary: list[str]
+    out: Path
+    trials: int = 20
+    samples: int | None = None
+    seed: int = 0
+    sample: int | None = None
+    workers: int | None = None
+    scheduler: str | None = None
+    resume: bool = False
+    quiet: bool = False
+
+
+def _meta(o: SweepOptions, variations: list[grid.Variation], n: int) -> dict:
+    """What defines the sweep's results (compared on ``--resume``); not the workers."""
+    return {"chamferless_version": __version__, "spec": o.raw_spec,
+            "vary": [{"name": v.name, "field": v.path, "values": list(v.values)} for v in variations],
+            "mode": "grid" if o.sample is None else f"random sample of {o.sample}",
+            "seed": o.seed, "trials": o.trials, "check_samples": o.samples, "points": n}
+
+
+def _partial(out: Path) -> Path:
+    return out.with_name(out.name + ".partial")
+
+
+def _prepare(o: SweepOptions, meta: dict) -> tuple[Path, list[dict]]:
+    import yaml
+
+    part = _partial(o.out)
+    if o.out.exists() and not o.out.is_dir():
+        raise InputError("--out", str(o.out), "exists and is not a directory")
+    if part.exists() and not o.resume:
+        raise InputError("--out", str(o.out), f"an interrupted sweep is in {part.name}: give "
+                         "--resume to continue it, or remove it")
+    if o.resume and not part.exists() and (o.out / "sweep.yaml").is_file():
+        shutil.copytree(o.out, part)  # continue from a finished sweep's table
+    if part.exists():
+        try:
+            old = yaml.safe_load((part / "sweep.yaml").read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError):
+            old = None
+        if old != meta:
+            raise InputError("--resume", str(part), "was made by a different sweep (spec, --vary, "
+                             "--seed, --trials, --samples or --sample differ)")
+        params = [v["name"] for v in meta["vary"]]
+        return part, table.read(part, params)
+    part.mkdir(parents=True)
+    (part / "sweep.yaml").write_text(dump_yaml(meta), encoding="utf-8")
+    return part, []
+
+
+def _progress(done: int, total: int, started: float, n_new: int, new_done: int, quiet: bool):
+    if quiet:
+        return
+    el = time.perf_counter() - started
+    left = (el / new_done * (n_new - new_done)) if new_done else None
+    eta = "" if left is None else f", about {_hms(left)} left"
+    print(f"\rsweep: {done}/{total} points{eta}   ", end="", file=sys.stderr, flush=True)
+
+
+def _hms(s: float) -> str:
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else \
+        (f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s")
+
+
+def run_sweep(o: SweepOptions) -> dict:
+    from planner.cluster import dask_client, validate
+
+    validate(o.scheduler, o.workers)
+    variations = grid.resolve(o.raw_spec, o.vary)
+    pts = grid.points(variations, o.sample, o.seed)
+    params = [v.name for v in variations]
+    tasks = [PointTask(i, p, grid.point_spec(o.raw_spec, variations, p), o.trials, o.samples,
+                       grid.point_seed(o.seed, i)) for i, p in enumerate(pts)]
+    _check_first_spec(tasks[0].spec)
+    meta = _meta(o, variations, len(tasks))
+    part, rows = _prepare(o, meta)
+    done_ids = {r["point"] for r in rows}
+    todo = [t for t in tasks if t.index not in done_ids]
+    started = time.perf_counter()
+    _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
+    if todo:
+        from distributed import as_completed
+
+        with dask_client(o.scheduler, o.workers) as client:
+            futures = [client.submit(run_point, t, key=f"chamferless-point-{t.index}-{o.seed}",
+                                     pure=False) for t in todo]
+            last = time.perf_counter()
+            for k, fut in enumerate(as_completed(futures), 1):
+                rows.append(fut.result())
+                fut.release()
+                _progress(len(rows), len(tasks), started, len(todo), k, o.quiet)
+                if time.perf_counter() - last > FLUSH_S:
+                    table.write(part, rows, params)
+                    last = time.perf_counter()
+    if not o.quiet:
+        print(file=sys.stderr)
+    df = table.write(part, rows, params)
+    base = {v.name: grid.base_value(o.raw_spec, v) for v in variations}
+    from planner.sweep.maps import all_maps
+
+    figures = all_maps(df, params, base, o.sample is None, part,
+                       str(o.raw_spec.get("name") or Path(o.spec_path).stem))
+    summary = _summary(df, params)
+    (part / "sweep.md").write_text(_markdown(meta, summary, figures, base), encoding="utf-8")
+    _swap_in(part, o.out)
+    return {"summary": summary, "figures": [f["file"] for f in figures],
+            "wall_s": time.perf_counter() - started, "new_points": len(todo)}
+
+
+def _check_first_spec(spec: dict) -> None:
+    """A typo in --vary that makes every spec invalid is refused before any work."""
+    from contacts.errors import SpecError
+    from contacts.spec import spec_from_dict
+
+    try:
+        spec_from_dict(spec)
+    except SpecError as exc:
+        raise InputError("--vary", "the first point", f"gives a spec that is refused: {exc}") from None
+
+
+def _swap_in(part: Path, out: Path) -> None:
+    old = None
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        os.replace(out, old)
+    os.replace(part, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _summary(df, params: list[str]) -> dict:
+    status = df["status"].value_counts().to_dict()
+    out = {"points": int(len(df)), "by_status": {str(k): int(v) for k, v in sorted(status.items())}}
+    for col in ("planner_rate", "robot_rate", "push_rate"):
+        vals = df[col].dropna()
+        out[f"mean_{col}"] = float(vals.mean()) if len(vals) else None
+    cert = df["certified"].dropna()
+    out["certified_points"] = int(cert.sum()) if len(cert) else 0
+    beat = df.dropna(subset=["planner_rate", "robot_rate", "push_rate"])
+    out["points_where_planner_beats_both_baselines"] = int(
+        ((beat["planner_rate"] > beat["robot_rate"]) & (beat["planner_rate"] > beat["push_rate"])).sum())
+    return out
+
+
+def _markdown(meta: dict, summary: dict, figures: list[dict], base: dict) -> str:
+    lines = ["# Sweep", "",
+             f"Spec `{meta['spec'].get('name', '')}`, {meta['points']} points ({meta['mode']}), "
+             f"{meta['trials']} simulated trials per point and strategy, seed {meta['seed']}.", "",
+             "| varied | values | base spec |", "|---|---|---|"]
+    for v in meta["vary"]:
+        vals = v["values"]
+        shown = ", ".join(f"{x:g}" for x in vals[:8]) + (" ..." if len(vals) > 8 else "")
+        b = base.get(v["name"])
+        lines.append(f"| {v['name']} (`{v['field']}`) | {shown} | {'—' if b is None else f'{b:g}'} |")
+
+    def pct(x):
+        return "—" if x is None else f"{100 * x:.1f} %"
+
+    lines += ["", "| points | by status | certified | mean success: planner | robot wrench | "
+              "straight push | planner beats both |", "|---|---|---|---|---|---|---|",
+              f"| {summary['points']} | " + ", ".join(f"{k}: {v}" for k, v in
+                                                      summary["by_status"].items())
+              + f" | {summary['certified_points']} | {pct(summary['mean_planner_rate'])} | "
+              f"{pct(summary['mean_robot_rate'])} | {pct(summary['mean_push_rate'])} | "
+              f"{summary['points_where_planner_beats_both_baselines']} |", "",
+              "Every point's row is in `table.csv` and `table.parquet`.", ""]
+    for f in figures:
+        lines += [f"![{f['caption']}]({f['file']})", "", f"*{f['caption']}*", ""]
+    return "\n".join(lines)
