@@ -14,16 +14,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from contacts.errors import InputError
+from contacts.shipped import shipped_path
 from contacts.spatial.kinematics import Configuration3D, Pose, build_configuration, solve_pose
 from contacts.spatial.statics import StaticsState, statics_state
 from contacts.spec import SpatialSpec, load_spec
 
-SPEC_PATH = Path(__file__).resolve().parents[2] / "configs" / "thesis-3d.yaml"
+SPEC_PATH = shipped_path("thesis-3d")
 
 
 @dataclass(frozen=True)

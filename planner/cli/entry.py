@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "planner.cli.check",
     "planner.cli.simulate",
     "planner.cli.sweep",
+    "planner.cli.configs",
 )
 
 

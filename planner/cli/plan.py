@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from contacts.errors import InputError
+from contacts.shipped import resolve
 from contacts.spec import load_spec
 from planner.output import dump_yaml, staged_output
 
@@ -41,7 +42,7 @@ def run(args) -> int:
     refinement = None
     if args.spec is None and not getattr(args, "refine_from", None):
         raise InputError("spec", None, "is required (or give --refine-from REPORT)")
-    spec = load_spec(args.spec) if args.spec is not None else None
+    spec = load_spec(resolve(args.spec)) if args.spec is not None else None
     if getattr(args, "refine_from", None):
         from planner.feasibility.refine import load_refinement
 

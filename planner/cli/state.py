@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from contacts.errors import InputError
+from contacts.shipped import resolve
 from contacts.spatial import thesis_cases as tc
 from contacts.spatial.contact_frames import contact_frames, motion
 from contacts.spatial.kinematics import ANGLE_NAMES, build_configuration, solve_pose
@@ -77,7 +78,7 @@ def _contacts(text: str):
 
 
 def build(args) -> dict:
-    spec = load_spec(args.spec) if args.spec else tc.thesis_spec()
+    spec = load_spec(resolve(args.spec)) if args.spec else tc.thesis_spec()
     if not isinstance(spec, SpatialSpec):
         raise InputError("spec", args.spec, "must be a spatial spec (kind: spatial)")
     s = spec.scale

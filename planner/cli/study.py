@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from contacts.errors import InputError
+from contacts.shipped import resolve
 from contacts.spec import load_spec
 from planner import __version__
 from planner.output import dump_yaml, staged_output
@@ -64,7 +65,7 @@ def run(args) -> int:
     from planner.planar.report import region_dict
     from planner.planar.strategy import PlannerOptions
 
-    spec = load_spec(args.spec)
+    spec = load_spec(resolve(args.spec))
     if spec.kind != "planar":
         raise InputError("kind", spec.kind, "study works on planar specs")
     name, values = parse_vary(args.vary)

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from contacts.errors import InputError
+from contacts.shipped import resolve
 from contacts.spec import load_yaml
 
 
@@ -47,7 +48,7 @@ def run(args) -> int:
         raise InputError("--workers", args.workers, "sizes the local cluster; not with --scheduler")
     if not args.out:
         raise InputError("--out", args.out, "must be a directory name")
-    raw = load_yaml(args.spec)
+    raw = load_yaml(resolve(args.spec))
     res = run_sweep(SweepOptions(args.spec, raw, args.vary, Path(args.out), args.trials, args.samples,
                                  args.seed, args.sample, args.workers, args.scheduler, args.resume,
                                  args.quiet))
