@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "planner.cli.simulate",
     "planner.cli.sweep",
     "planner.cli.configs",
+    "planner.cli.export",
 )
 
 

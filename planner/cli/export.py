@@ -1,0 +1,52 @@
+"""``chamferless export REPORT --mjcf [--graphml] [--out DIR]``: a report's
+set-up and graph in the formats of other tools.
+
+``--mjcf`` writes ``setup.xml``: the MuJoCo model that ``simulate`` runs, with a
+``start`` keyframe at the report's start pose (open it with MuJoCo's viewer:
+``python -m mujoco.viewer --mjcf setup.xml``).  ``--graphml`` writes
+``graph.graphml``: the configuration graph the planner searched, with the
+chosen path marked on its nodes and edges (networkx, readable by Gephi, yEd or
+``networkx.read_graphml``), and ``graph.png``, a drawing of it.  Files go into
+the report's folder unless ``--out`` names another, each written atomically.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from contacts.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("export", help="write a report's MuJoCo model (MJCF) or its graph (GraphML)")
+    p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
+    p.add_argument("--mjcf", action="store_true", help="the simulated set-up as MuJoCo MJCF")
+    p.add_argument("--graphml", action="store_true", help="the configuration graph as GraphML")
+    p.add_argument("--out", default=None, help="folder for the files (default: the report's)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from planner.feasibility.sim.report_io import load_report, write_atomic
+
+    if not (args.mjcf or args.graphml):
+        raise InputError("export", "nothing", "give --mjcf, --graphml or both")
+    rep = load_report(args.report)
+    folder = Path(args.out) if args.out else rep.path.parent
+    if args.out is not None and not args.out:
+        raise InputError("--out", args.out, "must be a directory name")
+    if folder.exists() and not folder.is_dir():
+        raise InputError("--out", str(folder), "exists and is not a directory")
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    if args.mjcf:
+        from planner.feasibility.sim.export import mjcf
+
+        write_atomic(folder / "setup.xml", mjcf(rep))
+        written.append("setup.xml")
+    if args.graphml:
+        from planner.graph_export import write_graph
+
+        written += write_graph(rep.data, folder)
+    print(f"written to {folder}: {', '.join(written)}")
+    return 0

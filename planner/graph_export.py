@@ -1,0 +1,77 @@
+"""The configuration graph of a plan report as GraphML and as a figure.
+
+Nodes are configuration ids as the report writes them; each carries
+``chosen`` (on the chosen path) and, where the report gives them, ``type`` and
+``dof``.  Edges carry ``kind`` (the transition's event), ``cost`` where known and
+``chosen``.  Both dimensions write the same attributes, so one script reads
+either graph.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import networkx as nx
+
+from contacts.errors import InputError
+
+
+def report_graph(data: dict) -> nx.DiGraph:
+    g = data.get("graph")
+    if not isinstance(g, dict) or not isinstance(g.get("edges"), list):
+        raise InputError("graph", None, "the report has no graph section (plan it again with this "
+                         "version of chamferless)")
+    path = [str(c) for c in (data.get("chosen_path") or {}).get("configurations") or []]
+    on_path = set(zip(path, path[1:], strict=False))
+    G = nx.DiGraph()
+    for n in g.get("node_list") or []:
+        G.add_node(str(n["id"]), **{k: v for k, v in n.items() if k != "id" and v is not None})
+    for e in g["edges"]:
+        a, b = str(e["from"]), str(e["to"])
+        attrs = {k: v for k, v in e.items() if k not in ("from", "to") and v is not None}
+        G.add_edge(a, b, **attrs, chosen=(a, b) in on_path)
+    for n in G.nodes:
+        G.nodes[n]["chosen"] = n in path
+    return G
+
+
+def _draw(G: nx.DiGraph, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 7))
+    pos = nx.spring_layout(G, seed=0, k=1.5 / max(len(G), 1) ** 0.5)
+    chosen_e = [e for e in G.edges if G.edges[e]["chosen"]]
+    other_e = [e for e in G.edges if not G.edges[e]["chosen"]]
+    nx.draw_networkx_edges(G, pos, edgelist=other_e, ax=ax, edge_color="#bbbbbb", arrowsize=8)
+    nx.draw_networkx_edges(G, pos, edgelist=chosen_e, ax=ax, edge_color="#c0392b", width=2.5,
+                           arrowsize=14)
+    colors = ["#c0392b" if G.nodes[n]["chosen"] else "#9ab8d8" for n in G.nodes]
+    nx.draw_networkx_nodes(G, pos, ax=ax, node_color=colors, node_size=120 if len(G) > 40 else 400)
+    labels = {n: n for n in G.nodes if len(G) <= 40 or G.nodes[n]["chosen"]}
+    nx.draw_networkx_labels(G, pos, labels=labels, ax=ax, font_size=7)
+    ax.set_title(f"Configuration graph: {len(G)} configurations, {G.number_of_edges()} transitions; "
+                 "red: the chosen path", fontsize=9)
+    ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def write_graph(data: dict, folder: Path) -> list[str]:
+    """Write ``graph.graphml`` and ``graph.png`` into ``folder`` (atomically)."""
+    G = report_graph(data)
+    out = []
+    for name, writer in (("graph.graphml", lambda p: nx.write_graphml(G, p)), ("graph.png",
+                                                                               lambda p: _draw(G, p))):
+        tmp = folder / f".{name}.{os.getpid()}.tmp{Path(name).suffix}"
+        try:
+            writer(tmp)
+            os.replace(tmp, folder / name)
+        finally:
+            tmp.unlink(missing_ok=True)
+        out.append(name)
+    return out

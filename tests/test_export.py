@@ -1,0 +1,65 @@
+"""chamferless export: the MuJoCo model that simulate runs, and the searched graph
+(issue 13)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import plan_shipped
+
+from planner.cli import main
+
+mujoco = pytest.importorskip("mujoco")
+
+
+@pytest.fixture(scope="module")
+def planar(tmp_path_factory):
+    return plan_shipped(tmp_path_factory, "planar-thesis.yaml")
+
+
+def test_mjcf_is_the_simulated_model_at_the_start_pose(planar, tmp_path):
+    from planner.feasibility.sim.driver import Driver
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.report_io import load_report
+    from planner.feasibility.sim.settings import settings_from_spec
+
+    assert main(["export", str(planar), "--mjcf", "--out", str(tmp_path)]) == 0
+    m = mujoco.MjModel.from_xml_path(str(tmp_path / "setup.xml"))
+    rep = load_report(str(planar))
+    dr = Driver(geometry(rep.spec, rep.goal_depth), settings_from_spec(rep.spec))
+    dr.set_pose(*rep.start)
+    assert m.nkey == 1 and np.allclose(m.key_qpos[0], dr.data.qpos, atol=1e-12)
+    assert m.ngeom == dr.model.ngeom and np.allclose(m.geom_size, dr.model.geom_size)
+    assert m.opt.timestep == dr.model.opt.timestep
+
+
+def test_spatial_start_quaternion_matches_mujoco():
+    from planner.feasibility.sim.export import _quat
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, q)
+        got = _quat(R.reshape(3, 3))
+        assert np.allclose(got, q if q[0] >= 0 else -q, atol=1e-12)
+
+
+def test_graphml_round_trips_with_the_chosen_path(planar, tmp_path):
+    import networkx as nx
+    import yaml
+
+    assert main(["export", str(planar), "--graphml", "--out", str(tmp_path)]) == 0
+    g = nx.read_graphml(tmp_path / "graph.graphml")
+    data = yaml.safe_load((planar / "report.yaml").read_text())
+    path = [str(c) for c in data["chosen_path"]["configurations"]]
+    assert [n for n in path if g.nodes[n]["chosen"]] == path
+    assert all(g.edges[a, b]["chosen"] for a, b in zip(path, path[1:], strict=False))
+    assert g.number_of_edges() == len(data["graph"]["edges"])
+    assert (tmp_path / "graph.png").stat().st_size > 5000
+
+
+def test_export_needs_something_to_write(planar, capsys):
+    assert main(["export", str(planar)]) == 2
+    assert "--mjcf" in capsys.readouterr().err
