@@ -124,13 +124,9 @@ def test_sweep_writes_table_maps_and_summary(two_workers):
     assert not two_workers.with_name("two.partial").exists()
 
 
-def test_one_worker_gives_the_same_table(two_workers, tmp_path):
-    r = _sweep(tmp_path / "one", "--workers", "1")
-    assert r.returncode == 0, r.stderr
-    assert _table(tmp_path / "one").equals(_table(two_workers))
-
-
-def test_killed_and_resumed_sweep_gives_the_same_table(two_workers, tmp_path):
+def test_killed_then_resumed_on_one_worker_gives_the_two_worker_table(two_workers, tmp_path):
+    # One sweep covers both rules: the points done before the kill ran on 2 workers, the
+    # rest on 1 after the resume; the whole table must equal the uninterrupted 2-worker one.
     out = tmp_path / "killed"
     part = tmp_path / "killed.partial"
     p = _sweep(out, "--workers", "2", background=True)
@@ -147,7 +143,7 @@ def test_killed_and_resumed_sweep_gives_the_same_table(two_workers, tmp_path):
     assert 1 <= done < 6
     r = _sweep(out, "--workers", "2")
     assert r.returncode == 2 and "--resume" in r.stderr  # no silent restart over a partial sweep
-    r = _sweep(out, "--workers", "2", "--resume")
+    r = _sweep(out, "--workers", "1", "--resume")
     assert r.returncode == 0, r.stderr
     assert f"{6 - done} run now" in r.stdout
     assert _table(out).equals(_table(two_workers))
