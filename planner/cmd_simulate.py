@@ -55,9 +55,16 @@ def run(args) -> int:
     add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
     s = section["summary"]
     for name, row in s.items():
+        ip = row.get("in_plan_start")
+        other = "" if ip is None else (
+            f"; starts in the plan's configuration {row['plan_start_configuration']}: "
+            f"{ip['inserted']}/{ip['trials']}, other starts: "
+            + (", ".join(f"{k} {c['inserted']}/{c['trials']}" for k, c in
+                         row["by_start_configuration"].items()
+                         if k != row["plan_start_configuration"]) or "none"))
         print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
               f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
-              f"{row['contact lost']} contact lost, {row['timeout']} timeout")
+              f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}")
     print(f"results written to {rep.path.parent} ({', '.join(files)})")
     return 0
 
@@ -85,7 +92,8 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     results = run_trials(plan, trials, workers, progress)
     wall = time.perf_counter() - t0
     names = [n for n, _ in strategies]
-    summary = summarise(results, names)
+    plan_start = str(rep.start_info.get("configuration", "3")) if spec.kind == "planar" else "start"
+    summary = summarise(results, names, plan_start)
     failures = []
     if spec.kind == "planar":
         configs = [str(c) for c in rep.data.get("chosen_path", {}).get("configurations", [])]
@@ -135,6 +143,15 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     for n, row in summary.items():
         lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
                      f"{row['timeout']} | {100 * row['success_rate']:.1f} % |")
+    lines += ["", f"By start configuration (the plan starts in {plan_start}; starts the "
+              "perturbation puts elsewhere are counted apart):", "",
+              "| strategy | start configuration | trials | inserted | jammed | contact lost | "
+              "timeout | success rate |", "|---|---|---|---|---|---|---|---|"]
+    for n, row in summary.items():
+        for cfg, c in row["by_start_configuration"].items():
+            lines.append(f"| {n} | {cfg}{' (plan)' if cfg == plan_start else ''} | {c['trials']} | "
+                         f"{c['inserted']} | {c['jammed']} | {c['contact lost']} | {c['timeout']} | "
+                         f"{100 * c['success_rate']:.1f} % |")
     lines += ["", f"Largest penetration (geometric check): "
               f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance.", ""]
     if failures:

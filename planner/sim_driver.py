@@ -46,21 +46,31 @@ PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
 
 @dataclass(frozen=True)
 class SwitchCondition:
-    """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim) or
-    ``contacts`` (all the named contacts of :func:`contact_name` present)."""
+    """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim),
+    ``contacts`` (all the named contacts of :func:`contact_name` present), or
+    ``tilt`` (the sensed tilt, i.e. the angle in radians between the peg axis and
+    the world vertical, at most ``tilt_below``; for the planar model that is
+    |θ|).  The tilt is what a robot's joint encoders give it directly, so a
+    tilt switch needs no contact sensing."""
 
-    kind: str  # "depth" | "contacts"
+    kind: str  # "depth" | "contacts" | "tilt"
     depth: float | None = None
     contacts: tuple[str, ...] = ()
+    tilt_below: float | None = None
 
-    def met(self, d_now: float, names: set[str]) -> bool:
+    def met(self, d_now: float, names: set[str], tilt_now: float = math.inf) -> bool:
         if self.kind == "depth":
             return d_now >= self.depth
+        if self.kind == "tilt":
+            return tilt_now <= self.tilt_below
         return set(self.contacts) <= names
 
     def describe(self) -> dict:
-        return ({"depth": self.depth} if self.kind == "depth"
-                else {"contacts": list(self.contacts)})
+        if self.kind == "depth":
+            return {"depth": self.depth}
+        if self.kind == "tilt":
+            return {"tilt_below": self.tilt_below}
+        return {"contacts": list(self.contacts)}
 
 
 @dataclass(frozen=True)
@@ -303,13 +313,16 @@ class Driver:
             if check_penetration and (nrec % penetration_every == 0 or (
                     d.ncon and d.contact.dist[:d.ncon].min() < trigger)):
                 max_pen = max(max_pen, penetration(g, p, R))
-            if dep >= goal_depth:
+            # Inserted only when the goal depth is reached with every bottom corner below the
+            # rim inside the opening: depth alone would count a peg that slipped off the block.
+            if dep >= goal_depth and corners_inside_opening(g, p, R, loc):
                 status = "inserted"
                 break
             cond = steps[k_step].until
             if cond is not None and k_step + 1 < len(steps) and nrec % switch_every == 0:
-                cts = peg_contacts(m, d, g, body, self.peg_geom)
-                if cond.met(dep, {c.name for c in cts}):
+                cts = peg_contacts(m, d, g, body, self.peg_geom) if cond.kind == "contacts" else ()
+                tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
+                if cond.met(dep, {c.name for c in cts}, tilt_now):
                     k_step += 1
                     Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
                     if not per_step:
@@ -318,7 +331,10 @@ class Driver:
                     hist_R.clear()
             if d.time > s.ramp:
                 has = d.ncon > 0  # the hole's geoms are all static: every contact is the peg's
-                no_contact = 0 if has else no_contact + 1
+                # Contact is lost only when the peg has left the hole region: no contact AND its
+                # highest bottom corner above the rim.  A peg free inside the clearance, already
+                # in the hole, is moving on, not lost.
+                no_contact = 0 if (has or dep >= 0.0) else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"
                     break
@@ -343,6 +359,23 @@ class Driver:
         p, R = peg_pose(m, d, body)
         return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
                          peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
+
+
+def corners_inside_opening(geom: Geometry, p: np.ndarray, R: np.ndarray,
+                           loc: np.ndarray | None = None) -> bool:
+    """Every bottom corner of the peg below the rim and inside the opening (world frame).
+
+    Planar: 0 <= x <= D (the slab's y is unbounded).  3-D: 0 <= x <= l', 0 <= y <= w'.
+    The tolerance is the contact solver's penetration scale (5 % of the clearance).
+    """
+    loc = bottom_corners(geom) if loc is None else loc
+    w = p + loc @ R.T
+    tol = 0.05 * geom.clearance
+    ox, oy = geom.opening
+    ok = bool(np.all(w[:, 2] < 0.0) and np.all(w[:, 0] >= -tol) and np.all(w[:, 0] <= ox + tol))
+    if geom.kind == "spatial":
+        ok = ok and bool(np.all(w[:, 1] >= -tol) and np.all(w[:, 1] <= oy + tol))
+    return ok
 
 
 def bottom_corners(geom: Geometry) -> np.ndarray:

@@ -140,3 +140,46 @@ def planar_from_world(p: np.ndarray, R: np.ndarray) -> tuple[float, float, float
     """World (p, R) -> planar (x', y', signed CCW tilt)."""
     q = math.atan2(R[0, 2], R[0, 0])
     return float(p[0]), float(p[2]), -q
+
+
+# ----------------------------------------------------------------------------- start classification
+def start_configuration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> str:
+    """Which configuration family a (lifted-to-contact) start pose belongs to.
+
+    Planar, by where the peg's bottom corners are (hole frame, tolerance 5 % of
+    the clearance), with the thesis's labels (unprimed: the peg's top leans
+    right, VR lowest):
+
+    * ``3`` - the lowest corner below the rim inside the opening, the other above
+      it: the tilted start of the plan (a one-point start FR-CR or FB-CL of this
+      family falls into 3 under any load that keeps it in the hole);
+    * ``1`` / ``7`` - the lowest corner resting on the top surface right / left of
+      the opening;
+    * ``inside`` - both bottom corners below the rim inside the opening;
+    * primed labels for the mirror image (top leaning left).
+
+    3-D: ``start`` when the lowest bottom corner is below the rim inside the
+    opening, ``corner on top surface`` otherwise.
+    """
+    w = bottom_vertices(geom, p, R)
+    tol = 0.05 * geom.clearance
+    ox, oy = geom.opening
+
+    def inside(v) -> bool:
+        ok = -tol <= v[0] <= ox + tol
+        return ok and (geom.kind == "planar" or -tol <= v[1] <= oy + tol)
+
+    low = w[np.argmin(w[:, 2])]
+    if geom.kind == "spatial":
+        return "start" if low[2] < -tol and inside(low) else "corner on top surface"
+    below = [v for v in w if v[2] < -tol]
+    if len(below) == len(w) and all(inside(v) for v in w):
+        return "inside"
+    _, _, signed = planar_from_world(p, R)
+    primed = signed > 0  # CCW tilt: the top leans left, the mirror image
+    if inside(low) and low[2] < tol:
+        label = "3"
+    else:
+        right = low[0] > ox
+        label = "1" if right != primed else "7"
+    return label + ("'" if primed else "")

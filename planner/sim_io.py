@@ -113,6 +113,9 @@ def load_report(arg: str) -> PlanReport:
         opts = data.get("options", {}) or {}
         goal = (float(opts["goal_depth"]) * spec.scale if isinstance(opts.get("goal_depth"), (int, float))
                 else spec.w)
+        # A 3-D insertion counts only at least half the peg's width deep (issue 10): a shallower
+        # goal would score a peg whose corners have only just passed the rim.
+        goal = max(goal, 0.5 * min(spec.l, spec.w))
     return PlanReport(path, data, spec, kind, steps, start, goal, info)
 
 

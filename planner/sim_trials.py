@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .sim_driver import Driver, WrenchStep
-from .sim_geometry import lift_to_contact, planar_from_world
+from .sim_geometry import lift_to_contact, planar_from_world, start_configuration
 from .sim_model import Geometry
 from .sim_outcome import certifier
 from .sim_settings import SimSettings
@@ -96,7 +96,8 @@ def run_trial(plan: TrialPlan, index: int) -> dict:
     """All strategies from the same perturbed start; one record per strategy."""
     p0, R0, pert = perturbed_start(plan, index)
     dr = _driver(plan)
-    out = {"index": index, "perturbation": pert, "start": pose_summary(plan.geom, p0, R0), "runs": {}}
+    out = {"index": index, "perturbation": pert, "start": pose_summary(plan.geom, p0, R0),
+           "start_configuration": start_configuration(plan.geom, p0, R0), "runs": {}}
     for name, steps in plan.strategies:
         dr.set_pose(p0, R0)
         log: list = []
@@ -153,15 +154,36 @@ def run_trials(plan: TrialPlan, n: int, workers: int = 1, progress: bool = True)
     return results
 
 
-def summarise(results: list[dict], names: list[str]) -> dict:
+OUTCOME_KEYS = ("inserted", "jammed", "contact lost", "timeout")
+
+
+def _counts(runs: list[dict]) -> dict:
+    counts = {k: sum(1 for x in runs if x["outcome"] == k) for k in OUTCOME_KEYS}
+    return {"trials": len(runs), **counts,
+            "success_rate": counts["inserted"] / len(runs) if runs else 0.0}
+
+
+def summarise(results: list[dict], names: list[str], plan_start: str | None = None) -> dict:
+    """Outcome counts per strategy over all trials, and split by start configuration.
+
+    ``plan_start`` is the configuration the plan starts from (planar ``3``, 3-D
+    ``start``).  ``in_plan_start`` counts only the trials whose start is in it;
+    ``by_start_configuration`` gives the counts for every start configuration met,
+    so that starts the plan was not made for are reported apart.
+    """
     out = {}
     for name in names:
         runs = [r["runs"][name] for r in results]
-        counts = {k: sum(1 for x in runs if x["outcome"] == k)
-                  for k in ("inserted", "jammed", "contact lost", "timeout")}
         ins = [x["time"] for x in runs if x["outcome"] == "inserted"]
-        out[name] = {"trials": len(runs), **counts,
-                     "success_rate": counts["inserted"] / len(runs) if runs else 0.0,
-                     "mean_insertion_time": float(np.mean(ins)) if ins else None,
-                     "max_penetration": float(max(x["max_penetration"] for x in runs)) if runs else 0.0}
+        row = {**_counts(runs),
+               "mean_insertion_time": float(np.mean(ins)) if ins else None,
+               "max_penetration": float(max(x["max_penetration"] for x in runs)) if runs else 0.0}
+        by: dict[str, list[dict]] = {}
+        for r in results:
+            by.setdefault(str(r.get("start_configuration", "unknown")), []).append(r["runs"][name])
+        row["by_start_configuration"] = {k: _counts(v) for k, v in sorted(by.items())}
+        if plan_start is not None:
+            row["plan_start_configuration"] = plan_start
+            row["in_plan_start"] = _counts(by.get(plan_start, []))
+        out[name] = row
     return out
