@@ -49,7 +49,7 @@ from .units import TO_METRE
 
 ANGLE_UNITS = ("rad", "deg")
 # Sections owned by other components (validated there, echoed here).
-EXTRA_SECTIONS = ("planner", "passive", "tool", "simulation", "start")
+EXTRA_SECTIONS = ("planner", "passive", "tool", "simulation", "start", "controller", "robot")
 
 
 # --------------------------------------------------------------------------- helpers

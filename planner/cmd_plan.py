@@ -21,8 +21,14 @@ def register(sub) -> None:
     p.add_argument("--weight", action="append", metavar="NAME=VALUE",
                    help="3-D only: override a heuristic weight (step, dof, corner, move, break); "
                         "rejected for planar specs")
-    p.add_argument("--formulation", choices=("thesis", "lp"),
-                   help="3-D only: sliding model, the thesis's (default) or the stricter LP")
+    p.add_argument("--formulation", choices=("exact", "thesis", "lp"),
+                   help="planar: exact damped-Coulomb model (default) or the thesis's delta model "
+                        "(reproduces the thesis's figures); 3-D: thesis (default) or the stricter LP")
+    p.add_argument("--verify", type=int, metavar="N",
+                   help="planar exact: check the strategy and run N simulated trials (seed 0)")
+    p.add_argument("--verify-rate", type=float, default=0.8,
+                   help="with --verify: the measured success rate the strategy must reach (0.8)")
+    p.add_argument("--workers", type=int, default=1, help="with --verify: simulation workers")
     p.add_argument("--refine-from", metavar="REPORT",
                    help="a simulated report: take its failed trials back as constraints")
     p.set_defaults(func=run)
@@ -51,10 +57,21 @@ def run(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "exists and is not a directory")
     if spec.kind == "planar":
-        for opt in ("weight", "formulation"):
-            if getattr(args, opt, None):
-                raise InputError(f"--{opt}", getattr(args, opt), "applies to spatial specs only")
+        if getattr(args, "weight", None):
+            raise InputError("--weight", args.weight, "applies to spatial specs only")
+        form = getattr(args, "formulation", None) or "exact"
+        if form == "lp":
+            raise InputError("--formulation", form, "planar specs take exact or thesis")
+        if form == "exact":
+            if refinement is not None:
+                raise InputError("--refine-from", args.refine_from,
+                                 "applies to --formulation thesis for planar specs")
+            from .planar_exact_cli import plan_planar_exact
+
+            return plan_planar_exact(spec, out, args)
         return _plan_planar(spec, out, args, refinement)
+    if getattr(args, "formulation", None) == "exact":
+        raise InputError("--formulation", "exact", "spatial specs take thesis or lp")
     from .spatial_plan import run as run_spatial
 
     rc = run_spatial(spec, out, args)

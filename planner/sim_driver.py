@@ -227,6 +227,10 @@ class Driver:
     def set_pose(self, p: np.ndarray, R: np.ndarray) -> None:
         mj, d = self.mj, self.data
         mj.mj_resetData(self.model, d)
+        # The rotation joint sits at the compliance centre c (body frame (0, 0, centre)); the
+        # slides then carry the body origin to q + c - R c, so q = p - c + R c.
+        cz = self.settings.centre
+        p = np.asarray(p, float) - np.array([0.0, 0.0, cz]) + cz * np.asarray(R)[:, 2]
         if self.geom.kind == "planar":
             d.qpos[:] = [p[0], p[2], math.atan2(R[0, 2], R[0, 0])]
         else:
@@ -319,7 +323,10 @@ class Driver:
                 status = "inserted"
                 break
             cond = steps[k_step].until
-            if cond is not None and k_step + 1 < len(steps) and nrec % switch_every == 0:
+            # A tilt switch is tested at every record: the turn it ends is fast, and the
+            # latency (one record) is what the planner's push states allow for.
+            if cond is not None and k_step + 1 < len(steps) and (
+                    nrec % switch_every == 0 or cond.kind == "tilt"):
                 cts = peg_contacts(m, d, g, body, self.peg_geom) if cond.kind == "contacts" else ()
                 tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
                 if cond.met(dep, {c.name for c in cts}, tilt_now):

@@ -125,9 +125,14 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
     if isinstance(raw, dict):
         if "depth" in raw:
             return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
+        if "tilt_below" in raw:
+            t = _num(raw, "tilt_below", where)
+            if t <= 0:
+                raise InputError(f"{where}.tilt_below", t, "must be a tilt > 0 (radians)")
+            return SwitchCondition("tilt", tilt_below=t)
         if "contacts" in raw and isinstance(raw["contacts"], list):
             return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]))
-    raise InputError(where, raw, "must be null, {depth: D} or {contacts: [names]}")
+    raise InputError(where, raw, "must be null, {depth: D}, {tilt_below: rad} or {contacts: [names]}")
 
 
 def write_atomic(path: Path, text: str | bytes) -> None:

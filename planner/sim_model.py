@@ -112,12 +112,13 @@ def model_xml(geom: Geometry, settings: SimSettings) -> str:
     if geom.kind == "planar":
         joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'
                   f'<joint name="z" type="slide" axis="0 0 1" damping="{c_lin:.9g}"/>'
-                  f'<joint name="q" type="hinge" axis="0 1 0" damping="{c_ang:.9g}"/>')
+                  f'<joint name="q" type="hinge" axis="0 1 0" pos="0 0 {settings.centre:.12g}" '
+                  f'damping="{c_ang:.9g}"/>')
     else:
         joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'
                   f'<joint name="y" type="slide" axis="0 1 0" damping="{c_lin:.9g}"/>'
                   f'<joint name="z" type="slide" axis="0 0 1" damping="{c_lin:.9g}"/>'
-                  f'<joint name="r" type="ball" damping="{c_ang:.9g}"/>')
+                  f'<joint name="r" type="ball" pos="0 0 {settings.centre:.12g}" damping="{c_ang:.9g}"/>')
     walls = "".join(f'<geom name="{n}" type="box" pos="{_v(c)}" size="{_v(h)}"/>'
                     for n, c, h in geom.hole_boxes())
     sr = settings.solref

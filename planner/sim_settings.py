@@ -52,15 +52,22 @@ class SimSettings:
     # margin 0 it holds (see docs/simulation.md).
     margin: float = 0.0
     noslip: int = 3
+    # The controller's admittance (spec section ``controller:``, metres): rotational damping
+    # length (None: the peg's length scale L + width, today's metric) and the compliance
+    # centre's height above the force point (the hinge / ball joint sits there).
+    rot_length: float | None = None
+    centre: float = 0.0
 
     @property
     def solref(self) -> tuple[float, float]:
         return (5 * self.dt, 1.0)
 
     def damping(self, length_scale: float) -> tuple[float, float]:
-        """(linear N s/m, angular N m s/rad)."""
+        """(linear N s/m, angular N m s/rad); the rotational damping length is the
+        controller's when the spec gives one, else ``length_scale``."""
         c = self.force / self.speed
-        return c, c * length_scale ** 2
+        ell = self.rot_length if self.rot_length is not None else length_scale
+        return c, c * ell ** 2
 
     def replace(self, **kw) -> SimSettings:
         return replace(self, **kw)
@@ -85,6 +92,15 @@ def settings_from_spec(spec) -> SimSettings:
         out["speed"] *= spec.scale
     if out.get("dt", 1e-4) > 1e-3:
         raise InputError("simulation.dt", out["dt"], "must be <= 1e-3 s (contacts are not resolved)")
+    ctrl = spec.extra.get("controller", {}) or {}
+    if isinstance(ctrl, dict):
+        for key, field_ in (("rotational_damping_length", "rot_length"),):
+            v = ctrl.get(key)
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
+                out[field_] = float(v) * spec.scale
+        v = ctrl.get("compliance_centre")
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
+            out["centre"] = float(v) * spec.scale - spec.L
     s = SimSettings(**out)
     if s.ramp >= s.timeout:
         raise InputError("simulation.ramp", s.ramp, f"must be shorter than timeout ({s.timeout} s)")

@@ -1,0 +1,78 @@
+"""``chamferless plan`` for planar specs with the exact formulation (the default).
+
+Exit codes: 0 a certified strategy was written; 3 (``NO_CERTIFIED_PATH``) no
+certified path exists from the start (the report says which segment no
+wrench certifies and why); with ``--verify N`` also 4 when the strategy was
+certified but failed its simulated trials (measured rate below the
+``--verify-rate`` threshold).  Bad input exits 2 as everywhere.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from .output import dump_yaml, staged_output
+from .planar_exact_report import build_exact_markdown, build_exact_report
+from .planar_steps import NO_CERTIFIED_PATH, plan_exact
+
+VERIFY_FAILED = 4
+
+
+def plan_planar_exact(spec, out: Path, args) -> int:
+    if not args.quiet:
+        print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
+    plan = plan_exact(spec)
+    report = build_exact_report(plan)
+    with staged_output(out) as stage:
+        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.md").write_text(build_exact_markdown(report), encoding="utf-8")
+    st = report["strategy"]
+    if not st["exists"]:
+        print(f"strategy: none certified: {st['why']}")
+        print(f"report written to {out / 'report.md'} (and report.yaml)")
+        return NO_CERTIFIED_PATH
+    parts = []
+    for s in st["steps"]:
+        w = s["wrench"]
+        sw = s["switch_condition"]
+        parts.append(f"alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} {spec.units}"
+                     + (f" until tilt < {sw['tilt_below']:.4g} rad" if sw else ""))
+    print(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
+          + f" along {' -> '.join(report['chosen_path']['segments'])}")
+    print(f"report written to {out / 'report.md'} (and report.yaml)")
+    n = getattr(args, "verify", None)
+    if n:
+        return verify(out, spec, n, args)
+    return 0
+
+
+def verify(out: Path, spec, n: int, args) -> int:
+    """``--verify N``: dense check and N simulated trials of the chosen strategy; the measured
+    rate is written beside the prediction (``verification`` section)."""
+    from types import SimpleNamespace
+
+    from .cmd_check import run as run_check
+    from .cmd_simulate import run as run_sim
+    from .sim_io import add_to_report, load_report
+
+    run_check(SimpleNamespace(report=str(out), samples=None))
+    run_sim(SimpleNamespace(report=str(out), trials=n, seed=0, workers=getattr(args, "workers", 1),
+                            quiet=args.quiet))
+    rep = load_report(str(out))
+    cert = rep.data.get("certification", {}).get("verdict")
+    row = rep.data["simulation"]["summary"]["planner strategy"]
+    rate = row["success_rate"]
+    cov = rep.data.get("start_coverage", {}).get("covered_fraction")
+    section = {"trials": n, "seed": 0, "check_verdict": cert, "measured_success_rate": rate,
+               "predicted": "certified for starts in configuration 3"
+                            + (f" ({100 * cov:.1f} % of the start box)" if cov is not None else ""),
+               "measured_in_plan_start": row.get("in_plan_start", {}).get("success_rate"),
+               "threshold": args.verify_rate}
+    ok = cert == "certified" and rate >= args.verify_rate
+    section["verdict"] = "works" if ok else "does not work"
+    add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
+                  f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed 0) "
+                  f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
+    print(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
+    return 0 if ok else VERIFY_FAILED

@@ -1,0 +1,179 @@
+"""Report (``report.yaml`` / ``report.md``) of a planar plan made with the exact formulation.
+
+Lengths and M/F in the spec's display unit, angles in radians, floats with
+10 significant digits (identical input gives byte-identical reports).  The
+layout keeps the keys ``chamferless simulate`` and ``check`` read
+(:mod:`planner.sim_io`): ``initial_condition``, ``options.goal_depth``,
+``options.goal_tilt``, ``chosen_path.configurations`` and
+``strategy.steps[].wrench`` / ``switch_condition``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import __version__
+from .planar_steps import ExactPlan
+from .planar_strategy import goal_tilt
+
+
+def _r(x: float) -> float:
+    return float(f"{x:.10g}")
+
+
+def start_coverage(spec, opts, n: int = 400) -> dict:
+    """Fraction of ε-box starts in the plan's start configuration (geometry only, seed 0),
+    classified as :func:`planner.sim_geometry.start_configuration` does."""
+    from contacts.planar import planar_state
+
+    from .sim_geometry import lift_to_contact, planar_state_world, start_configuration
+    from .sim_model import geometry
+    from .sim_trials import _rot
+
+    geom = geometry(spec, opts.goal_depth)
+    p, R = planar_state_world(planar_state("3", opts.initial_tilt, spec))
+    rng = np.random.default_rng(0)
+    counts: dict[str, int] = {}
+    for _ in range(n):
+        dx = rng.uniform(-spec.uncertainty, spec.uncertainty)
+        dq = rng.uniform(-opts.eps_tilt, opts.eps_tilt)
+        R1 = _rot(1, dq) @ R
+        p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1)
+        c = start_configuration(geom, p1, R1)
+        counts[c] = counts.get(c, 0) + 1
+    return {"samples": n, "by_configuration": dict(sorted(counts.items())),
+            "covered_fraction": _r(counts.get("3", 0) / n),
+            "uncovered_fraction": _r(1 - counts.get("3", 0) / n)}
+
+
+def build_exact_report(plan: ExactPlan) -> dict:
+    sp, o = plan.spec, plan.opts
+    to = sp.to_display
+    tg = goal_tilt(sp, o.goal_depth)
+    rep: dict = {
+        "chamferless_version": __version__,
+        "command": "plan",
+        "kind": "planar",
+        "spec": sp.echo(),
+        "units": {"length": sp.units, "angle": "rad", "m_over_f": sp.units},
+        "formulation": "exact",
+        "model": ("exact damped Coulomb: W + sum_i (f_i n_i + g_i t_i) = C V, every contact sliding "
+                  "(g = -mu f along its velocity) or sticking (|g| <= mu f); admissible = planned "
+                  "contacts kept with f >= contact_margin, progress toward the goal, hold LP "
+                  "(sum f <= 10 F) cannot hold"),
+        "options": {"goal_depth": _r(to(o.goal_depth)), "goal_tilt": _r(tg),
+                    "initial_tilt": _r(o.initial_tilt), "start_tilt_uncertainty": _r(o.eps_tilt),
+                    "max_moment_over_force": _r(to(o.m_limit)),
+                    "contact_margin": _r(o.contact_margin),
+                    "switch_tilt": _r(o.switch_tilt),
+                    "switch_tilt_rule": "tilt of configuration 5 with its far corner max(mu d, goal "
+                                        "depth) deep: below it the peg cannot touch both walls "
+                                        "above that depth (the wedging zone is contact height < mu d)",
+                    "min_push_depth": _r(to(o.min_push_depth)),
+                    "grid": {"alpha": o.n_alpha, "m_over_f": o.n_m}},
+        "controller": {"rotational_damping_length": _r(to(plan.admittance.length)),
+                       "compliance_centre_above_force_point": _r(to(plan.admittance.centre)),
+                       "damping_matrix_per_unit_translational_damping":
+                           [[_r(x) for x in row] for row in plan.admittance.matrix()]},
+        "initial_condition": {"configuration": "3", "tilt": _r(o.initial_tilt)},
+        "segments": {name: {"configuration": ev.configuration, "motion": ev.motion,
+                            "description": ev.description, "certifiable": ev.certifiable,
+                            "admissible_grid_points": int(np.sum(ev.margin > 0)),
+                            "states": ev.states[:3] + (["..."] if len(ev.states) > 3 else [])}
+                     for name, ev in plan.segments.items()},
+        "candidate_paths": [{"segments": p["segments"], "certified": p["certified"],
+                             "why_not": p["why_not"], "steps": p["steps"]} for p in plan.paths],
+    }
+    if plan.steps is None:
+        rep["chosen_path"] = None
+        rep["strategy"] = {"exists": False, "formulation": "exact", "why": plan.why_none, "steps": []}
+        return rep
+    rep["chosen_path"] = {"segments": plan.chosen_path,
+                          "configurations": _configs(plan.chosen_path)}
+    steps = []
+    for i, st in enumerate(plan.steps):
+        steps.append({
+            "wrench": {"alpha": _r(st.alpha), "m_over_f": _r(to(st.m))},
+            "segments": st.segments,
+            "robust_margin_per_unit_load": _r(st.margin),
+            "admissible_m_over_f_at_alpha": None if st.interval is None
+            else [_r(to(st.interval[0])), _r(to(st.interval[1]))],
+            "limit_binding": bool(st.interval is not None and abs(st.interval[1]) >= o.m_limit * 0.999
+                                  and abs(st.m - st.interval[1]) < 0.05 * o.m_limit),
+            "switch_condition": None if st.switch is None
+            else {"tilt_below": _r(st.switch["tilt_below"])},
+            "step": i,
+        })
+    rep["strategy"] = {"exists": True, "formulation": "exact",
+                       "kind": "multi-step" if len(steps) > 1 else "single-step", "steps": steps}
+    if plan.damping_range:
+        dr = plan.damping_range
+        rep["controller"]["certified_rotational_damping_length"] = {
+            "low": None if dr["low"] is None else _r(to(dr["low"])),
+            "high": None if dr["high"] is None else _r(to(dr["high"])),
+            "low_is_sweep_end": dr.get("low_is_sweep_end"), "high_is_sweep_end": dr.get("high_is_sweep_end"),
+            "sweep": "0.2x to 5x the spec's length, 33 geometric samples"}
+    rep["start_coverage"] = start_coverage(sp, o)
+    return rep
+
+
+def _configs(segments: list[str]) -> list[str]:
+    out: list[str] = []
+    for s in segments:
+        for c in {"3 slide": ["3"], "5 slide": ["5"], "2 turn": ["2"],
+                  "upright push": ["2", "6'"]}[s]:
+            if not out or out[-1] != c:
+                out.append(c)
+    return out + ["inserted"]
+
+
+def build_exact_markdown(rep: dict) -> str:
+    u = rep["units"]["length"]
+    sp = rep["spec"]
+    L = [f"# Insertion strategy: {sp.get('name', '') or 'planar peg'}\n",
+         f"chamferless {rep['chamferless_version']} · planar peg · exact damped-Coulomb formulation\n",
+         "## Result\n"]
+    st = rep["strategy"]
+    if not st["exists"]:
+        L.append(f"**No certified strategy.** {st['why']}.\n")
+        L.append("`chamferless plan` exits with code 3 (no certified path).\n")
+    else:
+        L.append(f"**A {len(st['steps'])}-step strategy along {' → '.join(rep['chosen_path']['segments'])} "
+                 "→ inserted:**\n")
+        for s in st["steps"]:
+            w = s["wrench"]
+            iv = s["admissible_m_over_f_at_alpha"]
+            sw = s["switch_condition"]
+            L.append(f"{s['step'] + 1}. push at α = {w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
+                     f"({', '.join(s['segments'])}); any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works "
+                     f"at this α; robust margin {s['robust_margin_per_unit_load']:.4g} per unit load"
+                     + (f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
+                        if sw else "; until inserted")
+                     + (" (the moment limit binds)" if s["limit_binding"] else "") + ".")
+        L.append("")
+        c = rep["controller"]
+        cr = c.get("certified_rotational_damping_length")
+        L.append(f"The robot's controller must damp rotation with a length of "
+                 f"{c['rotational_damping_length']:.6g} {u} (rotational damping = translational "
+                 f"damping × length²) about a compliance centre "
+                 f"{c['compliance_centre_above_force_point']:.6g} {u} above the force point"
+                 + (f"; the strategy stays certified for lengths from {cr['low']:.4g} to {cr['high']:.4g} "
+                    f"{u}" if cr and cr["low"] is not None else "") + ".\n")
+        cov = rep["start_coverage"]
+        L.append(f"Start box (±ε, geometry, {cov['samples']} samples): "
+                 f"{100 * cov['covered_fraction']:.1f} % of starts are in configuration 3, the "
+                 f"plan's start; {100 * cov['uncovered_fraction']:.1f} % are elsewhere "
+                 f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
+    L.append("## Segments searched\n")
+    L.append("| segment | configuration | motion | certifiable | admissible grid points |")
+    L.append("|---|---|---|---|---|")
+    for name, s in rep["segments"].items():
+        L.append(f"| {name} | {s['configuration']} | {s['motion']} | {s['certifiable']} | "
+                 f"{s['admissible_grid_points']} |")
+    L.append("")
+    for p in rep["candidate_paths"]:
+        L.append(f"- {' → '.join(p['segments'])}: " + ("certified, steps "
+                 + " | ".join(", ".join(s) for s in p["steps"]) if p["certified"] else p["why_not"]))
+    L.append("")
+    L.append(f"Model: {rep['model']}.  Switch tilt rule: {rep['options']['switch_tilt_rule']}.\n")
+    return "\n".join(L)

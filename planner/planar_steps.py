@@ -1,0 +1,430 @@
+"""Planar planning with the exact damped-Coulomb model: certified motions, steps, switches.
+
+The default planar formulation (``chamferless plan --formulation exact``).
+
+The search runs over the planar configurations (:mod:`contacts.planar`,
+graph of :mod:`planner.planar_graph`) with the motions a peg really makes
+there, each a *segment* whose admissible wrench set is computed on the
+(α, M/F) grid with the exact model (:mod:`planner.planar_exact`):
+
+``3 slide``      configuration 3 (FB-CL, FR-CR), the tilt falling from the
+                 top of the ε box to θc with both contacts sliding;
+``5 slide``      configuration 5 (VL-WL, FR-CR), the tilt falling from θc
+                 to the goal tilt (the thesis's path; its contact height is
+                 below μ·d near θc — the wedging zone — where the hold LP
+                 holds every wrench, so no wrench certifies it);
+``2 turn``       configuration 2 (FR-CR alone), the peg turning upright
+                 about the rim corner CR from the corner crossing down to
+                 the switch tilt, integrated along the model's own
+                 trajectory (:mod:`planner.planar_motion`);
+``upright push`` the peg nearly upright against the right wall, from the
+                 depth the turn ends at down to the goal: states 2 (leaning
+                 right, FR on CR) and 6′ (leaning left, VR on WR) at tilts
+                 up to the switch tilt; the peg must go deeper and turn back
+                 toward upright.
+
+A segment no wrench certifies is not an edge.  A *strategy* is a path of
+segments from the start to the goal cut into steps: consecutive segments
+share a step when one wrench certifies all of them; a new step begins where
+the robot can sense the segment boundary (the tilt).  Each step's wrench is
+the most robust grid point — the one that maximises the smallest exact
+margin over the step's states — refined on a finer grid around it; the
+report gives the admissible M/F interval at its α.
+
+Switch tilt θs (derived, spec units: radians).  The push must never let the
+far bottom corner reach the far wall while the peg is less than μ·d deep
+(configuration 5 there is the wedging zone), nor before the goal; in
+configuration 5 the tilt at which the far corner is at depth h is
+θ5(h) (from eqs 2.5–2.6, :func:`planner.planar_strategy.goal_tilt`), so
+θs = θ5(max(μ d, goal depth)): at tilts below it the peg cannot touch both
+walls above that depth.
+
+The limits on the wrench come from the spec's ``robot:`` section
+(``max_moment_over_force``, spec length unit; default 4 (L + D)) — the grid
+spans |M/F| up to it.  Frames and signs as in :mod:`contacts.planar`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from contacts.errors import InputError
+from contacts.planar import corner_crossing_tilt, planar_state
+from contacts.spec import PlanarSpec
+
+from .planar_exact import (
+    Admittance,
+    Grid,
+    Motion,
+    admittance_from_spec,
+    state_from_planar,
+    state_margin,
+    wrench_rows,
+)
+from .planar_motion import integrate_turn
+from .planar_strategy import goal_tilt
+
+ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
+NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
+
+
+@dataclass(frozen=True)
+class ExactOptions:
+    """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""
+
+    m_limit: float  # |M/F| the robot may apply (m)
+    contact_margin: float  # smallest normal force kept, per unit applied force
+    goal_depth: float
+    initial_tilt: float
+    eps_tilt: float  # tilt uncertainty of the start (rad)
+    switch_tilt: float
+    min_push_depth: float  # the turn must leave the peg at least this deep
+    n_alpha: int = 121
+    n_m: int = 161
+    damping_lengths: tuple[float, ...] = ()  # certify over these too (controller range)
+
+    @staticmethod
+    def from_spec(spec: PlanarSpec) -> ExactOptions:
+        robot = spec.extra.get("robot", {}) or {}
+        if not isinstance(robot, dict):
+            raise InputError("robot", robot, "must be a mapping")
+        for k in robot:
+            if k != "max_moment_over_force":
+                raise InputError(f"robot.{k}", robot[k], "unknown key (allowed: max_moment_over_force)")
+        lim = robot.get("max_moment_over_force", None)
+        if lim is None:
+            m_limit = 4 * (spec.L + spec.D)
+        else:
+            if isinstance(lim, bool) or not isinstance(lim, (int, float)) or not math.isfinite(lim) \
+                    or lim <= 0:
+                raise InputError("robot.max_moment_over_force", lim, "must be a finite number > 0")
+            m_limit = float(lim) * spec.scale
+        from .planar_strategy import PlannerOptions
+
+        popts = PlannerOptions.from_spec(spec)
+        raw = spec.extra.get("planner", {}) or {}
+        cm = raw.get("contact_margin", 0.02) if isinstance(raw, dict) else 0.02
+        goal = popts.goal_depth
+        theta_s = goal_tilt(spec, max(spec.mu * spec.d, goal))
+        rng = (spec.extra.get("controller", {}) or {}).get("rotational_damping_length_range")
+        lengths: tuple[float, ...] = ()
+        if rng is not None:
+            if (not isinstance(rng, list) or len(rng) != 2 or not all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in rng)
+                    or not rng[0] < rng[1]):
+                raise InputError("controller.rotational_damping_length_range", rng,
+                                 "must be [low, high] lengths > 0 with low < high")
+            lengths = tuple(float(x) * spec.scale for x in np.linspace(rng[0], rng[1], 5))
+        return ExactOptions(m_limit, float(cm), goal, popts.initial_tilt, spec.uncertainty / spec.d,
+                            theta_s, 0.5 * math.sqrt(spec.D ** 2 - spec.d ** 2),
+                            damping_lengths=lengths)
+
+
+# ----------------------------------------------------------------------------- segments
+@dataclass
+class SegmentEval:
+    name: str
+    configuration: str
+    motion: str
+    description: str
+    margin: np.ndarray  # (N,) on the wrench rows evaluated
+    states: list[str]
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def certifiable(self) -> bool:
+        return bool(np.any(self.margin > 0))
+
+
+def _states_3(spec, opts):
+    tc = corner_crossing_tilt(spec)
+    top = opts.initial_tilt + opts.eps_tilt
+    return [state_from_planar(planar_state("3", t, spec), spec) for t in np.linspace(top, tc, 24)]
+
+
+def _states_5(spec, opts):
+    tc = corner_crossing_tilt(spec)
+    tg = goal_tilt(spec, opts.goal_depth)
+    return [state_from_planar(planar_state("5", t, spec), spec)
+            for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
+
+
+def _states_push(spec, opts, depth_from):
+    out = []
+    ts = opts.switch_tilt
+    for h in np.linspace(depth_from, opts.goal_depth, 6):
+        for t in np.linspace(ts / 8, ts, 4):
+            out.append(state_from_planar(planar_state("2", t, spec, h), spec))
+            out.append(state_from_planar(planar_state("6'", t, spec, h), spec))
+    return out
+
+
+def _grid_margin(states, motion, spec, adm, W, cm):
+    tot = np.full(len(W), np.inf)
+    for st in states:
+        tot = np.minimum(tot, state_margin(st, motion, spec, adm, W, cm))
+    return tot
+
+
+def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+                     W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
+    """Margins of one segment at the wrench rows W (N, 3); rows where ``prefilter`` is False
+    are not evaluated (margin −1)."""
+    tc = corner_crossing_tilt(spec)
+    cm = opts.contact_margin
+    sel = np.arange(len(W)) if prefilter is None else np.where(prefilter)[0]
+    margin = np.full(len(W), -1.0)
+    extra: dict = {}
+    if name == "3 slide":
+        sts = _states_3(spec, opts)
+        margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
+        return SegmentEval(name, "3", "tilt-down", "both contacts slide, the tilt falls from the top "
+                           f"of the start box ({opts.initial_tilt + opts.eps_tilt:.6g} rad) to θc",
+                           margin, [s.name for s in sts])
+    if name == "5 slide":
+        sts = _states_5(spec, opts)
+        margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
+        return SegmentEval(name, "5", "tilt-down", "VL slides down the wall, FR over CR, the tilt "
+                           "falls from θc to the goal tilt", margin, [s.name for s in sts])
+    if name == "2 turn":
+        lc = spec.D * math.sin(tc)
+        r = integrate_turn(W[sel], spec, adm, [(tc, lc)], opts.switch_tilt, opts.min_push_depth, cm)
+        margin[sel] = r.margin
+        end = np.zeros(len(W))
+        end[sel] = r.end_depth
+        why = np.full(len(W), "not evaluated", dtype=object)
+        why[sel] = r.why
+        extra = {"end_depth": end, "why": why}
+        return SegmentEval(name, "2", "turn-upright", "one contact FR-CR: the peg turns upright about "
+                           f"the rim corner CR from θc to the switch tilt {opts.switch_tilt:.6g} rad "
+                           "(model trajectory)", margin,
+                           [f"2 trajectory from θc, {r.samples} samples"], extra)
+    if name == "upright push":
+        sts = _states_push(spec, opts, opts.min_push_depth)
+        margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
+        return SegmentEval(name, "2/6'", "push", "nearly upright against the right wall (2 leaning "
+                           "right, 6' leaning left, tilt up to the switch tilt): deeper, and back "
+                           "toward upright, from the depth the turn ends at to the goal",
+                           margin, [s.name for s in sts])
+    raise ValueError(name)
+
+
+# The motion graph: which segment may follow which, with the sensed event between them.
+MOTION_EDGES = {
+    "start": [("3 slide", None)],
+    "3 slide": [("5 slide", "corner crossing: VL passes CL at θc"),
+                ("2 turn", "corner crossing: VL passes CL at θc, FB leaves CL")],
+    "5 slide": [("goal", "depth reached")],
+    "2 turn": [("upright push", "tilt falls below the switch tilt")],
+    "upright push": [("goal", "depth reached")],
+}
+SENSED = {("2 turn", "upright push"): "tilt"}
+
+
+def motion_paths() -> list[list[str]]:
+    out: list[list[str]] = []
+
+    def walk(node, path):
+        for nxt, _ in MOTION_EDGES.get(node, []):
+            if nxt == "goal":
+                out.append(path)
+            elif nxt not in path:
+                walk(nxt, path + [nxt])
+
+    walk("start", [])
+    return out
+
+
+# ----------------------------------------------------------------------------- plan
+@dataclass
+class Step:
+    segments: list[str]
+    alpha: float
+    m: float
+    margin: float
+    interval: tuple[float, float] | None
+    switch: dict | None
+
+
+@dataclass
+class ExactPlan:
+    spec: PlanarSpec
+    opts: ExactOptions
+    admittance: Admittance
+    segments: dict[str, SegmentEval]
+    paths: list[dict]
+    steps: list[Step] | None
+    chosen_path: list[str] | None
+    why_none: str | None
+    damping_range: dict | None = None
+
+
+def _per_load(margin: np.ndarray, m: np.ndarray, ell: float) -> np.ndarray:
+    """Margins per unit wrench norm |(F, M/ℓ)| = sqrt(1 + (m/ℓ)²): robustness relative to the
+    load applied, so that a larger moment does not buy a larger margin by itself."""
+    return margin / np.sqrt(1.0 + (np.asarray(m) / ell) ** 2)
+
+
+def _robust(W_margin: np.ndarray, grid: Grid) -> tuple[float, float, float]:
+    k = int(np.argmax(W_margin))
+    i, j = np.unravel_index(k, grid.shape)
+    return float(grid.alpha[i]), float(grid.m[j]), float(W_margin[k])
+
+
+def _step_margin_fn(segs: list[str], spec, opts, adm):
+    ell = spec.L + spec.d
+
+    def f(alpha, m):
+        W = wrench_rows(np.clip(alpha, -ALPHA_LIMIT, ALPHA_LIMIT), m)
+        raw = np.minimum.reduce([evaluate_segment(s, spec, opts, adm, W).margin for s in segs])
+        return _per_load(raw, W[:, 2], ell)
+    return f
+
+
+def _refine(segs, spec, opts, adm, alpha, m, grid: Grid):
+    """A finer grid (a 7 × 7 patch at a third of the spacing, twice) around the best point."""
+    f = _step_margin_fn(segs, spec, opts, adm)
+    da = grid.alpha[1] - grid.alpha[0]
+    dm = grid.m[1] - grid.m[0]
+    best = (float(f(alpha, m)[0]), alpha, m)
+    for _ in range(2):
+        da, dm = da / 3, dm / 3
+        A, M = np.meshgrid(np.clip(best[1] + da * np.arange(-3, 4), -ALPHA_LIMIT, ALPHA_LIMIT),
+                           best[2] + dm * np.arange(-3, 4), indexing="ij")
+        M = np.clip(M, -opts.m_limit, opts.m_limit)
+        vals = f(A.ravel(), M.ravel())
+        k = int(np.argmax(vals))
+        if vals[k] > best[0]:
+            best = (float(vals[k]), float(A.ravel()[k]), float(M.ravel()[k]))
+    return best
+
+
+def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
+    """The admissible M/F interval at α that contains m (801 samples, then bisection)."""
+    f = _step_margin_fn(segs, spec, opts, adm)
+    ms = np.linspace(-opts.m_limit, opts.m_limit, 801)
+    ok = f(np.full(ms.shape, alpha), ms) > 0
+    j = int(np.argmin(np.abs(ms - m)))
+    if not ok[j]:
+        return None
+    lo = j
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    hi = j
+    while hi < len(ms) - 1 and ok[hi + 1]:
+        hi += 1
+
+    def edge(a_in, a_out):
+        for _ in range(30):
+            mid = 0.5 * (a_in + a_out)
+            if f(alpha, mid)[0] > 0:
+                a_in = mid
+            else:
+                a_out = mid
+        return a_in
+
+    low = ms[lo] if lo == 0 else edge(ms[lo], ms[lo - 1])
+    high = ms[hi] if hi == len(ms) - 1 else edge(ms[hi], ms[hi + 1])
+    return float(low), float(high)
+
+
+def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
+    opts = ExactOptions.from_spec(spec)
+    adm = adm or admittance_from_spec(spec)
+    grid = Grid.make(opts.m_limit, opts.n_alpha, opts.n_m, ALPHA_LIMIT)
+    W = grid.wrenches()
+    segs: dict[str, SegmentEval] = {}
+    lengths = opts.damping_lengths or (adm.length,)
+
+    def seg_eval(name, pre=None):
+        vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), W, pre)
+                for ell in lengths]
+        out = vals[0]
+        out.margin = np.minimum.reduce([v.margin for v in vals])
+        return out
+
+    paths_out = []
+    best = None
+    for path in motion_paths():
+        steps: list[list[str]] = []
+        ok_path = True
+        why = None
+        running = None
+        for name in path:
+            prev = path[path.index(name) - 1] if path.index(name) > 0 else None
+            if name not in segs:
+                # Across an unsensed boundary the same wrench must carry on: evaluate only there.
+                pre_mask = (running > 0) if (running is not None and (prev, name) not in SENSED) else None
+                segs[name] = seg_eval(name, pre_mask)
+            ev = segs[name]
+            if not ev.certifiable:
+                ok_path, why = False, f"no wrench certifies segment '{name}' ({ev.description})"
+                break
+            if running is not None and np.any(np.minimum(running, ev.margin) > 0):
+                running = np.minimum(running, ev.margin)
+                steps[-1].append(name)
+            else:
+                prev = steps[-1][-1] if steps else None
+                if prev is not None and (prev, name) not in SENSED:
+                    ok_path, why = False, (f"no single wrench certifies '{prev}' and '{name}' and the "
+                                           "boundary between them is not sensed")
+                    break
+                steps.append([name])
+                running = ev.margin.copy()
+        paths_out.append({"segments": path, "certified": ok_path, "why_not": why,
+                          "steps": [list(s) for s in steps] if ok_path else None})
+        if ok_path and (best is None or len(steps) < len(best[1])):
+            best = (path, steps)
+    if best is None:
+        reasons = "; ".join(p["why_not"] for p in paths_out)
+        return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
+                         f"no certified path from the start: {reasons}")
+    path, step_segs = best
+    steps_out: list[Step] = []
+    for i, segnames in enumerate(step_segs):
+        margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), W[:, 2],
+                           spec.L + spec.d)
+        a, m, _ = _robust(margin, grid)
+        val, a, m = _refine(segnames, spec, opts, adm, a, m, grid)
+        iv = _interval(segnames, spec, opts, adm, a, m)
+        switch = None
+        if i + 1 < len(step_segs):
+            kind = SENSED[(segnames[-1], step_segs[i + 1][0])]
+            switch = {"tilt_below": opts.switch_tilt} if kind == "tilt" else None
+        steps_out.append(Step(segnames, a, m, val, iv, switch))
+    plan = ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)
+    if with_range:
+        plan.damping_range = damping_range(plan)
+    return plan
+
+
+def strategy_margin(plan: ExactPlan, adm: Admittance) -> float:
+    """Smallest margin of the plan's steps at their wrenches under another admittance."""
+    out = math.inf
+    for st in plan.steps or []:
+        W = wrench_rows(st.alpha, st.m)
+        for s in st.segments:
+            out = min(out, float(evaluate_segment(s, plan.spec, plan.opts, adm, W).margin[0]))
+    return out
+
+
+def damping_range(plan: ExactPlan, factors=None) -> dict:
+    """The interval of rotational damping lengths (around the plan's) over which every step
+    stays certified at its wrench (sampled on a geometric sweep, edges bisected)."""
+    ell0 = plan.admittance.length
+    factors = np.geomspace(0.2, 5.0, 33) if factors is None else factors
+    ok = [strategy_margin(plan, Admittance(ell0 * f, plan.admittance.centre)) > 0 for f in factors]
+    j0 = int(np.argmin(np.abs(np.log(factors))))
+    if not ok[j0]:
+        return {"certified_at_spec": False, "low": None, "high": None}
+    lo = j0
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    hi = j0
+    while hi < len(factors) - 1 and ok[hi + 1]:
+        hi += 1
+    return {"certified_at_spec": True, "low": float(ell0 * factors[lo]), "high": float(ell0 * factors[hi]),
+            "low_is_sweep_end": lo == 0, "high_is_sweep_end": hi == len(factors) - 1}
