@@ -28,7 +28,12 @@ def run(args) -> int:
     if args.samples is not None and not 10 <= args.samples <= 100000:
         raise InputError("--samples", args.samples, "must be an integer in 10..100000")
     rep = load_report(args.report)
-    if rep.kind == "planar":
+    if rep.kind == "planar" and rep.data.get("formulation") == "exact":
+        from .certify_exact import certify_exact
+
+        result = certify_exact(rep.spec, rep.data, args.samples or 400)
+        md = certification_markdown(result, rep.spec)
+    elif rep.kind == "planar":
         result = check_planar(rep, args.samples or 400)
         md = certification_markdown(result, rep.spec)
     else:

@@ -59,7 +59,9 @@ def run(args) -> int:
     if spec.kind == "planar":
         if getattr(args, "weight", None):
             raise InputError("--weight", args.weight, "applies to spatial specs only")
-        form = getattr(args, "formulation", None) or "exact"
+        # --refine-from feeds failed states back into the thesis's discrete states: it implies
+        # the thesis formulation unless another is asked for.
+        form = getattr(args, "formulation", None) or ("thesis" if refinement is not None else "exact")
         if form == "lp":
             raise InputError("--formulation", form, "planar specs take exact or thesis")
         if form == "exact":

@@ -280,7 +280,8 @@ def hold_escape(state: ExactState, mu: float, W: np.ndarray, ell: float,
 
     The wrenches the contacts hold with every force in its friction cone and
     Σ f_i ≤ ``bound`` (the LP :func:`contacts.planar_statics.static_hold` with
-    its default bound) are −(the polytope spanned by 0 and ``bound`` times the
+    its default bound, per unit load: the wrench is normalised to |(F, M/ℓ)| = 1
+    first) are −(the polytope spanned by 0 and ``bound`` times the
     friction-cone edge wrenches).  Its facets are computed once per state
     (scipy's Qhull, moments scaled by 1/ℓ so the coordinates are
     dimensionless); the escape value is the largest facet violation, in those
@@ -302,6 +303,9 @@ def hold_escape(state: ExactState, mu: float, W: np.ndarray, ell: float,
     except QhullError:
         return np.full(N, np.inf)
     X = -np.column_stack([W[:, 0], W[:, 1], W[:, 2] / ell])
+    # The bound is per unit *load*: a wrench with a large moment needs proportionally larger
+    # forces just to be balanced, so the internal-force bound scales with its norm.
+    X = X / np.linalg.norm(X, axis=1, keepdims=True)
     viol = X @ hull.equations[:, :3].T + hull.equations[:, 3]
     return viol.max(axis=1)
 
@@ -317,7 +321,8 @@ class Motion:
     the contact height falls no faster than ``l_rate`` per radian of tilt, and
     the far bottom corner does not close on the far wall.
     ``push``: the peg's highest bottom corner goes deeper, and a tilted state
-    turns back toward upright.
+    turns back toward upright by at least ``tilt_per_depth`` radians per metre of
+    depth (so that it stays below the two-point boundary that closes in with depth).
     ``slide-toward-hole``: the corner on the top surface slides toward the
     opening (x′ velocity of sign ``toward``) without the tilt growing.
     """
@@ -325,6 +330,7 @@ class Motion:
     kind: str
     l_rate: float = math.inf  # metres of contact height per radian of tilt
     toward: float = 0.0  # slide-toward-hole: +1 toward larger x′
+    tilt_per_depth: float = 0.0  # push: the tilt must fall at least this fast per metre of depth
 
     def __post_init__(self):
         if self.kind not in MOTIONS:
@@ -373,7 +379,9 @@ def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admit
         vhi = (V @ _J(hi).T) @ Q.T
         progress_terms.append(-vhi[:, 1])
         if state.tilt > 1e-12:
-            progress_terms.append(-tilt_rate)
+            # The tilt must fall fast enough per unit depth to stay under the two-point
+            # (wedging) boundary, which closes in as the peg goes deeper.
+            progress_terms.append(-tilt_rate - motion.tilt_per_depth * ell * np.maximum(-vhi[:, 1], 0.0))
     else:  # slide-toward-hole
         c = state.contacts[0]
         vc = (V @ _J(c.point).T) @ Q.T

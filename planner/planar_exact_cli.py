@@ -20,6 +20,14 @@ VERIFY_FAILED = 4
 
 
 def plan_planar_exact(spec, out: Path, args) -> int:
+    if "passive" in spec.extra:
+        # validate the linkage section as the thesis formulation does (bad input: exit 2)
+        from contacts.passive_linkage import linkage_envelope
+
+        from .planar_passive import passive_params
+
+        pp = passive_params(spec)
+        linkage_envelope(pp["l1"], pp["l2"], pp["theta2"], pp["phi"])
     if not args.quiet:
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
     plan = plan_exact(spec)

@@ -112,7 +112,7 @@ def build_exact_report(plan: ExactPlan) -> dict:
             "low": None if dr["low"] is None else _r(to(dr["low"])),
             "high": None if dr["high"] is None else _r(to(dr["high"])),
             "low_is_sweep_end": dr.get("low_is_sweep_end"), "high_is_sweep_end": dr.get("high_is_sweep_end"),
-            "sweep": "0.2x to 5x the spec's length, 33 geometric samples"}
+            "sweep": "0.2x to 5x the spec's length, 17 geometric samples"}
     rep["start_coverage"] = start_coverage(sp, o)
     return rep
 
@@ -144,9 +144,11 @@ def build_exact_markdown(rep: dict) -> str:
             w = s["wrench"]
             iv = s["admissible_m_over_f_at_alpha"]
             sw = s["switch_condition"]
+            ivs = (f"any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works at this α" if iv else
+                   "the admissible M/F interval at this α is narrower than the 801-point sampling")
             L.append(f"{s['step'] + 1}. push at α = {w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
-                     f"({', '.join(s['segments'])}); any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works "
-                     f"at this α; robust margin {s['robust_margin_per_unit_load']:.4g} per unit load"
+                     f"({', '.join(s['segments'])}); {ivs}; robust margin "
+                     f"{s['robust_margin_per_unit_load']:.4g} per unit load"
                      + (f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
                         if sw else "; until inserted")
                      + (" (the moment limit binds)" if s["limit_binding"] else "") + ".")

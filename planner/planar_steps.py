@@ -69,6 +69,11 @@ from .planar_strategy import goal_tilt
 
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
+PUSH_TILT_FRACTION = 0.5
+# Fraction of the boundary's closing rate the tilt must fall at; 0 keeps only "the tilt
+# falls" (measured: at 1 no wrench certifies the push on planar-thesis, see docs/planar.md).
+PUSH_SLOPE_FACTOR = 0.0
+FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
 
 
 @dataclass(frozen=True)
@@ -107,6 +112,8 @@ class ExactOptions:
         popts = PlannerOptions.from_spec(spec)
         raw = spec.extra.get("planner", {}) or {}
         cm = raw.get("contact_margin", 0.02) if isinstance(raw, dict) else 0.02
+        if isinstance(cm, bool) or not isinstance(cm, (int, float)) or not math.isfinite(cm) or cm < 0:
+            raise InputError("planner.contact_margin", cm, "must be a finite number >= 0")
         goal = popts.goal_depth
         theta_s = goal_tilt(spec, max(spec.mu * spec.d, goal))
         rng = (spec.extra.get("controller", {}) or {}).get("rotational_damping_length_range")
@@ -152,20 +159,31 @@ def _states_5(spec, opts):
             for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
 
 
-def _states_push(spec, opts, depth_from):
+def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
+    """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
+    tilts from near zero up to PUSH_TILT_FRACTION of the tilt at which the peg would touch
+    both walls at that depth (configuration 5 / 5'): the push must bring back any tilt the
+    turn may overshoot to, short of a two-point contact."""
     out = []
-    ts = opts.switch_tilt
-    for h in np.linspace(depth_from, opts.goal_depth, 6):
-        for t in np.linspace(ts / 8, ts, 4):
-            out.append(state_from_planar(planar_state("2", t, spec, h), spec))
-            out.append(state_from_planar(planar_state("6'", t, spec, h), spec))
+    for h in np.linspace(depth_from, opts.goal_depth, n_depth):
+        t5 = goal_tilt(spec, h)
+        # |dθ5/dh| = sin²θ / (D − d cos θ) at θ = θ5(h) (from eqs 2.5-2.6); the bound
+        # PUSH_TILT_FRACTION·θ5(h) closes in at that fraction of it.
+        slope = PUSH_TILT_FRACTION * math.sin(t5) ** 2 / (spec.D - spec.d * math.cos(t5))
+        mot = Motion("push", tilt_per_depth=PUSH_SLOPE_FACTOR * slope)
+        top = max(opts.switch_tilt, PUSH_TILT_FRACTION * t5)
+        for t in np.linspace(opts.switch_tilt / 8, top, n_tilt):
+            out.append((state_from_planar(planar_state("2", t, spec, h), spec), mot))
+            out.append((state_from_planar(planar_state("6'", t, spec, h), spec), mot))
     return out
 
 
 def _grid_margin(states, motion, spec, adm, W, cm):
+    """Smallest margin over states; ``states`` items are states or (state, motion) pairs."""
     tot = np.full(len(W), np.inf)
-    for st in states:
-        tot = np.minimum(tot, state_margin(st, motion, spec, adm, W, cm))
+    for item in states:
+        st, mot = item if isinstance(item, tuple) else (item, motion)
+        tot = np.minimum(tot, state_margin(st, mot, spec, adm, W, cm))
     return tot
 
 
@@ -191,7 +209,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admit
                            "falls from θc to the goal tilt", margin, [s.name for s in sts])
     if name == "2 turn":
         lc = spec.D * math.sin(tc)
-        r = integrate_turn(W[sel], spec, adm, [(tc, lc)], opts.switch_tilt, opts.min_push_depth, cm)
+        r = integrate_turn(W[sel], spec, adm, [(tc, lc)], opts.switch_tilt, opts.min_push_depth, cm, 60)
         margin[sel] = r.margin
         end = np.zeros(len(W))
         end[sel] = r.end_depth
@@ -208,7 +226,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admit
         return SegmentEval(name, "2/6'", "push", "nearly upright against the right wall (2 leaning "
                            "right, 6' leaning left, tilt up to the switch tilt): deeper, and back "
                            "toward upright, from the depth the turn ends at to the goal",
-                           margin, [s.name for s in sts])
+                           margin, [s[0].name for s in sts])
     raise ValueError(name)
 
 
@@ -318,13 +336,12 @@ def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
         hi += 1
 
     def edge(a_in, a_out):
-        for _ in range(30):
-            mid = 0.5 * (a_in + a_out)
-            if f(alpha, mid)[0] > 0:
-                a_in = mid
-            else:
-                a_out = mid
-        return a_in
+        # one vectorised pass of 201 samples between the last admissible and first
+        # inadmissible sample (resolution 1/200 of the coarse spacing)
+        xs = np.linspace(a_in, a_out, 201)
+        good = f(np.full(xs.shape, alpha), xs) > 0
+        k = int(np.argmin(good)) if not good.all() else len(xs)
+        return float(xs[max(k - 1, 0)])
 
     low = ms[lo] if lo == 0 else edge(ms[lo], ms[lo - 1])
     high = ms[hi] if hi == len(ms) - 1 else edge(ms[hi], ms[hi + 1])
@@ -339,8 +356,14 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     segs: dict[str, SegmentEval] = {}
     lengths = opts.damping_lengths or (adm.length,)
 
+    # The push's admissible M/F band is narrow (its width grows with the depth, about
+    # sin α times the depth of the flat contact): it gets its own fine grid.
+    fine = Grid.make(min(opts.m_limit, spec.L + spec.D), 59, 481, ALPHA_LIMIT)
+    grids = {name: fine for name in FINE_GRID}
+
     def seg_eval(name, pre=None):
-        vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), W, pre)
+        Wn = grids[name].wrenches() if name in grids else W
+        vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), Wn, pre)
                 for ell in lengths]
         out = vals[0]
         out.margin = np.minimum.reduce([v.margin for v in vals])
@@ -363,7 +386,7 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
             if not ev.certifiable:
                 ok_path, why = False, f"no wrench certifies segment '{name}' ({ev.description})"
                 break
-            if running is not None and np.any(np.minimum(running, ev.margin) > 0):
+            if running is not None and name not in grids and np.any(np.minimum(running, ev.margin) > 0):
                 running = np.minimum(running, ev.margin)
                 steps[-1].append(name)
             else:
@@ -385,10 +408,11 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     path, step_segs = best
     steps_out: list[Step] = []
     for i, segnames in enumerate(step_segs):
-        margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), W[:, 2],
+        g = grids.get(segnames[0], grid)
+        margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],
                            spec.L + spec.d)
-        a, m, _ = _robust(margin, grid)
-        val, a, m = _refine(segnames, spec, opts, adm, a, m, grid)
+        a, m, _ = _robust(margin, g)
+        val, a, m = _refine(segnames, spec, opts, adm, a, m, g)
         iv = _interval(segnames, spec, opts, adm, a, m)
         switch = None
         if i + 1 < len(step_segs):
@@ -415,7 +439,7 @@ def damping_range(plan: ExactPlan, factors=None) -> dict:
     """The interval of rotational damping lengths (around the plan's) over which every step
     stays certified at its wrench (sampled on a geometric sweep, edges bisected)."""
     ell0 = plan.admittance.length
-    factors = np.geomspace(0.2, 5.0, 33) if factors is None else factors
+    factors = np.geomspace(0.2, 5.0, 17) if factors is None else factors
     ok = [strategy_margin(plan, Admittance(ell0 * f, plan.admittance.centre)) > 0 for f in factors]
     j0 = int(np.argmin(np.abs(np.log(factors))))
     if not ok[j0]:

@@ -55,7 +55,8 @@ class PlannerOptions:
     @staticmethod
     def from_spec(spec: PlanarSpec) -> PlannerOptions:
         opts = dict(spec.extra.get("planner", {}))
-        allowed = ("mf_cap", "mf_scale", "goal_depth", "tol_m", "tol_alpha", "k_paths", "costs")
+        allowed = ("mf_cap", "mf_scale", "goal_depth", "tol_m", "tol_alpha", "k_paths", "costs",
+                   "contact_margin")  # the last is the exact formulation's (planner.planar_steps)
         for k in opts:
             if k not in allowed:
                 raise InputError(f"planner.{k}", opts[k],

@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def thesis_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("plan") / "out"
-    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 0
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet",
+                 "--formulation", "thesis"]) == 0
     return out
 
 
@@ -38,13 +39,14 @@ def test_writes_three_kinds_of_artefact(thesis_run):
 def test_rerun_is_byte_identical(thesis_run, tmp_path):
     out = tmp_path / "again"
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet",
-                 "--no-figures"]) == 0
+                 "--no-figures", "--formulation", "thesis"]) == 0
     # without figures the figure list differs; compare everything else byte for byte
     a = (out / "report.yaml").read_text().split("figures:")[0]
     b = (thesis_run / "report.yaml").read_text().split("figures:")[0]
     assert a == b
     out = tmp_path / "again2"
-    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 0
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet",
+                 "--formulation", "thesis"]) == 0
     for name in ("report.yaml", "report.md"):
         assert (out / name).read_bytes() == (thesis_run / name).read_bytes()
 
@@ -82,7 +84,8 @@ def test_wrench_inside_every_state_recomputed(thesis_run):
 
 def test_passive_spec_plans_and_maps_linkage(tmp_path):
     out = tmp_path / "p"
-    assert main(["plan", str(ROOT / "configs/planar-passive.yaml"), "--out", str(out), "--quiet"]) == 0
+    assert main(["plan", str(ROOT / "configs/planar-passive.yaml"), "--out", str(out), "--quiet",
+                 "--formulation", "thesis"]) == 0
     rep = yaml.safe_load((out / "report.yaml").read_text())
     pm = rep["passive_mechanism"]
     assert 0 < pm["fraction_in_corner_crossing_region"] < 1

@@ -37,7 +37,7 @@ def simulated(tmp_path_factory):
     pytest.importorskip("mujoco")
     out = tmp_path_factory.mktemp("plan") / "p"
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out),
-                 "--no-figures", "--quiet"]) == 0
+                 "--no-figures", "--quiet", "--formulation", "thesis"]) == 0
     plain = tmp_path_factory.mktemp("plain") / "p"
     shutil.copytree(out, plain)
     assert main(["simulate", str(out), "--trials", "3", "--seed", "0", "--quiet"]) == 0

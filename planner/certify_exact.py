@@ -1,0 +1,100 @@
+"""``chamferless check`` for reports of the exact planar formulation.
+
+Every step's wrench is re-evaluated, with the exact damped-Coulomb model
+(:mod:`planner.planar_exact`), on states far denser than the planner's:
+configuration 3 at ``samples`` tilts from the top of the start box to θc,
+the turn about the rim corner integrated with ``samples`` steps from θc (and
+from θc ± 1 % of the contact height there, the model's own sensitivity), the
+upright push on a ``samples``-point grid of depths × tilts.  The tests are
+the planner's (:func:`planner.planar_exact.state_margin`): contact (normal
+forces ≥ the contact margin in the damped Coulomb mode), progress (the peg
+moves toward the goal: tilt falling, turning upright about the corner
+without the far corner closing on the wall, going deeper — *not* one sliding
+sense fixed in advance) and no_hold (the hold LP cannot hold).  Margins are
+dimensionless, per unit applied force (see :mod:`planner.planar_exact`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from contacts.planar import corner_crossing_tilt, planar_state
+
+from .planar_exact import Motion, admittance_from_spec, state_from_planar, state_margin, wrench_rows
+from .planar_motion import integrate_turn
+from .planar_steps import ExactOptions, _states_push
+
+
+def _seg(name, cfg, n, ok, first, mins, wrench, spec):
+    return {"configuration": cfg, "segment": name, "states_checked": n, "certified": ok,
+            "first_failure": first,
+            "wrench": {"alpha": wrench[0], "m_over_f": spec.to_display(wrench[1])},
+            "margins": {k: {"min": (float(v) if math.isfinite(v) else ".inf"), "at": None}
+                        for k, v in mins.items()} | {"delta": {"min": None, "at": None}}}
+
+
+def certify_exact(spec, data: dict, samples: int = 400) -> dict:
+    opts = ExactOptions.from_spec(spec)
+    adm = admittance_from_spec(spec)
+    tc = corner_crossing_tilt(spec)
+    out = []
+    for st in data["strategy"]["steps"]:
+        w = (float(st["wrench"]["alpha"]), float(st["wrench"]["m_over_f"]) * spec.scale)
+        W = wrench_rows(*w)
+        for name in st["segments"]:
+            if name in ("3 slide", "5 slide"):
+                cfg = name[0]
+                if cfg == "3":
+                    tilts = np.linspace(opts.initial_tilt + opts.eps_tilt, tc, samples)
+                else:
+                    from .planar_strategy import goal_tilt
+                    tilts = np.linspace(tc * (1 - 1e-6), goal_tilt(spec, opts.goal_depth), samples)
+                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
+                first = None
+                for t in tilts:
+                    es = state_from_planar(planar_state(cfg, float(t), spec), spec)
+                    tot, det = state_margin(es, Motion("tilt-down"), spec, adm, W, opts.contact_margin,
+                                            detail=True)
+                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
+                            "no_hold": det["no_hold"][0]}
+                    for k, v in vals.items():
+                        mins[k] = min(mins[k], float(v))
+                    if tot[0] <= 0 and first is None:
+                        first = {"state": es.name, "tilt": float(t),
+                                 "failed": [k for k, v in vals.items() if v <= 0],
+                                 "margins": {k: float(v) for k, v in vals.items()}}
+                out.append(_seg(name, cfg, len(tilts), first is None, first, mins, w, spec))
+            elif name == "2 turn":
+                lc = spec.D * math.sin(tc)
+                starts = [(tc, lc), (tc, 0.99 * lc)]
+                r = integrate_turn(W, spec, adm, starts, opts.switch_tilt, opts.min_push_depth,
+                                   opts.contact_margin, samples)
+                ok = bool(r.ok[0])
+                first = None if ok else {"state": "2 trajectory", "tilt": None,
+                                         "failed": [str(r.why[0])], "margins": {}}
+                out.append(_seg(name, "2", 2 * r.samples, ok, first,
+                                {"contact": float(r.margin[0]), "sliding": float(r.margin[0]),
+                                 "no_hold": math.inf}, w, spec))
+            else:  # upright push, denser than the planner's
+                k = max(4, int(round(math.sqrt(samples / 2))))
+                sts = _states_push(spec, opts, opts.min_push_depth, k, k)
+                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
+                first = None
+                for es, mot in sts:
+                    tot, det = state_margin(es, mot, spec, adm, W, opts.contact_margin, detail=True)
+                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
+                            "no_hold": det["no_hold"][0]}
+                    for kk, v in vals.items():
+                        mins[kk] = min(mins[kk], float(v))
+                    if tot[0] <= 0 and first is None:
+                        first = {"state": es.name, "tilt": es.tilt,
+                                 "failed": [kk for kk, v in vals.items() if v <= 0],
+                                 "margins": {kk: float(v) for kk, v in vals.items()}}
+                out.append(_seg(name, "2/6'", len(sts), first is None, first, mins, w, spec))
+    verdict = "certified" if all(s["certified"] for s in out) else "not certified"
+    return {"verdict": verdict, "segments": out,
+            "method": f"exact damped-Coulomb model, {samples} samples per segment; tests contact "
+                      "(f >= contact margin in the Coulomb mode), sliding = progress toward the goal "
+                      "(not a sliding sense fixed in advance), no_hold (hold LP); margins per unit force"}

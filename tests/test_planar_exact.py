@@ -1,0 +1,191 @@
+"""The exact damped-Coulomb formulation (planner.planar_exact, planar_motion, planar_steps)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from contacts.planar import corner_crossing_tilt, planar_state
+from contacts.planar_statics import static_hold
+from contacts.spec import load_spec
+from planner.certify import damped_sliding, damping_metric
+from planner.planar_exact import (
+    Motion,
+    admittance_from_spec,
+    hold_escape,
+    solve_modes,
+    state_from_planar,
+    state_margin,
+    wrench_rows,
+)
+from planner.planar_motion import fr_cr_modes
+from planner.planar_strategy import goal_tilt
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = load_spec(ROOT / "configs/planar-thesis.yaml")
+ELL = SPEC.L + SPEC.d
+
+
+def test_default_admittance_is_todays_metric():
+    assert np.allclose(admittance_from_spec(SPEC).matrix(), damping_metric(SPEC))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.11, 0.3), st.floats(-1.4, 1.4), st.floats(-12.0, 12.0))
+def test_two_contact_mode_matches_check(tilt, alpha, m_in):
+    """The vectorised mode solver and check's damped_sliding give the same sliding mode."""
+    ps = planar_state("3", tilt, SPEC)
+    m = m_in * SPEC.scale
+    ref = damped_sliding(ps, SPEC, alpha, m, +1)
+    res = solve_modes(state_from_planar(ps, SPEC), SPEC.mu, damping_metric(SPEC), wrench_rows(alpha, m))
+    if ref["slides"]:
+        assert res.found[0]
+        assert np.allclose(res.forces[0], ref["forces"], atol=1e-9)
+        assert np.allclose(res.twist[0], ref["twist"], atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.01, 0.3), st.floats(0.01, 0.3), st.floats(-1.4, 1.4), st.floats(-12.0, 12.0))
+def test_one_contact_modes_dissipate_and_match_batch(tilt, l_in, alpha, m_in):
+    """Power balance W·V = Vᵀ C V + μ f |v_t| (sliding) or Vᵀ C V (sticking), and the batched
+    FR-CR solver of the turn agrees with the general one."""
+    l = l_in * SPEC.scale
+    es = state_from_planar(planar_state("2", tilt, SPEC, l), SPEC)
+    C = damping_metric(SPEC)
+    W = wrench_rows(alpha, m_in * SPEC.scale)
+    res = solve_modes(es, SPEC.mu, C, W)
+    b = fr_cr_modes(np.array([l]), W, SPEC, admittance_from_spec(SPEC))
+    assert res.found[0] == b.found[0]
+    if not res.found[0]:
+        return
+    V = res.twist[0]
+    assert np.allclose(V, b.V[0], atol=1e-9)
+    c = es.contacts[0]
+    vt = float(c.tangent @ (np.array([V[0] - V[2] * c.point[1], V[1] + V[2] * c.point[0]])))
+    friction = SPEC.mu * res.forces[0, 0] * abs(vt) if res.kind[0] == 1 else 0.0
+    assert W[0] @ V == pytest.approx(V @ C @ V + friction, rel=1e-7, abs=1e-12)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(0.11, 0.3), st.floats(-1.4, 1.4), st.floats(-12.0, 12.0))
+def test_hold_polytope_matches_the_lp(tilt, alpha, m_in):
+    """hold_escape > 0 exactly when the LP with the bound per unit load cannot hold."""
+    ps = planar_state("3", tilt, SPEC)
+    m = m_in * SPEC.scale
+    e = hold_escape(state_from_planar(ps, SPEC), SPEC.mu, wrench_rows(alpha, m), ELL)[0]
+    if abs(e) < 1e-7:
+        return  # on the boundary: either answer
+    norm = math.hypot(1.0, m / ELL)
+    held = static_hold(ps.contacts, SPEC.mu, alpha, m, force_bound=10.0 * norm)["holds"]
+    assert (e > 0) == (not held)
+
+
+def test_wedging_zone_of_configuration_5_holds_every_wrench():
+    """In 5 with contact height below μ·d no wrench escapes the hold (thesis §2.2.2); above it
+    (near the goal) some do."""
+    tc = corner_crossing_tilt(SPEC)
+    rng = np.random.default_rng(0)
+    W = wrench_rows(rng.uniform(-1.45, 1.45, 4000), rng.uniform(-12, 12, 4000) * SPEC.scale)
+    near = state_from_planar(planar_state("5", 0.9 * tc, SPEC), SPEC)
+    assert near.contacts[1].point[1] + SPEC.L < SPEC.mu * SPEC.d  # contact height below μ d
+    assert np.all(hold_escape(near, SPEC.mu, W, ELL) <= 1e-12)
+    deep = state_from_planar(planar_state("5", goal_tilt(SPEC, 2 * SPEC.d), SPEC), SPEC)
+    assert np.any(hold_escape(deep, SPEC.mu, W, ELL) > 0)
+
+
+def test_check_sliding_accepts_turning_upright_in_2():
+    """Configuration 2: a wrench that turns the peg upright about CR passes the progress test
+    whatever the sliding sense at the corner (the thesis's fixed sense would refuse a
+    pivot or the face sliding up)."""
+    es = state_from_planar(planar_state("2", 0.05, SPEC, 0.08 * SPEC.scale), SPEC)
+    W = wrench_rows(0.45, 8 * SPEC.scale)
+    tot, det = state_margin(es, Motion("turn-upright"), SPEC, admittance_from_spec(SPEC), W, 0.02,
+                            detail=True)
+    assert det["mode"][0] in (1, 2) and tot[0] > 0
+    # the opposite moment tips the peg over: refused
+    assert state_margin(es, Motion("turn-upright"), SPEC, admittance_from_spec(SPEC),
+                        wrench_rows(0.45, -8 * SPEC.scale), 0.02)[0] < 0
+
+
+@pytest.fixture(scope="module")
+def exact_plan():
+    from planner.planar_steps import plan_exact
+
+    return plan_exact(SPEC)
+
+
+def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
+    p = exact_plan
+    assert not p.segments["5 slide"].certifiable  # 3 -> 5 runs through the wedging zone
+    assert p.chosen_path == ["3 slide", "2 turn", "upright push"]
+    assert [s.segments for s in p.steps] == [["3 slide", "2 turn"], ["upright push"]]
+    ts = goal_tilt(SPEC, max(SPEC.mu * SPEC.d, SPEC.d))
+    assert p.steps[0].switch == {"tilt_below": pytest.approx(ts)}
+    for s in p.steps:
+        assert s.interval is not None and s.interval[0] <= s.m <= s.interval[1]
+        assert abs(s.m) <= p.opts.m_limit
+
+
+def test_chosen_wrench_is_the_most_robust_sampled(exact_plan):
+    """The chosen point's margin is at least that of every point on a coarse check grid."""
+    from planner.planar_steps import _step_margin_fn
+
+    s = exact_plan.steps[1]
+    f = _step_margin_fn(s.segments, SPEC, exact_plan.opts, exact_plan.admittance)
+    a = np.linspace(-1.4, 1.4, 15)
+    m = np.linspace(-exact_plan.opts.m_limit, exact_plan.opts.m_limit, 15)
+    A, M = np.meshgrid(a, m)
+    assert f(A.ravel(), M.ravel()).max() <= s.margin + 1e-12
+    assert f(s.alpha, s.m)[0] == pytest.approx(s.margin)
+
+
+def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
+    from planner.cli import main
+
+    out = tmp_path / "p"
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 0
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert rep["formulation"] == "exact" and rep["strategy"]["kind"] == "multi-step"
+    assert rep["strategy"]["steps"][0]["switch_condition"]["tilt_below"] > 0
+    assert main(["check", str(out)]) == 0
+    cert = yaml.safe_load((out / "certification.yaml").read_text())
+    assert cert["verdict"] == "certified"
+    # a wrench moved outside its admissible interval is refused by check
+    rep["strategy"]["steps"][1]["wrench"]["m_over_f"] = 3 * rep["strategy"]["steps"][1][
+        "admissible_m_over_f_at_alpha"][1]
+    (out / "report.yaml").write_text(yaml.safe_dump(rep, sort_keys=False))
+    assert main(["check", str(out)]) == 0
+    assert yaml.safe_load((out / "certification.yaml").read_text())["verdict"] == "not certified"
+
+
+def test_no_certified_path_exits_3(tmp_path):
+    """A spec whose push cannot be certified (here: the moment limit below the push's band)
+    gets a report that says why and exit code 3."""
+    from planner.cli import main
+
+    spec = yaml.safe_load((ROOT / "configs/planar-thesis.yaml").read_text())
+    spec["robot"] = {"max_moment_over_force": 0.05}
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "o"
+    assert main(["plan", str(f), "--out", str(out), "--quiet"]) == 3
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert rep["strategy"]["exists"] is False and "no wrench certifies" in rep["strategy"]["why"]
+
+
+def test_bad_controller_input_is_exit_2(tmp_path, capsys):
+    from planner.cli import main
+
+    spec = yaml.safe_load((ROOT / "configs/planar-thesis.yaml").read_text())
+    spec["controller"] = {"rotational_damping_length": -1}
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    assert main(["plan", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("chamferless: error: controller.rotational_damping_length:") and "\n" not in err
