@@ -1,6 +1,6 @@
 """The ``chamferless`` command line.
 
-Each sub-command lives in its own module ``planner.cmd_<name>`` exposing
+Each sub-command lives in its own module ``planner.cli.<name>`` exposing
 ``register(subparsers)``, which adds its parser and sets ``func``.  Bad input
 (a spec, an option, an impossible state) ends with one line on stderr and
 exit code 2; nothing else is ever printed as a traceback to the user.

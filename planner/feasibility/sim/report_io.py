@@ -111,6 +111,9 @@ def load_report(arg: str) -> PlanReport:
         opts = data.get("options", {}) or {}
         goal = (float(opts["goal_depth"]) * spec.scale if isinstance(opts.get("goal_depth"), (int, float))
                 else spec.w)
+        # A 3-D insertion counts only at least half the peg's width deep (issue 10): a shallower
+        # goal would score a peg whose corners have only just passed the rim.
+        goal = max(goal, 0.5 * min(spec.l, spec.w))
     return PlanReport(path, data, spec, kind, steps, start, goal, info)
 
 
@@ -120,9 +123,14 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
     if isinstance(raw, dict):
         if "depth" in raw:
             return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
+        if "tilt_below" in raw:
+            t = _num(raw, "tilt_below", where)
+            if t <= 0:
+                raise InputError(f"{where}.tilt_below", t, "must be a tilt > 0 (radians)")
+            return SwitchCondition("tilt", tilt_below=t)
         if "contacts" in raw and isinstance(raw["contacts"], list):
             return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]))
-    raise InputError(where, raw, "must be null, {depth: D} or {contacts: [names]}")
+    raise InputError(where, raw, "must be null, {depth: D}, {tilt_below: rad} or {contacts: [names]}")
 
 
 def write_atomic(path: Path, text: str | bytes) -> None:

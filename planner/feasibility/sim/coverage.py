@@ -1,0 +1,41 @@
+"""Which configuration the ε box of start poses actually puts the peg in.
+
+The simulation perturbs the planned start by ±ε in position and ±ε_tilt in
+tilt and lowers the peg until it touches (:mod:`planner.feasibility.sim.trials`);
+some of those starts are not in the plan's start configuration (the low corner
+rests on the top surface, configuration 1, for example).  This classifies a
+fixed sample of such starts by geometry alone, so the report can say which
+fraction of the box its strategy covers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _r(x: float) -> float:
+    return float(f"{x:.10g}")
+
+
+def start_coverage(spec, opts, n: int = 400) -> dict:
+    """Fraction of ε-box starts in the plan's start configuration (geometry only, seed 0),
+    classified as :func:`planner.feasibility.sim.geometry.start_configuration` does."""
+    from contacts.planar.model import planar_state
+    from planner.feasibility.sim.geometry import lift_to_contact, planar_state_world, start_configuration
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.trials import _rot
+
+    geom = geometry(spec, opts.goal_depth)
+    p, R = planar_state_world(planar_state("3", opts.initial_tilt, spec))
+    rng = np.random.default_rng(0)
+    counts: dict[str, int] = {}
+    for _ in range(n):
+        dx = rng.uniform(-spec.uncertainty, spec.uncertainty)
+        dq = rng.uniform(-opts.eps_tilt, opts.eps_tilt)
+        R1 = _rot(1, dq) @ R
+        p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1)
+        c = start_configuration(geom, p1, R1)
+        counts[c] = counts.get(c, 0) + 1
+    return {"samples": n, "by_configuration": dict(sorted(counts.items())),
+            "covered_fraction": _r(counts.get("3", 0) / n),
+            "uncovered_fraction": _r(1 - counts.get("3", 0) / n)}
