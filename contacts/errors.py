@@ -4,9 +4,73 @@ Every error that a user can cause by what they write in a spec or on the
 command line is a :class:`InputError`.  Its ``str()`` is one line that names
 the field, the offending value and the rule it broke, so that the CLI can
 print it verbatim and exit with code 2.
+
+Values are cut *before* they are formatted (:func:`short`): a message about a
+huge list, string or integer never builds the full ``repr``.  The errors
+survive pickling (a simulation worker may raise one).
 """
 
 from __future__ import annotations
+
+import math
+
+SHOWN = 60  # characters of a value a message shows at most
+
+
+def short(value: object, limit: int = SHOWN) -> str:
+    """A ``repr``-like text of ``value`` of at most about ``limit`` characters, built
+    without ever formatting more than ``limit`` characters of any part of it."""
+    out: list[str] = []
+    budget = [limit + 1]
+
+    def put(text: str) -> bool:
+        if budget[0] <= 0:
+            return False
+        out.append(text[: budget[0]])
+        budget[0] -= len(text)
+        return budget[0] > 0
+
+    def walk(v: object, depth: int) -> bool:
+        if isinstance(v, bool) or v is None:
+            return put(repr(v))
+        if isinstance(v, int):
+            if v.bit_length() > 3 * limit:  # ~limit decimal digits: never str() it whole
+                return put(f"<integer of about {int(v.bit_length() * math.log10(2)) + 1} digits>")
+            return put(repr(v))
+        if isinstance(v, float):
+            return put(repr(v))
+        if isinstance(v, str):
+            return put(repr(v[: limit + 1]))
+        if isinstance(v, (bytes, bytearray)):
+            return put(repr(bytes(v[: limit + 1])))
+        if depth > 4:
+            return put("...")
+        if isinstance(v, dict):
+            if not put("{"):
+                return False
+            for i, (k, x) in enumerate(v.items()):
+                if i and not put(", "):
+                    return False
+                if not (walk(k, depth + 1) and put(": ") and walk(x, depth + 1)):
+                    return False
+            return put("}")
+        if isinstance(v, (list, tuple)):
+            o, c = ("[", "]") if isinstance(v, list) else ("(", ")")
+            if not put(o):
+                return False
+            for i, x in enumerate(v):
+                if i and not put(", "):
+                    return False
+                if not walk(x, depth + 1):
+                    return False
+            return put(c)
+        return put(f"<{type(v).__name__}>")
+
+    complete = walk(value, 0)
+    text = "".join(out)
+    if not complete or len(text) > limit:
+        text = text[: limit - 3] + "..."
+    return text.replace("\n", " ")
 
 
 class InputError(ValueError):
@@ -18,12 +82,12 @@ class InputError(ValueError):
         self.rule = rule
         super().__init__(self.message)
 
+    def __reduce__(self):
+        return (type(self), (self.field, self.value, self.rule))
+
     @property
     def message(self) -> str:
-        shown = repr(self.value)
-        if len(shown) > 60:
-            shown = shown[:57] + "..."
-        return f"{self.field}: {shown}: {self.rule}".replace("\n", " ")
+        return f"{self.field}: {short(self.value)}: {self.rule}".replace("\n", " ")
 
 
 class SpecError(InputError):

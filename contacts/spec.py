@@ -42,8 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from . import schema, yaml_strict
 from .errors import SpecError
 from .units import TO_METRE
 
@@ -111,22 +110,11 @@ def _name_and_sections(data: dict, default_name: str) -> tuple[str, dict]:
 
 
 def load_yaml(path: str | Path) -> dict:
-    """Read a YAML file into a mapping, turning every failure into a SpecError."""
-    p = Path(path)
-    if not p.exists():
-        raise SpecError("spec", str(p), "file does not exist")
-    if not p.is_file():
-        raise SpecError("spec", str(p), "is not a regular file")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError("spec", str(p), f"cannot be read ({type(exc).__name__})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "unknown line"
-        raise SpecError("spec", str(p), f"is not valid YAML ({where})") from None
+    """Read a YAML file into a mapping, turning every failure into a SpecError.
+
+    The strict, bounded reader of :mod:`contacts.yaml_strict`: size limit before
+    parsing, duplicate keys and aliases refused, depth limit, YAML 1.2 numbers."""
+    data = yaml_strict.load_file(path, what="spec")
     if not isinstance(data, dict):
         raise SpecError("spec", type(data).__name__, "top level must be a mapping")
     return data
@@ -204,12 +192,28 @@ def _r(x: float) -> float:
     return float(f"{x:.12g}")
 
 
+MIN_RELATIVE_CLEARANCE = 1e-6
+
+
+def _clearance_rule(inner: float, outer: float, units: str, field: str, value, peg_field: str) -> None:
+    """The hole is wider than the peg after the addition, after the relative floor below which
+    the corner-crossing tilt arccos(d/D) is lost in rounding, and after the 12 digits a report
+    echoes (so that the report's own spec still has D > d)."""
+    to = TO_METRE[units]
+    if not (outer - inner) >= MIN_RELATIVE_CLEARANCE * inner:
+        raise SpecError(field, value, f"clearance must be at least {MIN_RELATIVE_CLEARANCE:g} x "
+                        f"{peg_field} (here {(outer - inner) / inner:.3g} x)")
+    if not _r(outer / to) > _r(inner / to):
+        raise SpecError(field, value, f"the hole equals {peg_field} after rounding to 12 digits")
+
+
 PLANAR_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
                "initial_tilt", "uncertainty", "angle_units") + EXTRA_SECTIONS
 
 
 def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
     data = _mapping(data, "spec")
+    schema.validate({"kind": "planar", **data})
     _only_keys(data, PLANAR_KEYS, "")
     units = _choice(data, "units", tuple(TO_METRE), "", None)
     s = TO_METRE[units]
@@ -240,8 +244,12 @@ def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
         if ang == "deg":
             tilt = math.radians(tilt)
         if not 0 < tilt < math.pi / 2:
-            raise SpecError("initial_tilt", data["initial_tilt"], "must be in (0, 90) degrees")
+            rule = "must be in (0, 90) degrees" if ang == "deg" else \
+                "must be in (0, pi/2) rad (about 1.5708; or write angle_units: deg)"
+            raise SpecError("initial_tilt", data["initial_tilt"], rule)
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
+    _clearance_rule(d, D, units, "hole.clearance" if "clearance" in hole else "hole.width",
+                    hole.get("clearance", hole.get("width")), "peg.width")
     spec_name, extra = _name_and_sections(data, name)
     return PlanarSpec(d=d, D=D, L=L, mu=mu, units=units, initial_tilt=tilt,
                       uncertainty=eps, name=spec_name, extra=extra)
@@ -284,6 +292,7 @@ SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
 
 def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     data = _mapping(data, "spec")
+    schema.validate({"kind": "spatial", **data})
     _only_keys(data, SPATIAL_KEYS, "")
     units = _choice(data, "units", tuple(TO_METRE), "", None)
     _choice(data, "angle_units", ANGLE_UNITS, "", "rad")
@@ -321,9 +330,22 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     L = _number(data, "force_distance", "", nonnegative=True) * s
     mu = _number(data, "mu", "", nonnegative=True)
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
+    if "clearance" in hole:
+        c = hole["clearance"]
+        fl, fw = ("hole.clearance.length", "hole.clearance.width") if isinstance(c, dict) \
+            else ("hole.clearance", "hole.clearance")
+        vl, vw = (c["length"], c["width"]) if isinstance(c, dict) else (c, c)
+    else:
+        fl, fw, vl, vw = "hole.length", "hole.width", hole["length"], hole["width"]
+    _clearance_rule(l, lp, units, fl, vl, "peg.length")
+    _clearance_rule(w, wp, units, fw, vw, "peg.width")
     spec_name, extra = _name_and_sections(data, name)
-    return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
-                       uncertainty=eps, name=spec_name, extra=extra)
+    from .plausible import check_spatial
+
+    out = SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
+                      uncertainty=eps, name=spec_name, extra=extra)
+    check_spatial(out)
+    return out
 
 
 def spec_from_dict(data: dict, name: str = "") -> PlanarSpec | SpatialSpec:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from contacts.errors import InputError, MechanicsError
@@ -42,16 +43,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .output import Terminated
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         rc = args.func(args)
+        sys.stdout.flush()
     except (InputError, MechanicsError) as exc:
         print(f"chamferless: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("chamferless: interrupted", file=sys.stderr)
         return 130
+    except Terminated as exc:
+        print(f"chamferless: terminated by signal {exc.signum}; nothing was written",
+              file=sys.stderr)
+        return 128 + exc.signum
+    except BrokenPipeError:
+        # The reader went away (``chamferless enumerate | head -1``): stop quietly, as a
+        # program killed by SIGPIPE would; further writes go nowhere.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 141
     return int(rc or 0)
 
 

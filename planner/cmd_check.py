@@ -23,21 +23,30 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from .output import updated_folder
     from .sim_io import add_to_report, load_report, write_atomic
 
     if args.samples is not None and not 10 <= args.samples <= 100000:
         raise InputError("--samples", args.samples, "must be an integer in 10..100000")
     rep = load_report(args.report)
-    if rep.kind == "planar":
-        result = check_planar(rep, args.samples or 400)
-        md = certification_markdown(result, rep.spec)
-    else:
-        from .certify_spatial import certify_spatial
+    try:
+        if rep.kind == "planar":
+            result = check_planar(rep, args.samples or 400)
+            md = certification_markdown(result, rep.spec)
+        else:
+            from .certify_spatial import certify_spatial
 
-        result = certify_spatial(rep.spec, rep.data, args.samples or 100)
-        md = spatial_markdown(result)
-    write_atomic(rep.path.with_name("certification.yaml"), dump_yaml(result))
-    add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
+            result = certify_spatial(rep.spec, rep.data, args.samples or 100)
+            md = spatial_markdown(result)
+    except (KeyError, TypeError, AttributeError, IndexError) as exc:
+        raise InputError("REPORT", str(rep.path), f"is damaged: its content cannot be certified "
+                         f"({type(exc).__name__}: {str(exc)[:60]})") from None
+    folder = rep.path.parent
+    with updated_folder(folder, "REPORT") as stage:
+        rep.path = stage / rep.path.name
+        write_atomic(stage / "certification.yaml", dump_yaml(result, "certification"))
+        add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
+    rep.path = folder / rep.path.name
     print(f"verdict: {result['verdict']}")
     for seg in result["segments"]:
         ff = seg["first_failure"]
@@ -46,7 +55,7 @@ def run(args) -> int:
         where = seg["configuration"] + (f" (states {seg['states'][0]}-{seg['states'][1]})"
                                         if "states" in seg else "")
         print(f"  {where}: {seg['states_checked']} states, {what}")
-    print(f"written to {rep.path.with_name('certification.yaml')} and the report")
+    print(f"written to {folder / 'certification.yaml'} and the report")
     return 0
 
 

@@ -8,7 +8,8 @@ from pathlib import Path
 from contacts.errors import InputError
 from contacts.spec import load_spec
 
-from .output import dump_yaml, staged_output
+from .options import weights
+from .output import dump_yaml, out_path, staged_output
 
 
 def register(sub) -> None:
@@ -47,14 +48,17 @@ def run(args) -> int:
         from .refine import load_refinement
 
         spec, refinement = load_refinement(args.refine_from, spec)
+    out_path(args.out)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "exists and is not a directory")
     if spec.kind == "planar":
         for opt in ("weight", "formulation"):
             if getattr(args, opt, None):
                 raise InputError(f"--{opt}", getattr(args, opt), "applies to spatial specs only")
         return _plan_planar(spec, out, args, refinement)
+    if getattr(args, "weight", None):
+        from .spatial_heuristics import DEFAULT_WEIGHTS
+
+        weights(args.weight, tuple(DEFAULT_WEIGHTS))  # refused here, before any planning
     from .spatial_plan import run as run_spatial
 
     rc = run_spatial(spec, out, args)

@@ -48,17 +48,27 @@ def run(args) -> int:
     from .sim_io import load_report
 
     rep = load_report(args.report)
-    section, table_md, files = simulate_report(rep, args.trials, args.seed, args.workers,
-                                               progress=not args.quiet)
+    from .output import updated_folder
     from .sim_io import add_to_report
 
-    add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+    folder = rep.path.parent
+    with updated_folder(folder, "REPORT") as stage:
+        rep.path = stage / rep.path.name
+        try:
+            section, table_md, files = simulate_report(rep, args.trials, args.seed, args.workers,
+                                                       progress=not args.quiet)
+        except (KeyError, TypeError, AttributeError, IndexError) as exc:
+            raise InputError("REPORT", str(folder / rep.path.name),
+                             f"is damaged: its content cannot be simulated "
+                             f"({type(exc).__name__}: {str(exc)[:60]})") from None
+        add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+    rep.path = folder / rep.path.name
     s = section["summary"]
     for name, row in s.items():
         print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
               f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
               f"{row['contact lost']} contact lost, {row['timeout']} timeout")
-    print(f"results written to {rep.path.parent} ({', '.join(files)})")
+    print(f"results written to {folder} ({', '.join(files)})")
     return 0
 
 
@@ -151,7 +161,7 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     try:
         depth_plot(results, names, rep.goal_depth, sc, spec.units, tmp_png)
         write_atomic(folder / "simulation.yaml", dump_yaml({**section, "all_failures": failures,
-                                                            "trial_records": results}))
+                                                            "trial_records": results}, "simulation"))
         write_atomic(folder / "simulation.md", "# Simulated trials\n\n" + md)
         os.replace(tmp_png, depth_png)
     finally:

@@ -14,6 +14,10 @@ from contacts.spatial_kinematics import ANGLE_NAMES, build_configuration, solve_
 from contacts.spatial_statics import statics_state, thesis_point, thesis_regions
 from contacts.spec import SpatialSpec, load_spec
 
+from .options import finite_float, number
+
+MAX_STATE_VALUE = 1e3  # |angle| in rad or |length| in spec units of a state given on the line
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("state", help="print a spatial state (thesis §3.3)")
@@ -28,8 +32,10 @@ def register(subparsers) -> None:
                    help="independent unknowns (angles rad, lengths in spec units)")
     p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
     p.add_argument("--phi", nargs="+", metavar="K=RAD", help="edge-corner angle of contact K")
-    p.add_argument("--alpha", type=float, default=0.0)
-    p.add_argument("--beta", type=float, default=0.0)
+    p.add_argument("--alpha", type=finite_float(-math.pi, math.pi), default=0.0,
+                   help="force direction angle alpha (rad, in [-pi, pi])")
+    p.add_argument("--beta", type=finite_float(-math.pi, math.pi), default=0.0,
+                   help="force direction angle beta (rad, in [-pi, pi])")
     p.add_argument("--format", choices=("text", "yaml", "json"), default="text")
     p.add_argument("--plot", metavar="DIR")
     p.set_defaults(func=run)
@@ -41,12 +47,7 @@ def _pairs(items, field) -> dict[str, float]:
         if "=" not in it:
             raise InputError(field, it, "must be NAME=VALUE")
         k, v = it.split("=", 1)
-        try:
-            out[k] = float(v)
-        except ValueError:
-            raise InputError(f"{field}.{k}", v, "must be a number") from None
-        if not math.isfinite(out[k]):
-            raise InputError(f"{field}.{k}", v, "must be finite")
+        out[k] = number(v, f"{field}.{k}", -MAX_STATE_VALUE, MAX_STATE_VALUE)
     return out
 
 
@@ -173,8 +174,11 @@ def plot(state, out_dir) -> None:
 
 
 def run(args) -> int:
+    from .output import check_finite
+
     res = build(args)
     rep = res["report"]
+    check_finite(rep, "state")
     if args.plot:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")

@@ -19,7 +19,7 @@ from contacts.errors import InputError
 from contacts.spec import load_spec
 
 from . import __version__
-from .output import dump_yaml, staged_output
+from .output import dump_yaml, out_path, staged_output
 
 PARAMS = {"mu": "mu", "clearance": "clearance", "L": "force_distance"}
 
@@ -41,13 +41,18 @@ def parse_vary(text: str) -> tuple[str, list[float]]:
     if name not in PARAMS:
         raise InputError("--vary", name, f"parameter must be one of {', '.join(PARAMS)}")
     parts = rng.split(":")
+    if len(parts) != 3 or len(rng) > 200:
+        raise InputError("--vary", rng, "range must be three numbers START:STOP:STEP")
     try:
         start, stop, step = (float(x) for x in parts)
     except ValueError:
         raise InputError("--vary", rng, "range must be three numbers START:STOP:STEP") from None
     if not all(math.isfinite(x) for x in (start, stop, step)) or step <= 0 or stop < start:
         raise InputError("--vary", rng, "needs finite START <= STOP and STEP > 0")
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = (stop - start) / step  # may overflow to inf: compared before any int()
+    if not count < 200:
+        raise InputError("--vary", rng, "at most 200 values")
+    n = int(math.floor(count + 1e-9)) + 1
     if n > 200:
         raise InputError("--vary", rng, "at most 200 values")
     values = [float(f"{start + i * step:.12g}") for i in range(n)]
@@ -60,6 +65,20 @@ def parse_vary(text: str) -> tuple[str, list[float]]:
     return name, values
 
 
+def _varied(spec, name: str, v: float):
+    """The spec with ``name`` set to ``v``, validated as a spec written so would be."""
+    from contacts.spec import spec_from_dict
+
+    data = spec.echo()
+    if name == "mu":
+        data["mu"] = v
+    elif name == "clearance":
+        data["hole"] = {"clearance": v}
+    else:
+        data["force_distance"] = v
+    return spec_from_dict(data, spec.name)
+
+
 def run(args) -> int:
     from .planar_plan import corner_crossing_analysis
     from .planar_report import region_dict
@@ -69,6 +88,12 @@ def run(args) -> int:
     if spec.kind != "planar":
         raise InputError("kind", spec.kind, "study works on planar specs")
     name, values = parse_vary(args.vary)
+    out_path(args.out)
+    for v in values:  # every varied spec must be a valid spec (same schema and rules)
+        try:
+            _varied(spec, name, v)
+        except InputError as exc:
+            raise InputError("--vary", f"{name}={v:g}", f"gives an invalid spec: {exc}") from None
     base_opts = PlannerOptions.from_spec(spec)
     rows, regions = [], []
     for i, v in enumerate(values):
@@ -97,7 +122,7 @@ def run(args) -> int:
                "parameter": name, "units": {"length": spec.units, "angle": "rad"},
                "m_over_f_cap": float(f"{spec.to_display(base_opts.mf_cap):.10g}"),
                "values": rows, "figures": figs}
-        (stage / "study.yaml").write_text(dump_yaml(doc), encoding="utf-8")
+        (stage / "study.yaml").write_text(dump_yaml(doc, "study"), encoding="utf-8")
         (stage / "study.md").write_text(_markdown(doc), encoding="utf-8")
     print(f"study written to {out / 'study.md'} (and study.yaml, {len(figs)} figures)")
     return 0

@@ -126,9 +126,17 @@ def goal_tilt(spec: PlanarSpec, depth: float) -> float:
     return brentq(f, 1e-12, tc, xtol=1e-15)
 
 
-def _curve_distance(a: tuple[LinearConstraint, ...], b: tuple[LinearConstraint, ...]) -> tuple:
+def _curve_distance(a: tuple[LinearConstraint, ...], b: tuple[LinearConstraint, ...],
+                    cap: float = math.inf, scale: float | None = None) -> tuple:
     """Largest move of any moment curve (over the α where either state is admissible)
-    and of any α-limit between two states of the same configuration."""
+    and of any α-limit between two states of the same configuration.
+
+    A curve's move is measured inside the band |M/F| <= ``cap`` that bounds every
+    region (values clipped to it): beyond the cap a curve cannot change a region.
+    Without the clip, a curve that runs off to infinity (configuration 5 near the goal
+    at mu = 0, where the admissible alpha span reaches +-pi/2) never meets the
+    tolerance, and the bisection went to its depth limit: 4000 states, 20 s and a
+    10 MB report for one path."""
     ia, ib = Region(a, math.inf).alpha_interval(), Region(b, math.inf).alpha_interval()
     spans = [iv for iv in (ia, ib) if iv is not None]
     if spans:
@@ -139,7 +147,17 @@ def _curve_distance(a: tuple[LinearConstraint, ...], b: tuple[LinearConstraint, 
     dm, da = 0.0, 0.0
     for ca, cb in zip(a, b, strict=True):
         if ca.on_moment:
-            dm = max(dm, float(np.max(np.abs(ca.boundary(probe) - cb.boundary(probe)))))
+            ma, mb = ca.boundary(probe), cb.boundary(probe)
+            if cap < math.inf:
+                ma, mb = np.clip(ma, -cap, cap), np.clip(mb, -cap, cap)
+            gap = np.abs(ma - mb)
+            if scale is not None and len(probe) > 1:
+                # a curve steeper than 1 in the axes where one radian of alpha weighs mf_scale
+                # is measured perpendicularly (to within a factor sqrt 2), not vertically: a
+                # steep curve moved sideways by a hair is not moved far
+                slope = np.minimum(np.abs(np.gradient(ma, probe)), np.abs(np.gradient(mb, probe)))
+                gap = gap / np.maximum(1.0, slope / scale)
+            dm = max(dm, float(np.max(gap)))
         else:
             la, lb = ca.alpha_limit(), cb.alpha_limit()
             if la is not None and lb is not None:
@@ -160,8 +178,8 @@ def discretise(label: str, t_from: float, t_to: float, spec: PlanarSpec,
         a, b, depth = stack.pop()
         m = 0.5 * (a + b)
         tilts[m] = cons(m)
-        dm1, da1 = _curve_distance(tilts[a], tilts[m])
-        dm2, da2 = _curve_distance(tilts[m], tilts[b])
+        dm1, da1 = _curve_distance(tilts[a], tilts[m], opts.mf_cap, opts.mf_scale)
+        dm2, da2 = _curve_distance(tilts[m], tilts[b], opts.mf_cap, opts.mf_scale)
         if depth < 14 and (max(dm1, dm2) > opts.tol_m or max(da1, da2) > opts.tol_alpha):
             stack.append((a, m, depth + 1))
             stack.append((m, b, depth + 1))

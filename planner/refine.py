@@ -53,10 +53,9 @@ def load_refinement(report_arg: str, spec=None) -> tuple[object, dict]:
     fails = sim["failures_of_planner_strategy"].get("trials") or []
     full = rep.path.with_name("simulation.yaml")  # every failure (report.yaml keeps 50)
     if full.exists() and int(sim["failures_of_planner_strategy"].get("count", 0)) > len(fails):
-        import yaml
+        from .report_check import read_simulation
 
-        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-        extra = yaml.load(full.read_text(encoding="utf-8"), Loader=loader)
+        extra = read_simulation(full)
         if isinstance(extra, dict) and isinstance(extra.get("all_failures"), list):
             fails = extra["all_failures"]
     spec = spec if spec is not None else rep.spec
@@ -118,20 +117,21 @@ def spatial_states(fails: list[dict]) -> list[dict]:
 
 def record_spatial(out_dir: Path, refinement: dict) -> None:
     """Write the 3-D refinement data into a new plan's folder (atomically)."""
-    from .output import dump_yaml
+    from .output import dump_yaml, updated_folder
     from .sim_io import add_to_report, load_report, write_atomic
 
-    rep = load_report(str(out_dir))
-    data = {k: v for k, v in refinement.items()}
-    data["consumed_by_planner"] = False
-    data["note"] = ("recorded for the 3-D planner, which does not read it in this version: "
-                    "the plan above is unchanged by it (docs/simulation.md, refine-from)")
-    write_atomic(rep.path.with_name("refinement.yaml"), dump_yaml(data))
-    n = len(data.get("failed_states", []))
-    known = sum(1 for s in data.get("failed_states", []) if s.get("configuration"))
-    md = (f"Refinement data from {data['source']} (seed {data.get('seed')}, {data.get('trials')} "
-          f"trials): {n} failed trial(s) of the planner's strategy, {known} ending in a named "
-          f"configuration; by assumption: {data.get('by_assumption')}.  Written to "
-          "refinement.yaml.  **Not consumed by the 3-D planner in this version** — this plan "
-          "does not depend on it.\n")
-    add_to_report(rep, "refinement", data, "Refinement from simulated failures", md)
+    with updated_folder(out_dir, "--out") as stage:
+        rep = load_report(str(stage))
+        data = {k: v for k, v in refinement.items()}
+        data["consumed_by_planner"] = False
+        data["note"] = ("recorded for the 3-D planner, which does not read it in this version: "
+                        "the plan above is unchanged by it (docs/simulation.md, refine-from)")
+        write_atomic(rep.path.with_name("refinement.yaml"), dump_yaml(data))
+        n = len(data.get("failed_states", []))
+        known = sum(1 for s in data.get("failed_states", []) if s.get("configuration"))
+        md = (f"Refinement data from {data['source']} (seed {data.get('seed')}, {data.get('trials')} "
+              f"trials): {n} failed trial(s) of the planner's strategy, {known} ending in a named "
+              f"configuration; by assumption: {data.get('by_assumption')}.  Written to "
+              "refinement.yaml.  **Not consumed by the 3-D planner in this version** — this plan "
+              "does not depend on it.\n")
+        add_to_report(rep, "refinement", data, "Refinement from simulated failures", md)

@@ -16,14 +16,14 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from contacts.errors import InputError
+from contacts.errors import InputError, SpecError
 from contacts.spec import PlanarSpec, SpatialSpec, spec_from_dict
 
 from .output import dump_yaml
@@ -69,14 +69,15 @@ def _num(d: dict, key: str, where: str) -> float:
 
 
 def load_report(arg: str) -> PlanReport:
+    from .report_check import read_report, validate
+
     path = report_file(arg)
+    data = read_report(path)
+    validate(data)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError:
-        raise InputError("REPORT", str(path), "is not valid YAML") from None
-    if not isinstance(data, dict) or data.get("command") != "plan":
-        raise InputError("REPORT", str(path), "is not a report written by 'chamferless plan'")
-    spec = spec_from_dict(_get(data, "spec"), name=str(data["spec"].get("name", "")))
+        spec = spec_from_dict(_get(data, "spec"), name=str(data["spec"].get("name", "")))
+    except SpecError as exc:
+        raise InputError(f"spec.{exc.field}", exc.value, exc.rule) from None
     kind = spec.kind
     strategy = _get(data, "strategy")
     if not strategy.get("exists", bool(strategy.get("steps"))):
@@ -129,13 +130,20 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
 
 def write_atomic(path: Path, text: str | bytes) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
+    try:  # keep the mode of the file replaced (mkstemp makes 0600)
+        os.chmod(tmp, stat.S_IMODE(path.stat().st_mode) if path.exists() else 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(text.encode("utf-8") if isinstance(text, str) else text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _umask() -> int:
+    um = os.umask(0)
+    os.umask(um)
+    return um
 
 
 def add_to_report(rep: PlanReport, key: str, section: dict, md_title: str, md_body: str) -> None:
