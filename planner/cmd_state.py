@@ -155,7 +155,7 @@ def plot(state, out_dir) -> None:
     b = np.linspace(-1.57, 1.57, 200)
     al, be = np.meshgrid(b, b, indexing="ij")
     reg = thesis_regions(state, al, be)
-    with staged_output(out_dir) as stage:
+    with staged_output(out_dir, "--plot") as stage:
         fig, ax = plt.subplots()
         for i, lab in enumerate(state.labels):
             ax.contour(be, al, reg.forces[i], levels=[0.0], colors=f"C{i}")
@@ -179,7 +179,7 @@ def run(args) -> int:
     res = build(args)
     rep = res["report"]
     check_finite(rep, "state")
-    if args.plot:
+    if args.plot is not None:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
         plot(res["state"], args.plot)

@@ -175,12 +175,19 @@ def start_state(spec: SpatialSpec):
     cid = raw.get("configuration", THESIS_START)
     if not isinstance(cid, str):
         raise InputError("start.configuration", cid, "must be a configuration id string")
-    contacts = parse_id(cid)
+    # ``state`` writes contacts PEG:HOLE, ``plan`` PEG/HOLE: both name the same contact
+    cid = cid.replace(":", "/")
     from contacts.spatial_kinematics import build_configuration
 
     # parameters are named by the contacts' order as written (contact k: letter k)
     written = tuple(tuple(part.split("/")) for part in cid.split(","))
-    cfg = build_configuration(written, spec)
+    try:
+        contacts = parse_id(cid)
+        cfg = build_configuration(written, spec)
+    except (InputError, KeyError, ValueError, TypeError) as exc:
+        raise InputError("start.configuration", raw.get("configuration"),
+                         "is not a configuration of contacts PEG/HOLE joined by commas, e.g. "
+                         f"{THESIS_START} ({type(exc).__name__}: {str(exc)[:60]})") from None
     ind: dict[str, float] = {}
     if "parameters" in raw and "angles" in raw:
         raise InputError("start", raw, "give parameters or angles, not both")

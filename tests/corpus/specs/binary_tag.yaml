@@ -1,0 +1,2 @@
+kind: planar
+mu: !!binary aGVsbG8=

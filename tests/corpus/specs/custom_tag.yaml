@@ -1,0 +1,2 @@
+kind: planar
+mu: !foo 0.5

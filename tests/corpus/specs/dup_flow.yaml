@@ -1,0 +1,1 @@
+{kind: planar, kind: planar}

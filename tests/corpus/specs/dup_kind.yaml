@@ -1,0 +1,3 @@
+kind: planar
+kind: spatial
+units: in

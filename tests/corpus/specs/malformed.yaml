@@ -1,0 +1,2 @@
+kind: planar
+peg: {width: [

@@ -1,0 +1,3 @@
+kind: planar
+units: in
+<<: {mu: 0.9}

@@ -1,0 +1,1 @@
+{"kind": "planar", "units": "in", "peg": {"width": 0.995}, "hole": {"width": 1.0}, "force_distance": 2.0, "mu": 0.9, "initial_tilt": 0.2, "uncertainty": 0.02, "planner": {"k_paths": 2, "tol_alpha": 0.01, "costs": {"contact made": 2}}, "simulation": {"force": 5.0}}

@@ -1,0 +1,1 @@
+kind: !!python/object/apply:os.system ['true']

@@ -1,0 +1,2 @@
+kind: planar
+mu: !!set {a: null}

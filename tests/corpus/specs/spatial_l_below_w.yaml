@@ -1,0 +1,1 @@
+{"kind": "spatial", "units": "in", "peg": {"length": 0.5, "width": 1.0}, "hole": {"clearance": 0.005}, "force_distance": 2.0, "mu": 0.5, "uncertainty": 0.02}

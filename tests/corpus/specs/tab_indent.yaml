@@ -1,0 +1,3 @@
+kind: planar
+peg:
+	width: 1

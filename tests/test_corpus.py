@@ -1,0 +1,176 @@
+"""The fault corpus (tests/corpus, written by tests/corpus/generate.py), run in-process.
+
+Every case ends in exit 0 with a complete output, or exit 2 with one line on
+stderr naming the expected field; never a traceback, never a NaN or an infinity in
+what was written, never a partial or mixed folder, and each case in under 10 s.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from planner.cli import main
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "corpus"
+CASES = yaml.safe_load((CORPUS / "cases.yaml").read_text(encoding="utf-8"))
+# an unquoted YAML or plain-text NaN/infinity (a quoted '-.inf' is a string sentinel)
+NON_FINITE = re.compile(r"(?<![\w.'\"])[-+]?\.(nan|inf|NaN|Inf)\b(?!['\"])"
+                        r"|(?<![\w.'\"])[-+]?(nan|inf)(?![\w'\"])")
+DAMAGE = {  # name: report.yaml text from the good text
+    "non_utf8": lambda t: b"\xff\xfe" + t.encode(),
+    "spec_list": lambda t: re.sub(r"(?ms)^spec:\n(  .*?\n)+", "spec: [1, 2]\n", t, count=1),
+    "strategy_list": lambda t: re.sub(r"(?ms)^strategy:\n(  .*?\n)+", "strategy: [1]\n", t, count=1),
+    "steps_int": lambda t: re.sub(r"(?ms)^strategy:\n(  .*?\n)+", "strategy:\n  exists: true\n"
+                                  "  steps: 5\n", t, count=1),
+    "no_ic_config": lambda t: re.sub(r"(?m)^  configuration: '3'\n", "", t, count=1),
+    "not_a_report": lambda t: "kind: planar\n",
+    "alias_bomb": lambda t: "a: &a [1,1,1,1,1,1,1,1,1]\n" + "".join(
+        f"{c}: &{c} [*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p}]\n"
+        for p, c in zip("abcdefgh", "bcdefghi", strict=True)) + "command: plan\n",
+    "empty": lambda t: "",
+    "wrench_nan": lambda t: re.sub(r"(?m)^(\s+alpha: ).*$", r"\1.nan", t, count=1),
+    "spec_bad_mu": lambda t: re.sub(r"(?m)^  mu: .*$", "  mu: -3", t, count=1),
+    "steps_str_items": lambda t: re.sub(r"(?ms)^strategy:\n(  .*?\n)+", "strategy:\n  steps: [a, b]\n",
+                                        t, count=1),
+    "options_list": lambda t: re.sub(r"(?ms)^options:\n(  .*?\n)+", "options: [1]\n", t, count=1),
+    "truncated": lambda t: t[: len(t) // 3],
+}
+
+
+@pytest.fixture(scope="session")
+def sources(tmp_path_factory):
+    base = tmp_path_factory.mktemp("corpus_src")
+    for kind in ("planar", "spatial"):
+        assert main(["plan", str(CORPUS / "specs" / f"{kind}_ok.yaml"), "--out",
+                     str(base / kind), "--quiet", "--no-figures"]) == 0
+    big = base / "big50.yaml"
+    with big.open("w") as fh:
+        fh.write("kind: planar\n")
+        for _ in range(50):
+            fh.write("#" + "x" * 999_999 + "\n")
+    return base
+
+
+def _folder_state(p: Path) -> dict:
+    return {f.name: (f.read_bytes(), f.stat().st_mode) for f in sorted(p.iterdir())} if p.is_dir() \
+        else {}
+
+
+def _prepare(argv: list[str], tmp: Path, src: Path) -> tuple[list[str], dict]:
+    ctx: dict = {"watch": []}
+    out = []
+    for a in argv:
+        if a == "{out}":
+            a = str(tmp / "out")
+            ctx["out"] = Path(a)
+        elif a.startswith("{spec:"):
+            a = str(CORPUS / "specs" / f"{a[6:-1]}.yaml")
+        elif a in ("{planar_report}", "{spatial_report}"):
+            dest = tmp / "rep"
+            shutil.copytree(src / a[1:-1].split("_")[0], dest)
+            ctx["report"] = dest
+            a = str(dest)
+        elif a.startswith("{damaged:"):
+            dest = tmp / "rep"
+            shutil.copytree(src / "planar", dest)
+            text = (dest / "report.yaml").read_text(encoding="utf-8")
+            new = DAMAGE[a[9:-1]](text)
+            (dest / "report.yaml").write_bytes(new if isinstance(new, bytes) else new.encode())
+            ctx["watch"].append(dest)
+            a = str(dest)
+        elif a == "{big50}":
+            a = str(src / "big50.yaml")
+        elif a == "{nonutf8}":
+            p = tmp / "bad.yaml"
+            p.write_bytes(b"kind: planar\nname: \xff\xfe\n")
+            a = str(p)
+        elif a == "{file}":
+            p = tmp / "afile"
+            p.write_text("x")
+            a = str(p)
+        elif a == "{foreign}":
+            p = tmp / "foreign"
+            p.mkdir()
+            (p / "my-spec.yaml").write_text("kind: planar\n")
+            ctx["watch"].append(p)
+            a = str(p)
+        elif a == "{stale}":
+            p = tmp / "stale"
+            p.mkdir()
+            for n in ("report.yaml", "simulation.yaml", "certification.yaml", "old.png"):
+                (p / n).write_text("from an earlier, different run\n")
+            ctx["out"] = p
+            a = str(p)
+        elif a == "{out_empty}":
+            p = tmp / "empty"
+            p.mkdir()
+            a = str(p)
+        out.append(a)
+    return out, ctx
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])
+def test_case(case, sources, tmp_path, capsys):
+    argv, ctx = _prepare(case["argv"], tmp_path, sources)
+    before = {str(p): _folder_state(p) for p in ctx["watch"]}
+    t0 = time.perf_counter()
+    try:
+        rc = main(argv)
+    except SystemExit as exc:  # argparse
+        rc = exc.code
+    elapsed = time.perf_counter() - t0
+    cap = capsys.readouterr()
+    assert elapsed < 10, f"{case['id']} took {elapsed:.1f} s"
+    assert "Traceback" not in cap.err and "Traceback" not in cap.out
+    expect = case.get("expect", 2)
+    if expect == "0or2":
+        assert rc in (0, 2), (rc, cap.err)
+        expect = rc
+    if expect == 2:
+        assert rc == 2, f"rc {rc}; stderr {cap.err!r}"
+        lines = cap.err.strip().splitlines()
+        assert len(lines) == 1, cap.err
+        field = case.get("field")
+        if field == "argparse" or field is None:
+            assert lines[0].startswith("chamferless") and "error:" in lines[0], lines[0]
+        else:
+            assert lines[0].startswith(f"chamferless: error: {field}"), lines[0]
+        assert len(lines[0]) < 600, lines[0]
+        if "out" in ctx:
+            assert not ctx["out"].exists()
+        for p in ctx["watch"]:
+            assert _folder_state(p) == before[str(p)], f"{p} was changed by a failed run"
+    else:
+        assert rc == 0, f"rc {rc}; stderr {cap.err!r}"
+        assert not NON_FINITE.search(cap.out), cap.out
+        folder = ctx.get("out") or ctx.get("report")
+        for name in case.get("files", []):
+            assert (ctx["out"] / name).is_file(), name
+        for name in case.get("report_files", []):
+            assert (ctx["report"] / name).is_file(), name
+        for name in case.get("absent", []):
+            assert not (ctx["out"] / name).exists(), name
+        if folder is not None:
+            for f in folder.glob("*.yaml"):
+                text = f.read_text(encoding="utf-8")
+                assert not NON_FINITE.search(text), (f.name, NON_FINITE.search(text).group(0))
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert leftovers == [], leftovers
+
+
+def test_corpus_size():
+    kinds = {"planar": 0, "spatial": 0}
+    for c in CASES:
+        for a in c["argv"]:
+            for k in kinds:
+                if a.startswith("{spec:" + k) or a.startswith(f"{{{k}_"):
+                    kinds[k] += 1
+    assert len(CASES) >= 300
+    assert min(kinds.values()) >= 50, kinds
