@@ -38,7 +38,7 @@ def short(value: object, limit: int = SHOWN) -> str:
                 return put(f"<integer of about {int(v.bit_length() * math.log10(2)) + 1} digits>")
             return put(repr(v))
         if isinstance(v, float):
-            return put(repr(v))
+            return put(repr(float(v)))  # numpy's float64 repr is np.float64(...)
         if isinstance(v, str):
             return put(repr(v[: limit + 1]))
         if isinstance(v, (bytes, bytearray)):

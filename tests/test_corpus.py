@@ -174,3 +174,15 @@ def test_corpus_size():
                     kinds[k] += 1
     assert len(CASES) >= 300
     assert min(kinds.values()) >= 50, kinds
+
+
+def test_planar_mu_zero_is_fast_and_small(tmp_path, capsys):
+    """mu = 0 used to bisect configuration 5 to the depth limit (4000 states, 20 s, 10 MB)."""
+    t0 = time.perf_counter()
+    out = tmp_path / "out"
+    assert main(["plan", str(CORPUS / "specs" / "ok_planar_mu_0.yaml"), "--out", str(out),
+                 "--quiet", "--no-figures"]) == 0
+    assert time.perf_counter() - t0 < 10
+    rep = yaml.load((out / "report.yaml").read_text(encoding="utf-8"), Loader=yaml.CSafeLoader)
+    assert rep["candidate_paths"][0]["states"] < 700
+    assert (out / "report.yaml").stat().st_size < 1_300_000
