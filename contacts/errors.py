@@ -64,7 +64,10 @@ def short(value: object, limit: int = SHOWN) -> str:
                 if not walk(x, depth + 1):
                     return False
             return put(c)
-        return put(f"<{type(v).__name__}>")
+        if hasattr(v, "shape") and hasattr(v, "tolist"):  # numpy array or scalar
+            size = getattr(v, "size", 1)
+            return walk(v.tolist(), depth + 1) if size <= 64 else put(f"<array {tuple(v.shape)}>")
+        return put(repr(v)[: limit + 1])  # paths, sets, ...: their repr is short
 
     complete = walk(value, 0)
     text = "".join(out)

@@ -183,6 +183,7 @@ def test_planar_mu_zero_is_fast_and_small(tmp_path, capsys):
     assert main(["plan", str(CORPUS / "specs" / "ok_planar_mu_0.yaml"), "--out", str(out),
                  "--quiet", "--no-figures"]) == 0
     assert time.perf_counter() - t0 < 10
-    rep = yaml.load((out / "report.yaml").read_text(encoding="utf-8"), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    rep = yaml.load((out / "report.yaml").read_text(encoding="utf-8"), Loader=loader)
     assert rep["candidate_paths"][0]["states"] < 700
     assert (out / "report.yaml").stat().st_size < 1_300_000
