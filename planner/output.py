@@ -127,6 +127,9 @@ def out_path(out_dir: str | Path, option: str = "--out") -> Path:
     out = Path(os.path.abspath(text))
     if out.parent == out:
         raise InputError(option, text, "must not be a filesystem root")
+    if out.is_symlink():
+        raise InputError(option, text, "is a symbolic link: give the folder it points to (an "
+                         "output folder is replaced whole)")
     if out.exists() and not out.is_dir():
         raise InputError(option, text, "exists and is not a directory")
     return out
@@ -266,6 +269,8 @@ def _default_dir_mode() -> int:
 
 @contextmanager
 def _staging(out_dir: str | Path, option: str, copy_existing: bool) -> Iterator[Path]:
+    if copy_existing:  # an existing report folder, possibly reached through a link
+        out_dir = os.path.realpath(out_dir)
     out = out_path(out_dir, option)
     parent = out.parent
     try:

@@ -108,6 +108,18 @@ def _prepare(argv: list[str], tmp: Path, src: Path) -> tuple[list[str], dict]:
                 (p / n).write_text("from an earlier, different run\n")
             ctx["out"] = p
             a = str(p)
+        elif a == "{symlink}":
+            target = tmp / "target"
+            target.mkdir()
+            (target / "report.yaml").write_text("kept\n")
+            (tmp / "link").symlink_to(target)
+            ctx["watch"].append(target)
+            a = str(tmp / "link")
+        elif a == "{report_link}":
+            shutil.copytree(src / "planar", tmp / "rep")
+            (tmp / "link").symlink_to(tmp / "rep")
+            ctx["report"] = tmp / "rep"
+            a = str(tmp / "link")
         elif a == "{out_empty}":
             p = tmp / "empty"
             p.mkdir()

@@ -3274,6 +3274,14 @@
   - /proc/chamferless-out
   - --quiet
   field: --out
+- id: plan_out_symlink
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - --out
+  - '{symlink}'
+  - --quiet
+  field: --out
 - id: plan_out_root
   argv:
   - plan
@@ -3416,7 +3424,7 @@
   files:
   - report.yaml
   - report.md
-- id: plan_weight_19
+- id: plan_weight_20
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3426,7 +3434,7 @@
   - step=nan
   - --quiet
   field: --weight
-- id: plan_weight_20
+- id: plan_weight_21
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3436,7 +3444,7 @@
   - step=inf
   - --quiet
   field: --weight
-- id: plan_weight_21
+- id: plan_weight_22
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3446,7 +3454,7 @@
   - step=1e308
   - --quiet
   field: --weight
-- id: plan_weight_22
+- id: plan_weight_23
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3456,7 +3464,7 @@
   - step=-1
   - --quiet
   field: --weight
-- id: plan_weight_23
+- id: plan_weight_24
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3466,7 +3474,7 @@
   - foo=1
   - --quiet
   field: --weight
-- id: plan_weight_24
+- id: plan_weight_25
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3476,7 +3484,7 @@
   - step
   - --quiet
   field: --weight
-- id: plan_weight_25
+- id: plan_weight_26
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3486,7 +3494,7 @@
   - step=abc
   - --quiet
   field: --weight
-- id: plan_weight_26
+- id: plan_weight_27
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3496,7 +3504,7 @@
   - step=99999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999
   - --quiet
   field: --weight
-- id: plan_weight_27
+- id: plan_weight_28
   argv:
   - plan
   - '{spec:spatial_ok}'
@@ -3515,7 +3523,7 @@
   - --formulation
   - magic
   field: argparse
-- id: study_29
+- id: study_30
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3525,7 +3533,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_30
+- id: study_31
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3535,7 +3543,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_31
+- id: study_32
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3545,7 +3553,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_32
+- id: study_33
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3555,7 +3563,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_33
+- id: study_34
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3565,7 +3573,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_34
+- id: study_35
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3575,7 +3583,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_35
+- id: study_36
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3585,7 +3593,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_36
+- id: study_37
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3595,7 +3603,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_37
+- id: study_38
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3605,7 +3613,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_38
+- id: study_39
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3615,7 +3623,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_39
+- id: study_40
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3625,7 +3633,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_40
+- id: study_41
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3635,7 +3643,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_41
+- id: study_42
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3645,7 +3653,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_42
+- id: study_43
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3655,7 +3663,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_43
+- id: study_44
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3665,7 +3673,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_44
+- id: study_45
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3675,7 +3683,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_45
+- id: study_46
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3740,21 +3748,13 @@
   expect: 0
   files:
   - study.yaml
-- id: state_51
-  argv:
-  - state
-  - --thesis-case
-  - '1'
-  - --alpha
-  - nan
-  field: argparse
 - id: state_52
   argv:
   - state
   - --thesis-case
   - '1'
   - --alpha
-  - inf
+  - nan
   field: argparse
 - id: state_53
   argv:
@@ -3762,7 +3762,7 @@
   - --thesis-case
   - '1'
   - --alpha
-  - 1e308
+  - inf
   field: argparse
 - id: state_54
   argv:
@@ -3770,15 +3770,15 @@
   - --thesis-case
   - '1'
   - --alpha
-  - abc
+  - 1e308
   field: argparse
 - id: state_55
   argv:
   - state
   - --thesis-case
   - '1'
-  - --beta
-  - nan
+  - --alpha
+  - abc
   field: argparse
 - id: state_56
   argv:
@@ -3786,7 +3786,7 @@
   - --thesis-case
   - '1'
   - --beta
-  - -inf
+  - nan
   field: argparse
 - id: state_57
   argv:
@@ -3794,15 +3794,23 @@
   - --thesis-case
   - '1'
   - --beta
-  - '4'
+  - -inf
   field: argparse
 - id: state_58
+  argv:
+  - state
+  - --thesis-case
+  - '1'
+  - --beta
+  - '4'
+  field: argparse
+- id: state_59
   argv:
   - state
   - --config
   - garbage
   field: --config
-- id: state_59
+- id: state_60
   argv:
   - state
   - --config
@@ -3810,7 +3818,7 @@
   - --params
   - a=nan
   field: --params.a
-- id: state_60
+- id: state_61
   argv:
   - state
   - --thesis-case
@@ -3818,7 +3826,7 @@
   - --rates
   - ap=1e308
   field: --rates.ap
-- id: state_61
+- id: state_62
   argv:
   - state
   - --thesis-case
@@ -3826,7 +3834,7 @@
   - --rates
   - ap
   field: --rates
-- id: state_62
+- id: state_63
   argv:
   - state
   - --thesis-case
@@ -3834,7 +3842,7 @@
   - --phi
   - 9=0.1
   field: --phi
-- id: state_63
+- id: state_64
   argv:
   - state
   - --thesis-case
@@ -3842,7 +3850,7 @@
   - --phi
   - 1=nan
   field: --phi.1
-- id: state_64
+- id: state_65
   argv:
   - state
   - --thesis-case
@@ -3850,7 +3858,7 @@
   - --angles
   - tx=inf
   field: --angles.tx
-- id: state_65
+- id: state_66
   argv:
   - state
   - --thesis-case
@@ -3858,31 +3866,31 @@
   - --angles
   - qq=1
   field: --angles
-- id: state_66
+- id: state_67
   argv:
   - state
   field: --config
-- id: state_67
+- id: state_68
   argv:
   - state
   - '{spec:planar_ok}'
   - --thesis-case
   - '1'
   field: spec
-- id: state_68
+- id: state_69
   argv:
   - state
   - '{spec:dup_top_mu}'
   - --thesis-case
   - '1'
   field: mu
-- id: state_69
+- id: state_70
   argv:
   - state
   - --thesis-case
   - '9'
   field: argparse
-- id: state_70
+- id: state_71
   argv:
   - state
   - --thesis-case
@@ -3890,7 +3898,7 @@
   - --format
   - xml
   field: argparse
-- id: state_71
+- id: state_72
   argv:
   - state
   - --thesis-case
@@ -3898,19 +3906,19 @@
   - --plot
   - ''
   field: --plot
-- id: state_72
+- id: state_73
   argv:
   - state
   - --config
   - SE--:TEy0,BEy-:TExl
   field: null
-- id: state_ok_73
+- id: state_ok_74
   argv:
   - state
   - --thesis-case
   - '1'
   expect: 0
-- id: state_ok_74
+- id: state_ok_75
   argv:
   - state
   - --thesis-case
@@ -3918,7 +3926,7 @@
   - --format
   - json
   expect: 0
-- id: state_ok_75
+- id: state_ok_76
   argv:
   - state
   - --thesis-case
@@ -3926,13 +3934,13 @@
   - --format
   - yaml
   expect: 0
-- id: state_ok_76
+- id: state_ok_77
   argv:
   - state
   - --thesis-case
   - '4'
   expect: 0
-- id: state_ok_77
+- id: state_ok_78
   argv:
   - state
   - --thesis-case
@@ -3942,7 +3950,7 @@
   - --beta
   - '-0.2'
   expect: 0
-- id: state_ok_78
+- id: state_ok_79
   argv:
   - state
   - --thesis-case
@@ -3953,7 +3961,7 @@
   files:
   - breaking_contact.png
   - sliding_surfaces.png
-- id: state_ok_79
+- id: state_ok_80
   argv:
   - state
   - '{spec:spatial_ok}'
@@ -3962,13 +3970,13 @@
   - --format
   - json
   expect: 0
-- id: enumerate_ok_80
+- id: enumerate_ok_81
   argv:
   - enumerate
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_81
+- id: enumerate_ok_82
   argv:
   - enumerate
   - --dim
@@ -3976,7 +3984,7 @@
   - --format
   - json
   expect: 0or2
-- id: enumerate_ok_82
+- id: enumerate_ok_83
   argv:
   - enumerate
   - --dim
@@ -3984,7 +3992,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_83
+- id: enumerate_ok_84
   argv:
   - enumerate
   - --dim
@@ -3992,19 +4000,19 @@
   - --format
   - yaml
   expect: 0or2
-- id: enumerate_ok_84
+- id: enumerate_ok_85
   argv:
   - enumerate
   - --group-by
   - type
   expect: 0or2
-- id: enumerate_ok_85
+- id: enumerate_ok_86
   argv:
   - enumerate
   - --group-by
   - dof
   expect: 0or2
-- id: enumerate_ok_86
+- id: enumerate_ok_87
   argv:
   - enumerate
   - --group-by
@@ -4012,7 +4020,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_87
+- id: enumerate_ok_88
   argv:
   - enumerate
   - --group-by
@@ -4020,91 +4028,91 @@
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_88
+- id: enumerate_ok_89
   argv:
   - enumerate
   - --rules
   - literal
   expect: 0or2
-- id: enumerate_ok_89
+- id: enumerate_ok_90
   argv:
   - enumerate
   - --max-contacts
   - '2'
   expect: 0or2
-- id: enumerate_ok_90
+- id: enumerate_ok_91
   argv:
   - enumerate
   - --columns
   - all
   expect: 0or2
-- id: enumerate_ok_91
+- id: enumerate_ok_92
   argv:
   - enumerate
   - --shape
   - square
   expect: 0or2
-- id: enumerate_ok_92
+- id: enumerate_ok_93
   argv:
   - enumerate
   - --kinds
   - edge-edge
   expect: 0or2
-- id: enumerate_bad_93
+- id: enumerate_bad_94
   argv:
   - enumerate
   - --dim
   - '4'
   expect: 2
-- id: enumerate_bad_94
+- id: enumerate_bad_95
   argv:
   - enumerate
   - --format
   - xml
   expect: 2
-- id: enumerate_bad_95
+- id: enumerate_bad_96
   argv:
   - enumerate
   - --rules
   - magic
   expect: 2
-- id: enumerate_bad_96
+- id: enumerate_bad_97
   argv:
   - enumerate
   - --max-contacts
   - '-1'
   expect: 2
-- id: enumerate_bad_97
+- id: enumerate_bad_98
   argv:
   - enumerate
   - --max-contacts
   - '99999999999999999999999'
   expect: 2
-- id: enumerate_bad_98
+- id: enumerate_bad_99
   argv:
   - enumerate
   - --max-contacts
   - nan
   expect: 2
-- id: enumerate_bad_99
+- id: enumerate_bad_100
   argv:
   - enumerate
   - --kinds
   - teleport
   expect: 2
-- id: enumerate_bad_100
+- id: enumerate_bad_101
   argv:
   - enumerate
   - --columns
   - bad
   expect: 2
-- id: enumerate_bad_101
+- id: enumerate_bad_102
   argv:
   - enumerate
   - --shape
   - circle
   expect: 2
-- id: enumerate_bad_102
+- id: enumerate_bad_103
   argv:
   - enumerate
   - --dim
@@ -4112,7 +4120,7 @@
   - --columns
   - all
   expect: 2
-- id: enumerate_bad_103
+- id: enumerate_bad_104
   argv:
   - enumerate
   - --group-by
@@ -4373,6 +4381,13 @@
   expect: 0
   report_files:
   - certification.yaml
+- id: check_ok_via_symlink
+  argv:
+  - check
+  - '{report_link}'
+  - --samples
+  - '10'
+  expect: 0
 - id: check_ok_spatial
   argv:
   - check
@@ -4429,6 +4444,24 @@
   - simulation.yaml
   - simulation.md
   - depth_vs_time.png
+- id: simulate_ok_workers
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --trials
+  - '2'
+  - --seed
+  - '3'
+  - --workers
+  - '2'
+  - --quiet
+  expect: 0
+  report_files:
+  - simulation.yaml
+- id: version
+  argv:
+  - --version
+  expect: 0
 - id: no_command
   argv: []
   field: argparse
@@ -4436,3 +4469,33 @@
   argv:
   - teleport
   field: argparse
+- id: help_plan
+  argv:
+  - plan
+  - --help
+  expect: 0
+- id: help_study
+  argv:
+  - study
+  - --help
+  expect: 0
+- id: help_state
+  argv:
+  - state
+  - --help
+  expect: 0
+- id: help_enumerate
+  argv:
+  - enumerate
+  - --help
+  expect: 0
+- id: help_check
+  argv:
+  - check
+  - --help
+  expect: 0
+- id: help_simulate
+  argv:
+  - simulate
+  - --help
+  expect: 0

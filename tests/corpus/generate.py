@@ -242,6 +242,8 @@ def cli_cases() -> list[dict]:
          "field": "--out"},
         {"id": "plan_out_readonly", "argv": plan + [P, "--out", "/proc/chamferless-out", "--quiet"],
          "field": "--out"},
+        {"id": "plan_out_symlink", "argv": plan + [P, "--out", "{symlink}", "--quiet"],
+         "field": "--out"},
         {"id": "plan_out_root", "argv": plan + [P, "--out", "/", "--quiet"], "field": "--out"},
         {"id": "plan_no_spec", "argv": plan + ["--out", "{out}"], "field": "spec"},
         {"id": "plan_missing_spec", "argv": plan + ["/nonexistent.yaml", "--out", "{out}"],
@@ -367,6 +369,8 @@ def cli_cases() -> list[dict]:
          "field": "argparse"},
         {"id": "check_ok_planar", "argv": ["check", "{planar_report}", "--samples", "10"], "expect": 0,
          "report_files": ["certification.yaml"]},
+        {"id": "check_ok_via_symlink", "argv": ["check", "{report_link}", "--samples", "10"],
+         "expect": 0},
         {"id": "check_ok_spatial", "argv": ["check", "{spatial_report}", "--samples", "10"],
          "expect": 0, "report_files": ["certification.yaml"]},
         {"id": "simulate_trials_zero", "argv": ["simulate", "{planar_report}", "--trials", "0"],
@@ -382,9 +386,15 @@ def cli_cases() -> list[dict]:
         {"id": "simulate_ok_planar", "argv": ["simulate", "{planar_report}", "--trials", "1",
                                               "--quiet"], "expect": 0,
          "report_files": ["simulation.yaml", "simulation.md", "depth_vs_time.png"]},
+        {"id": "simulate_ok_workers", "argv": ["simulate", "{planar_report}", "--trials", "2",
+                                               "--seed", "3", "--workers", "2", "--quiet"],
+         "expect": 0, "report_files": ["simulation.yaml"]},
+        {"id": "version", "argv": ["--version"], "expect": 0},
         {"id": "no_command", "argv": [], "field": "argparse"},
         {"id": "bad_command", "argv": ["teleport"], "field": "argparse"},
     ]
+    for cmd in ("plan", "study", "state", "enumerate", "check", "simulate"):
+        cases.append({"id": f"help_{cmd}", "argv": [cmd, "--help"], "expect": 0})
     return cases
 
 
