@@ -200,7 +200,7 @@ def _clearance_rule(inner: float, outer: float, units: str, field: str, value, p
     the corner-crossing tilt arccos(d/D) is lost in rounding, and after the 12 digits a report
     echoes (so that the report's own spec still has D > d)."""
     to = TO_METRE[units]
-    if not (outer - inner) >= MIN_RELATIVE_CLEARANCE * inner:
+    if not (outer - inner) >= MIN_RELATIVE_CLEARANCE * inner * (1 - 1e-9):  # 1e-9: rounding
         raise SpecError(field, value, f"clearance must be at least {MIN_RELATIVE_CLEARANCE:g} x "
                         f"{peg_field} (here {(outer - inner) / inner:.3g} x)")
     if not _r(outer / to) > _r(inner / to):
