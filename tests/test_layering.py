@@ -4,7 +4,8 @@ Every module's imports are read with :mod:`ast`, including those inside
 functions (a lazy import is still a dependency).  ``from pkg import name``
 counts as an import of ``pkg.name`` when that is a module, else of ``pkg``.
 The implicit import of a parent package's ``__init__`` is not counted: it is
-how Python loads any submodule, not a dependency one module chose.
+how Python loads any submodule, not a dependency one module chose; nor are
+imports under ``if TYPE_CHECKING:``, which never run.
 """
 
 from __future__ import annotations
@@ -40,7 +41,13 @@ def _imports(mod: str, path: Path, modules: dict[str, Path]) -> set[str]:
     is_pkg = path.name == "__init__.py"
     here = mod if is_pkg else mod.rpartition(".")[0]
     found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    tree = ast.parse(path.read_text(), str(path))
+    typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
+                   and getattr(block.test, "id", None) == "TYPE_CHECKING"
+                   for stmt in block.body for n in ast.walk(stmt)}
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue  # annotations only: never executed, not a dependency
         if isinstance(node, ast.Import):
             for a in node.names:
                 found.add(a.name)

@@ -153,8 +153,12 @@ def test_formulations_agree_where_both_certain(data):
     beta = math.atan2(W[1], W[0])
     try:
         a = thesis_point(state, alpha, beta, W[3:])
+        reg = thesis_regions(state, alpha, beta, dict(zip(("Mx", "My", "Mz"), W[3:], strict=True)))
     except MechanicsError:  # delta drops out of a row: (a) claims nothing
         assume(False)
+    # a row whose delta coefficient h is nearly zero amplifies rounding in delta by 1/h;
+    # the 1e-9 consistency tolerance of (a) then measures conditioning, not the formulation
+    assume(min(abs(s.h) for s in reg.surfaces) > 1e-6)
     b = lp_check(state, W)
     # (a) sees one common delta; (b) finds the same sliding solution iff delta >= 0
     assert a["consistent"]

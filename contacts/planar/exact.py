@@ -88,8 +88,9 @@ def admittance_from_spec(spec: PlanarSpec, length: float | None = None) -> Admit
         raise InputError("controller", raw, "must be a mapping")
     allowed = ("rotational_damping_length", "compliance_centre")
     for k in raw:
-        if k not in allowed:
-            raise InputError(f"controller.{k}", raw[k], f"unknown key (allowed: {', '.join(allowed)})")
+        if k not in (*allowed, "rotational_damping_length_range"):  # the range: ExactOptions
+            raise InputError(f"controller.{k}", raw[k], f"unknown key (allowed: {', '.join(allowed)}, "
+                             "rotational_damping_length_range)")
     vals = {}
     for k in allowed:
         if k in raw:

@@ -33,11 +33,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from contacts.errors import InputError, MechanicsError
-from contacts.spec import SpatialSpec
+
+if TYPE_CHECKING:  # annotations only: the spec module itself uses kinematics (plausibility)
+    from contacts.spec import SpatialSpec
 
 ANGLE_NAMES = ("tx", "ty", "tz")
 R0_NAMES = ("Rx", "Ry", "Rz")

@@ -8,7 +8,8 @@ from pathlib import Path
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_spec
-from planner.output import dump_yaml, staged_output
+from planner.cli.options import weights
+from planner.output import dump_yaml, out_path, staged_output
 
 
 def register(sub) -> None:
@@ -53,9 +54,8 @@ def run(args) -> int:
         from planner.feasibility.refine import load_refinement
 
         spec, refinement = load_refinement(args.refine_from, spec)
+    out_path(args.out)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "exists and is not a directory")
     if spec.kind == "planar":
         if getattr(args, "weight", None):
             raise InputError("--weight", args.weight, "applies to spatial specs only")
@@ -74,6 +74,10 @@ def run(args) -> int:
         return _plan_planar(spec, out, args, refinement)
     if getattr(args, "formulation", None) == "exact":
         raise InputError("--formulation", "exact", "spatial specs take thesis or lp")
+    if getattr(args, "weight", None):
+        from planner.spatial.heuristics import DEFAULT_WEIGHTS
+
+        weights(args.weight, tuple(DEFAULT_WEIGHTS))  # refused here, before any planning
     from planner.spatial.plan import run as run_spatial
 
     rc = run_spatial(spec, out, args)

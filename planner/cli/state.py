@@ -14,6 +14,9 @@ from contacts.spatial.contact_frames import contact_frames, motion
 from contacts.spatial.kinematics import ANGLE_NAMES, build_configuration, solve_pose
 from contacts.spatial.statics import statics_state, thesis_point, thesis_regions
 from contacts.spec import SpatialSpec, load_spec
+from planner.cli.options import finite_float, number
+
+MAX_STATE_VALUE = 1e3  # |angle| in rad or |length| in spec units of a state given on the line
 
 
 def register(subparsers) -> None:
@@ -29,8 +32,10 @@ def register(subparsers) -> None:
                    help="independent unknowns (angles rad, lengths in spec units)")
     p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
     p.add_argument("--phi", nargs="+", metavar="K=RAD", help="edge-corner angle of contact K")
-    p.add_argument("--alpha", type=float, default=0.0)
-    p.add_argument("--beta", type=float, default=0.0)
+    p.add_argument("--alpha", type=finite_float(-math.pi, math.pi), default=0.0,
+                   help="force direction angle alpha (rad, in [-pi, pi])")
+    p.add_argument("--beta", type=finite_float(-math.pi, math.pi), default=0.0,
+                   help="force direction angle beta (rad, in [-pi, pi])")
     p.add_argument("--format", choices=("text", "yaml", "json"), default="text")
     p.add_argument("--plot", metavar="DIR")
     p.set_defaults(func=run)
@@ -42,12 +47,7 @@ def _pairs(items, field) -> dict[str, float]:
         if "=" not in it:
             raise InputError(field, it, "must be NAME=VALUE")
         k, v = it.split("=", 1)
-        try:
-            out[k] = float(v)
-        except ValueError:
-            raise InputError(f"{field}.{k}", v, "must be a number") from None
-        if not math.isfinite(out[k]):
-            raise InputError(f"{field}.{k}", v, "must be finite")
+        out[k] = number(v, f"{field}.{k}", -MAX_STATE_VALUE, MAX_STATE_VALUE)
     return out
 
 
@@ -155,7 +155,7 @@ def plot(state, out_dir) -> None:
     b = np.linspace(-1.57, 1.57, 200)
     al, be = np.meshgrid(b, b, indexing="ij")
     reg = thesis_regions(state, al, be)
-    with staged_output(out_dir) as stage:
+    with staged_output(out_dir, "--plot") as stage:
         fig, ax = plt.subplots()
         for i, lab in enumerate(state.labels):
             ax.contour(be, al, reg.forces[i], levels=[0.0], colors=f"C{i}")
@@ -174,9 +174,12 @@ def plot(state, out_dir) -> None:
 
 
 def run(args) -> int:
+    from planner.output import check_finite
+
     res = build(args)
     rep = res["report"]
-    if args.plot:
+    check_finite(rep, "state")
+    if args.plot is not None:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
         plot(res["state"], args.plot)

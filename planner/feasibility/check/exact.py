@@ -23,6 +23,7 @@ import numpy as np
 from contacts.planar.exact import Motion, admittance_from_spec, state_from_planar, state_margin, wrench_rows
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
+from planner.feasibility.check.common import yaml_number
 from planner.planar.steps import ExactOptions, _states_push
 
 
@@ -30,7 +31,7 @@ def _seg(name, cfg, n, ok, first, mins, wrench, spec):
     return {"configuration": cfg, "segment": name, "states_checked": n, "certified": ok,
             "first_failure": first,
             "wrench": {"alpha": wrench[0], "m_over_f": spec.to_display(wrench[1])},
-            "margins": {k: {"min": (float(v) if math.isfinite(v) else ".inf"), "at": None}
+            "margins": {k: {"min": yaml_number(v), "at": None}
                         for k, v in mins.items()} | {"delta": {"min": None, "at": None}}}
 
 
@@ -63,7 +64,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                     if tot[0] <= 0 and first is None:
                         first = {"state": es.name, "tilt": float(t),
                                  "failed": [k for k, v in vals.items() if v <= 0],
-                                 "margins": {k: float(v) for k, v in vals.items()}}
+                                 "margins": {k: yaml_number(v) for k, v in vals.items()}}
                 out.append(_seg(name, cfg, len(tilts), first is None, first, mins, w, spec))
             elif name == "2 turn":
                 lc = spec.D * math.sin(tc)
@@ -90,7 +91,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                     if tot[0] <= 0 and first is None:
                         first = {"state": es.name, "tilt": es.tilt,
                                  "failed": [kk for kk, v in vals.items() if v <= 0],
-                                 "margins": {kk: float(v) for kk, v in vals.items()}}
+                                 "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
                 out.append(_seg(name, "2/6'", len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"
     return {"verdict": verdict, "segments": out,
