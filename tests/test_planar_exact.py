@@ -153,6 +153,11 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["formulation"] == "exact" and rep["strategy"]["kind"] == "multi-step"
     assert rep["strategy"]["steps"][0]["switch_condition"]["tilt_below"] > 0
+    # one region figure per step, listed in report.yaml and embedded in report.md
+    figs = [f["file"] for f in rep["figures"]]
+    assert figs == [f"step{i + 1}_region.png" for i in range(len(rep["strategy"]["steps"]))]
+    md = (out / "report.md").read_text()
+    assert all((out / f).stat().st_size > 10_000 and f"]({f})" in md for f in figs)
     assert main(["check", str(out)]) == 0
     cert = yaml.safe_load((out / "certification.yaml").read_text())
     assert cert["verdict"] == "certified"

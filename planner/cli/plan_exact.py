@@ -31,8 +31,14 @@ def plan_planar_exact(spec, out: Path, args) -> int:
     if not args.quiet:
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
     plan = plan_exact(spec)
-    report = build_exact_report(plan, start_coverage(spec, plan.opts))
+    coverage = start_coverage(spec, plan.opts)
     with staged_output(out) as stage:
+        figures = []
+        if plan.steps and not getattr(args, "no_figures", False):
+            from planner.planar.exact_figures import all_figures
+
+            figures = all_figures(plan, stage)
+        report = build_exact_report(plan, coverage, figures)
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
         (stage / "report.md").write_text(build_exact_markdown(report), encoding="utf-8")
     st = report["strategy"]
@@ -48,7 +54,7 @@ def plan_planar_exact(spec, out: Path, args) -> int:
                      + (f" until tilt < {sw['tilt_below']:.4g} rad" if sw else ""))
     print(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
           + f" along {' -> '.join(report['chosen_path']['segments'])}")
-    print(f"report written to {out / 'report.md'} (and report.yaml)")
+    print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
     n = getattr(args, "verify", None)
     if n:
         return verify(out, spec, n, args)

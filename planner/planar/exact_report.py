@@ -21,7 +21,8 @@ def _r(x: float) -> float:
     return float(f"{x:.10g}")
 
 
-def build_exact_report(plan: ExactPlan, coverage: dict | None = None) -> dict:
+def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
+                       figures: list[dict] | None = None) -> dict:
     """The exact-formulation report; ``coverage`` is the ε-box start classification
     (:func:`planner.feasibility.sim.coverage.start_coverage`), when computed."""
     sp, o = plan.spec, plan.opts
@@ -92,6 +93,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None) -> dict:
             "sweep": "0.2x to 5x the spec's length, 17 geometric samples"}
     if coverage is not None:
         rep["start_coverage"] = coverage
+    if figures:
+        rep["figures"] = figures
     return rep
 
 
@@ -144,6 +147,12 @@ def build_exact_markdown(rep: dict) -> str:
                  f"{100 * cov['covered_fraction']:.1f} % of starts are in configuration 3, the "
                  f"plan's start; {100 * cov['uncovered_fraction']:.1f} % are elsewhere "
                  f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
+    figs = rep.get("figures") or []
+    if figs:
+        L.append("## Figures\n")
+        for f in figs:
+            L.append(f"![{f['caption']}]({f['file']})\n")
+            L.append(f"*{f['caption']}*\n")
     L.append("## Segments searched\n")
     L.append("| segment | configuration | motion | certifiable | admissible grid points |")
     L.append("|---|---|---|---|---|")

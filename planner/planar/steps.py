@@ -347,18 +347,33 @@ def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
     return float(low), float(high)
 
 
-def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
-    opts = ExactOptions.from_spec(spec)
-    adm = adm or admittance_from_spec(spec)
+def _grids(spec: PlanarSpec, opts: ExactOptions) -> tuple[Grid, dict[str, Grid]]:
+    """The (α, M/F) grid, and the segments evaluated on a finer one of their own."""
     grid = Grid.make(opts.m_limit, opts.n_alpha, opts.n_m, ALPHA_LIMIT)
-    W = grid.wrenches()
-    segs: dict[str, SegmentEval] = {}
-    lengths = opts.damping_lengths or (adm.length,)
-
     # The push's admissible M/F band is narrow (its width grows with the depth, about
     # sin α times the depth of the flat contact): it gets its own fine grid.
     fine = Grid.make(min(opts.m_limit, spec.L + spec.D), 59, 481, ALPHA_LIMIT)
-    grids = {name: fine for name in FINE_GRID}
+    return grid, {name: fine for name in FINE_GRID}
+
+
+def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
+    """Step ``i``'s grid and its margin per unit load on it (shape ``grid.shape``):
+    the smallest exact-model margin over the step's segments; > 0 is certified."""
+    grid, grids = _grids(plan.spec, plan.opts)
+    names = plan.steps[i].segments
+    g = grids.get(names[0], grid)
+    margin = _per_load(np.minimum.reduce([plan.segments[s].margin for s in names]),
+                       g.wrenches()[:, 2], plan.spec.L + plan.spec.d)
+    return g, margin.reshape(g.shape)
+
+
+def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
+    opts = ExactOptions.from_spec(spec)
+    adm = adm or admittance_from_spec(spec)
+    grid, grids = _grids(spec, opts)
+    W = grid.wrenches()
+    segs: dict[str, SegmentEval] = {}
+    lengths = opts.damping_lengths or (adm.length,)
 
     def seg_eval(name, pre=None):
         Wn = grids[name].wrenches() if name in grids else W
