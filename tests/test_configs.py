@@ -48,3 +48,10 @@ def test_unknown_name_is_a_one_line_error(tmp_path, monkeypatch, capsys):
     assert "no-such-spec" in err and err.count("\n") == 1 and not (tmp_path / "o").exists()
     with pytest.raises(Exception, match="not a shipped spec"):
         shipped_path("no-such-spec")
+
+
+@pytest.mark.parametrize("name", sorted(n for n, p in shipped().items()
+                                        if "kind: planar" in p.read_text()))
+def test_every_shipped_planar_spec_plans_as_shipped(name, tmp_path):
+    rc = main(["plan", name, "--out", str(tmp_path / "o"), "--quiet", "--no-figures"])
+    assert rc in (0, 3) and (tmp_path / "o" / "report.md").stat().st_size > 500
