@@ -19,27 +19,27 @@ own pose (:func:`contacts.spatial.contact_frames.motion`).
 
 Three tests per sample, per unit force (F = 1), lengths in the spec's units:
 
-``contact``  every normal force is >= 0 in the damped sliding mode below
-             (margin: the smallest normal-force component);
+``contact``  no contact breaks in the damped Coulomb mode solved as a
+             complementarity problem (:mod:`contacts.spatial.coulomb`; margin:
+             the smallest normal-force total, or minus the largest separation
+             speed when a contact breaks toward free);
 ``no_hold``  the friction-cone LP (:func:`contacts.spatial.statics.lp_check`,
              formulation (b)(ii), edge-corner contacts as the Minkowski sum of
              their two edge cones) finds no holding forces: ``hold == "no"``
              (margin: the LP's least L1 residual with the circumscribed cones;
              0 means the contacts can hold the wrench, "uncertain" fails too);
-``sliding``  the intended sliding mode is consistent: with every friction
-             force on its cone edge along the intended unit velocity ``u_i``
-             of the hole relative to the peg, the damped quasi-static balance
-             ``W + sum_i (sum_k g_ik n_ik + mu g_i u_i) = C V`` (``V`` the peg's
-             twist at the force point; every constrained normal velocity
-             ``n_ik . (v + w x p_i) = 0``; ``g_i = sum_k g_ik``) has the peg
-             sliding the intended way at every contact: ``u_i . (-(v + w x p_i))
-             > 0`` (margin: the smallest such speed, length per unit damping).
-             ``C = diag(1, 1, 1, l^2, l^2, l^2)`` with ``l = L + max(l, w)``,
-             the metric the MuJoCo model damps with (:mod:`planner.feasibility.sim.model`).
-             An edge-corner contact has two normal components (the normals
-             ``n_a, n_b`` of its two edges, both perpendicular to the peg edge)
-             and two velocity constraints; its friction is ``mu (g_a + g_b)``,
-             the bound of the Minkowski-sum cone the hold LP uses.
+``sliding``  the same mode moves the peg along the strategy's unit velocity:
+             ``r . r_int > 0`` for the rates ``r`` of the independent parameters
+             that reproduce the mode's twist (margin: that speed).  The mode's
+             twist obeys ``C V = W + sum_i J_i^T f_i`` with
+             ``C = diag(1, 1, 1, l^2, l^2, l^2)``, ``l = L + max(l, w)``, the
+             metric the MuJoCo model damps with; every contact may stick, slide
+             or break, an edge-corner contact slides only along its peg edge
+             (the edge pivoting in the corner) with friction ``mu (g_a + g_b)``.
+             Before issue 11 the mode came from a fixed-point iteration of the
+             friction directions (:func:`damped_sliding`, still run and reported
+             as ``fixed_point_converged``), which flip-flops between the two
+             senses of an edge in a corner and gave false negatives.
 
 ``delta`` (the thesis's smallest per-row δ_j of formulation (a), eq. 3.66,
 at the report's ``phi`` cross-section) and ``mode_angle`` (largest angle,
@@ -167,21 +167,60 @@ def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int 
             "friction_directions": u.tolist(), "normal_totals": totals}
 
 
-def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray) -> dict:
-    """Margins of the three tests (and δ, mode angle) at one pose."""
+def lcp_sliding(pose, rates: dict, spec, wrench: np.ndarray, C: np.ndarray | None = None) -> dict:
+    """The damped Coulomb mode by complementarity (:func:`contacts.spatial.coulomb.pose_mode`):
+    every contact may stick, slide (an edge-corner contact along its peg edge: the edge
+    pivoting in the corner) or break toward free.  Returned in the same terms as
+    :func:`damped_sliding`: the resulting rates ``r`` of the independent parameters
+    (least squares of ``-T r = V``, exact when every contact is kept), the normal-force
+    totals, and the largest separation speed."""
+    from contacts.spatial.coulomb import pose_mode
+
+    ind = tuple(rates)
+    r_int = np.array([rates[n] for n in ind], float)
+    r_int /= np.linalg.norm(r_int)
+    C = damping_metric(spec) if C is None else C
+    mode = pose_mode(pose, np.asarray(wrench, float), C, spec.scale)
+    T, _vel = _rate_basis(pose, ind, spec)
+    V = mode.twist
+    r, *_ = np.linalg.lstsq(-T, V, rcond=None)
+    kept = all(c.state != "break" for c in mode.contacts)
+    sep = max(c.separation for c in mode.contacts)
+    nr = float(np.linalg.norm(r))
+    angle = math.pi if nr == 0 else math.acos(max(-1.0, min(1.0, float(r @ r_int) / nr)))
+    return {"kept": kept, "separation": sep, "normal_totals": mode.normal_totals,
+            "forces": [float(x) for c in mode.contacts for x in c.normal_forces],
+            "states": mode.states, "rates": dict(zip(ind, r.tolist(), strict=True)),
+            "speed": float(r @ r_int), "mode_angle": angle, "twist": V.tolist(),
+            "residual": mode.residual}
+
+
+def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
+                   C: np.ndarray | None = None) -> dict:
+    """Margins of the three tests (and δ, mode angle) at one pose.
+
+    ``contact`` and ``sliding`` come from the complementarity mode
+    (:func:`lcp_sliding`): contact = the smallest normal-force total when every
+    contact is kept, else minus the largest separation speed; sliding = ``r · r_int``
+    of the resulting rates.  The fixed-point solver :func:`damped_sliding` is run
+    beside it and reported (``fixed_point_converged``), not tested."""
     from contacts.spatial.statics import statics_state
 
     try:
-        mode = damped_sliding(pose, rates, spec, wrench)
-    except MechanicsError as exc:
+        mode = lcp_sliding(pose, rates, spec, wrench, C)
+    except (MechanicsError, ArithmeticError, np.linalg.LinAlgError) as exc:
         return _failed(str(exc))
-    if mode["singular"]:
-        contact = sliding = -math.inf
-        angle = None
+    if mode["kept"]:
+        contact = min(mode["normal_totals"])
     else:
-        contact = min(mode["forces"])
-        sliding = mode["speed"] if mode["converged"] else -math.inf
-        angle = mode["mode_angle"]
+        contact = -max(mode["separation"], 1e-12)
+    sliding = mode["speed"]
+    angle = mode["mode_angle"]
+    try:
+        fp = damped_sliding(pose, rates, spec, wrench)
+        fp_conv = bool(not fp["singular"] and fp["converged"])
+    except MechanicsError:
+        fp_conv = False
     corner = {i for i, c in enumerate(pose.config.contacts) if c.kind == "edge-corner"}
     ph = {i: min(max(phi.get(i, math.pi / 4), 0.0), math.pi / 2) for i in corner}
     try:
@@ -199,11 +238,9 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray) -> di
             delta = min(r["delta"] for r in tp["rows"].values())
     except (MechanicsError, InputError):
         delta = None
-    out = {"contact": float(contact), "no_hold": float(no_hold), "sliding": float(sliding),
-           "delta": delta, "mode_angle": angle, "hold": lp.hold}
-    if mode["singular"]:
-        out["error"] = f"damped sliding mode: {mode['why']}"
-    return out
+    return {"contact": float(contact), "no_hold": float(no_hold), "sliding": float(sliding),
+            "delta": delta, "mode_angle": angle, "hold": lp.hold,
+            "contact_states": mode["states"], "fixed_point_converged": fp_conv}
 
 
 def _alpha(w) -> float:

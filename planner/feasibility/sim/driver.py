@@ -67,8 +67,16 @@ class SwitchCondition:
 class WrenchStep:
     force: tuple[float, float, float]  # unit force direction, peg frame
     moment: tuple[float, float, float]  # M/F (m), peg frame
-    until: SwitchCondition | None = None
+    until: SwitchCondition | None = None  # or a feedback.PoseSwitch
     label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
+    rule: object | None = None  # a feedback.PoseRule: force/moment recomputed when the step begins
+
+    def resolved(self, R: np.ndarray) -> WrenchStep:
+        """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
+        if self.rule is None:
+            return self
+        f, m = self.rule.wrench(R)
+        return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,
@@ -256,6 +264,8 @@ class Driver:
         trigger = -PENETRATION_TRIGGER * g.clearance
         trace = Trace()
         k_step = 0
+        steps = list(steps)
+        steps[0] = steps[0].resolved(d.xmat[body].reshape(3, 3).copy())
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
         Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
         gear = m.actuator_gear[self.act]
@@ -308,9 +318,17 @@ class Driver:
                 break
             cond = steps[k_step].until
             if cond is not None and k_step + 1 < len(steps) and nrec % switch_every == 0:
-                cts = peg_contacts(m, d, g, body, self.peg_geom)
-                if cond.met(dep, {c.name for c in cts}):
+                # pose switches (feedback.PoseSwitch) read the sensed rotation, and the
+                # contacts only when they name some
+                if getattr(cond, "kind", "") == "pose":
+                    names = ({c.name for c in peg_contacts(m, d, g, body, self.peg_geom)}
+                             if cond.needs_contacts else set())
+                    ok = cond.met(dep, names, R)
+                else:
+                    ok = cond.met(dep, {c.name for c in peg_contacts(m, d, g, body, self.peg_geom)})
+                if ok:
                     k_step += 1
+                    steps[k_step] = steps[k_step].resolved(R)
                     Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
                     if not per_step:
                         gear[:] = np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
