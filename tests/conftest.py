@@ -7,9 +7,15 @@ from planner.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def plan_shipped(tmp_path_factory, config: str) -> Path:
-    """Plan ``configs/<config>`` (no figures, quiet) into a fresh folder and return it."""
+def plan_shipped(tmp_path_factory, config: str, *extra: str) -> Path:
+    """Plan ``configs/<config>`` (no figures, quiet) into a fresh folder and return it.
+
+    3-D specs are planned from the thesis's Case 1 start (``--start thesis``): the tests
+    using this fixture test the thesis pipeline; the planner's own start choice (the
+    default since issue 11) has its own tests (test_corner_plan.py)."""
     out = tmp_path_factory.mktemp("plan") / "p"
-    assert main(["plan", str(ROOT / "configs" / config), "--out", str(out),
-                 "--no-figures", "--quiet"]) == 0
+    args = ["plan", str(ROOT / "configs" / config), "--out", str(out), "--no-figures", "--quiet"]
+    if "3d" in config or "square" in config:
+        args += ["--start", "thesis"]
+    assert main(args + list(extra)) == 0
     return out

@@ -166,7 +166,8 @@ def test_cli_plans_square_peg(tmp_path):
     for seed in ("1", "2"):
         out = tmp_path / f"sq{seed}"
         r = subprocess.run([exe, "plan", str(ROOT / "configs" / "square-peg.yaml"), "--out",
-                            str(out), "--quiet", "--no-figures"], capture_output=True,
+                            str(out), "--quiet", "--no-figures", "--start", "thesis"],
+                           capture_output=True,
                            text=True, env={**os.environ, "PYTHONHASHSEED": seed})
         assert r.returncode == 0, r.stderr
         outs.append(out)

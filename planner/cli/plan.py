@@ -22,6 +22,13 @@ def register(sub) -> None:
                         "rejected for planar specs")
     p.add_argument("--formulation", choices=("thesis", "lp"),
                    help="3-D only: sliding model, the thesis's (default) or the stricter LP")
+    p.add_argument("--start", choices=("choose", "thesis"), default=None,
+                   help="3-D only: 'choose' (default without a start: section) searches the "
+                        "corner-first start families; 'thesis' plans from the thesis's Case 1")
+    p.add_argument("--verify", type=int, default=0, metavar="N",
+                   help="3-D only: simulate the chosen strategy N times (MuJoCo); refine it with "
+                        "the simulator if it fails; exit 3 if it still does not work")
+    p.add_argument("--workers", type=int, default=1, help="worker processes for --verify")
     p.add_argument("--refine-from", metavar="REPORT",
                    help="a simulated report: take its failed trials back as constraints")
     p.set_defaults(func=run)
@@ -54,9 +61,19 @@ def run(args) -> int:
             if getattr(args, opt, None):
                 raise InputError(f"--{opt}", getattr(args, opt), "applies to spatial specs only")
         return _plan_planar(spec, out, args, refinement)
+    if getattr(args, "verify", 0) and not 1 <= args.verify <= 10000:
+        raise InputError("--verify", args.verify, "must be an integer in 1..10000")
+    if getattr(args, "start", None) != "thesis" and "start" not in spec.extra:
+        from planner.cli.plan_corner import run_corner
+
+        return run_corner(spec, out, args)
     from planner.spatial.plan import run as run_spatial
 
     rc = run_spatial(spec, out, args)
+    if rc == 0 and getattr(args, "verify", 0):
+        from planner.cli.plan_corner import verify_thesis
+
+        rc = verify_thesis(out, args)
     if rc == 0 and refinement is not None:
         from planner.feasibility.refine import record_spatial
 

@@ -56,7 +56,9 @@ def run(args) -> int:
     for name, row in s.items():
         print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
               f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
-              f"{row['contact lost']} contact lost, {row['timeout']} timeout")
+              f"{row['contact lost']} contact lost, {row['timeout']} timeout; from the "
+              f"{row['starts_in_planned_configuration']} starts in the planned configuration: "
+              f"{row['inserted_from_planned_starts']} inserted")
     print(f"results written to {rep.path.parent} ({', '.join(files)})")
     return 0
 
@@ -78,13 +80,20 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         else spec.uncertainty / width
     strategies = ((PLANNER, tuple(rep.steps)),) + tuple((k, tuple(v)) for k, v in
                                                         baselines(spec.kind).items())
+    accepted = (rep.data.get("initial_condition") or {}).get("start_contacts_accepted")
     plan = TrialPlan(geom, settings, strategies, rep.start, rep.goal_depth, spec.uncertainty,
-                     eps_t, seed)
+                     eps_t, seed, start_configuration=",".join(accepted) if accepted else None)
     t0 = time.perf_counter()
     results = run_trials(plan, trials, workers, progress)
     wall = time.perf_counter() - t0
     names = [n for n, _ in strategies]
     summary = summarise(results, names)
+    planned = [r for r in results if r.get("start_in_plan", True)]
+    for n in names:
+        ins = sum(1 for r in planned if r["runs"][n]["outcome"] == "inserted")
+        summary[n]["starts_in_planned_configuration"] = len(planned)
+        summary[n]["inserted_from_planned_starts"] = ins
+        summary[n]["success_rate_from_planned_starts"] = ins / len(planned) if planned else 0.0
     failures = []
     if spec.kind == "planar":
         configs = [str(c) for c in rep.data.get("chosen_path", {}).get("configurations", [])]
@@ -129,11 +138,13 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     lines = [f"Seed {seed}, {trials} trials, each from the planner's initial state perturbed within "
              f"epsilon = {spec.to_display(spec.uncertainty):g} {spec.units} and "
              f"{eps_t:.4g} rad (the seed of trial i is [seed, i]).", "",
-             "| strategy | inserted | jammed | contact lost | timeout | success rate |",
-             "|---|---|---|---|---|---|"]
+             "| strategy | inserted | jammed | contact lost | timeout | success rate | inserted from "
+             "starts in the planned configuration |",
+             "|---|---|---|---|---|---|---|"]
     for n, row in summary.items():
         lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
-                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % |")
+                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % | "
+                     f"{row['inserted_from_planned_starts']}/{row['starts_in_planned_configuration']} |")
     lines += ["", f"Largest penetration (geometric check): "
               f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance.", ""]
     if failures:

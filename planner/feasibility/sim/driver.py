@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.feasibility.sim.geometry import depth, penetration
+from planner.feasibility.sim.honest import inside_opening
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
 
@@ -313,7 +314,7 @@ class Driver:
             if check_penetration and (nrec % penetration_every == 0 or (
                     d.ncon and d.contact.dist[:d.ncon].min() < trigger)):
                 max_pen = max(max_pen, penetration(g, p, R))
-            if dep >= goal_depth:
+            if dep >= goal_depth and inside_opening(g, p, R):
                 status = "inserted"
                 break
             cond = steps[k_step].until
@@ -335,7 +336,9 @@ class Driver:
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
-                has = d.ncon > 0  # the hole's geoms are all static: every contact is the peg's
+                # the hole's geoms are all static: every contact is the peg's; a peg free
+                # inside the opening has not lost the hole (honest.py)
+                has = d.ncon > 0 or inside_opening(g, p, R)
                 no_contact = 0 if has else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"

@@ -1,136 +1,28 @@
-"""Pose-feedback steps: switch conditions on the sensed pose and wrench rules.
+"""Pose-feedback steps as the simulation executes them.
 
-A strategy step may be a *rule* instead of a constant wrench: the wrench is
-computed from the pose sensed at the moment the step begins (the start, or
-the switch that ends the previous step) and is then held constant **in the
-peg frame** until the next switch, as a constant step is.  This is what a
-robot controller can implement with a wrist force/torque loop and the pose
-it reads from its joints at the switch: it evaluates the formulas of
-:meth:`PoseRule.describe` once and commands the result.
-
-Frames and signs (world = hole frame, z up out of the hole; SI units):
-
-* ``a = R[:, 2]``: the peg axis (up the peg) in the world;
-* sensed lean per component: ``lean_x = atan2(a_x, a_z)``,
-  ``lean_y = atan2(a_y, a_z)`` (rad; positive when the peg's top leans toward
-  +x / +y);  ``tilt = acos(a_z)``;
-* sensed yaw: ``yaw = atan2(R[1,0] - R[0,1], R[0,0] + R[1,1])`` (rad, the peg's
-  rotation about the vertical relative to the hole's axes, exact for an
-  upright peg);
-* depth: the depth below the rim of the peg's highest bottom corner (m).
-
-Rule (all per unit force; the force magnitude is the controller's):
-
-* force direction ``f = -cos(alpha) e_z + sin(alpha) h``, where ``h`` is the
-  unit horizontal lean direction ``(a_x, a_y)/|(a_x, a_y)|`` (toward the
-  hole corner the peg leans over: "pressed into the corner"), ``h = 0`` when
-  the peg is upright to 1e-9;
-* moment about the force point
-  ``M/F = m_right * unit(a x e_z) - k_yaw * yaw * a``: ``m_right`` (m) turns the
-  peg upright about the axis recomputed from the sensed lean, ``k_yaw``
-  (m/rad) turns it back toward zero yaw about its own axis.
-
-Both are rotated into the peg frame with the sensed ``R`` (``R^T f``,
-``R^T M``) and applied at the force point by :class:`~planner.feasibility.sim.driver.Driver`.
+The rules and switch conditions are the planner's (:mod:`planner.spatial.rules`):
+a step with a ``rule`` has its wrench computed from the pose sensed when the step
+begins (:meth:`planner.feasibility.sim.driver.WrenchStep.resolved`), a
+:class:`~planner.spatial.rules.PoseSwitch` ends a step on sensed lean, yaw,
+depth and contacts.  This module turns a report's written rule back into them.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from planner.spatial.rules import PoseRule, PoseSwitch, sensed
 
-import numpy as np
-
-UP = np.array([0.0, 0.0, 1.0])
+__all__ = ["PoseRule", "PoseSwitch", "sensed", "rule_from_report", "switch_from_report"]
 
 
-def sensed(R: np.ndarray) -> dict[str, float]:
-    """Lean components, tilt and yaw (rad) of a world rotation (peg axes = columns)."""
-    a = R[:, 2]
-    return {"lean_x": math.atan2(a[0], a[2]), "lean_y": math.atan2(a[1], a[2]),
-            "tilt": math.acos(max(-1.0, min(1.0, a[2]))),
-            "yaw": math.atan2(R[1, 0] - R[0, 1], R[0, 0] + R[1, 1])}
+def rule_from_report(raw: dict, scale: float) -> PoseRule:
+    """A report's ``rule`` ({alpha, m_right, k_yaw} in the spec's length unit)."""
+    return PoseRule(float(raw["alpha"]), float(raw["m_right"]) * scale,
+                    float(raw.get("k_yaw", 0.0)) * scale)
 
 
-@dataclass(frozen=True)
-class PoseSwitch:
-    """A step ends when every given bound holds.
-
-    ``lean_below``: both lean components' magnitudes below it (rad);
-    ``any_lean_below``: at least one lean component's magnitude below it (rad) --
-    the first component to come upright ends the step, so that the next step is
-    re-aimed at the other before it over-rotates;
-    ``depth``: the depth (m) reached;
-    ``yaw_below``: |yaw| below it (rad);
-    ``contacts``: all the named simulated contacts present.
-    """
-
-    lean_below: float | None = None
-    any_lean_below: float | None = None
-    depth: float | None = None
-    yaw_below: float | None = None
-    contacts: tuple[str, ...] = ()
-    kind: str = "pose"
-
-    def met(self, d_now: float, names: set[str], R: np.ndarray | None = None) -> bool:
-        if self.depth is not None and d_now < self.depth:
-            return False
-        if self.contacts and not set(self.contacts) <= names:
-            return False
-        if R is not None and (self.lean_below is not None or self.any_lean_below is not None
-                              or self.yaw_below is not None):
-            s = sensed(R)
-            lx, ly = abs(s["lean_x"]), abs(s["lean_y"])
-            if self.lean_below is not None and max(lx, ly) >= self.lean_below:
-                return False
-            if self.any_lean_below is not None and min(lx, ly) >= self.any_lean_below:
-                return False
-            if self.yaw_below is not None and abs(s["yaw"]) >= self.yaw_below:
-                return False
-        return True
-
-    @property
-    def needs_contacts(self) -> bool:
-        return bool(self.contacts)
-
-    def describe(self) -> dict:
-        out = {k: getattr(self, k) for k in ("lean_below", "any_lean_below", "depth", "yaw_below")
-               if getattr(self, k) is not None}
-        if self.contacts:
-            out["contacts"] = list(self.contacts)
-        return out
-
-
-@dataclass(frozen=True)
-class PoseRule:
-    """A wrench computed from the sensed pose (module docstring): ``alpha`` (rad) of the
-    force from straight down toward the lean direction, ``m_right`` (m) the upright-turning
-    M/F, ``k_yaw`` (m/rad) the yaw-correcting M/F per radian of yaw."""
-
-    alpha: float
-    m_right: float
-    k_yaw: float = 0.0
-
-    def wrench(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(force direction, M/F) in the peg frame for the sensed rotation ``R``."""
-        a = R[:, 2]
-        hz = np.array([a[0], a[1], 0.0])
-        nh = float(np.linalg.norm(hz))
-        h = hz / nh if nh > 1e-9 else np.zeros(3)
-        f = -math.cos(self.alpha) * UP + math.sin(self.alpha) * h
-        f /= np.linalg.norm(f)
-        axis = np.cross(a, UP)
-        na = float(np.linalg.norm(axis))
-        m = self.m_right * axis / na if na > 1e-9 else np.zeros(3)
-        m = m - self.k_yaw * sensed(R)["yaw"] * a
-        return R.T @ f, R.T @ m
-
-    def describe(self, length_unit: str = "m", scale: float = 1.0) -> dict:
-        """The rule as a controller implements it (lengths in ``length_unit``: metres / scale)."""
-        return {"alpha": self.alpha, "m_right": self.m_right / scale,
-                "k_yaw": self.k_yaw / scale, "units": length_unit,
-                "force": "f = -cos(alpha) e_z + sin(alpha) h, h = unit((a_x, a_y, 0)) of the "
-                         "sensed peg axis a (0 when upright)",
-                "moment": "M/F = m_right unit(a x e_z) - k_yaw yaw a, about the force point",
-                "frame": "computed in the hole (world) frame from the pose sensed when the step "
-                         "begins, then held constant in the peg (tool) frame"}
+def switch_from_report(raw: dict, scale: float) -> PoseSwitch:
+    """A report's pose ``switch_condition`` (angles rad, depth in the spec's unit)."""
+    return PoseSwitch(lean_below=raw.get("lean_below"), any_lean_below=raw.get("any_lean_below"),
+                      depth=None if raw.get("depth") is None else float(raw["depth"]) * scale,
+                      yaw_below=raw.get("yaw_below"),
+                      contacts=tuple(str(c) for c in raw.get("contacts", ()) or ()))

@@ -86,6 +86,14 @@ def load_report(arg: str) -> PlanReport:
         w = st.get("wrench") if isinstance(st, dict) else None
         where = f"strategy.steps[{i}].wrench"
         until = _switch(st.get("switch_condition"), spec, f"strategy.steps[{i}].switch_condition")
+        if kind == "spatial" and isinstance(st, dict) and isinstance(st.get("rule"), dict):
+            from planner.feasibility.sim.feedback import rule_from_report
+
+            for k in ("alpha", "m_right"):
+                _num(st["rule"], k, f"strategy.steps[{i}].rule")
+            steps.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(st["rule"]),
+                                    rule=rule_from_report(st["rule"], spec.scale)))
+            continue
         if kind == "planar":
             steps.append(WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
                                            until, dict(w)))
@@ -111,6 +119,8 @@ def load_report(arg: str) -> PlanReport:
         opts = data.get("options", {}) or {}
         goal = (float(opts["goal_depth"]) * spec.scale if isinstance(opts.get("goal_depth"), (int, float))
                 else spec.w)
+        # honest 3-D goal: at least half the peg's smaller width (honest.py)
+        goal = max(goal, min(spec.l, spec.w) / 2)
     return PlanReport(path, data, spec, kind, steps, start, goal, info)
 
 
@@ -122,6 +132,13 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
             return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
         if "contacts" in raw and isinstance(raw["contacts"], list):
             return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]))
+        if any(k in raw for k in ("lean_below", "any_lean_below", "yaw_below")):
+            from planner.feasibility.sim.feedback import switch_from_report
+
+            for k in ("lean_below", "any_lean_below", "yaw_below"):
+                if k in raw:
+                    _num(raw, k, where)
+            return switch_from_report(raw, spec.scale)
     raise InputError(where, raw, "must be null, {depth: D} or {contacts: [names]}")
 
 

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.feasibility.sim.driver import Driver, WrenchStep
+from planner.feasibility.sim.driver import Driver, WrenchStep, peg_contacts
+from planner.feasibility.sim.honest import start_matches
 from planner.feasibility.sim.geometry import lift_to_contact, planar_from_world
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.outcome import certifier
@@ -43,6 +44,7 @@ class TrialPlan:
     eps_tilt: float
     seed: int
     trace_dt: float = 5e-3
+    start_configuration: str | None = None  # planned start contacts (honest.start_matches)
 
 
 def _rot(axis: int, a: float) -> np.ndarray:
@@ -97,6 +99,11 @@ def run_trial(plan: TrialPlan, index: int) -> dict:
     p0, R0, pert = perturbed_start(plan, index)
     dr = _driver(plan)
     out = {"index": index, "perturbation": pert, "start": pose_summary(plan.geom, p0, R0), "runs": {}}
+    dr.set_pose(p0, R0)
+    # the contacts of the perturbed, lowered start: is it the planned configuration?
+    out["start_contacts"] = sorted({c.name for c in peg_contacts(dr.model, dr.data, dr.geom, dr.body,
+                                                                 dr.peg_geom)})
+    out["start_in_plan"] = start_matches(set(out["start_contacts"]), plan.start_configuration)
     for name, steps in plan.strategies:
         dr.set_pose(p0, R0)
         log: list = []

@@ -1,0 +1,139 @@
+"""``chamferless plan`` for 3-D specs with the planner's own start (and ``--verify``).
+
+Exit codes: 0 a strategy was planned (and, with ``--verify N``, inserted in at
+least :data:`planner.feasibility.sim.oracle.REQUIRED` of the verification trials
+from starts in the planned configuration); **3** the planner has no working
+strategy (no start family is valid, or the verification failed even after the
+simulator-guided refinement); 2 bad input.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from planner.feasibility.check.spatial import damping_metric
+from planner.output import dump_yaml, staged_output
+
+NO_WORKING_STRATEGY = 3
+
+
+def plain(x):
+    """numpy scalars and arrays as YAML-safe Python numbers and lists."""
+    import numpy as np
+
+    if isinstance(x, dict):
+        return {k: plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return [plain(v) for v in x.tolist()]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def _say(args, msg: str) -> None:
+    if not getattr(args, "quiet", False):
+        print(msg, file=sys.stderr, flush=True)
+
+
+def run_corner(spec, out: Path, args) -> int:
+    from planner.spatial.corner_plan import build_corner_report, corner_markdown, plan_corner
+
+    C = damping_metric(spec)
+    _say(args, "searching corner-first start families")
+    cp = plan_corner(spec, C)
+    if cp is None:
+        print("no working strategy: no corner-first start family is valid for these parts "
+              "(give a start: section or --start thesis)")
+        return NO_WORKING_STRATEGY
+    report = build_corner_report(spec, cp, C)
+    rc = 0
+    if getattr(args, "verify", 0):
+        rc = _verify_corner(spec, cp, report, args)
+    report = plain(report)
+    with staged_output(out) as stage:
+        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
+    st = report["status"]
+    print(f"start: {report['initial_condition']['configuration']} (tilt "
+          f"{cp.start.tilt} rad, corner {cp.start.corner}); pivot margin "
+          f"{cp.margin['margin']:.3g}")
+    print(f"status: {st['verdict']}" + (f"; success rate {100 * st['success_rate']:.0f} % "
+                                        f"({st['trials']} trials)" if st["success_rate"] is not None
+                                        else ""))
+    print(f"report written to {out / 'report.md'} (and report.yaml)")
+    return rc
+
+
+def _verify_corner(spec, cp, report, args) -> int:
+    from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED, rate, refine
+    from planner.spatial.corner_plan import strategy_steps
+
+    p, R, _ = cp.start.pose(spec)
+    accepted = report["initial_condition"]["start_contacts_accepted"]
+    n, w = args.verify, max(1, args.workers)
+    _say(args, f"verifying in simulation: {n} trials")
+    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w)
+    ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
+    params = cp.params
+    final = first
+    if first["success_rate_from_planned_starts"] < REQUIRED:
+        _say(args, "verification failed; refining the step parameters with the simulator")
+        params, hist = refine(spec, (p, R), cp.params, accepted, w)
+        final = rate(spec, (p, R), params, n, VERIFY_SEED, accepted, w)
+        ver["refined"] = {"parameters": params, "history": hist, "result": final}
+    ok = final["success_rate_from_planned_starts"] >= REQUIRED
+    refined = ver["refined"] is not None
+    cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
+            1: "simulation only", 2: "simulation only"}
+    if refined:
+        from planner.spatial.starts import pivot_margin, pivot_poses
+        from planner.spatial.rules import PoseRule
+
+        mg = pivot_margin(spec, pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]),
+                          PoseRule(params["alpha_1"], params["m_1"]), damping_metric(spec))
+        cert[0] = "mechanics" if mg["margin"] > 0 else "simulation only"
+        ver["refined"]["pivot_margin"] = float(mg["margin"])
+    sc = spec.scale
+    report["strategy"]["parameters"] = {k: (v / sc if k.startswith("m_") else v)
+                                        for k, v in params.items()}
+    report["strategy"]["steps"] = strategy_steps(params, spec, cert)
+    mech = [k + 1 for k, v in cert.items() if v == "mechanics"]
+    sim = [k + 1 for k, v in cert.items() if v != "mechanics"]
+    if ok:
+        verdict = (f"works: step(s) {mech} certified by the mechanics, step(s) {sim} only by "
+                   f"simulation")
+    else:
+        verdict = "not at all: no working strategy (verification failed after refinement)"
+    ver["summary"] = (f"{final['inserted_from_planned_starts']} of "
+                      f"{final['starts_in_planned_configuration']} trials from starts in the planned "
+                      f"configuration inserted ({final['inserted']} of {final['trials']} in all; seed "
+                      f"{VERIFY_SEED}){'; after simulator-guided refinement' if refined else ''}.")
+    report["verification"] = ver
+    report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
+                        "success_rate": final["success_rate_from_planned_starts"],
+                        "success_rate_all_starts": final["success_rate"], "trials": n}
+    return 0 if ok else NO_WORKING_STRATEGY
+
+
+def verify_thesis(out: Path, args) -> int:
+    """``--verify`` on a thesis-pipeline report: simulate it and report the rate at the top."""
+    from planner.cli.simulate import simulate_report
+    from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED
+    from planner.feasibility.sim.report_io import add_to_report, load_report
+
+    rep = load_report(str(out))
+    section, md, _files = simulate_report(rep, args.verify, VERIFY_SEED, max(1, args.workers),
+                                          progress=False)
+    row = section["summary"]["planner strategy"]
+    ok = row["success_rate"] >= REQUIRED
+    status = {"verdict": ("works only by simulation" if ok else
+                          "not at all: no working strategy (the thesis-formulation strategy does "
+                          "not insert in simulation)"),
+              "success_rate": row["success_rate"], "trials": args.verify}
+    add_to_report(rep, "status", status, "Status", f"**{status['verdict']}**; measured success "
+                  f"rate {100 * row['success_rate']:.0f} % of {args.verify} trials.\n\n" + md)
+    print(f"status: {status['verdict']}; success rate {100 * row['success_rate']:.0f} %")
+    return 0 if ok else NO_WORKING_STRATEGY

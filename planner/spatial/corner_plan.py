@@ -1,0 +1,162 @@
+"""The corner-first 3-D plan: the planner chooses the start and a pose-feedback strategy.
+
+Used by ``chamferless plan`` for a spatial spec without a ``start:`` section (give
+``start:`` or ``--start thesis`` for the thesis's Case 1 pipeline of
+:mod:`planner.spatial.plan`).
+
+Steps (rules of :mod:`planner.spatial.rules`, each evaluated from the pose sensed
+when it begins):
+
+1. **pivot** -- the rule of :func:`planner.spatial.starts.choose_start`: a force into
+   the corner the peg leans over and an upright-turning moment; the side edge
+   pivots in the hole corner (SE/C).  Certified by the mechanics
+   (:func:`planner.spatial.starts.pivot_margin`, complementarity Coulomb mode) at
+   the start family's poses and its orientation-uncertainty box; ends when either
+   sensed lean component is below ``switch_1``.
+2. **re-aim** -- the same rule form, recomputed from the pose sensed at the switch
+   (the upright-turning axis now points at the remaining lean component), seeded
+   with a third of the pivot's force angle and a quarter of its moment; ends when
+   both lean components are below ``switch_2`` (the clearance angle).  Certified
+   only by simulation (``plan --verify``).
+3. **free push** -- straight down the peg axis, no moment, the peg nearly free in
+   the hole.  Certified only by simulation.
+
+The parameters ``(alpha_1, m_1, switch_1, alpha_2, m_2, switch_2)`` are what
+``plan --verify`` refines with the simulator as an oracle when the verification
+fails (:mod:`planner.feasibility.sim.oracle`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from contacts.spec import SpatialSpec
+from planner import __version__
+from planner.spatial.starts import CORNERS, CornerStart, choose_start, thesis_angles
+
+PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
+
+
+def orientation_uncertainty(spec: SpatialSpec) -> float:
+    """The spec's ``orientation_uncertainty`` (rad); default: the position uncertainty
+    over the peg's smaller width (the simulation's default tilt perturbation)."""
+    v = getattr(spec, "orientation_uncertainty", None)
+    return float(v) if v is not None else spec.uncertainty / min(spec.l, spec.w)
+
+
+@dataclass
+class CornerPlan:
+    start: CornerStart
+    params: dict  # PARAMS, lengths in metres
+    margin: dict
+    candidates: list
+
+
+def plan_corner(spec: SpatialSpec, C: np.ndarray) -> CornerPlan | None:
+    unc = orientation_uncertainty(spec)
+    ch = choose_start(spec, C, spec.uncertainty, unc)
+    if ch is None:
+        return None
+    clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
+    params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
+              "switch_1": 0.03, "alpha_2": float(ch.rule.alpha) / 3,
+              "m_2": float(ch.rule.m_right) / 4, "switch_2": max(clear, 1e-3)}
+    return CornerPlan(ch.start, params, ch.margin, ch.candidates)
+
+
+def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = None) -> list[dict]:
+    """The report's ``strategy.steps`` for a parameter set (lengths in spec units)."""
+    sc = spec.scale
+    cert = certified or {}
+    return [
+        {"name": "pivot", "rule": {"alpha": params["alpha_1"], "m_right": params["m_1"] / sc,
+                                   "k_yaw": 0.0},
+         "switch_condition": {"any_lean_below": params["switch_1"]},
+         "certified_by": cert.get(0, "mechanics")},
+        {"name": "re-aim", "rule": {"alpha": params["alpha_2"], "m_right": params["m_2"] / sc,
+                                    "k_yaw": 0.0},
+         "switch_condition": {"lean_below": params["switch_2"]},
+         "certified_by": cert.get(1, "simulation only")},
+        {"name": "free push", "rule": {"alpha": 0.0, "m_right": 0.0, "k_yaw": 0.0},
+         "switch_condition": None, "certified_by": cert.get(2, "simulation only")},
+    ]
+
+
+def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dict:
+    p, R, t = cp.start.pose(spec)
+    tx, ty, tz = thesis_angles(R)
+    R0 = -R.T @ p
+    sc = spec.scale
+    side = CORNERS[cp.start.corner][2]
+    corner = cp.start.corner
+    edges = {"C00": ("TEx0", "TEy0"), "Cl0": ("TExl", "TEy0"), "C0w": ("TEx0", "TEyw"),
+             "Clw": ("TExl", "TEyw")}[corner]
+    unc = orientation_uncertainty(spec)
+    m = cp.margin
+    return {
+        "chamferless_version": __version__, "command": "plan", "kind": "spatial",
+        "spec": spec.echo(),
+        "units": {"length": spec.units, "angle": "rad", "moment_over_force": spec.units},
+        "status": {"verdict": "partly certified by the mechanics (step 1); not verified in "
+                              "simulation (run plan --verify N)",
+                   "certified_steps": [1], "simulation_only_steps": [2, 3],
+                   "success_rate": None, "trials": 0},
+        "options": {"goal_depth": spec.to_display(min(spec.l, spec.w) / 2),
+                    "orientation_uncertainty": unc,
+                    "damping_metric": np.diag(C).tolist()},
+        "initial_condition": {
+            "configuration": f"{side}/{corner}",
+            "start_contacts_accepted": [f"{side}/{corner}", f"{side}/{edges[0]}",
+                                        f"{side}/{edges[1]}"],
+            "chosen_by": "start search (corner-first families; largest certified pivot margin)",
+            "family": {"corner": corner, "tilt": cp.start.tilt,
+                       "offset": spec.to_display(cp.start.offset)},
+            "contact_parameter": spec.to_display(t),
+            "pose": {"tx": tx, "ty": ty, "tz": tz, "Rx": spec.to_display(R0[0]),
+                     "Ry": spec.to_display(R0[1]), "Rz": spec.to_display(R0[2])}},
+        "start_search": {
+            "orientation_uncertainty": unc, "position_uncertainty": spec.to_display(spec.uncertainty),
+            "margin": {k: float(v) for k, v in m.items() if isinstance(v, float)},
+            "margin_by_corner": m.get("by_corner"),
+            "candidates": [{"corner": s.corner, "tilt": s.tilt, "offset": spec.to_display(s.offset),
+                            "alpha": float(r.alpha), "m_right": r.m_right / sc,
+                            "margin": float(mg["margin"])} for s, r, mg in cp.candidates]},
+        "strategy": {"exists": True, "kind": "pose feedback", "formulation": "exact (damped Coulomb "
+                     "complementarity mode)", "parameters": {k: (v / sc if k.startswith("m_") else v)
+                                                             for k, v in cp.params.items()},
+                     "steps": strategy_steps(cp.params, spec)},
+    }
+
+
+def corner_markdown(r: dict) -> str:
+    st, ic, u = r["status"], r["initial_condition"], r["units"]["length"]
+    lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
+             f"**Status: {st['verdict']}.**"
+             + (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
+                "simulated trials." if st.get("success_rate") is not None else ""), "",
+             "## Start (the planner's choice)", "",
+             f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, tilted "
+             f"{ic['family']['tilt']} rad, its low corner {ic['family']['offset']:.4g} {u} inside "
+             f"both walls, side edge on the corner: `{ic['configuration']}`. Chosen among "
+             f"{len(r['start_search']['candidates'])} families for the largest certified pivot "
+             f"margin ({r['start_search']['margin'].get('margin', float('nan')):.3g} per unit "
+             f"force) under orientation uncertainty {r['start_search']['orientation_uncertainty']:.3g} rad.",
+             "", "## Steps (each wrench computed from the pose sensed when the step begins)", "",
+             "| step | α (rad) | m_right (" + u + ") | ends when | certified by |", "|---|---|---|---|---|"]
+    for k, s in enumerate(r["strategy"]["steps"], 1):
+        sc = s["switch_condition"]
+        when = "inserted" if not sc else ", ".join(f"{a} < {b:.4g}" if isinstance(b, float) else
+                                                    f"{a} {b}" for a, b in sc.items())
+        lines.append(f"| {k} {s['name']} | {s['rule']['alpha']:.4g} | {s['rule']['m_right']:.4g} | "
+                     f"{when} | {s['certified_by']} |")
+    lines += ["", "Rule for a controller: with the sensed peg axis a (world), h = unit((a_x, a_y, 0)), "
+              "command the force direction f = −cos α e_z + sin α h and the moment "
+              "M/F = m_right · unit(a × e_z) about the force point, both rotated into the tool frame "
+              "once at the start of the step and then held. Lean components: atan2(a_x, a_z), "
+              "atan2(a_y, a_z).", ""]
+    if r.get("verification"):
+        v = r["verification"]
+        lines += ["## Verification in simulation", "", f"{v['summary']}", ""]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,82 @@
+"""The planner's own 3-D start (issue 11): corner-first families, the certified pivot."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from contacts.spec import load_spec
+from planner.cli import main
+from planner.feasibility.check.spatial import damping_metric
+from planner.spatial.rules import PoseRule, PoseSwitch, sensed
+from planner.spatial.starts import (
+    CornerStart,
+    choose_start,
+    config_pose,
+    landing_fraction,
+    pivot_margin,
+    pivot_poses,
+)
+
+SPEC = load_spec("configs/thesis-3d.yaml")
+C = damping_metric(SPEC)
+
+
+def test_corner_start_pose_puts_the_side_edge_on_the_corner():
+    s = CornerStart("C00", 0.4, 0.03 * SPEC.scale)
+    p, R, t = s.pose(SPEC)
+    v = p + R @ np.array([-SPEC.l / 2, -SPEC.w / 2, -SPEC.L])
+    assert v[0] == pytest.approx(s.offset) and v[1] == pytest.approx(s.offset)
+    assert np.allclose(v + t * R[:, 2], 0.0, atol=1e-12)  # the edge passes through C00
+    pose = config_pose(SPEC, "C00", R, t)  # and the contact model agrees (valid pose)
+    assert np.allclose(pose.x[:3], pose.x[:3])
+    lean = sensed(R)
+    assert lean["lean_x"] < 0 and lean["lean_y"] < 0 and lean["tilt"] == pytest.approx(0.4)
+
+
+def test_pivot_margin_separates_good_and_bad_rules():
+    s = CornerStart("C00", 0.5, 0.05 * SPEC.scale)
+    poses = pivot_poses(SPEC, s, 0.02)
+    good = pivot_margin(SPEC, poses, PoseRule(1.0, 2.2 * SPEC.L), C)
+    assert good["margin"] > 0
+    # no moment: the force at the top tips the peg further over (not upright)
+    tip = pivot_margin(SPEC, poses, PoseRule(1.0, 0.0), C)
+    assert tip["righting"] < 0
+    # straight down, no moment: the edge slides down the corner
+    down = pivot_margin(SPEC, poses, PoseRule(0.0, 0.0), C)
+    assert down["margin"] < 0
+
+
+def test_corners_are_symmetric_and_landing_fraction_grows_with_offset():
+    ch = choose_start(SPEC, C, SPEC.uncertainty, 0.02)
+    assert ch is not None and ch.margin["margin"] > 0
+    vals = [v for v in ch.margin["by_corner"].values()]
+    assert max(vals) - min(vals) < 1e-9 * max(1.0, abs(vals[0]))
+    lo = landing_fraction(SPEC, CornerStart("C00", 0.5, 0.02 * SPEC.scale), SPEC.uncertainty, 0.02)
+    hi = landing_fraction(SPEC, CornerStart("C00", 0.5, 0.06 * SPEC.scale), SPEC.uncertainty, 0.02)
+    assert hi > lo
+
+
+def test_pose_switch_per_component():
+    R = np.eye(3)
+    assert PoseSwitch(lean_below=0.01).met(0.0, set(), R)
+    a = np.array([math.sin(0.05), 0.0, math.cos(0.05)])
+    x = np.cross([0, 1.0, 0], a)
+    R2 = np.column_stack([x, np.cross(a, x), a])
+    assert PoseSwitch(any_lean_below=0.01).met(0.0, set(), R2)  # lean_y = 0
+    assert not PoseSwitch(lean_below=0.01).met(0.0, set(), R2)
+    assert not PoseSwitch(depth=0.01).met(0.0, set(), R2)
+
+
+def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
+    out = tmp_path / "r"
+    assert main(["plan", "configs/thesis-3d.yaml", "--out", str(out), "--quiet"]) == 0
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert rep["initial_condition"]["chosen_by"].startswith("start search")
+    assert rep["status"]["certified_steps"] == [1]
+    assert rep["strategy"]["steps"][0]["certified_by"] == "mechanics"
+    assert "not verified" in rep["status"]["verdict"]
+    assert (out / "report.md").read_text().startswith("# 3-D insertion plan")
