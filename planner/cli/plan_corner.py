@@ -89,8 +89,8 @@ def _verify_corner(spec, cp, report, args) -> int:
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
             1: "simulation only", 2: "simulation only"}
     if refined:
-        from planner.spatial.starts import pivot_margin, pivot_poses
         from planner.spatial.rules import PoseRule
+        from planner.spatial.starts import pivot_margin, pivot_poses
 
         mg = pivot_margin(spec, pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]),
                           PoseRule(params["alpha_1"], params["m_1"]), damping_metric(spec))

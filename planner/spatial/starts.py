@@ -45,7 +45,7 @@ import numpy as np
 
 from contacts.errors import MechanicsError
 from contacts.spatial.coulomb import pose_mode
-from contacts.spatial.kinematics import build_configuration, rpy_matrix, solve_pose
+from contacts.spatial.kinematics import build_configuration, solve_pose
 from contacts.spec import SpatialSpec
 from planner.spatial.rules import UP, PoseRule
 

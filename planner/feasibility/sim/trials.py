@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.feasibility.sim.driver import Driver, WrenchStep, peg_contacts
-from planner.feasibility.sim.honest import start_matches
 from planner.feasibility.sim.geometry import lift_to_contact, planar_from_world
+from planner.feasibility.sim.honest import start_matches
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.outcome import certifier
 from planner.feasibility.sim.settings import SimSettings
