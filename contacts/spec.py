@@ -262,6 +262,8 @@ class SpatialSpec(_Lengths):
     uncertainty: float = 0.0
     name: str = ""
     extra: dict = field(default_factory=dict, compare=False)
+    # rad; None: uncertainty / min(l, w) (planner.spatial.corner_plan.orientation_uncertainty)
+    orientation_uncertainty: float | None = None
 
     kind = "spatial"
 
@@ -275,11 +277,13 @@ class SpatialSpec(_Lengths):
             "force_distance": _r(self.to_display(self.L)),
             "mu": _r(self.mu),
             "uncertainty": _r(self.to_display(self.uncertainty)),
+            **({} if self.orientation_uncertainty is None
+               else {"orientation_uncertainty": _r(self.orientation_uncertainty)}),
         })
 
 
 SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
-                "uncertainty", "angle_units") + EXTRA_SECTIONS
+                "uncertainty", "orientation_uncertainty", "angle_units") + EXTRA_SECTIONS
 
 
 def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
@@ -321,9 +325,11 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     L = _number(data, "force_distance", "", nonnegative=True) * s
     mu = _number(data, "mu", "", nonnegative=True)
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
+    ori = _number(data, "orientation_uncertainty", "", nonnegative=True, required=False,
+                  default=None)
     spec_name, extra = _name_and_sections(data, name)
     return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
-                       uncertainty=eps, name=spec_name, extra=extra)
+                       uncertainty=eps, name=spec_name, extra=extra, orientation_uncertainty=ori)
 
 
 def spec_from_dict(data: dict, name: str = "") -> PlanarSpec | SpatialSpec:

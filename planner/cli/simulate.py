@@ -77,7 +77,7 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     geom = geometry(spec, rep.goal_depth)
     width = spec.d if spec.kind == "planar" else min(spec.l, spec.w)
     eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
-        else spec.uncertainty / width
+        else (getattr(spec, "orientation_uncertainty", None) or spec.uncertainty / width)
     strategies = ((PLANNER, tuple(rep.steps)),) + tuple((k, tuple(v)) for k, v in
                                                         baselines(spec.kind).items())
     accepted = (rep.data.get("initial_condition") or {}).get("start_contacts_accepted")
