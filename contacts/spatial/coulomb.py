@@ -179,7 +179,14 @@ def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
                   [mu * En.T, -E.T, np.zeros((nc, nc))]])
     q = np.concatenate([NA @ W, DA @ W, np.zeros(nc)])
     z = lemke(M, q)
-    if z is None:  # pragma: no cover - excluded by Stewart-Trinkle for PD C
+    # A ray is excluded in exact arithmetic (Stewart-Trinkle); in floating point a
+    # degenerate basis can end on one: retry with a vanishing diagonal regularisation
+    # (the residual below reports how far the answer is from complementary).
+    for reg in (1e-12, 1e-9, 1e-6):
+        if z is not None:
+            break
+        z = lemke(M + reg * max(1.0, float(np.abs(M).max())) * np.eye(len(q)), q)
+    if z is None:
         raise ArithmeticError("Lemke's method ended on a ray")
     g, beta = z[:gn], z[gn:gn + gd]
     lam = Nrow.T @ g + Drow.T @ beta
