@@ -270,6 +270,8 @@ class SpatialSpec(_Lengths):
     uncertainty: float = 0.0
     name: str = ""
     extra: dict = field(default_factory=dict, compare=False)
+    # rad; None: uncertainty / min(l, w) (planner.spatial.corner_plan.orientation_uncertainty)
+    orientation_uncertainty: float | None = None
 
     kind = "spatial"
 
@@ -283,11 +285,13 @@ class SpatialSpec(_Lengths):
             "force_distance": _r(self.to_display(self.L)),
             "mu": _r(self.mu),
             "uncertainty": _r(self.to_display(self.uncertainty)),
+            **({} if self.orientation_uncertainty is None
+               else {"orientation_uncertainty": _r(self.orientation_uncertainty)}),
         })
 
 
 SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
-                "uncertainty", "angle_units") + EXTRA_SECTIONS
+                "uncertainty", "orientation_uncertainty", "angle_units") + EXTRA_SECTIONS
 
 
 def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
@@ -339,13 +343,14 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
         fl, fw, vl, vw = "hole.length", "hole.width", hole["length"], hole["width"]
     _clearance_rule(l, lp, units, fl, vl, "peg.length")
     _clearance_rule(w, wp, units, fw, vw, "peg.width")
+    ori = _number(data, "orientation_uncertainty", "", nonnegative=True, required=False,
+                  default=None)
     spec_name, extra = _name_and_sections(data, name)
-    from contacts.plausible import check_spatial
-
-    out = SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
-                      uncertainty=eps, name=spec_name, extra=extra)
-    check_spatial(out)
-    return out
+    # The plausibility of the thesis's Case 1 start (contacts.plausible) is checked where
+    # that start is used (planner.spatial.plan.start_state): the default start is the
+    # planner's own choice since issue 11, which exists for pegs Case 1 cannot hold.
+    return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
+                       uncertainty=eps, name=spec_name, extra=extra, orientation_uncertainty=ori)
 
 
 def spec_from_dict(data: dict, name: str = "") -> PlanarSpec | SpatialSpec:

@@ -20,8 +20,10 @@ from contacts.errors import InputError
 def report_graph(data: dict) -> nx.DiGraph:
     g = data.get("graph")
     if not isinstance(g, dict) or not isinstance(g.get("edges"), list):
-        raise InputError("graph", None, "the report has no graph section (plan it again with this "
-                         "version of chamferless)")
+        why = ("this strategy was not found by a graph search (the corner-first plan); "
+               "plan with --start thesis for the searched graph") if data.get("kind") == "spatial" \
+            else "plan it again with this version of chamferless"
+        raise InputError("graph", None, f"the report has no graph section: {why}")
     path = [str(c) for c in (data.get("chosen_path") or {}).get("configurations") or []]
     on_path = set(zip(path, path[1:], strict=False))
     G = nx.DiGraph()

@@ -7,13 +7,18 @@ from planner.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def plan_shipped(tmp_path_factory, config: str) -> Path:
+def plan_shipped(tmp_path_factory, config: str, *extra: str) -> Path:
     """Plan ``configs/<config>`` (no figures, quiet) into a fresh folder and return it.
 
-    Planar specs are planned with ``--formulation thesis``: the fixtures reproduce the
-    thesis's single-wrench strategy (the exact formulation has its own tests)."""
+    Planar specs are planned with ``--formulation thesis`` and 3-D specs from the
+    thesis's Case 1 start (``--start thesis``): the tests using this fixture test the
+    thesis pipeline; the exact planar formulation and the 3-D planner's own start
+    choice (the defaults since issues 10 and 11) have their own tests."""
     out = tmp_path_factory.mktemp("plan") / "p"
-    extra = ["--formulation", "thesis"] if config.startswith("planar") else []
-    assert main(["plan", str(ROOT / "configs" / config), "--out", str(out),
-                 "--no-figures", "--quiet", *extra]) == 0
+    args = ["plan", str(ROOT / "configs" / config), "--out", str(out), "--no-figures", "--quiet"]
+    if config.startswith("planar"):
+        args += ["--formulation", "thesis"]
+    if "3d" in config or "square" in config:
+        args += ["--start", "thesis"]
+    assert main(args + list(extra)) == 0
     return out

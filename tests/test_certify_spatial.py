@@ -76,7 +76,7 @@ def report3d(tmp_path_factory):
 def test_check_3d_writes_verdict(report3d, tmp_path, capsys):
     rep = tmp_path / "r"
     shutil.copytree(report3d, rep)
-    assert main(["check", str(rep), "--samples", "10"]) == 0
+    assert main(["check", str(rep), "--samples", "10"]) == 3  # not certified: exit 3
     data = yaml.safe_load((rep / "report.yaml").read_text())
     cert = data["certification"]
     assert cert == yaml.safe_load((rep / "certification.yaml").read_text())

@@ -48,8 +48,10 @@ DAMAGE = {  # name: report.yaml text from the good text
 def sources(tmp_path_factory):
     base = tmp_path_factory.mktemp("corpus_src")
     for kind in ("planar", "spatial"):
+        # the 3-D source follows a searched path (--start thesis), which check can follow
+        extra = ["--start", "thesis"] if kind == "spatial" else []
         assert main(["plan", str(CORPUS / "specs" / f"{kind}_ok.yaml"), "--out",
-                     str(base / kind), "--quiet", "--no-figures"]) == 0
+                     str(base / kind), "--quiet", "--no-figures", *extra]) == 0
     big = base / "big50.yaml"
     with big.open("w") as fh:
         fh.write("kind: planar\n")
@@ -145,6 +147,9 @@ def test_case(case, sources, tmp_path, capsys):
     if expect == "0or2":
         assert rc in (0, 2), (rc, cap.err)
         expect = rc
+    if expect == "0or3":  # 3: no working strategy / not certified, said in the report
+        assert rc in (0, 3), (rc, cap.err)
+        expect = "0or3"
     if expect == 2:
         assert rc == 2, f"rc {rc}; stderr {cap.err!r}"
         lines = cap.err.strip().splitlines()
@@ -160,7 +165,7 @@ def test_case(case, sources, tmp_path, capsys):
         for p in ctx["watch"]:
             assert _folder_state(p) == before[str(p)], f"{p} was changed by a failed run"
     else:
-        assert rc == 0, f"rc {rc}; stderr {cap.err!r}"
+        assert rc in ((0, 3) if expect == "0or3" else (0,)), f"rc {rc}; stderr {cap.err!r}"
         assert not NON_FINITE.search(cap.out), cap.out
         folder = ctx.get("out") or ctx.get("report")
         for name in case.get("files", []):

@@ -90,7 +90,7 @@ def test_check_keeps_file_modes(tmp_path):
     assert _plan(out) == 0
     os.chmod(out / "report.yaml", 0o640)
     os.chmod(out / "report.md", 0o604)
-    assert main(["check", str(out), "--samples", "10"]) == 0
+    assert main(["check", str(out), "--samples", "10"]) in (0, 3)  # 3: not certified
     assert (out / "report.yaml").stat().st_mode & 0o777 == 0o640
     assert (out / "report.md").stat().st_mode & 0o777 == 0o604
     assert (out / "certification.yaml").stat().st_mode & 0o777 == 0o666 & ~_umask()

@@ -165,7 +165,7 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     rep["strategy"]["steps"][1]["wrench"]["m_over_f"] = 3 * rep["strategy"]["steps"][1][
         "admissible_m_over_f_at_alpha"][1]
     (out / "report.yaml").write_text(yaml.safe_dump(rep, sort_keys=False))
-    assert main(["check", str(out)]) == 0
+    assert main(["check", str(out)]) == 3  # not certified: exit 3
     assert yaml.safe_load((out / "certification.yaml").read_text())["verdict"] == "not certified"
 
 

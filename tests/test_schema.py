@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from contacts import plausible, schema
 from contacts.errors import SpecError
@@ -75,15 +76,23 @@ def test_hole_wider_than_peg_after_units_and_rounding(hole, field):
         spec_from_dict({**base, "hole": hole})
 
 
-def test_degenerate_spatial_pegs_are_refused_at_load_naming_the_field():
+def test_degenerate_spatial_pegs_are_refused_naming_the_field(tmp_path, capsys):
+    """force_distance 0 is refused at load; proportions the thesis's Case 1 start cannot
+    hold are refused, naming the field, when that start is used (plan --start thesis)."""
+    from planner.cli import main
+
     base = load_spec(ROOT / "configs" / "thesis-3d.yaml").echo()
-    for change, field in (({"force_distance": 0}, "force_distance"),
-                          ({"force_distance": 5.0}, "force_distance"),
+    with pytest.raises(SpecError, match="^force_distance:"):
+        spec_from_dict({**base, "force_distance": 0})
+    for change, field in (({"force_distance": 5.0}, "force_distance"),
                           ({"peg": {"length": 0.5, "width": 1.0},
                             "hole": {"clearance": 0.005}}, "peg.length")):
-        with pytest.raises(SpecError) as exc:
-            spec_from_dict({**base, **change})
-        assert str(exc.value).startswith(field + ":"), str(exc.value)
+        spec_from_dict({**base, **change})  # a valid spec: the planner's own start may do
+        f = tmp_path / "s.yaml"
+        f.write_text(yaml.safe_dump({**base, **change}))
+        assert main(["plan", str(f), "--out", str(tmp_path / "o"), "--start", "thesis"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"chamferless: error: {field}:") and err.count("\n") == 1, err
     # a start the user wrote is the planner's to check, under its own name
     spec_from_dict({**base, "force_distance": 5.0, "start": {"configuration": plausible.DEFAULT_START,
                                                              "parameters": {"ap": 0.2}}})

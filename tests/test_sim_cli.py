@@ -24,9 +24,10 @@ def report(tmp_path_factory):
 def test_check_writes_verdict(report, tmp_path, capsys):
     rep = tmp_path / "r"
     shutil.copytree(report, rep)
-    assert main(["check", str(rep), "--samples", "50"]) == 0
+    rc = main(["check", str(rep), "--samples", "50"])
     data = yaml.safe_load((rep / "report.yaml").read_text())
     assert data["certification"]["verdict"] in ("certified", "not certified")
+    assert rc == (0 if data["certification"]["verdict"] == "certified" else 3)
     assert (rep / "certification.yaml").exists()
     assert "Dense quasi-static certification" in (rep / "report.md").read_text()
 

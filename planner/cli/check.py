@@ -1,5 +1,8 @@
 """``chamferless check REPORT``: dense quasi-static certification of a strategy.
 
+Exit code 0 when every segment is certified, 3 when not (the verdict is in the
+report either way), 2 for bad input.
+
 Re-evaluates every wrench of the report's strategy at states sampled densely
 along each path segment (:mod:`planner.feasibility.check.planar` for planar reports,
 :mod:`planner.feasibility.check.spatial` for 3-D reports) and adds the verdict to the
@@ -10,7 +13,10 @@ report.yaml and report.md, each written atomically.
 from __future__ import annotations
 
 from contacts.errors import InputError
+from planner.cli.summary import add_format
 from planner.output import dump_yaml
+
+NOT_CERTIFIED = 3
 
 
 def register(sub) -> None:
@@ -18,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--samples", type=int, default=None,
                    help="states per path segment (default 400 planar, 100 3-D)")
+    p.add_argument("--quiet", action="store_true", help="print the verdict line only")
+    add_format(p)
     p.set_defaults(func=run)
 
 
@@ -28,6 +36,11 @@ def run(args) -> int:
     if args.samples is not None and not 10 <= args.samples <= 100000:
         raise InputError("--samples", args.samples, "must be an integer in 10..100000")
     rep = load_report(args.report)
+    if (rep.data.get("strategy") or {}).get("kind") == "pose feedback":
+        raise InputError("REPORT", str(rep.path), "holds a pose-feedback strategy (the 3-D planner's "
+                         "corner-first start): its pivot is certified when it is planned (see the "
+                         "report's status) and the rest by 'plan --verify N'; check follows the "
+                         "states of a searched path (plan --start thesis)")
     try:
         if rep.kind == "planar" and rep.data.get("formulation") == "exact":
             from planner.feasibility.check.exact import certify_exact
@@ -52,15 +65,17 @@ def run(args) -> int:
         add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
     rep.path = folder / rep.path.name
     print(f"verdict: {result['verdict']}")
-    for seg in result["segments"]:
+    for seg in [] if getattr(args, "quiet", False) else result["segments"]:
         ff = seg["first_failure"]
         what = "certified" if ff is None else \
             f"first failure at {ff['state']} ({', '.join(ff['failed'])})"
         where = seg["configuration"] + (f" (states {seg['states'][0]}-{seg['states'][1]})"
                                         if "states" in seg else "")
         print(f"  {where}: {seg['states_checked']} states, {what}")
-    print(f"written to {folder / 'certification.yaml'} and the report")
-    return 0
+    if not getattr(args, "quiet", False):
+        print(f"written to {folder / 'certification.yaml'} and the report")
+    # 3: the strategy is not certified (scripts can tell without parsing the report)
+    return 0 if result["verdict"] == "certified" else NOT_CERTIFIED
 
 
 def check_planar(rep, samples: int) -> dict:

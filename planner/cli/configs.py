@@ -24,9 +24,9 @@ def _describe(path) -> dict:
     except SpecError as exc:  # a shipped spec that does not load is a bug: say so, do not hide it
         return {"name": path.stem, "kind": raw.get("kind"), "path": str(path), "error": str(exc)}
     if spec.kind == "planar":
-        size = f"peg {spec.to_display(spec.d):g} in hole {spec.to_display(spec.D):g} {spec.units}"
+        size = f"peg {spec.to_display(spec.d):g} {spec.units}, hole {spec.to_display(spec.D):g} {spec.units}"
     else:
-        size = (f"peg {spec.to_display(spec.l):g} x {spec.to_display(spec.w):g} in hole "
+        size = (f"peg {spec.to_display(spec.l):g} x {spec.to_display(spec.w):g} {spec.units}, hole "
                 f"{spec.to_display(spec.lp):g} x {spec.to_display(spec.wp):g} {spec.units}")
     return {"name": path.stem, "kind": spec.kind, "size": size, "mu": spec.mu,
             "force_distance": spec.to_display(spec.L), "units": spec.units, "path": str(path)}

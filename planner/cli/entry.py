@@ -50,8 +50,19 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    as_json = getattr(args, "format", None) == "json" and args.command in ("plan", "check", "simulate")
     try:
-        rc = args.func(args)
+        if as_json:  # the text summary is replaced by one JSON object built from the files
+            import contextlib
+            import io
+
+            from planner.cli.summary import dumps, summary
+
+            with contextlib.redirect_stdout(io.StringIO()):
+                rc = int(args.func(args) or 0)
+            print(dumps(summary(args.command, args, rc)))
+        else:
+            rc = args.func(args)
         sys.stdout.flush()
     except (InputError, MechanicsError) as exc:
         print(f"chamferless: error: {exc}", file=sys.stderr)

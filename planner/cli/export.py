@@ -22,7 +22,8 @@ def register(sub) -> None:
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--mjcf", action="store_true", help="the simulated set-up as MuJoCo MJCF")
     p.add_argument("--graphml", action="store_true", help="the configuration graph as GraphML")
-    p.add_argument("--out", default=None, help="folder for the files (default: the report's)")
+    p.add_argument("-o", "--out", default=None, help="folder for the files (default: the report's)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
 
 
@@ -48,5 +49,6 @@ def run(args) -> int:
         from planner.graph_export import write_graph
 
         written += write_graph(rep.data, folder)
-    print(f"written to {folder}: {', '.join(written)}")
+    if not args.quiet:
+        print(f"written to {folder}: {', '.join(written)}")
     return 0

@@ -9,6 +9,7 @@ from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_spec
 from planner.cli.options import weights
+from planner.cli.summary import add_format
 from planner.output import dump_yaml, out_path, staged_output
 
 
@@ -16,7 +17,7 @@ def register(sub) -> None:
     p = sub.add_parser("plan", help="plan an insertion strategy for a part spec and write a report")
     p.add_argument("spec", nargs="?", help="YAML part spec (see configs/); with --refine-from "
                    "it defaults to the report's own spec")
-    p.add_argument("--out", required=True, help="output directory (created; files replaced)")
+    p.add_argument("-o", "--out", required=True, help="output directory (created; files replaced)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--weight", action="append", metavar="NAME=VALUE",
@@ -25,13 +26,18 @@ def register(sub) -> None:
     p.add_argument("--formulation", choices=("exact", "thesis", "lp"),
                    help="planar: exact damped-Coulomb model (default) or the thesis's delta model "
                         "(reproduces the thesis's figures); 3-D: thesis (default) or the stricter LP")
-    p.add_argument("--verify", type=int, metavar="N",
-                   help="planar exact: check the strategy and run N simulated trials (seed 0)")
+    p.add_argument("--start", choices=("choose", "thesis"), default=None,
+                   help="3-D only: 'choose' (default without a start: section) searches the "
+                        "corner-first start families; 'thesis' plans from the thesis's Case 1")
+    p.add_argument("--verify", type=int, default=None, metavar="N",
+                   help="check the strategy and simulate it N times (MuJoCo); 3-D: refine it with "
+                        "the simulator if it fails; exit 3 if it still does not work")
     p.add_argument("--verify-rate", type=float, default=0.8,
-                   help="with --verify: the measured success rate the strategy must reach (0.8)")
-    p.add_argument("--workers", type=int, default=1, help="with --verify: simulation workers")
+                   help="planar, with --verify: the measured success rate the strategy must reach")
+    p.add_argument("--workers", type=int, default=1, help="worker processes for --verify")
     p.add_argument("--refine-from", metavar="REPORT",
                    help="a simulated report: take its failed trials back as constraints")
+    add_format(p)
     p.set_defaults(func=run)
 
 
@@ -56,9 +62,13 @@ def run(args) -> int:
         spec, refinement = load_refinement(args.refine_from, spec)
     out_path(args.out)
     out = Path(args.out)
+    if getattr(args, "verify", None) is not None and not 1 <= args.verify <= 10000:
+        raise InputError("--verify", args.verify, "must be an integer in 1..10000")
     if spec.kind == "planar":
         if getattr(args, "weight", None):
             raise InputError("--weight", args.weight, "applies to spatial specs only")
+        if getattr(args, "start", None):
+            raise InputError("--start", args.start, "applies to spatial specs only")
         # --refine-from feeds failed states back into the thesis's discrete states: it implies
         # the thesis formulation unless another is asked for.
         form = getattr(args, "formulation", None) or ("thesis" if refinement is not None else "exact")
@@ -78,9 +88,17 @@ def run(args) -> int:
         from planner.spatial.heuristics import DEFAULT_WEIGHTS
 
         weights(args.weight, tuple(DEFAULT_WEIGHTS))  # refused here, before any planning
+    if getattr(args, "start", None) != "thesis" and "start" not in spec.extra:
+        from planner.cli.plan_corner import run_corner
+
+        return run_corner(spec, out, args)
     from planner.spatial.plan import run as run_spatial
 
     rc = run_spatial(spec, out, args)
+    if rc == 0 and getattr(args, "verify", 0):
+        from planner.cli.plan_corner import verify_thesis
+
+        rc = verify_thesis(out, args)
     if rc == 0 and refinement is not None:
         from planner.feasibility.refine import record_spatial
 

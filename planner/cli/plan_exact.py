@@ -2,7 +2,7 @@
 
 Exit codes: 0 a certified strategy was written; 3 (``NO_CERTIFIED_PATH``) no
 certified path exists from the start (the report says which segment no
-wrench certifies and why); with ``--verify N`` also 4 when the strategy was
+wrench certifies and why), and also 3 with ``--verify N`` when the strategy was
 certified but failed its simulated trials (measured rate below the
 ``--verify-rate`` threshold).  Bad input exits 2 as everywhere.
 """
@@ -17,7 +17,7 @@ from planner.output import dump_yaml, staged_output
 from planner.planar.exact_report import build_exact_markdown, build_exact_report
 from planner.planar.steps import NO_CERTIFIED_PATH, plan_exact
 
-VERIFY_FAILED = 4
+VERIFY_FAILED = 3  # as NO_CERTIFIED_PATH: no working strategy
 
 
 def plan_planar_exact(spec, out: Path, args) -> int:

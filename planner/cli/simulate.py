@@ -14,6 +14,7 @@ import os
 import time
 
 from contacts.errors import InputError
+from planner.cli.summary import add_format
 from planner.output import dump_yaml
 
 PLANNER = "planner strategy"
@@ -29,8 +30,12 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
                    help="run the trials on Dask: an existing scheduler, or 'local' for an embedded "
                         "cluster of --workers processes (needs the extra 'sweep')")
+    p.add_argument("--min-rate", type=float, default=None, metavar="R",
+                   help="exit 3 when the planner strategy inserts in less than this fraction of "
+                        "the trials (default: always exit 0 once the trials ran)")
     p.add_argument("--batch", type=int, default=None,
                    help="with --scheduler: trials per Dask task (default 10)")
+    add_format(p)
     p.set_defaults(func=run)
 
 
@@ -41,6 +46,9 @@ def _check_args(args) -> None:
         raise InputError("--seed", args.seed, "must be >= 0")
     if not 1 <= args.workers <= (os.cpu_count() or 1) * 4:
         raise InputError("--workers", args.workers, f"must be in 1..{(os.cpu_count() or 1) * 4}")
+    rate = getattr(args, "min_rate", None)
+    if rate is not None and not (rate == rate and 0 <= rate <= 1):
+        raise InputError("--min-rate", rate, "must be a fraction in [0, 1]")
     scheduler = getattr(args, "scheduler", None)
     batch = getattr(args, "batch", None)
     if scheduler is not None and scheduler != "local":
@@ -88,8 +96,15 @@ def run(args) -> int:
                          if k != row["plan_start_configuration"]) or "none"))
         print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
               f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
-              f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}")
+              f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}; from the "
+              f"{row['starts_in_planned_configuration']} starts in the planned contacts: "
+              f"{row['inserted_from_planned_starts']} inserted")
     print(f"results written to {folder} ({', '.join(files)})")
+    need = getattr(args, "min_rate", None)
+    if need is not None and s[PLANNER]["success_rate"] < need:
+        print(f"the planner strategy inserted in {100 * s[PLANNER]['success_rate']:.0f} % of the "
+              f"trials, below --min-rate {100 * need:.0f} %")
+        return 3
     return 0
 
 
@@ -108,11 +123,12 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     geom = geometry(spec, rep.goal_depth)
     width = spec.d if spec.kind == "planar" else min(spec.l, spec.w)
     eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
-        else spec.uncertainty / width
+        else (getattr(spec, "orientation_uncertainty", None) or spec.uncertainty / width)
     strategies = ((PLANNER, tuple(rep.steps)),) + tuple((k, tuple(v)) for k, v in
                                                         baselines(spec.kind).items())
+    accepted = (rep.data.get("initial_condition") or {}).get("start_contacts_accepted")
     plan = TrialPlan(geom, settings, strategies, rep.start, rep.goal_depth, spec.uncertainty,
-                     eps_t, seed)
+                     eps_t, seed, start_configuration=",".join(accepted) if accepted else None)
     t0 = time.perf_counter()
     if scheduler is None:
         results = run_trials(plan, trials, workers, progress)
@@ -124,6 +140,12 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     names = [n for n, _ in strategies]
     plan_start = str(rep.start_info.get("configuration", "3")) if spec.kind == "planar" else "start"
     summary = summarise(results, names, plan_start)
+    planned = [r for r in results if r.get("start_in_plan", True)]
+    for n in names:
+        ins = sum(1 for r in planned if r["runs"][n]["outcome"] == "inserted")
+        summary[n]["starts_in_planned_configuration"] = len(planned)
+        summary[n]["inserted_from_planned_starts"] = ins
+        summary[n]["success_rate_from_planned_starts"] = ins / len(planned) if planned else 0.0
     failures = []
     if spec.kind == "planar":
         configs = [str(c) for c in rep.data.get("chosen_path", {}).get("configurations", [])]
@@ -168,11 +190,13 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     lines = [f"Seed {seed}, {trials} trials, each from the planner's initial state perturbed within "
              f"epsilon = {spec.to_display(spec.uncertainty):g} {spec.units} and "
              f"{eps_t:.4g} rad (the seed of trial i is [seed, i]).", "",
-             "| strategy | inserted | jammed | contact lost | timeout | success rate |",
-             "|---|---|---|---|---|---|"]
+             "| strategy | inserted | jammed | contact lost | timeout | success rate | inserted from "
+             "starts in the planned configuration |",
+             "|---|---|---|---|---|---|---|"]
     for n, row in summary.items():
         lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
-                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % |")
+                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % | "
+                     f"{row['inserted_from_planned_starts']}/{row['starts_in_planned_configuration']} |")
     lines += ["", f"By start configuration (the plan starts in {plan_start}; starts the "
               "perturbation puts elsewhere are counted apart):", "",
               "| strategy | start configuration | trials | inserted | jammed | contact lost | "

@@ -20,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("--vary", action="append", required=True, metavar="NAME=START:STOP:STEP",
                    help="a numeric spec field (mu, force_distance, peg.width, ...; aliases L, eps, "
                         "clearance) over START..STOP (included) or a list V1,V2,...; repeat for a grid")
-    p.add_argument("--out", required=True, help="output directory (replaced whole when done)")
+    p.add_argument("-o", "--out", required=True, help="output directory (replaced whole when done)")
     p.add_argument("--trials", type=int, default=20, help="simulated trials per point (0: none)")
     p.add_argument("--samples", type=int, default=None, help="check's states per segment")
     p.add_argument("--seed", type=int, default=0, help="seed of the trials and of --sample")

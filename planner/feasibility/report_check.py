@@ -100,9 +100,16 @@ def validate(data: dict) -> None:
     for i, st in enumerate(steps):
         where = f"strategy.steps[{i}]"
         st = _mapping(st, where)
-        w = _mapping(st.get("wrench"), f"{where}.wrench")
-        for k in keys:
-            _number(w, k, f"{where}.wrench")
+        if kind == "spatial" and "rule" in st:
+            # a pose-feedback step (planner.spatial.rules): its wrench is computed from the
+            # pose sensed when the step begins
+            rule = _mapping(st.get("rule"), f"{where}.rule")
+            for k in ("alpha", "m_right"):
+                _number(rule, k, f"{where}.rule")
+        else:
+            w = _mapping(st.get("wrench"), f"{where}.wrench")
+            for k in keys:
+                _number(w, k, f"{where}.wrench")
         sw = st.get("switch_condition")
         if sw is not None:
             _mapping(sw, f"{where}.switch_condition")

@@ -148,6 +148,12 @@ def start_state(spec: SpatialSpec):
         if k not in ("configuration", "parameters", "angles"):
             raise InputError(f"start.{k}", raw[k], "unknown key (allowed: configuration, "
                              "parameters, angles)")
+    if not raw:
+        # the thesis's Case 1 at the thesis's fractions: a peg it cannot hold is refused
+        # naming the field to change, not with a message about a start: section
+        from contacts.plausible import check_spatial
+
+        check_spatial(spec)
     cid = raw.get("configuration", THESIS_START)
     if not isinstance(cid, str):
         raise InputError("start.configuration", cid, "must be a configuration id string")
@@ -287,7 +293,8 @@ def run(spec: SpatialSpec, out_dir, args) -> int:
           f"{len(st['steps'])} step(s), complete: {st['complete']}")
     print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml, "
           f"{len(figures)} figures)")
-    return 0
+    # 3: no complete strategy along the chosen path (the report says where it breaks)
+    return 0 if st["complete"] else 3
 
 
 __all__ = ["run", "plan", "Options", "start_state", "THESIS_START"]

@@ -91,6 +91,15 @@ def _chosen(plans):
         (p for p in plans if p.steps), plans[0])
 
 
+def graph_section(builder) -> dict:
+    """The configurations and transitions the search discovered (``export --graphml``)."""
+    g = builder.graph
+    nodes = [{"id": n, "type": a.get("type"), "dof": a.get("dof"), "goal": bool(a.get("goal"))}
+             for n, a in sorted(g.nodes(data=True))]
+    edges = [{"from": a, "to": b, "kind": d.get("kind")} for a, b, d in sorted(g.edges(data=True))]
+    return {"nodes": len(nodes), "node_list": nodes, "edges": edges}
+
+
 def build_report(spec, opts, builder, res, plans, start, command="plan",
                  figures: list[str] | None = None) -> dict:
     from planner.spatial.sensitivity import (
@@ -182,6 +191,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
                    "configurations_discovered": builder.graph.number_of_nodes(),
                    "transitions_discovered": builder.graph.number_of_edges(),
                    "cone_rejection": _rejection_dict(res, spec)},
+        "graph": graph_section(builder),
         "candidate_paths": cand,
         "chosen_path": {"rank": st.rank, "configurations": list(st.path.configurations),
                         "states": [_state_dict(i, s, r, spec, checks[i], sens[st.rank][0][i])

@@ -2987,6 +2987,18 @@
   - --quiet
   - --no-figures
   field: force_distance
+- id: spec_spatial_L_too_long_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_L_too_long}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
 - id: spec_spatial_L_too_long
   argv:
   - plan
@@ -2995,7 +3007,21 @@
   - '{out}'
   - --quiet
   - --no-figures
+  - --start
+  - thesis
   field: force_distance
+- id: spec_spatial_tiny_peg_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_tiny_peg}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
 - id: spec_spatial_tiny_peg
   argv:
   - plan
@@ -3004,7 +3030,21 @@
   - '{out}'
   - --quiet
   - --no-figures
+  - --start
+  - thesis
   field: force_distance
+- id: spec_spatial_tiny_peg_short_L_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_tiny_peg_short_L}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
 - id: spec_spatial_tiny_peg_short_L
   argv:
   - plan
@@ -3013,7 +3053,21 @@
   - '{out}'
   - --quiet
   - --no-figures
+  - --start
+  - thesis
   field: hole
+- id: spec_spatial_long_peg_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_long_peg}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
 - id: spec_spatial_long_peg
   argv:
   - plan
@@ -3022,7 +3076,21 @@
   - '{out}'
   - --quiet
   - --no-figures
+  - --start
+  - thesis
   field: force_distance
+- id: spec_spatial_l_below_w_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_l_below_w}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
 - id: spec_spatial_l_below_w
   argv:
   - plan
@@ -3031,6 +3099,8 @@
   - '{out}'
   - --quiet
   - --no-figures
+  - --start
+  - thesis
   field: peg.length
 - id: spec_spatial_clearance_1e-12
   argv:
@@ -4378,7 +4448,7 @@
   - '{planar_report}'
   - --samples
   - '10'
-  expect: 0
+  expect: 0or3
   report_files:
   - certification.yaml
 - id: check_ok_via_symlink
@@ -4387,14 +4457,14 @@
   - '{report_link}'
   - --samples
   - '10'
-  expect: 0
+  expect: 0or3
 - id: check_ok_spatial
   argv:
   - check
   - '{spatial_report}'
   - --samples
   - '10'
-  expect: 0
+  expect: 0or3
   report_files:
   - certification.yaml
 - id: simulate_trials_zero

@@ -367,12 +367,13 @@ def cli_cases() -> list[dict]:
          "field": "--samples"},
         {"id": "check_samples_nan", "argv": ["check", "{planar_report}", "--samples", "nan"],
          "field": "argparse"},
-        {"id": "check_ok_planar", "argv": ["check", "{planar_report}", "--samples", "10"], "expect": 0,
+        {"id": "check_ok_planar", "argv": ["check", "{planar_report}", "--samples", "10"],
+         "expect": "0or3",
          "report_files": ["certification.yaml"]},
         {"id": "check_ok_via_symlink", "argv": ["check", "{report_link}", "--samples", "10"],
-         "expect": 0},
+         "expect": "0or3"},
         {"id": "check_ok_spatial", "argv": ["check", "{spatial_report}", "--samples", "10"],
-         "expect": 0, "report_files": ["certification.yaml"]},
+         "expect": "0or3", "report_files": ["certification.yaml"]},
         {"id": "simulate_trials_zero", "argv": ["simulate", "{planar_report}", "--trials", "0"],
          "field": "--trials"},
         {"id": "simulate_seed_neg", "argv": ["simulate", "{planar_report}", "--seed", "-1"],
@@ -398,6 +399,13 @@ def cli_cases() -> list[dict]:
     return cases
 
 
+# Specs whose proportions the thesis's Case 1 start cannot hold: refused, naming the
+# field, with --start thesis; planned (or reported as having no working strategy,
+# exit 3) from the planner's own start.
+THESIS_START_CASES = ("spatial_L_too_long", "spatial_tiny_peg", "spatial_tiny_peg_short_L",
+                      "spatial_long_peg", "spatial_l_below_w")
+
+
 def main() -> None:
     SPECS.mkdir(exist_ok=True)
     for p in SPECS.glob("*.yaml"):
@@ -407,8 +415,13 @@ def main() -> None:
     (SPECS / "spatial_ok.yaml").write_text(_text(SPATIAL), encoding="utf-8")
     for name, text, field in field_cases() + raw_cases():
         (SPECS / f"{name}.yaml").write_text(text, encoding="utf-8")
-        case = {"id": f"spec_{name}", "argv": ["plan", f"{{spec:{name}}}", "--out", "{out}",
-                                                "--quiet", "--no-figures"]}
+        argv = ["plan", f"{{spec:{name}}}", "--out", "{out}", "--quiet", "--no-figures"]
+        if name in THESIS_START_CASES:
+            # the plausibility of the thesis's Case 1 start is checked where it is used
+            cases.append({"id": f"spec_{name}_chosen_start", "argv": list(argv), "expect": "0or3",
+                          "files": ["report.yaml", "report.md"]})
+            argv += ["--start", "thesis"]
+        case = {"id": f"spec_{name}", "argv": argv}
         if field is None:
             case.update(expect=0, files=["report.yaml", "report.md"])
         else:

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.feasibility.sim.geometry import depth, penetration
+from planner.feasibility.sim.honest import inside_opening
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
 
@@ -77,8 +78,16 @@ class SwitchCondition:
 class WrenchStep:
     force: tuple[float, float, float]  # unit force direction, peg frame
     moment: tuple[float, float, float]  # M/F (m), peg frame
-    until: SwitchCondition | None = None
+    until: SwitchCondition | None = None  # or a feedback.PoseSwitch
     label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
+    rule: object | None = None  # a feedback.PoseRule: force/moment recomputed when the step begins
+
+    def resolved(self, R: np.ndarray) -> WrenchStep:
+        """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
+        if self.rule is None:
+            return self
+        f, m = self.rule.wrench(R)
+        return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,
@@ -270,6 +279,8 @@ class Driver:
         trigger = -PENETRATION_TRIGGER * g.clearance
         trace = Trace()
         k_step = 0
+        steps = list(steps)
+        steps[0] = steps[0].resolved(d.xmat[body].reshape(3, 3).copy())
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
         Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
         gear = m.actuator_gear[self.act]
@@ -323,25 +334,36 @@ class Driver:
                 status = "inserted"
                 break
             cond = steps[k_step].until
+            kind = getattr(cond, "kind", "")
             # A tilt switch is tested at every record: the turn it ends is fast, and the
             # latency (one record) is what the planner's push states allow for.
             if cond is not None and k_step + 1 < len(steps) and (
-                    nrec % switch_every == 0 or cond.kind == "tilt"):
-                cts = peg_contacts(m, d, g, body, self.peg_geom) if cond.kind == "contacts" else ()
-                tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
-                if cond.met(dep, {c.name for c in cts}, tilt_now):
+                    nrec % switch_every == 0 or kind == "tilt"):
+                if kind == "pose":
+                    # pose switches (feedback.PoseSwitch) read the sensed rotation, and the
+                    # contacts only when they name some
+                    names = ({c.name for c in peg_contacts(m, d, g, body, self.peg_geom)}
+                             if cond.needs_contacts else set())
+                    ok = cond.met(dep, names, R)
+                else:
+                    cts = peg_contacts(m, d, g, body, self.peg_geom) if kind == "contacts" else ()
+                    tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
+                    ok = cond.met(dep, {c.name for c in cts}, tilt_now)
+                if ok:
                     k_step += 1
+                    steps[k_step] = steps[k_step].resolved(R)
                     Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
                     if not per_step:
                         gear[:] = np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
-                has = d.ncon > 0  # the hole's geoms are all static: every contact is the peg's
-                # Contact is lost only when the peg has left the hole region: no contact AND its
-                # highest bottom corner above the rim.  A peg free inside the clearance, already
-                # in the hole, is moving on, not lost.
-                no_contact = 0 if (has or dep >= 0.0) else no_contact + 1
+                # Contact is lost only when the peg has left the hole region: no contact, its
+                # highest bottom corner above the rim and not over the opening.  A peg free
+                # inside the clearance, already in the hole, is moving on, not lost.  (The
+                # hole's geoms are all static: every contact is the peg's.)
+                has = d.ncon > 0 or dep >= 0.0 or inside_opening(g, p, R)
+                no_contact = 0 if has else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"
                     break

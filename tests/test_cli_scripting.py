@@ -1,0 +1,46 @@
+"""The command line for scripts (issue 13): documented exit codes, ``--format json``
+summaries built from the written files, ``-o`` and ``--quiet``."""
+
+from __future__ import annotations
+
+import json
+
+import yaml
+
+from planner.cli import main
+
+
+def test_plan_and_check_json_say_what_the_files_say(tmp_path, capsys):
+    out = tmp_path / "o"
+    rc = main(["plan", "tab-slot-mm", "-o", str(out), "--no-figures", "--quiet", "--format", "json"])
+    s = json.loads(capsys.readouterr().out)
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert s["exit_code"] == rc == 0 and s["kind"] == "planar"
+    assert [x["wrench"] for x in s["strategy"]["steps"]] == [x["wrench"] for x in rep["strategy"]["steps"]]
+    rc = main(["check", str(out), "--samples", "20", "--format", "json"])
+    c = json.loads(capsys.readouterr().out)
+    cert = yaml.safe_load((out / "certification.yaml").read_text())
+    assert c["verdict"] == cert["verdict"]
+    assert c["exit_code"] == rc == (0 if cert["verdict"] == "certified" else 3)
+    assert len(c["segments"]) == len(cert["segments"])
+
+
+def test_not_certified_is_exit_3_and_quiet_prints_the_verdict_only(tmp_path, capsys):
+    out = tmp_path / "o"
+    # the thesis's single wrench: certified by the thesis's delta test only
+    assert main(["plan", "planar-thesis", "-o", str(out), "--no-figures", "--quiet",
+                 "--formulation", "thesis"]) == 0
+    capsys.readouterr()
+    assert main(["check", str(out), "--samples", "20", "--quiet"]) == 3
+    assert capsys.readouterr().out == "verdict: not certified\n"
+
+
+def test_no_certified_strategy_is_exit_3_with_a_report(tmp_path, capsys):
+    spec = yaml.safe_load(open(__import__("contacts.shipped", fromlist=["x"]).shipped_path("planar-thesis")))
+    spec["robot"] = {"max_moment_over_force": 0.05}
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    rc = main(["plan", str(f), "-o", str(tmp_path / "o"), "--quiet", "--format", "json"])
+    s = json.loads(capsys.readouterr().out)
+    assert rc == s["exit_code"] == 3 and s["strategy"]["exists"] is False and s["strategy"]["why"]
+    assert (tmp_path / "o" / "report.md").is_file()
