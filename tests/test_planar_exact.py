@@ -126,7 +126,13 @@ def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
     assert p.chosen_path == ["3 slide", "2 turn", "upright push"]
     assert [s.segments for s in p.steps] == [["3 slide", "2 turn"], ["upright push"]]
     ts = goal_tilt(SPEC, max(SPEC.mu * SPEC.d, SPEC.d))
-    assert p.steps[0].switch == {"tilt_below": pytest.approx(ts)}
+    assert p.opts.switch_tilt == pytest.approx(ts)  # the turn is certified down to θg
+    sw = p.steps[0].switch
+    # the sensed switch leads θg by the run-on after the switch plus half a sensing interval
+    assert sw["tilt_below"] == pytest.approx(max(ts, sw["run_on"] + 0.5e-3 * sw["tilt_rate"]), rel=0.05)
+    assert sw["tilt_below"] > ts and sw["run_on"] > 0
+    lo, hi = sw["residual_band"]
+    assert -sw["residual_bound"] < lo < 0 < hi < sw["residual_bound"]
     for s in p.steps:
         assert s.interval is not None and s.interval[0] <= s.m <= s.interval[1]
         assert abs(s.m) <= p.opts.m_limit
@@ -194,3 +200,20 @@ def test_bad_controller_input_is_exit_2(tmp_path, capsys):
     assert main(["plan", str(f), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("chamferless: error: controller.rotational_damping_length:") and "\n" not in err
+
+
+def test_switch_latency_model():
+    """τ_eff = τ when the inertia length equals the damping length; a pure translation
+    relaxes with τ; a slower robot (longer response) switches earlier."""
+    from planner.planar.steps import ExactOptions, Latency, switch_rule
+
+    adm = admittance_from_spec(SPEC)
+    lat = Latency(0.2, 8e-3, adm.length)
+    rate, tau, over = lat.overshoot(np.array([0.3, -0.2, 1.5]), adm)
+    assert tau == pytest.approx(8e-3) and over == pytest.approx(rate * 8e-3)
+    assert Latency(0.2, 8e-3, 0.01).overshoot(np.array([1.0, 0.0, 0.0]), adm)[1] == pytest.approx(8e-3)
+    opts = ExactOptions.from_spec(SPEC)
+    W = wrench_rows(np.array([-1.45, 0.45]), np.array([10.5, 8.0]) * SPEC.scale)
+    fast = switch_rule(W, SPEC, opts, adm, Latency.from_spec(SPEC))
+    slow = switch_rule(W, SPEC, opts, adm, Latency(0.2, 16e-3, (SPEC.L + SPEC.d) / 12 ** 0.5))
+    assert np.all(fast["rate"] > 0) and np.all(slow["tilt_below"] > fast["tilt_below"])

@@ -44,9 +44,16 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
                     "max_moment_over_force": _r(to(o.m_limit)),
                     "contact_margin": _r(o.contact_margin),
                     "switch_tilt": _r(o.switch_tilt),
-                    "switch_tilt_rule": "tilt of configuration 5 with its far corner max(mu d, goal "
-                                        "depth) deep: below it the peg cannot touch both walls "
-                                        "above that depth (the wedging zone is contact height < mu d)",
+                    "switch_tilt_rule": "theta_g = tilt of configuration 5 with its far corner max(mu d, "
+                                        "goal depth) deep (below it the peg cannot touch both walls "
+                                        "above that depth); the turn is certified down to theta_g. "
+                                        "Sensed switch: theta_s = max(theta_g, w tau_eff + w dt/2), "
+                                        "w the model's tilt rate at the end of the turn (free speed "
+                                        "F/c), tau_eff = tau (v^2 + l_I^2 w^2)/(v^2 + l^2 w^2) the "
+                                        "robot's response time along the turn's twist, dt the tilt "
+                                        "sensing interval: the peg comes to rest within +-w dt/2 of "
+                                        "upright, which must lie inside the tilts the push is "
+                                        "certified to bring back (both signs)",
                     "min_push_depth": _r(to(o.min_push_depth)),
                     "grid": {"alpha": o.n_alpha, "m_over_f": o.n_m}},
         "controller": {"rotational_damping_length": _r(to(plan.admittance.length)),
@@ -80,6 +87,11 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
                                   and abs(st.m - st.interval[1]) < 0.05 * o.m_limit),
             "switch_condition": None if st.switch is None
             else {"tilt_below": _r(st.switch["tilt_below"])},
+            "switch_prediction": None if st.switch is None or "residual_band" not in st.switch
+            else {"tilt_rate_at_switch_rad_per_s": _r(st.switch["tilt_rate"]),
+                  "run_on_after_switch_rad": _r(st.switch["run_on"]),
+                  "residual_tilt_band_rad": [_r(x) for x in st.switch["residual_band"]],
+                  "push_certified_tilt_rad": _r(st.switch["residual_bound"])},
             "step": i,
         })
     rep["strategy"] = {"exists": True, "formulation": "exact",

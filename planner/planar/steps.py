@@ -62,7 +62,7 @@ from contacts.planar.exact import (
     wrench_rows,
 )
 from contacts.planar.model import corner_crossing_tilt, planar_state
-from contacts.planar.motion import integrate_turn
+from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.spec import PlanarSpec
 from planner.planar.strategy import goal_tilt
 
@@ -73,6 +73,98 @@ PUSH_TILT_FRACTION = 0.5
 # falls" (measured: at 1 no wrench certifies the push on planar-thesis, see docs/planar.md).
 PUSH_SLOPE_FACTOR = 0.0
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
+SENSE_INTERVAL = 1e-3  # s: the tilt is sensed (and a switch tested) every 1 ms record
+RESPONSE_STEPS = 80  # the controller's response time m/c in integration steps (the MuJoCo peg's)
+
+
+@dataclass(frozen=True)
+class Latency:
+    """How late the robot's wrench change takes effect (SI).
+
+    The quasi-static model has no time; a switch on sensed tilt does.  The robot
+    the strategy runs on (spec ``simulation:``) moves at the free speed
+    ``F/c`` (``simulation.speed``), follows a change of wrench with the
+    relaxation time ``m/c`` of its mass on its damping (``RESPONSE_STEPS`` ×
+    ``simulation.dt``: the MuJoCo peg), its rotational inertia is that of a
+    uniform bar of length L + d (inertia length (L + d)/√12), and it senses
+    the tilt every ``SENSE_INTERVAL``.
+    """
+
+    free_speed: float
+    response_time: float
+    inertia_length: float
+    sense_interval: float = SENSE_INTERVAL
+
+    @staticmethod
+    def from_spec(spec: PlanarSpec) -> Latency:
+        raw = spec.extra.get("simulation", {}) or {}
+        raw = raw if isinstance(raw, dict) else {}
+        speed = raw.get("speed")
+        v = float(speed) * spec.scale if isinstance(speed, (int, float)) and speed > 0 else 0.2
+        dt = raw.get("dt")
+        dt = float(dt) if isinstance(dt, (int, float)) and dt > 0 else 1e-4
+        return Latency(v, RESPONSE_STEPS * dt, (spec.L + spec.d) / math.sqrt(12.0))
+
+    def overshoot(self, V: np.ndarray, adm: Admittance) -> tuple[float, float, float]:
+        """(tilt rate rad/s, effective relaxation time s, tilt turned after the sensed switch).
+
+        Along the turn the peg moves along the twist V (per unit free speed, at the
+        force point); its effective mass over its effective damping along V is
+        τ_eff = τ (v² + ℓ_I² ω²) / (v² + ℓ² ω²), and after the wrench changes the
+        tilt runs on by ω τ_eff (the friction forces do not depend on the rate)."""
+        V = np.asarray(V, float)
+        v2 = V[..., 0] ** 2 + V[..., 1] ** 2
+        om = V[..., 2]
+        tau = self.response_time * (v2 + (self.inertia_length * om) ** 2) / (v2 + (adm.length * om) ** 2)
+        rate = om * self.free_speed
+        return rate, tau, rate * tau
+
+
+def residual_bound(spec: PlanarSpec, opts: ExactOptions) -> float:
+    """The largest tilt (either sign) the push is certified to bring back at the shallowest
+    depth it starts from: max(θg, PUSH_TILT_FRACTION · θ5(min_push_depth))."""
+    return max(opts.switch_tilt, PUSH_TILT_FRACTION * goal_tilt(spec, opts.min_push_depth))
+
+
+def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+                lat: Latency) -> dict:
+    """The sensed switch tilt of a turn step, per wrench row of W (N, 3).
+
+    The turn is integrated from the corner crossing (θc, D sin θc) and from a
+    contact 1 % lower (the spread check uses) down to θg (``opts.switch_tilt``,
+    the geometric bound).  At its end the model's twist V gives the tilt rate ω
+    and the run-on after the switch ω τ_eff (:meth:`Latency.overshoot`); the
+    switch is sensed within one sensing interval Δt.  Rule: switch when the tilt
+    falls below θs = max(θg, ω τ_eff + ω Δt / 2) (worst case over the two starts:
+    the peg then comes to rest within ±ω Δt / 2 of upright); the residual band
+    [θs − ω (τ_eff + Δt), θs − ω τ_eff] must lie within ± :func:`residual_bound`,
+    the tilts the push is certified to bring back from both sides.
+    """
+    tc = corner_crossing_tilt(spec)
+    lc = spec.D * math.sin(tc)
+    overs, lows = [], []
+    rates = []
+    for l0 in (lc, 0.99 * lc):
+        r = integrate_turn(W, spec, adm, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
+                           opts.contact_margin, 60)
+        b = fr_cr_modes(np.clip(r.end_l, 1e-9, None), W, spec, adm)
+        rate, tau, over = lat.overshoot(b.V, adm)
+        rate = np.where(b.found, rate, np.inf)
+        over = np.where(b.found, over, np.inf)
+        rates.append(rate)
+        overs.append(over)
+        lows.append(over + rate * lat.sense_interval)
+    hi_over = np.maximum.reduce(overs)
+    lo_over = np.minimum.reduce(overs)
+    lo_full = np.maximum.reduce(lows)
+    theta_s = np.maximum(opts.switch_tilt, 0.5 * (lo_over + lo_full))
+    band_lo = theta_s - lo_full
+    band_hi = theta_s - np.minimum(lo_over, hi_over)
+    bound = residual_bound(spec, opts)
+    # the fraction of the push's certified tilt range the residual band leaves free
+    slack = 1.0 - np.maximum(np.abs(band_lo), np.abs(band_hi)) / bound
+    return {"tilt_below": theta_s, "band": (band_lo, band_hi), "bound": bound, "slack": slack,
+            "rate": np.maximum.reduce(rates), "over": hi_over}
 
 
 @dataclass(frozen=True)
@@ -370,6 +462,7 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
 def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
     opts = ExactOptions.from_spec(spec)
     adm = adm or admittance_from_spec(spec)
+    lat = Latency.from_spec(spec)
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}
@@ -431,7 +524,12 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         switch = None
         if i + 1 < len(step_segs):
             kind = SENSED[(segnames[-1], step_segs[i + 1][0])]
-            switch = {"tilt_below": opts.switch_tilt} if kind == "tilt" else None
+            if kind == "tilt":
+                sw = switch_rule(wrench_rows(a, m), spec, opts, adm, lat)
+                switch = {"tilt_below": float(sw["tilt_below"][0]),
+                          "residual_band": [float(sw["band"][0][0]), float(sw["band"][1][0])],
+                          "residual_bound": float(sw["bound"]), "tilt_rate": float(sw["rate"][0]),
+                          "run_on": float(sw["over"][0])}
         steps_out.append(Step(segnames, a, m, val, iv, switch))
     plan = ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)
     if with_range:
