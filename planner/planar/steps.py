@@ -518,8 +518,24 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         g = grids.get(segnames[0], grid)
         margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],
                            spec.L + spec.d)
+        tilt_switch = i + 1 < len(step_segs) and SENSED[(segnames[-1], step_segs[i + 1][0])] == "tilt"
+        if tilt_switch:
+            # Only wrenches whose residual band after the switch the push can bring back.
+            ok = np.where(margin > 0)[0]
+            fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat)["slack"] > 0
+            margin = margin.copy()
+            margin[ok[~fits]] = -1.0
+            if not np.any(margin > 0):
+                return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
+                                 "no certified path from the start: no turn wrench leaves a residual "
+                                 "tilt after the switch (run-on and sensing interval) that the push "
+                                 "is certified to bring back")
         a, m, _ = _robust(margin, g)
-        val, a, m = _refine(segnames, spec, opts, adm, a, m, g)
+        val, a2, m2 = _refine(segnames, spec, opts, adm, a, m, g)
+        if not tilt_switch or switch_rule(wrench_rows(a2, m2), spec, opts, adm, lat)["slack"][0] > 0:
+            a, m = a2, m2
+        else:
+            val = float(margin.max())
         iv = _interval(segnames, spec, opts, adm, a, m)
         switch = None
         if i + 1 < len(step_segs):
