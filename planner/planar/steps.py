@@ -36,8 +36,10 @@ far bottom corner reach the far wall while the peg is less than μ·d deep
 (configuration 5 there is the wedging zone), nor before the goal; in
 configuration 5 the tilt at which the far corner is at depth h is
 θ5(h) (from eqs 2.5–2.6, :func:`planner.planar.strategy.goal_tilt`), so
-θs = θ5(max(μ d, goal depth)): at tilts below it the peg cannot touch both
-walls above that depth.
+θg = θ5(max(μ d, goal depth)): at tilts below it the peg cannot touch both
+walls above that depth; the turn is certified down to θg (``opts.switch_tilt``).
+The sensed switch leads it by the turn's run-on after the wrench changes
+(:class:`Latency`, :func:`switch_rule`): θs = max(θg, ω τ_eff + ω Δt / 2).
 
 The limits on the wrench come from the spec's ``robot:`` section
 (``max_moment_over_force``, spec length unit; default 4 (L + D)) — the grid

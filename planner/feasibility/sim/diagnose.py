@@ -84,7 +84,10 @@ def diagnose_planar(run: dict, spec, path_configs: list[str], wrench: tuple[floa
             exact = None
     if exact is not None:
         bad = failed_tests(exact)
-        out["tests_at_state"] = {k: v for k, v in exact.items()}
+        # A margin the test cannot bound (no hold LP solution: inf) is written as null: the
+        # report writer accepts finite numbers only.
+        out["tests_at_state"] = {k: (v if v is None or math.isfinite(v) else None)
+                                 for k, v in exact.items()}
         thesis_ok = exact["delta"] is not None and exact["delta"] >= 0
         if label in path_configs and bad and thesis_ok:
             out["assumption"] = "sufficiency of the delta test"
