@@ -9,12 +9,12 @@ either graph.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import networkx as nx
 
 from contacts.errors import InputError
+from planner.output import write_file_atomically
 
 
 def report_graph(data: dict) -> nx.DiGraph:
@@ -69,11 +69,6 @@ def write_graph(data: dict, folder: Path) -> list[str]:
     out = []
     for name, writer in (("graph.graphml", lambda p: nx.write_graphml(G, p)), ("graph.png",
                                                                                lambda p: _draw(G, p))):
-        tmp = folder / f".{name}.{os.getpid()}.tmp{Path(name).suffix}"
-        try:
-            writer(tmp)
-            os.replace(tmp, folder / name)
-        finally:
-            tmp.unlink(missing_ok=True)
+        write_file_atomically(folder / name, writer)
         out.append(name)
     return out

@@ -327,3 +327,16 @@ def updated_folder(folder: str | Path, option: str = "REPORT") -> Iterator[Path]
     the copy, with whatever the caller changed in it, replaces ``folder`` whole."""
     with _staging(folder, option, copy_existing=True) as stage:
         yield stage
+
+
+def write_file_atomically(path: Path, writer) -> None:
+    """``writer(tmp)`` writes a sibling temporary file, which then replaces ``path`` in one
+    rename: a reader sees the old file or the new one, never a part (the temporary file is
+    removed whatever happens)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

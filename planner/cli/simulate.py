@@ -96,9 +96,10 @@ def run(args) -> int:
                          if k != row["plan_start_configuration"]) or "none"))
         print(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
               f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
-              f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}; from the "
-              f"{row['starts_in_planned_configuration']} starts in the planned contacts: "
-              f"{row['inserted_from_planned_starts']} inserted")
+              f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}"
+              + ("" if rep.kind == "planar" else
+                 f"; from the {row['starts_in_planned_configuration']} starts in the planned "
+                 f"contacts: {row['inserted_from_planned_starts']} inserted"))
     print(f"results written to {folder} ({', '.join(files)})")
     need = getattr(args, "min_rate", None)
     if need is not None and s[PLANNER]["success_rate"] < need:
@@ -140,7 +141,9 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     names = [n for n, _ in strategies]
     plan_start = str(rep.start_info.get("configuration", "3")) if spec.kind == "planar" else "start"
     summary = summarise(results, names, plan_start)
-    planned = [r for r in results if r.get("start_in_plan", True)]
+    # starts in the plan's start: planar by the start's configuration, 3-D by its contacts
+    planned = [r for r in results if (r.get("start_configuration") == plan_start
+                                      if spec.kind == "planar" else r.get("start_in_plan", True))]
     for n in names:
         ins = sum(1 for r in planned if r["runs"][n]["outcome"] == "inserted")
         summary[n]["starts_in_planned_configuration"] = len(planned)

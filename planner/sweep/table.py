@@ -4,12 +4,12 @@ Parquet and an empty field in CSV, never a NaN."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pandas as pd
 
 from contacts.errors import InputError
+from planner.output import write_file_atomically
 
 # Column -> pandas dtype, for every column that is not a varied parameter.
 FIXED = {
@@ -37,12 +37,7 @@ def write(folder: Path, rows: list[dict], params: list[str]) -> pd.DataFrame:
     df = frame(rows, params)
     for name, writer in ((CSV, lambda p: df.to_csv(p, index=False, na_rep="")),
                          (PARQUET, lambda p: df.to_parquet(p, index=False, engine="pyarrow"))):
-        tmp = folder / f".{name}.{os.getpid()}.tmp"
-        try:
-            writer(tmp)
-            os.replace(tmp, folder / name)
-        finally:
-            tmp.unlink(missing_ok=True)
+        write_file_atomically(folder / name, writer)
     return df
 
 
