@@ -35,10 +35,11 @@ def shipped_path(name: str) -> Path:
 
 
 def resolve(arg: str | Path) -> Path:
-    """A spec argument: an existing path, else a shipped spec of that name, else the
-    path unchanged (so that the loader says the file does not exist)."""
+    """A spec argument: an existing file, else a shipped spec of that name, else the
+    path unchanged (so that the loader says what is wrong with it).  A folder of that
+    name (an earlier ``-o thesis-3d``, say) does not hide the shipped spec."""
     p = Path(arg)
-    if p.exists() or p.parent != Path("."):
+    if p.is_file() or p.parent != Path("."):
         return p
     name = p.name[:-5] if p.name.endswith(".yaml") else p.name
     return shipped().get(name, p)

@@ -30,6 +30,8 @@ def test_a_name_resolves_only_when_no_such_file(tmp_path, monkeypatch):
     (tmp_path / "thesis-3d").write_text("kind: planar\n")
     assert resolve("thesis-3d") == Path("thesis-3d")  # a file the user has wins
     assert resolve("no-such-spec") == Path("no-such-spec")
+    (tmp_path / "planar-thesis").mkdir()  # an output folder named like the spec
+    assert resolve("planar-thesis") == shipped_path("planar-thesis")
     assert resolve("sub/thesis-3d") == Path("sub/thesis-3d")
 
 
