@@ -10,6 +10,7 @@ baselines against it.  Points whose spec was refused are drawn hatched/grey.
 from __future__ import annotations
 
 import itertools
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -62,7 +63,7 @@ def pair_map(df: pd.DataFrame, a: str, b: str, base: dict, grid: bool, path: Pat
     fig.colorbar(mesh, ax=ax, label="planner strategy: success rate")
     ax.set_xlabel(a)
     ax.set_ylabel(b)
-    ax.set_title(title, fontsize=9)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=8)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
@@ -82,7 +83,7 @@ def line_map(df: pd.DataFrame, a: str, base: dict, path: Path, title: str) -> No
     ax.set_ylim(-0.05, 1.05)
     ax.set_xlabel(a)
     ax.set_ylabel("success rate")
-    ax.set_title(title, fontsize=9)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=100)

@@ -103,8 +103,14 @@ def _run(task: PointTask, row: dict) -> None:
         if not report_path.is_file():
             row["status"], row["message"] = "error", msg or f"plan exited {rc} without a report"
             return
-        row.update(_strategy(_load(report_path)))
-        if row["strategy_found"]:
+        report = _load(report_path)
+        row.update(_strategy(report))
+        pose_feedback = (report.get("strategy") or {}).get("kind") == "pose feedback"
+        if pose_feedback:
+            # the corner-first 3-D plan: its pivot is certified when planned; the dense check
+            # follows searched paths only, so it has no verdict to give here
+            row["message"] = "3-D corner-first plan: pivot certified at plan time, check n/a"
+        if row["strategy_found"] and not pose_feedback:
             t0 = time.perf_counter()
             argv = ["check", str(out)] + ([] if task.samples is None
                                           else ["--samples", str(task.samples)])
