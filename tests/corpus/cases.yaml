@@ -3593,7 +3593,336 @@
   - --formulation
   - magic
   field: argparse
-- id: study_30
+- id: plan_verify_zero
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - --out
+  - '{out}'
+  - --verify
+  - '0'
+  field: --verify
+- id: plan_verify_huge
+  argv:
+  - plan
+  - '{spec:spatial_ok}'
+  - --out
+  - '{out}'
+  - --verify
+  - '99999'
+  field: --verify
+- id: plan_verify_nan
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - --out
+  - '{out}'
+  - --verify
+  - nan
+  field: argparse
+- id: plan_start_planar
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - --out
+  - '{out}'
+  - --start
+  - thesis
+  field: --start
+- id: plan_start_bad
+  argv:
+  - plan
+  - '{spec:spatial_ok}'
+  - --out
+  - '{out}'
+  - --start
+  - magic
+  field: argparse
+- id: plan_exact_spatial
+  argv:
+  - plan
+  - '{spec:spatial_ok}'
+  - --out
+  - '{out}'
+  - --formulation
+  - exact
+  field: --formulation
+- id: plan_format_bad
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - --out
+  - '{out}'
+  - --format
+  - xml
+  field: argparse
+- id: plan_ok_json
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - -o
+  - '{out}'
+  - --quiet
+  - --no-figures
+  - --format
+  - json
+  expect: 0
+  files:
+  - report.yaml
+- id: plan_spatial_chosen_start
+  argv:
+  - plan
+  - '{spec:spatial_ok}'
+  - --out
+  - '{out}'
+  - --quiet
+  expect: 0or3
+  files:
+  - report.yaml
+  - report.md
+- id: check_format_json
+  argv:
+  - check
+  - '{planar_report}'
+  - --samples
+  - '10'
+  - --quiet
+  - --format
+  - json
+  expect: 0or3
+- id: simulate_min_rate_bad
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --min-rate
+  - '2'
+  field: --min-rate
+- id: simulate_min_rate_nan
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --min-rate
+  - nan
+  field: --min-rate
+- id: simulate_batch_without_scheduler
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --batch
+  - '5'
+  field: --batch
+- id: simulate_scheduler_bad
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --scheduler
+  - http://x
+  field: --scheduler
+- id: configs_ok
+  argv:
+  - configs
+  expect: 0
+- id: configs_json
+  argv:
+  - configs
+  - --format
+  - json
+  expect: 0
+- id: configs_path_unknown
+  argv:
+  - configs
+  - --path
+  - no-such-spec
+  field: spec
+- id: export_nothing
+  argv:
+  - export
+  - '{planar_report}'
+  field: export
+- id: export_missing
+  argv:
+  - export
+  - /nonexistent
+  - --mjcf
+  field: REPORT
+- id: export_out_file
+  argv:
+  - export
+  - '{planar_report}'
+  - --mjcf
+  - --out
+  - '{file}'
+  field: --out
+- id: export_ok_mjcf
+  argv:
+  - export
+  - '{planar_report}'
+  - --mjcf
+  - --quiet
+  expect: 0
+  report_files:
+  - setup.xml
+- id: export_graph_spatial
+  argv:
+  - export
+  - '{spatial_report}'
+  - --graphml
+  - --quiet
+  expect: 0
+  report_files:
+  - graph.graphml
+  - graph.png
+- id: sweep_52
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_53
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0:1
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_54
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=1:0:0.1
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_55
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=nan,1
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_56
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0:1e308:1e-308
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_57
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - kind=1,2
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_58
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - nosuch=1,2
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_59
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - 1x=0,1
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_60
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0:1e6:1e-6
+  - -o
+  - '{out}'
+  - --quiet
+  field: --vary
+- id: sweep_no_vary
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - -o
+  - '{out}'
+  field: argparse
+- id: sweep_trials_neg
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0.5
+  - -o
+  - '{out}'
+  - --trials
+  - '-1'
+  field: --trials
+- id: sweep_workers_zero
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0.5
+  - -o
+  - '{out}'
+  - --workers
+  - '0'
+  field: --workers
+- id: sweep_scheduler_bad
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0.5
+  - -o
+  - '{out}'
+  - --scheduler
+  - nowhere
+  field: --scheduler
+- id: sweep_sample_zero
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=0.1:0.9:0.1
+  - -o
+  - '{out}'
+  - --sample
+  - '0'
+  field: --sample
+- id: sweep_first_point_refused
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --vary
+  - mu=-1,0.5
+  - -o
+  - '{out}'
+  field: --vary
+- id: study_67
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3603,7 +3932,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_31
+- id: study_68
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3613,7 +3942,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_32
+- id: study_69
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3623,7 +3952,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_33
+- id: study_70
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3633,7 +3962,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_34
+- id: study_71
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3643,7 +3972,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_35
+- id: study_72
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3653,7 +3982,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_36
+- id: study_73
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3663,7 +3992,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_37
+- id: study_74
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3673,7 +4002,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_38
+- id: study_75
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3683,7 +4012,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_39
+- id: study_76
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3693,7 +4022,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_40
+- id: study_77
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3703,7 +4032,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_41
+- id: study_78
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3713,7 +4042,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_42
+- id: study_79
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3723,7 +4052,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_43
+- id: study_80
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3733,7 +4062,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_44
+- id: study_81
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3743,7 +4072,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_45
+- id: study_82
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3753,7 +4082,7 @@
   - '{out}'
   - --quiet
   field: --vary
-- id: study_46
+- id: study_83
   argv:
   - study
   - '{spec:planar_ok}'
@@ -3818,7 +4147,7 @@
   expect: 0
   files:
   - study.yaml
-- id: state_52
+- id: state_89
   argv:
   - state
   - --thesis-case
@@ -3826,7 +4155,7 @@
   - --alpha
   - nan
   field: argparse
-- id: state_53
+- id: state_90
   argv:
   - state
   - --thesis-case
@@ -3834,7 +4163,7 @@
   - --alpha
   - inf
   field: argparse
-- id: state_54
+- id: state_91
   argv:
   - state
   - --thesis-case
@@ -3842,7 +4171,7 @@
   - --alpha
   - 1e308
   field: argparse
-- id: state_55
+- id: state_92
   argv:
   - state
   - --thesis-case
@@ -3850,7 +4179,7 @@
   - --alpha
   - abc
   field: argparse
-- id: state_56
+- id: state_93
   argv:
   - state
   - --thesis-case
@@ -3858,7 +4187,7 @@
   - --beta
   - nan
   field: argparse
-- id: state_57
+- id: state_94
   argv:
   - state
   - --thesis-case
@@ -3866,7 +4195,7 @@
   - --beta
   - -inf
   field: argparse
-- id: state_58
+- id: state_95
   argv:
   - state
   - --thesis-case
@@ -3874,13 +4203,13 @@
   - --beta
   - '4'
   field: argparse
-- id: state_59
+- id: state_96
   argv:
   - state
   - --config
   - garbage
   field: --config
-- id: state_60
+- id: state_97
   argv:
   - state
   - --config
@@ -3888,7 +4217,7 @@
   - --params
   - a=nan
   field: --params.a
-- id: state_61
+- id: state_98
   argv:
   - state
   - --thesis-case
@@ -3896,7 +4225,7 @@
   - --rates
   - ap=1e308
   field: --rates.ap
-- id: state_62
+- id: state_99
   argv:
   - state
   - --thesis-case
@@ -3904,7 +4233,7 @@
   - --rates
   - ap
   field: --rates
-- id: state_63
+- id: state_100
   argv:
   - state
   - --thesis-case
@@ -3912,7 +4241,7 @@
   - --phi
   - 9=0.1
   field: --phi
-- id: state_64
+- id: state_101
   argv:
   - state
   - --thesis-case
@@ -3920,7 +4249,7 @@
   - --phi
   - 1=nan
   field: --phi.1
-- id: state_65
+- id: state_102
   argv:
   - state
   - --thesis-case
@@ -3928,7 +4257,7 @@
   - --angles
   - tx=inf
   field: --angles.tx
-- id: state_66
+- id: state_103
   argv:
   - state
   - --thesis-case
@@ -3936,31 +4265,31 @@
   - --angles
   - qq=1
   field: --angles
-- id: state_67
+- id: state_104
   argv:
   - state
   field: --config
-- id: state_68
+- id: state_105
   argv:
   - state
   - '{spec:planar_ok}'
   - --thesis-case
   - '1'
   field: spec
-- id: state_69
+- id: state_106
   argv:
   - state
   - '{spec:dup_top_mu}'
   - --thesis-case
   - '1'
   field: mu
-- id: state_70
+- id: state_107
   argv:
   - state
   - --thesis-case
   - '9'
   field: argparse
-- id: state_71
+- id: state_108
   argv:
   - state
   - --thesis-case
@@ -3968,7 +4297,7 @@
   - --format
   - xml
   field: argparse
-- id: state_72
+- id: state_109
   argv:
   - state
   - --thesis-case
@@ -3976,19 +4305,19 @@
   - --plot
   - ''
   field: --plot
-- id: state_73
+- id: state_110
   argv:
   - state
   - --config
   - SE--:TEy0,BEy-:TExl
   field: null
-- id: state_ok_74
+- id: state_ok_111
   argv:
   - state
   - --thesis-case
   - '1'
   expect: 0
-- id: state_ok_75
+- id: state_ok_112
   argv:
   - state
   - --thesis-case
@@ -3996,7 +4325,7 @@
   - --format
   - json
   expect: 0
-- id: state_ok_76
+- id: state_ok_113
   argv:
   - state
   - --thesis-case
@@ -4004,13 +4333,13 @@
   - --format
   - yaml
   expect: 0
-- id: state_ok_77
+- id: state_ok_114
   argv:
   - state
   - --thesis-case
   - '4'
   expect: 0
-- id: state_ok_78
+- id: state_ok_115
   argv:
   - state
   - --thesis-case
@@ -4020,7 +4349,7 @@
   - --beta
   - '-0.2'
   expect: 0
-- id: state_ok_79
+- id: state_ok_116
   argv:
   - state
   - --thesis-case
@@ -4031,7 +4360,7 @@
   files:
   - breaking_contact.png
   - sliding_surfaces.png
-- id: state_ok_80
+- id: state_ok_117
   argv:
   - state
   - '{spec:spatial_ok}'
@@ -4040,13 +4369,13 @@
   - --format
   - json
   expect: 0
-- id: enumerate_ok_81
+- id: enumerate_ok_118
   argv:
   - enumerate
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_82
+- id: enumerate_ok_119
   argv:
   - enumerate
   - --dim
@@ -4054,7 +4383,7 @@
   - --format
   - json
   expect: 0or2
-- id: enumerate_ok_83
+- id: enumerate_ok_120
   argv:
   - enumerate
   - --dim
@@ -4062,7 +4391,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_84
+- id: enumerate_ok_121
   argv:
   - enumerate
   - --dim
@@ -4070,19 +4399,19 @@
   - --format
   - yaml
   expect: 0or2
-- id: enumerate_ok_85
+- id: enumerate_ok_122
   argv:
   - enumerate
   - --group-by
   - type
   expect: 0or2
-- id: enumerate_ok_86
+- id: enumerate_ok_123
   argv:
   - enumerate
   - --group-by
   - dof
   expect: 0or2
-- id: enumerate_ok_87
+- id: enumerate_ok_124
   argv:
   - enumerate
   - --group-by
@@ -4090,7 +4419,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_88
+- id: enumerate_ok_125
   argv:
   - enumerate
   - --group-by
@@ -4098,91 +4427,91 @@
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_89
+- id: enumerate_ok_126
   argv:
   - enumerate
   - --rules
   - literal
   expect: 0or2
-- id: enumerate_ok_90
+- id: enumerate_ok_127
   argv:
   - enumerate
   - --max-contacts
   - '2'
   expect: 0or2
-- id: enumerate_ok_91
+- id: enumerate_ok_128
   argv:
   - enumerate
   - --columns
   - all
   expect: 0or2
-- id: enumerate_ok_92
+- id: enumerate_ok_129
   argv:
   - enumerate
   - --shape
   - square
   expect: 0or2
-- id: enumerate_ok_93
+- id: enumerate_ok_130
   argv:
   - enumerate
   - --kinds
   - edge-edge
   expect: 0or2
-- id: enumerate_bad_94
+- id: enumerate_bad_131
   argv:
   - enumerate
   - --dim
   - '4'
   expect: 2
-- id: enumerate_bad_95
+- id: enumerate_bad_132
   argv:
   - enumerate
   - --format
   - xml
   expect: 2
-- id: enumerate_bad_96
+- id: enumerate_bad_133
   argv:
   - enumerate
   - --rules
   - magic
   expect: 2
-- id: enumerate_bad_97
+- id: enumerate_bad_134
   argv:
   - enumerate
   - --max-contacts
   - '-1'
   expect: 2
-- id: enumerate_bad_98
+- id: enumerate_bad_135
   argv:
   - enumerate
   - --max-contacts
   - '99999999999999999999999'
   expect: 2
-- id: enumerate_bad_99
+- id: enumerate_bad_136
   argv:
   - enumerate
   - --max-contacts
   - nan
   expect: 2
-- id: enumerate_bad_100
+- id: enumerate_bad_137
   argv:
   - enumerate
   - --kinds
   - teleport
   expect: 2
-- id: enumerate_bad_101
+- id: enumerate_bad_138
   argv:
   - enumerate
   - --columns
   - bad
   expect: 2
-- id: enumerate_bad_102
+- id: enumerate_bad_139
   argv:
   - enumerate
   - --shape
   - circle
   expect: 2
-- id: enumerate_bad_103
+- id: enumerate_bad_140
   argv:
   - enumerate
   - --dim
@@ -4190,7 +4519,7 @@
   - --columns
   - all
   expect: 2
-- id: enumerate_bad_104
+- id: enumerate_bad_141
   argv:
   - enumerate
   - --group-by
