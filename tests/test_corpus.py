@@ -205,3 +205,8 @@ def test_planar_mu_zero_is_fast_and_small(tmp_path, capsys):
     rep = yaml.load((out / "report.yaml").read_text(encoding="utf-8"), Loader=loader)
     assert rep["candidate_paths"][0]["states"] < 700
     assert (out / "report.yaml").stat().st_size < 1_300_000
+    # the default (exact) formulation's report at mu = 0 is a few kilobytes
+    out2 = tmp_path / "exact"
+    assert main(["plan", str(CORPUS / "specs" / "ok_planar_mu_0.yaml"), "--out", str(out2),
+                 "--quiet", "--no-figures"]) == 0
+    assert (out2 / "report.yaml").stat().st_size < 100_000

@@ -33,7 +33,7 @@ def start_coverage(spec, opts, n: int = 400) -> dict:
         dx = rng.uniform(-spec.uncertainty, spec.uncertainty)
         dq = rng.uniform(-opts.eps_tilt, opts.eps_tilt)
         R1 = _rot(1, dq) @ R
-        p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1)
+        p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1, iterations=30)
         c = start_configuration(geom, p1, R1)
         counts[c] = counts.get(c, 0) + 1
     return {"samples": n, "by_configuration": dict(sorted(counts.items())),

@@ -84,20 +84,25 @@ def penetration_reference(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float
     return max(sat_depth(vp, R.T, box_vertices(c, h), eye) for _, c, h in geom.hole_boxes())
 
 
-def lift_to_contact(geom: Geometry, p: np.ndarray, R: np.ndarray, gap: float = 0.0) -> np.ndarray:
-    """Raise the peg along world z until it just stops penetrating (plus ``gap``)."""
+def lift_to_contact(geom: Geometry, p: np.ndarray, R: np.ndarray, gap: float = 0.0,
+                    iterations: int = 80) -> np.ndarray:
+    """Raise the peg along world z until it just stops penetrating (plus ``gap``).
+
+    ``iterations`` bisection steps over (peg length + depth): 80 reaches the last bit
+    of a double (the simulation's starts); 30 resolves 1e-9 of it, enough to classify
+    a start (:mod:`planner.feasibility.sim.coverage`)."""
     up = np.array([0.0, 0.0, 1.0])
     if penetration(geom, p, R) == 0.0:
         # Lower it onto the hole instead, so that the trial starts in contact.
         lo, hi = 0.0, geom.peg_length + geom.depth
         if penetration(geom, p - hi * up, R) == 0.0:
             return p
-        for _ in range(80):
+        for _ in range(iterations):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if penetration(geom, p - mid * up, R) == 0.0 else (lo, mid)
         return p - lo * up + gap * up
     lo, hi = 0.0, geom.peg_length + geom.depth
-    for _ in range(80):
+    for _ in range(iterations):
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if penetration(geom, p + mid * up, R) == 0.0 else (mid, hi)
     return p + hi * up + gap * up
