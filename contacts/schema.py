@@ -191,7 +191,8 @@ SPATIAL = Map("spatial (rectangular peg) spec, thesis Chapter 3", {
                            required=True),
     "mu": _MU,
     "uncertainty": _EPS,
-    "orientation_uncertainty": Num("orientation uncertainty of the start, rad (default uncertainty / min(l, w))", ge=0, le=0.5),
+    "orientation_uncertainty": Num("orientation uncertainty of the start, rad "
+                                   "(default uncertainty / min(l, w))", ge=0, le=0.5),
     "name": _NAME,
     "planner": Map("3-D planner options", {
         "k_paths": Num("candidate paths", ge=1, le=10, integer=True),
