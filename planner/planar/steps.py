@@ -413,6 +413,17 @@ def _refine(segs, spec, opts, adm, alpha, m, grid: Grid):
     return best
 
 
+def _run_around(ok, j: int) -> tuple[int, int]:
+    """First and last index of the run of True in ``ok`` that contains index ``j``."""
+    lo = j
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    hi = j
+    while hi < len(ok) - 1 and ok[hi + 1]:
+        hi += 1
+    return lo, hi
+
+
 def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
     """The admissible M/F interval at α that contains m (801 samples, then bisection)."""
     f = _step_margin_fn(segs, spec, opts, adm)
@@ -421,12 +432,7 @@ def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
     j = int(np.argmin(np.abs(ms - m)))
     if not ok[j]:
         return None
-    lo = j
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = j
-    while hi < len(ms) - 1 and ok[hi + 1]:
-        hi += 1
+    lo, hi = _run_around(ok, j)
 
     def edge(a_in, a_out):
         # one vectorised pass of 201 samples between the last admissible and first
@@ -574,11 +580,6 @@ def damping_range(plan: ExactPlan, factors=None) -> dict:
     j0 = int(np.argmin(np.abs(np.log(factors))))
     if not ok[j0]:
         return {"certified_at_spec": False, "low": None, "high": None}
-    lo = j0
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = j0
-    while hi < len(factors) - 1 and ok[hi + 1]:
-        hi += 1
+    lo, hi = _run_around(ok, j0)
     return {"certified_at_spec": True, "low": float(ell0 * factors[lo]), "high": float(ell0 * factors[hi]),
             "low_is_sweep_end": lo == 0, "high_is_sweep_end": hi == len(factors) - 1}
