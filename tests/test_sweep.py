@@ -124,6 +124,12 @@ def test_sweep_writes_table_maps_and_summary(two_workers):
     assert not two_workers.with_name("two.partial").exists()
 
 
+def test_one_worker_gives_the_same_table(two_workers, tmp_path):
+    r = _sweep(tmp_path / "one", "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    assert _table(tmp_path / "one").equals(_table(two_workers))
+
+
 def test_killed_then_resumed_on_one_worker_gives_the_two_worker_table(two_workers, tmp_path):
     # One sweep covers both rules: the points done before the kill ran on 2 workers, the
     # rest on 1 after the resume; the whole table must equal the uninterrupted 2-worker one.
