@@ -61,6 +61,11 @@ def depth(spec, x: np.ndarray) -> float:
     return spec.to_display(float(_to_hole(x, np.array([[0.0, 0.0, -spec.L]]))[0, 2]))
 
 
+# Error boxes wider than this (rad) in the path figure are linearizations near a kinematic
+# singularity: drawn clipped and dashed, not as a region the peg can be in.
+BOX_CAP = 0.25
+
+
 def error_box(state, spec) -> np.ndarray | None:
     """Half-widths of (tx, ty, tz) for the +-eps box of the independent parameters."""
     eps = spec.uncertainty
@@ -104,21 +109,35 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
     panels[3][0].text(0, 0, " rim", va="bottom", fontsize=8)
     ch = next(p for p in plans if p.rank == chosen_rank)
     ax = axes[1, 1]
+    txs = np.array([s.pose.x[0] for s in ch.states])
+    tys = np.array([s.pose.x[1] for s in ch.states])
+    # Near a kinematic singularity the linearized box is meaningless (it can span
+    # hundreds of radians): boxes beyond the cap are drawn clipped, dashed and unfilled.
+    cap = max(BOX_CAP, 0.5 * float(np.ptp(txs) + np.ptp(tys)))
+    clipped = 0
     for k, s in enumerate(ch.states):
         c = COLORS[k % len(COLORS)]
         hw = error_box(s, spec)
         tx, ty = s.pose.x[0], s.pose.x[1]
         if hw is not None:
-            ax.add_patch(plt.Rectangle((tx - hw[0], ty - hw[1]), 2 * hw[0], 2 * hw[1],
-                                       fc=c, ec=c, alpha=0.18))
+            big = bool(hw[0] > cap or hw[1] > cap)
+            clipped += big
+            w, h = min(hw[0], cap), min(hw[1], cap)
+            ax.add_patch(plt.Rectangle((tx - w, ty - h), 2 * w, 2 * h, fc=c if not big else "none",
+                                       ec=c, alpha=0.18 if not big else 0.6,
+                                       ls="-" if not big else "--"))
         ax.plot([tx], [ty], "o", color=c, ms=4)
         ax.annotate(str(k), (tx, ty), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.plot([s.pose.x[0] for s in ch.states], [s.pose.x[1] for s in ch.states], "-", color="k",
             lw=0.8)
     ax.set_xlabel("tx (rad)")
     ax.set_ylabel("ty (rad)")
-    ax.set_title(f"chosen path {chosen_rank}: states and ±ε error boxes (linearized)",
-                 fontsize=9)
+    ax.set_title(f"chosen path {chosen_rank}: states and ±ε error boxes (linearized)"
+                 + (f"; {clipped} near-singular, clipped at ±{cap:.2g} rad (dashed)" if clipped else ""),
+                 fontsize=8)
+    pad = 1.2 * cap
+    ax.set_xlim(txs.min() - pad, txs.max() + pad)
+    ax.set_ylim(tys.min() - pad, tys.max() + pad)
     ax.grid(alpha=0.3)
     ax = axes[1, 2]
     ax.axis("off")
