@@ -131,6 +131,10 @@ def build_exact_markdown(rep: dict) -> str:
         L.append(f"**No certified strategy.** {st['why']}.\n")
         L.append("`chamferless plan` exits with code 3 (no certified path).\n")
     else:
+        L.append("**Verdict:** certified by the exact damped Coulomb model at every planned state "
+                 "(contacts kept, motion toward the goal, no hold).  That is a model's verdict: "
+                 "`chamferless check` re-tests it densely and `chamferless simulate` (or `plan "
+                 "--verify N`) measures how often it inserts.\n")
         L.append(f"**A {len(st['steps'])}-step strategy along {' → '.join(rep['chosen_path']['segments'])} "
                  "→ inserted:**\n")
         for s in st["steps"]:

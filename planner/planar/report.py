@@ -238,6 +238,10 @@ def build_markdown(report: dict) -> str:
              f"{report['initial_condition']['tilt']} rad; {report['initial_condition']['robust_if']}\n")
     st = report["strategy"]
     L.append("## Result\n")
+    L.append("**Verdict:** the thesis's formulation (`--formulation thesis`): this wrench passes "
+             "the thesis's sliding test (delta), which is necessary but not sufficient.  On the "
+             "thesis's peg `chamferless check` refuses it and it inserts in 0 % of simulated "
+             "trials; the default exact formulation plans strategies that insert (README).\n")
     if st["exists"]:
         w = st["steps"][0]["wrench"]
         path = report["chosen_path"]["configurations"]

@@ -91,6 +91,14 @@ def _chosen(plans):
         (p for p in plans if p.steps), plans[0])
 
 
+THESIS_VERDICT = (
+    "this strategy is certified only by the thesis's sliding model (the delta test), which is "
+    "necessary for a wrench to work but not sufficient.  Run `chamferless check` (the exact "
+    "damped Coulomb mode) and `chamferless simulate` before trusting it: on the thesis's own "
+    "peg from Case 1, check refuses it and it inserts in 0 % of simulated trials.  For a "
+    "strategy that inserts, plan without --start thesis (the planner's corner-first start).")
+
+
 def graph_section(builder) -> dict:
     """The configurations and transitions the search discovered (``export --graphml``)."""
     g = builder.graph
@@ -175,6 +183,8 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
             "parameters": "contact parameters are named by contact position: contact k has "
                           "peg parameter letter k and hole parameter letter k + 'p'",
         },
+        "status": {"verdict": "certified by the thesis's sliding model only (necessary, not "
+                              "sufficient): check and simulate it", "why": THESIS_VERDICT},
         "assumptions": ASSUMPTIONS,
         "options": {"k_paths": opts.k_paths, "weights": dict(opts.weights),
                     "formulation": opts.formulation, "grid": opts.grid,
@@ -283,7 +293,7 @@ def build_markdown(r: dict) -> str:
              f"friction μ = {sp['mu']}; position uncertainty ε = {sp['uncertainty']} {u}",
              f"- start: `{r['initial_condition']['configuration']}` (peg frame and angles as in "
              "the thesis, Fig. 3.9)", ""]
-    lines += ["## Result", ""]
+    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}", ""]
     if st["single_step_exists"]:
         lines.append("**One wrench carries the peg along the whole chosen path.**")
     else:
