@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.feasibility.sim.geometry import depth, penetration
-from planner.feasibility.sim.honest import inside_opening
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
 
@@ -358,11 +357,11 @@ class Driver:
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
-                # Contact is lost only when the peg has left the hole region: no contact, its
-                # highest bottom corner above the rim and not over the opening.  A peg free
-                # inside the clearance, already in the hole, is moving on, not lost.  (The
-                # hole's geoms are all static: every contact is the peg's.)
-                has = d.ncon > 0 or dep >= 0.0 or inside_opening(g, p, R)
+                # Contact is lost only when the peg has left the hole region: no contact and
+                # its highest bottom corner above the rim.  A peg free inside the clearance,
+                # already in the hole, is moving on, not lost.  (The hole's geoms are all
+                # static: every contact is the peg's.)
+                has = d.ncon > 0 or dep >= 0.0
                 no_contact = 0 if has else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"
