@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.feasibility.sim.geometry import depth, penetration
+from planner.feasibility.sim.geometry import bottom_corners, depth, penetration
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
 
@@ -405,8 +405,3 @@ def corners_inside_opening(geom: Geometry, p: np.ndarray, R: np.ndarray,
         ok = ok and bool(np.all(w[:, 1] >= -tol) and np.all(w[:, 1] <= oy + tol))
     return ok
 
-
-def bottom_corners(geom: Geometry) -> np.ndarray:
-    """The peg's four bottom corners in the peg frame (4 x 3)."""
-    hx, hy = geom.peg_half
-    return np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])

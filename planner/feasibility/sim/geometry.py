@@ -108,10 +108,15 @@ def lift_to_contact(geom: Geometry, p: np.ndarray, R: np.ndarray, gap: float = 0
     return p + hi * up + gap * up
 
 
-def bottom_vertices(geom: Geometry, p: np.ndarray, R: np.ndarray) -> np.ndarray:
+def bottom_corners(geom: Geometry) -> np.ndarray:
+    """The peg's four bottom corners in the peg frame (4 x 3)."""
     hx, hy = geom.peg_half
-    loc = np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])
-    return p + loc @ R.T
+    return np.array([[sx * hx, sy * hy, -geom.L] for sx in (-1, 1) for sy in (-1, 1)])
+
+
+def bottom_vertices(geom: Geometry, p: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """The peg's four bottom corners in the world (hole) frame at pose (p, R)."""
+    return p + bottom_corners(geom) @ R.T
 
 
 def depth(geom: Geometry, p: np.ndarray, R: np.ndarray) -> float:
