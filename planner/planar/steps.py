@@ -49,31 +49,26 @@ spans |M/F| up to it.  Frames and signs as in :mod:`contacts.planar`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from contacts.errors import InputError
-from contacts.planar.exact import (
-    Admittance,
-    Grid,
-    Motion,
-    admittance_from_spec,
-    state_from_planar,
-    state_margin,
-    wrench_rows,
-)
-from contacts.planar.model import corner_crossing_tilt, planar_state
+from contacts.planar.exact import Admittance, Grid, admittance_from_spec, wrench_rows
+from contacts.planar.model import corner_crossing_tilt
 from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.spec import PlanarSpec
+from planner.planar.segments import (
+    PUSH_TILT_FRACTION,
+    SENSED,
+    SegmentEval,
+    evaluate_segment,
+    motion_paths,
+)
 from planner.planar.strategy import goal_tilt
 
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
-PUSH_TILT_FRACTION = 0.5
-# Fraction of the boundary's closing rate the tilt must fall at; 0 keeps only "the tilt
-# falls" (measured: at 1 no wrench certifies the push on planar-thesis, see docs/planar.md).
-PUSH_SLOPE_FACTOR = 0.0
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
 SENSE_INTERVAL = 1e-3  # s: the tilt is sensed (and a switch tested) every 1 ms record
 RESPONSE_STEPS = 80  # the controller's response time m/c in integration steps (the MuJoCo peg's)
@@ -221,132 +216,6 @@ class ExactOptions:
         return ExactOptions(m_limit, float(cm), goal, popts.initial_tilt, spec.uncertainty / spec.d,
                             theta_s, 0.5 * math.sqrt(spec.D ** 2 - spec.d ** 2),
                             damping_lengths=lengths)
-
-
-# ----------------------------------------------------------------------------- segments
-@dataclass
-class SegmentEval:
-    name: str
-    configuration: str
-    motion: str
-    description: str
-    margin: np.ndarray  # (N,) on the wrench rows evaluated
-    states: list[str]
-    extra: dict = field(default_factory=dict)
-
-    @property
-    def certifiable(self) -> bool:
-        return bool(np.any(self.margin > 0))
-
-
-def _states_3(spec, opts):
-    tc = corner_crossing_tilt(spec)
-    top = opts.initial_tilt + opts.eps_tilt
-    return [state_from_planar(planar_state("3", t, spec), spec) for t in np.linspace(top, tc, 24)]
-
-
-def _states_5(spec, opts):
-    tc = corner_crossing_tilt(spec)
-    tg = goal_tilt(spec, opts.goal_depth)
-    return [state_from_planar(planar_state("5", t, spec), spec)
-            for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
-
-
-def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
-    """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
-    tilts from near zero up to PUSH_TILT_FRACTION of the tilt at which the peg would touch
-    both walls at that depth (configuration 5 / 5'): the push must bring back any tilt the
-    turn may overshoot to, short of a two-point contact."""
-    out = []
-    for h in np.linspace(depth_from, opts.goal_depth, n_depth):
-        t5 = goal_tilt(spec, h)
-        # |dθ5/dh| = sin²θ / (D − d cos θ) at θ = θ5(h) (from eqs 2.5-2.6); the bound
-        # PUSH_TILT_FRACTION·θ5(h) closes in at that fraction of it.
-        slope = PUSH_TILT_FRACTION * math.sin(t5) ** 2 / (spec.D - spec.d * math.cos(t5))
-        mot = Motion("push", tilt_per_depth=PUSH_SLOPE_FACTOR * slope)
-        top = max(opts.switch_tilt, PUSH_TILT_FRACTION * t5)
-        for t in np.linspace(opts.switch_tilt / 8, top, n_tilt):
-            out.append((state_from_planar(planar_state("2", t, spec, h), spec), mot))
-            out.append((state_from_planar(planar_state("6'", t, spec, h), spec), mot))
-    return out
-
-
-def _grid_margin(states, motion, spec, adm, W, cm):
-    """Smallest margin over states; ``states`` items are states or (state, motion) pairs."""
-    tot = np.full(len(W), np.inf)
-    for item in states:
-        st, mot = item if isinstance(item, tuple) else (item, motion)
-        tot = np.minimum(tot, state_margin(st, mot, spec, adm, W, cm))
-    return tot
-
-
-def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                     W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
-    """Margins of one segment at the wrench rows W (N, 3); rows where ``prefilter`` is False
-    are not evaluated (margin −1)."""
-    tc = corner_crossing_tilt(spec)
-    cm = opts.contact_margin
-    sel = np.arange(len(W)) if prefilter is None else np.where(prefilter)[0]
-    margin = np.full(len(W), -1.0)
-    extra: dict = {}
-    if name == "3 slide":
-        sts = _states_3(spec, opts)
-        margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
-        return SegmentEval(name, "3", "tilt-down", "both contacts slide, the tilt falls from the top "
-                           f"of the start box ({opts.initial_tilt + opts.eps_tilt:.6g} rad) to θc",
-                           margin, [s.name for s in sts])
-    if name == "5 slide":
-        sts = _states_5(spec, opts)
-        margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
-        return SegmentEval(name, "5", "tilt-down", "VL slides down the wall, FR over CR, the tilt "
-                           "falls from θc to the goal tilt", margin, [s.name for s in sts])
-    if name == "2 turn":
-        lc = spec.D * math.sin(tc)
-        r = integrate_turn(W[sel], spec, adm, [(tc, lc)], opts.switch_tilt, opts.min_push_depth, cm, 60)
-        margin[sel] = r.margin
-        end = np.zeros(len(W))
-        end[sel] = r.end_depth
-        why = np.full(len(W), "not evaluated", dtype=object)
-        why[sel] = r.why
-        extra = {"end_depth": end, "why": why}
-        return SegmentEval(name, "2", "turn-upright", "one contact FR-CR: the peg turns upright about "
-                           f"the rim corner CR from θc to the switch tilt {opts.switch_tilt:.6g} rad "
-                           "(model trajectory)", margin,
-                           [f"2 trajectory from θc, {r.samples} samples"], extra)
-    if name == "upright push":
-        sts = _states_push(spec, opts, opts.min_push_depth)
-        margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
-        return SegmentEval(name, "2/6'", "push", "nearly upright against the right wall (2 leaning "
-                           "right, 6' leaning left, tilt up to the switch tilt): deeper, and back "
-                           "toward upright, from the depth the turn ends at to the goal",
-                           margin, [s[0].name for s in sts])
-    raise ValueError(name)
-
-
-# The motion graph: which segment may follow which, with the sensed event between them.
-MOTION_EDGES = {
-    "start": [("3 slide", None)],
-    "3 slide": [("5 slide", "corner crossing: VL passes CL at θc"),
-                ("2 turn", "corner crossing: VL passes CL at θc, FB leaves CL")],
-    "5 slide": [("goal", "depth reached")],
-    "2 turn": [("upright push", "tilt falls below the switch tilt")],
-    "upright push": [("goal", "depth reached")],
-}
-SENSED = {("2 turn", "upright push"): "tilt"}
-
-
-def motion_paths() -> list[list[str]]:
-    out: list[list[str]] = []
-
-    def walk(node, path):
-        for nxt, _ in MOTION_EDGES.get(node, []):
-            if nxt == "goal":
-                out.append(path)
-            elif nxt not in path:
-                walk(nxt, path + [nxt])
-
-    walk("start", [])
-    return out
 
 
 # ----------------------------------------------------------------------------- plan

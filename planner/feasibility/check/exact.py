@@ -24,7 +24,8 @@ from contacts.planar.exact import Motion, admittance_from_spec, state_from_plana
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from planner.feasibility.check.common import yaml_number
-from planner.planar.steps import ExactOptions, _states_push
+from planner.planar.segments import _states_push
+from planner.planar.steps import ExactOptions
 
 
 def _seg(name, cfg, n, ok, first, mins, wrench, spec):
