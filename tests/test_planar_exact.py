@@ -123,11 +123,14 @@ def exact_plan():
 def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
     p = exact_plan
     assert not p.segments["5 slide"].certifiable  # 3 -> 5 runs through the wedging zone
-    assert p.chosen_path == ["3 slide", "2 turn", "upright push"]
-    assert [s.segments for s in p.steps] == [["3 slide", "2 turn"], ["upright push"]]
+    # the branch for starts on the top surface (configuration 1) comes first
+    assert p.chosen_path == ["1 slide", "2 drop", "3 slide", "2 turn", "upright push"]
+    assert [s.segments for s in p.steps] == [["1 slide"], ["2 drop"], ["3 slide", "2 turn"],
+                                             ["upright push"]]
+    assert [s.branch for s in p.steps] == [True, True, False, False]
     ts = goal_tilt(SPEC, max(SPEC.mu * SPEC.d, SPEC.d))
     assert p.opts.switch_tilt == pytest.approx(ts)  # the turn is certified down to θg
-    sw = p.steps[0].switch
+    sw = p.steps[2].switch
     # the sensed switch leads θg by the run-on after the switch plus half a sensing interval
     assert sw["tilt_below"] == pytest.approx(max(ts, sw["run_on"] + 0.5e-3 * sw["tilt_rate"]), rel=0.05)
     assert sw["tilt_below"] > ts and sw["run_on"] > 0
@@ -142,7 +145,7 @@ def test_chosen_wrench_is_the_most_robust_sampled(exact_plan):
     """The chosen point's margin is at least that of every point on a coarse check grid."""
     from planner.planar.steps import _step_margin_fn
 
-    s = exact_plan.steps[1]
+    s = exact_plan.steps[-1]
     f = _step_margin_fn(s.segments, SPEC, exact_plan.opts, exact_plan.admittance)
     a = np.linspace(-1.4, 1.4, 15)
     m = np.linspace(-exact_plan.opts.m_limit, exact_plan.opts.m_limit, 15)
@@ -158,7 +161,8 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 0
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["formulation"] == "exact" and rep["strategy"]["kind"] == "multi-step"
-    assert rep["strategy"]["steps"][0]["switch_condition"]["tilt_below"] > 0
+    main_steps = [st for st in rep["strategy"]["steps"] if not st["branch"]]
+    assert main_steps[0]["switch_condition"]["tilt_below"] > 0
     # one region figure per step, listed in report.yaml and embedded in report.md
     figs = [f["file"] for f in rep["figures"]]
     assert figs == [f"step{i + 1}_region.png" for i in range(len(rep["strategy"]["steps"]))]
@@ -168,7 +172,7 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     cert = yaml.safe_load((out / "certification.yaml").read_text())
     assert cert["verdict"] == "certified"
     # a wrench moved outside its admissible interval is refused by check
-    rep["strategy"]["steps"][1]["wrench"]["m_over_f"] = 3 * rep["strategy"]["steps"][1][
+    rep["strategy"]["steps"][-1]["wrench"]["m_over_f"] = 3 * rep["strategy"]["steps"][-1][
         "admissible_m_over_f_at_alpha"][1]
     (out / "report.yaml").write_text(yaml.safe_dump(rep, sort_keys=False))
     assert main(["check", str(out)]) == 3  # not certified: exit 3
@@ -217,3 +221,27 @@ def test_switch_latency_model():
     fast = switch_rule(W, SPEC, opts, adm, Latency.from_spec(SPEC))
     slow = switch_rule(W, SPEC, opts, adm, Latency(0.2, 16e-3, (SPEC.L + SPEC.d) / 12 ** 0.5))
     assert np.all(fast["rate"] > 0) and np.all(slow["tilt_below"] > fast["tilt_below"])
+
+
+def test_branch_for_starts_on_the_top_surface(exact_plan):
+    """Starts the ε box puts in configuration 1 get two certified branch steps: VR slides on
+    TR toward the hole (switch: the low corner has dropped below the rim), then the peg
+    slides down FR over CR (switch: FB meets CL), landing in 3, whose slide is certified from
+    the tilts the branch may land at."""
+    from planner.planar.segments import BRANCH_DRIFT, DROP_SWITCH_FRACTION, branch_tilts, slide_top
+
+    p = exact_plan
+    slide, drop = p.steps[0], p.steps[1]
+    assert slide.alpha < 0  # the force pushes toward the hole (left of VR)
+    assert slide.switch["low_corner_depth"] == pytest.approx(
+        DROP_SWITCH_FRACTION * SPEC.D * math.sin(branch_tilts(SPEC, p.opts)[0]))
+    assert drop.switch == {"contacts": ["FB-CL"]}
+    assert slide_top(p.opts) == pytest.approx(p.opts.initial_tilt
+                                              + p.opts.eps_tilt * (1 + 2 * BRANCH_DRIFT))
+    assert f"{slide_top(p.opts):.6g}" in p.segments["3 slide"].description
+    # the slide's wrench, applied in configuration 2, would not be a drop (it pulls FR off CR)
+    from planner.planar.segments import evaluate_segment
+
+    W = wrench_rows(slide.alpha, slide.m)
+    assert evaluate_segment("2 drop", SPEC, p.opts, p.admittance, W).margin[0] < 0
+    assert evaluate_segment("1 slide", SPEC, p.opts, p.admittance, W).margin[0] > 0

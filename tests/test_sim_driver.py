@@ -56,3 +56,41 @@ def test_penetration_vectorised_equals_vertex_sat(cfg):
         hits += ref > 0
         assert penetration(g, p, R) == pytest.approx(ref, abs=1e-15)
     assert hits > 50
+
+
+def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3(tmp_path):
+    """Outcome test of the planar branch (seed 0, planar-thesis): from a start the ε box puts
+    on the top surface (configuration 1) the planned strategy inserts, and its main steps
+    alone (no branch) do not; from a start in 3 the branch steps are skipped at once."""
+    pytest.importorskip("mujoco")
+    from planner.cli import main
+    from planner.feasibility.sim.geometry import start_configuration
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.report_io import load_report
+    from planner.feasibility.sim.settings import settings_from_spec
+    from planner.feasibility.sim.trials import TrialPlan, _driver, perturbed_start, run_trial
+
+    out = tmp_path / "p"
+    assert main(["plan", "configs/planar-thesis.yaml", "-o", str(out), "--quiet", "--no-figures"]) == 0
+    rep = load_report(str(out))
+    assert [s.skip_at_start for s in rep.steps] == [True, True, False, False]
+    geom = geometry(rep.spec, rep.goal_depth)
+    main_steps = tuple(s for s in rep.steps if not s.skip_at_start)
+    plan = TrialPlan(geom, settings_from_spec(rep.spec),
+                     (("planned", tuple(rep.steps)), ("no branch", main_steps)), rep.start,
+                     rep.goal_depth, rep.spec.uncertainty, rep.spec.uncertainty / rep.spec.d, 0)
+    cfg = {i: start_configuration(geom, *perturbed_start(plan, i)[:2]) for i in range(30)}
+    one = next(i for i, c in cfg.items() if c == "1")
+    three = next(i for i, c in cfg.items() if c == "3")
+    r1 = run_trial(plan, one)["runs"]
+    assert r1["planned"]["outcome"] == "inserted" and r1["planned"]["depth"] >= rep.goal_depth
+    assert r1["no branch"]["outcome"] != "inserted"
+    dr = _driver(plan)
+    p0, R0, _ = perturbed_start(plan, three)
+    dr.set_pose(p0, R0)
+    from planner.feasibility.sim.geometry import bottom_corners
+
+    # the slide is skipped (the low corner is below the rim); the drop ends as soon as MuJoCo
+    # reports FB on CL (the lifted start may touch at FR-CR only), and the trial inserts
+    assert dr._first_step(list(rep.steps), bottom_corners(geom)) >= 1
+    assert run_trial(plan, three)["runs"]["planned"]["outcome"] == "inserted"

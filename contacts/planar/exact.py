@@ -47,7 +47,7 @@ from contacts.errors import InputError
 from contacts.planar.model import PlanarContact
 from contacts.spec import PlanarSpec
 
-MOTIONS = ("tilt-down", "turn-upright", "push", "slide-toward-hole")
+MOTIONS = ("tilt-down", "turn-upright", "push", "slide-toward-hole", "slide-down-face")
 
 
 def _cross(p, v) -> float:
@@ -325,13 +325,19 @@ class Motion:
     turns back toward upright by at least ``tilt_per_depth`` radians per metre of
     depth (so that it stays below the two-point boundary that closes in with depth).
     ``slide-toward-hole``: the corner on the top surface slides toward the
-    opening (x′ velocity of sign ``toward``) without the tilt growing.
+    opening (x′ velocity of sign ``toward``), its tilt changing by at most
+    ``tilt_per_length`` radians per metre slid.
+    ``slide-down-face``: one rim corner on a side face; the peg slides down
+    along that face (the contact height grows), its tilt changing by at most
+    ``tilt_per_length`` radians per metre slid — the drop from configuration 1
+    into 3 once the low corner has passed the rim corner.
     """
 
     kind: str
     l_rate: float = math.inf  # metres of contact height per radian of tilt
     toward: float = 0.0  # slide-toward-hole: +1 toward larger x′
     tilt_per_depth: float = 0.0  # push: the tilt must fall at least this fast per metre of depth
+    tilt_per_length: float = math.inf  # slides: largest tilt change per metre slid
 
     def __post_init__(self):
         if self.kind not in MOTIONS:
@@ -383,11 +389,21 @@ def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admit
             # The tilt must fall fast enough per unit depth to stay under the two-point
             # (wedging) boundary, which closes in as the peg goes deeper.
             progress_terms.append(-tilt_rate - motion.tilt_per_depth * ell * np.maximum(-vhi[:, 1], 0.0))
-    else:  # slide-toward-hole
+    elif motion.kind == "slide-toward-hole":
         c = state.contacts[0]
         vc = (V @ _J(c.point).T) @ Q.T
         progress_terms.append(motion.toward * vc[:, 0])
         progress_terms.append(np.where(res.kind == 1, res.sliding_speed, -1.0))
+        if math.isfinite(motion.tilt_per_length):
+            progress_terms.append(motion.tilt_per_length * ell * np.abs(vc[:, 0]) - np.abs(tilt_rate))
+    else:  # slide-down-face
+        c = state.contacts[0]
+        vp = V @ _J(c.point).T  # material velocity at the contact, peg frame (face along y)
+        l_dot = -vp[:, 1]  # the contact point climbs the face as the peg slides down it
+        progress_terms.append(l_dot)
+        progress_terms.append(np.where(res.kind == 1, res.sliding_speed, -1.0))
+        if math.isfinite(motion.tilt_per_length):
+            progress_terms.append(motion.tilt_per_length * ell * np.abs(l_dot) - np.abs(tilt_rate))
     progress = np.minimum.reduce(progress_terms)
     progress = np.where(res.found, progress, -1.0)
     no_hold = hold_escape(state, spec.mu, W, ell, hold_bound)

@@ -31,7 +31,8 @@ def plan_planar_exact(spec, out: Path, args) -> int:
     if not args.quiet:
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
     plan = plan_exact(spec)
-    coverage = start_coverage(spec, plan.opts)
+    covered = ("3", "1") if plan.opts.branch and plan.steps else ("3",)
+    coverage = start_coverage(spec, plan.opts, covered=covered)
     with staged_output(out) as stage:
         figures = []
         if plan.steps and not getattr(args, "no_figures", False):
@@ -49,9 +50,13 @@ def plan_planar_exact(spec, out: Path, args) -> int:
     parts = []
     for s in st["steps"]:
         w = s["wrench"]
-        sw = s["switch_condition"]
-        parts.append(f"alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} {spec.units}"
-                     + (f" until tilt < {sw['tilt_below']:.4g} rad" if sw else ""))
+        sw = s["switch_condition"] or {}
+        until = (f" until tilt < {sw['tilt_below']:.4g} rad" if "tilt_below" in sw else
+                 f" until the low corner is {sw['low_corner_depth']:.4g} {spec.units} below the rim"
+                 if "low_corner_depth" in sw else
+                 f" until contact {','.join(sw['contacts'])}" if "contacts" in sw else "")
+        parts.append(("(branch) " if s.get("branch") else "")
+                     + f"alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} {spec.units}" + until)
     print(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
           + f" along {' -> '.join(report['chosen_path']['segments'])}")
     print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
@@ -78,8 +83,10 @@ def verify(out: Path, spec, n: int, args) -> int:
     row = rep.data["simulation"]["summary"]["planner strategy"]
     rate = row["success_rate"]
     cov = rep.data.get("start_coverage", {}).get("covered_fraction")
+    covered = rep.data.get("start_coverage", {}).get("covered_configurations", ["3"])
     section = {"trials": n, "seed": 0, "check_verdict": cert, "measured_success_rate": rate,
-               "predicted": "certified for starts in configuration 3"
+               "predicted": "certified for starts in configuration "
+                            + " or ".join(covered)
                             + (f" ({100 * cov:.1f} % of the start box)" if cov is not None else ""),
                "measured_in_plan_start": row.get("in_plan_start", {}).get("success_rate"),
                "threshold": args.verify_rate}

@@ -200,13 +200,17 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
                      f"{row['timeout']} | {100 * row['success_rate']:.1f} % | "
                      f"{row['inserted_from_planned_starts']}/{row['starts_in_planned_configuration']} |")
-    lines += ["", f"By start configuration (the plan starts in {plan_start}; starts the "
-              "perturbation puts elsewhere are counted apart):", "",
+    branch = [c for c in (rep.data.get("start_coverage") or {}).get("covered_configurations", [])
+              if c != plan_start] if spec.kind == "planar" else []
+    lines += ["", f"By start configuration (the plan starts in {plan_start}"
+              + (f", with branch steps for starts in {', '.join(branch)}" if branch else "")
+              + "; starts the perturbation puts elsewhere are counted apart):", "",
               "| strategy | start configuration | trials | inserted | jammed | contact lost | "
               "timeout | success rate |", "|---|---|---|---|---|---|---|---|"]
     for n, row in summary.items():
         for cfg, c in row["by_start_configuration"].items():
-            lines.append(f"| {n} | {cfg}{' (plan)' if cfg == plan_start else ''} | {c['trials']} | "
+            tag = " (plan)" if cfg == plan_start else (" (plan's branch)" if cfg in branch else "")
+            lines.append(f"| {n} | {cfg}{tag} | {c['trials']} | "
                          f"{c['inserted']} | {c['jammed']} | {c['contact lost']} | {c['timeout']} | "
                          f"{100 * c['success_rate']:.1f} % |")
     lines += ["", f"Largest penetration (geometric check): "

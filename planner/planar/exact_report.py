@@ -85,8 +85,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
             else [_r(to(st.interval[0])), _r(to(st.interval[1]))],
             "limit_binding": bool(st.interval is not None and abs(st.interval[1]) >= o.m_limit * 0.999
                                   and abs(st.m - st.interval[1]) < 0.05 * o.m_limit),
-            "switch_condition": None if st.switch is None
-            else {"tilt_below": _r(st.switch["tilt_below"])},
+            "switch_condition": _switch_condition(st.switch, to),
+            "branch": st.branch,
             "switch_prediction": None if st.switch is None or "residual_band" not in st.switch
             else {"tilt_rate_at_switch_rad_per_s": _r(st.switch["tilt_rate"]),
                   "run_on_after_switch_rad": _r(st.switch["run_on"]),
@@ -110,14 +110,36 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
     return rep
 
 
+def _switch_condition(sw: dict | None, to) -> dict | None:
+    """The sensed switch of a step as the report writes it (lengths in spec units)."""
+    if sw is None:
+        return None
+    if "tilt_below" in sw:
+        return {"tilt_below": _r(sw["tilt_below"])}
+    if "low_corner_depth" in sw:
+        return {"low_corner_depth": _r(to(sw["low_corner_depth"]))}
+    return {"contacts": list(sw["contacts"])}
+
+
 def _configs(segments: list[str]) -> list[str]:
     out: list[str] = []
     for s in segments:
-        for c in {"3 slide": ["3"], "5 slide": ["5"], "2 turn": ["2"],
-                  "upright push": ["2", "6'"]}[s]:
+        for c in {"1 slide": ["1"], "2 drop": ["2"], "3 slide": ["3"], "5 slide": ["5"],
+                  "2 turn": ["2"], "upright push": ["2", "6'"]}[s]:
             if not out or out[-1] != c:
                 out.append(c)
     return out + ["inserted"]
+
+
+def _switch_text(sw: dict | None, u: str) -> str:
+    if sw is None:
+        return "; until inserted"
+    if "tilt_below" in sw:
+        return f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
+    if "low_corner_depth" in sw:
+        return (f"; **switch when the peg's lowest corner is {sw['low_corner_depth']:.4g} {u} below "
+                "the rim** (it has passed the rim corner)")
+    return f"; **switch when contact {', '.join(sw['contacts'])} is made** (the peg stops dropping)"
 
 
 def build_exact_markdown(rep: dict) -> str:
@@ -137,17 +159,21 @@ def build_exact_markdown(rep: dict) -> str:
                  "--verify N`) measures how often it inserts.\n")
         L.append(f"**A {len(st['steps'])}-step strategy along {' → '.join(rep['chosen_path']['segments'])} "
                  "→ inserted:**\n")
+        if any(s.get("branch") for s in st["steps"]):
+            L.append("Steps marked *branch* are for starts the ±ε box puts in configuration 1 (the "
+                     "low corner on the top surface beside the hole); the robot skips each one whose "
+                     "switch condition already holds when it starts, so a start in configuration 3 "
+                     "begins at the first step after them.\n")
         for s in st["steps"]:
             w = s["wrench"]
             iv = s["admissible_m_over_f_at_alpha"]
-            sw = s["switch_condition"]
             ivs = (f"any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works at this α" if iv else
                    "the admissible M/F interval at this α is narrower than the 801-point sampling")
-            L.append(f"{s['step'] + 1}. push at α = {w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
+            L.append(f"{s['step'] + 1}. {'*branch:* ' if s.get('branch') else ''}push at α = "
+                     f"{w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
                      f"({', '.join(s['segments'])}); {ivs}; robust margin "
                      f"{s['robust_margin_per_unit_load']:.4g} per unit load"
-                     + (f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
-                        if sw else "; until inserted")
+                     + _switch_text(s["switch_condition"], u)
                      + (" (the moment limit binds)" if s["limit_binding"] else "") + ".")
         L.append("")
         c = rep["controller"]
@@ -160,8 +186,9 @@ def build_exact_markdown(rep: dict) -> str:
                     f"{u}" if cr and cr["low"] is not None else "") + ".\n")
         cov = rep["start_coverage"]
         L.append(f"Start box (±ε, geometry, {cov['samples']} samples): "
-                 f"{100 * cov['covered_fraction']:.1f} % of starts are in configuration 3, the "
-                 f"plan's start; {100 * cov['uncovered_fraction']:.1f} % are elsewhere "
+                 f"{100 * cov['covered_fraction']:.1f} % of starts are in a configuration the "
+                 f"strategy is certified from ({', '.join(cov['covered_configurations'])}); "
+                 f"{100 * cov['uncovered_fraction']:.1f} % are elsewhere "
                  f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
     figs = rep.get("figures") or []
     if figs:

@@ -41,9 +41,57 @@ class SegmentEval:
         return bool(np.any(self.margin > 0))
 
 
+# The branch for starts the ε box puts in configuration 1 (the low corner on the top surface):
+# the tilt may drift by this fraction of the start's tilt uncertainty in each of its two
+# motions (slide, drop), so the peg lands in 3 at most BRANCH_DRIFT·2·εθ above the box.
+BRANCH_DRIFT = 0.25
+# The slide ends when the low corner is this fraction of the drop (D sin θ, the contact
+# height at which FB meets CL) below the rim: a clear, sensed sign that it has passed CR.
+DROP_SWITCH_FRACTION = 0.05
+
+
+def slide_top(opts) -> float:
+    """The highest tilt the 3 slide starts from: the start box's top, raised by the branch's
+    drift when the plan has a branch for starts in configuration 1."""
+    return opts.initial_tilt + opts.eps_tilt * (1.0 + (2 * BRANCH_DRIFT if opts.branch else 0.0))
+
+
+def branch_tilts(spec, opts, n: int = 5) -> np.ndarray:
+    """Tilts of the branch's states: the start box widened by the drift, above θc."""
+    tc = corner_crossing_tilt(spec)
+    lo = max(opts.initial_tilt - opts.eps_tilt * (1 + 2 * BRANCH_DRIFT), 1.05 * tc)
+    return np.linspace(lo, slide_top(opts), n)
+
+
+def drop_switch_depth(spec, opts) -> float:
+    """Depth of the low corner below the rim (m) at which the slide switches to the drop."""
+    return DROP_SWITCH_FRACTION * spec.D * math.sin(float(branch_tilts(spec, opts)[0]))
+
+
+def _states_1(spec, opts, n_tilt: int = 5, n_x: int = 3):
+    """1 (VR on TR) at x′ from just right of CR to 2ε right of it (a start lifted onto the
+    top surface is at most ε right of the planned one) and tilts of the start box."""
+    out = []
+    for t in np.linspace(opts.initial_tilt - opts.eps_tilt, opts.initial_tilt + opts.eps_tilt, n_tilt):
+        for x in np.linspace(spec.D * (1 + 1e-4), spec.D + 2 * spec.uncertainty, n_x):
+            out.append(state_from_planar(planar_state("1", float(t), spec, float(x)), spec))
+    return out
+
+
+def _states_drop(spec, opts, n_tilt: int = 5, n_l: int = 5):
+    """2 (FR on CR) at the branch's tilts with the contact from near the corner VR up to where
+    FB meets CL (l = D sin θ): the peg sliding down FR into configuration 3."""
+    out = []
+    for t in branch_tilts(spec, opts, n_tilt):
+        top = spec.D * math.sin(float(t))
+        for l in np.linspace(0.02 * top, 0.98 * top, n_l):
+            out.append(state_from_planar(planar_state("2", float(t), spec, float(l)), spec))
+    return out
+
+
 def _states_3(spec, opts):
     tc = corner_crossing_tilt(spec)
-    top = opts.initial_tilt + opts.eps_tilt
+    top = slide_top(opts)
     return [state_from_planar(planar_state("3", t, spec), spec) for t in np.linspace(top, tc, 24)]
 
 
@@ -95,8 +143,24 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
         sts = _states_3(spec, opts)
         margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
         return SegmentEval(name, "3", "tilt-down", "both contacts slide, the tilt falls from the top "
-                           f"of the start box ({opts.initial_tilt + opts.eps_tilt:.6g} rad) to θc",
+                           f"of the start box ({slide_top(opts):.6g} rad) to θc",
                            margin, [s.name for s in sts])
+    if name == "1 slide":
+        sts = _states_1(spec, opts)
+        drift = BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty)
+        mot = Motion("slide-toward-hole", toward=-1.0, tilt_per_length=drift)
+        margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
+        return SegmentEval(name, "1", "slide-toward-hole", "branch for starts on the top surface: "
+                           "VR slides left on TR toward the hole, the tilt changing by at most "
+                           f"{BRANCH_DRIFT * opts.eps_tilt:.3g} rad over 2ε", margin, [s.name for s in sts])
+    if name == "2 drop":
+        sts = _states_drop(spec, opts)
+        top = spec.D * math.sin(slide_top(opts))
+        mot = Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)
+        margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
+        return SegmentEval(name, "2", "slide-down-face", "branch: past CR the peg slides down FR "
+                           "over CR into configuration 3 (FB meets CL), the tilt changing by at "
+                           f"most {BRANCH_DRIFT * opts.eps_tilt:.3g} rad", margin, [s.name for s in sts])
     if name == "5 slide":
         sts = _states_5(spec, opts)
         margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
@@ -135,6 +199,10 @@ MOTION_EDGES = {
     "upright push": [("goal", "depth reached")],
 }
 SENSED = {("2 turn", "upright push"): "tilt"}
+# The branch for starts in configuration 1, run before the main path; each of its steps is
+# skipped when its switch condition already holds at the start (a start in 3 skips both).
+BRANCH = ("1 slide", "2 drop")
+BRANCH_SWITCH = {"1 slide": "low corner below the rim", "2 drop": "contact FB-CL made"}
 
 
 def motion_paths() -> list[list[str]]:

@@ -49,7 +49,7 @@ spans |M/F| up to it.  Frames and signs as in :mod:`contacts.planar`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -59,9 +59,11 @@ from contacts.planar.model import corner_crossing_tilt
 from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.spec import PlanarSpec
 from planner.planar.segments import (
+    BRANCH,
     PUSH_TILT_FRACTION,
     SENSED,
     SegmentEval,
+    drop_switch_depth,
     evaluate_segment,
     motion_paths,
 )
@@ -178,6 +180,7 @@ class ExactOptions:
     n_alpha: int = 121
     n_m: int = 161
     damping_lengths: tuple[float, ...] = ()  # certify over these too (controller range)
+    branch: bool = False  # the plan has the branch for starts in configuration 1
 
     @staticmethod
     def from_spec(spec: PlanarSpec) -> ExactOptions:
@@ -227,6 +230,7 @@ class Step:
     margin: float
     interval: tuple[float, float] | None
     switch: dict | None
+    branch: bool = False  # skipped when its switch condition holds at the start
 
 
 @dataclass
@@ -353,6 +357,16 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         out.margin = np.minimum.reduce([v.margin for v in vals])
         return out
 
+    # The branch for starts in configuration 1 first: when it certifies, the 3 slide must
+    # also take the tilts it may land at (ExactOptions.branch widens its top).
+    ob = replace(opts, branch=True)
+    for name in BRANCH:
+        vals = [evaluate_segment(name, spec, ob, Admittance(ell, adm.centre), W) for ell in lengths]
+        vals[0].margin = np.minimum.reduce([v.margin for v in vals])
+        segs[name] = vals[0]
+    branch_ok = all(segs[name].certifiable for name in BRANCH)
+    if branch_ok:
+        opts = ob
     paths_out = []
     best = None
     for path in motion_paths():
@@ -391,6 +405,15 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
                          f"no certified path from the start: {reasons}")
     path, step_segs = best
     steps_out: list[Step] = []
+    if branch_ok:
+        for name in BRANCH:
+            a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
+            val, a, m = _refine([name], spec, opts, adm, a, m, grid)
+            switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
+                      else {"contacts": ["FB-CL"]})
+            steps_out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
+                                  switch, branch=True))
+        path = list(BRANCH) + list(path)
     for i, segnames in enumerate(step_segs):
         g = grids.get(segnames[0], grid)
         margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],

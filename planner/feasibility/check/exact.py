@@ -17,6 +17,7 @@ dimensionless, per unit applied force (see :mod:`contacts.planar.exact`).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -24,7 +25,14 @@ from contacts.planar.exact import Motion, admittance_from_spec, state_from_plana
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from planner.feasibility.check.common import yaml_number
-from planner.planar.segments import _states_push
+from planner.planar.segments import (
+    BRANCH,
+    _states_1,
+    _states_drop,
+    _states_push,
+    evaluate_segment,
+    slide_top,
+)
 from planner.planar.steps import ExactOptions
 
 
@@ -38,6 +46,8 @@ def _seg(name, cfg, n, ok, first, mins, wrench, spec):
 
 def certify_exact(spec, data: dict, samples: int = 400) -> dict:
     opts = ExactOptions.from_spec(spec)
+    if any(s in BRANCH for st in data["strategy"]["steps"] for s in st["segments"]):
+        opts = replace(opts, branch=True)
     adm = admittance_from_spec(spec)
     tc = corner_crossing_tilt(spec)
     out = []
@@ -48,7 +58,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
             if name in ("3 slide", "5 slide"):
                 cfg = name[0]
                 if cfg == "3":
-                    tilts = np.linspace(opts.initial_tilt + opts.eps_tilt, tc, samples)
+                    tilts = np.linspace(slide_top(opts), tc, samples)
                 else:
                     from planner.planar.strategy import goal_tilt
                     tilts = np.linspace(tc * (1 - 1e-6), goal_tilt(spec, opts.goal_depth), samples)
@@ -67,6 +77,26 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                                  "failed": [k for k, v in vals.items() if v <= 0],
                                  "margins": {k: yaml_number(v) for k, v in vals.items()}}
                 out.append(_seg(name, cfg, len(tilts), first is None, first, mins, w, spec))
+            elif name in BRANCH:
+                # denser than the planner's 5 x 3 (slide) and 5 x 5 (drop) states
+                k = max(5, int(round(math.sqrt(samples))))
+                sts = _states_1(spec, opts, k, k) if name == "1 slide" else _states_drop(spec, opts, k, k)
+                ev = evaluate_segment(name, spec, opts, adm, W)  # the planner's motion and bounds
+                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
+                first = None
+                mot = _branch_motion(name, spec, opts)
+                for es in sts:
+                    tot, det = state_margin(es, mot, spec, adm, W, opts.contact_margin, detail=True)
+                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
+                            "no_hold": det["no_hold"][0]}
+                    for kk, v in vals.items():
+                        mins[kk] = min(mins[kk], float(v))
+                    if tot[0] <= 0 and first is None:
+                        first = {"state": es.name, "tilt": es.tilt,
+                                 "failed": [kk for kk, v in vals.items() if v <= 0],
+                                 "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
+                ok = first is None and bool(ev.margin[0] > 0)
+                out.append(_seg(name, ev.configuration, len(sts), ok, first, mins, w, spec))
             elif name == "2 turn":
                 lc = spec.D * math.sin(tc)
                 starts = [(tc, lc), (tc, 0.99 * lc)]
@@ -99,3 +129,14 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
             "method": f"exact damped-Coulomb model, {samples} samples per segment; tests contact "
                       "(f >= contact margin in the Coulomb mode), sliding = progress toward the goal "
                       "(not a sliding sense fixed in advance), no_hold (hold LP); margins per unit force"}
+
+
+def _branch_motion(name: str, spec, opts) -> Motion:
+    """The motion the planner certifies the branch segment with (planner.planar.segments)."""
+    from planner.planar.segments import BRANCH_DRIFT
+
+    if name == "1 slide":
+        return Motion("slide-toward-hole", toward=-1.0,
+                      tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty))
+    top = spec.D * math.sin(slide_top(opts))
+    return Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)

@@ -17,7 +17,7 @@ def _r(x: float) -> float:
     return float(f"{x:.10g}")
 
 
-def start_coverage(spec, opts, n: int = 400) -> dict:
+def start_coverage(spec, opts, n: int = 400, covered: tuple[str, ...] = ("3",)) -> dict:
     """Fraction of ε-box starts in the plan's start configuration (geometry only, seed 0),
     classified as :func:`planner.feasibility.sim.geometry.start_configuration` does."""
     from contacts.planar.model import planar_state
@@ -36,6 +36,7 @@ def start_coverage(spec, opts, n: int = 400) -> dict:
         p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1, iterations=30)
         c = start_configuration(geom, p1, R1)
         counts[c] = counts.get(c, 0) + 1
+    k = sum(counts.get(c, 0) for c in covered)
     return {"samples": n, "by_configuration": dict(sorted(counts.items())),
-            "covered_fraction": _r(counts.get("3", 0) / n),
-            "uncovered_fraction": _r(1 - counts.get("3", 0) / n)}
+            "covered_configurations": list(covered),
+            "covered_fraction": _r(k / n), "uncovered_fraction": _r(1 - k / n)}

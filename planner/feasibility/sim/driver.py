@@ -53,13 +53,13 @@ class SwitchCondition:
     |θ|).  The tilt is what a robot's joint encoders give it directly, so a
     tilt switch needs no contact sensing."""
 
-    kind: str  # "depth" | "contacts" | "tilt"
+    kind: str  # "depth" | "low_depth" | "contacts" | "tilt"
     depth: float | None = None
     contacts: tuple[str, ...] = ()
     tilt_below: float | None = None
 
     def met(self, d_now: float, names: set[str], tilt_now: float = math.inf) -> bool:
-        if self.kind == "depth":
+        if self.kind in ("depth", "low_depth"):
             return d_now >= self.depth
         if self.kind == "tilt":
             return tilt_now <= self.tilt_below
@@ -68,6 +68,8 @@ class SwitchCondition:
     def describe(self) -> dict:
         if self.kind == "depth":
             return {"depth": self.depth}
+        if self.kind == "low_depth":
+            return {"low_corner_depth": self.depth}
         if self.kind == "tilt":
             return {"tilt_below": self.tilt_below}
         return {"contacts": list(self.contacts)}
@@ -80,19 +82,23 @@ class WrenchStep:
     until: SwitchCondition | None = None  # or a feedback.PoseSwitch
     label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
     rule: object | None = None  # a feedback.PoseRule: force/moment recomputed when the step begins
+    # A branch step (planar, for starts in configuration 1): skipped when its switch condition
+    # already holds at the start, as a robot would go straight to the step that applies.
+    skip_at_start: bool = False
 
     def resolved(self, R: np.ndarray) -> WrenchStep:
         """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
         if self.rule is None:
             return self
         f, m = self.rule.wrench(R)
-        return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label)
+        return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label,
+                          skip_at_start=self.skip_at_start)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,
-               label: dict | None = None) -> WrenchStep:
+               label: dict | None = None, skip_at_start: bool = False) -> WrenchStep:
         return WrenchStep((math.sin(alpha), 0.0, -math.cos(alpha)), (0.0, -m, 0.0), until,
-                          label or {})
+                          label or {}, skip_at_start=skip_at_start)
 
     @staticmethod
     def spatial(alpha: float, beta: float, moments, until: SwitchCondition | None = None,
@@ -248,6 +254,19 @@ class Driver:
             d.qpos[3:7] = quat
         mj.mj_forward(self.model, d)
 
+    def _first_step(self, steps: list[WrenchStep], loc: np.ndarray) -> int:
+        """Index of the first step to apply: branch steps whose switch condition already
+        holds at the start pose are skipped."""
+        k = 0
+        m, d = self.model, self.data
+        while k + 1 < len(steps) and steps[k].skip_at_start and steps[k].until is not None:
+            p, R = peg_pose(m, d, self.body)
+            names = {c.name for c in peg_contacts(m, d, self.geom, self.body, self.peg_geom)}
+            if not _sensed(steps[k].until, self.geom, p, R, loc, names):
+                break
+            k += 1
+        return k
+
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
             check_penetration: bool = True, certify=None, per_step: bool = False,
             penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5
@@ -277,13 +296,14 @@ class Driver:
         still = s.stall_speed * s.stall_time
         trigger = -PENETRATION_TRIGGER * g.clearance
         trace = Trace()
-        k_step = 0
         steps = list(steps)
-        steps[0] = steps[0].resolved(d.xmat[body].reshape(3, 3).copy())
+        loc = bottom_corners(g)
+        k_step = self._first_step(steps, loc)
+        steps[k_step] = steps[k_step].resolved(d.xmat[body].reshape(3, 3).copy())
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
-        Wp = np.column_stack([steps[0].force, steps[0].moment]) * F
+        Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
         gear = m.actuator_gear[self.act]
-        gear[:] = 0.0 if per_step else np.concatenate([steps[0].force, steps[0].moment]) * F
+        gear[:] = 0.0 if per_step else np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
         ctrl = d.ctrl
         ctrl[self.act] = 0.0
         hist_p: list[np.ndarray] = []
@@ -297,7 +317,6 @@ class Driver:
         n = 0
         nrec = 0
         ls = g.length_scale
-        loc = bottom_corners(g)
         while n < nmax:
             if per_step:
                 mj.mj_step1(m, d)
@@ -347,7 +366,8 @@ class Driver:
                 else:
                     cts = peg_contacts(m, d, g, body, self.peg_geom) if kind == "contacts" else ()
                     tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
-                    ok = cond.met(dep, {c.name for c in cts}, tilt_now)
+                    d_now = float(-(p[2] + loc @ R[2]).min()) if kind == "low_depth" else dep
+                    ok = cond.met(d_now, {c.name for c in cts}, tilt_now)
                 if ok:
                     k_step += 1
                     steps[k_step] = steps[k_step].resolved(R)
@@ -358,10 +378,10 @@ class Driver:
                     hist_R.clear()
             if d.time > s.ramp:
                 # Contact is lost only when the peg has left the hole region: no contact and
-                # its highest bottom corner above the rim.  A peg free inside the clearance,
-                # already in the hole, is moving on, not lost.  (The hole's geoms are all
-                # static: every contact is the peg's.)
-                has = d.ncon > 0 or dep >= 0.0
+                # no bottom corner below the rim inside the opening.  A peg free inside the
+                # clearance, or dropping into the hole past a rim corner, is moving on, not
+                # lost.  (The hole's geoms are all static: every contact is the peg's.)
+                has = d.ncon > 0 or dep >= 0.0 or corner_in_opening(g, p, R, loc)
                 no_contact = 0 if has else no_contact + 1
                 if no_contact >= nlost:
                     status = "contact lost"
@@ -387,6 +407,26 @@ class Driver:
         p, R = peg_pose(m, d, body)
         return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
                          peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
+
+
+def _sensed(cond, geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:
+    """Whether a (non-pose) switch condition holds at pose (p, R) with contacts ``names``."""
+    dep = float(-(p[2] + loc @ R[2]).max())
+    low = float(-(p[2] + loc @ R[2]).min())
+    tilt = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
+    return cond.met(low if cond.kind == "low_depth" else dep, names, tilt)
+
+
+def corner_in_opening(geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray) -> bool:
+    """Some bottom corner of the peg below the rim and inside the opening (world frame,
+    the tolerance of :func:`corners_inside_opening`): the peg is in the hole region."""
+    w = p + loc @ R.T
+    tol = 0.05 * geom.clearance
+    ox, oy = geom.opening
+    inside = (w[:, 2] < 0.0) & (w[:, 0] >= -tol) & (w[:, 0] <= ox + tol)
+    if geom.kind == "spatial":
+        inside &= (w[:, 1] >= -tol) & (w[:, 1] <= oy + tol)
+    return bool(inside.any())
 
 
 def corners_inside_opening(geom: Geometry, p: np.ndarray, R: np.ndarray,

@@ -96,8 +96,12 @@ def load_report(arg: str) -> PlanReport:
                                     rule=rule_from_report(st["rule"], spec.scale)))
             continue
         if kind == "planar":
+            branch = isinstance(st, dict) and st.get("branch") is True
+            if branch and until is None:
+                raise InputError(f"strategy.steps[{i}].switch_condition", None,
+                                 "a branch step must have a switch condition")
             steps.append(WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
-                                           until, dict(w)))
+                                           until, dict(w), skip_at_start=branch))
         else:
             mom = [_num(w, k, where) * spec.scale for k in ("mx_over_f", "my_over_f", "mz_over_f")]
             steps.append(WrenchStep.spatial(_num(w, "alpha", where), _num(w, "beta", where), mom,
@@ -132,6 +136,11 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
     if isinstance(raw, dict):
         if "depth" in raw:
             return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
+        if "low_corner_depth" in raw:
+            h = _num(raw, "low_corner_depth", where)
+            if h <= 0:
+                raise InputError(f"{where}.low_corner_depth", h, "must be a depth > 0 (spec units)")
+            return SwitchCondition("low_depth", depth=h * spec.scale)
         if "tilt_below" in raw:
             t = _num(raw, "tilt_below", where)
             if t <= 0:
@@ -146,8 +155,8 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
                 if k in raw:
                     _num(raw, k, where)
             return switch_from_report(raw, spec.scale)
-    raise InputError(where, raw, "must be null, {depth: D}, {tilt_below: rad}, {lean_below: rad}, "
-                     "{any_lean_below: rad}, {yaw_below: rad} or {contacts: [names]}")
+    raise InputError(where, raw, "must be null, {depth: D}, {low_corner_depth: D}, {tilt_below: rad}, "
+                     "{lean_below: rad}, {any_lean_below: rad}, {yaw_below: rad} or {contacts: [names]}")
 
 
 def write_atomic(path: Path, text: str | bytes) -> None:
