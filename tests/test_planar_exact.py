@@ -245,3 +245,28 @@ def test_branch_for_starts_on_the_top_surface(exact_plan):
     W = wrench_rows(slide.alpha, slide.m)
     assert evaluate_segment("2 drop", SPEC, p.opts, p.admittance, W).margin[0] < 0
     assert evaluate_segment("1 slide", SPEC, p.opts, p.admittance, W).margin[0] > 0
+
+
+@pytest.mark.parametrize("mu, exists", [(1.0, True), (1.1, False)])
+def test_no_certified_corner_crossing_at_high_friction(tmp_path, mu, exists):
+    """Above μ ≈ 1.03 (planar-thesis; measured by bisection, docs/planar.md) no wrench slides
+    the peg in configuration 3 down to the corner crossing: plan says so and exits 3.  Just
+    below it (μ = 1.0) a certified strategy exists, so the refusal is the model's, not a
+    blanket rule on μ."""
+    from planner.cli import main
+
+    spec = yaml.safe_load((ROOT / "configs/planar-thesis.yaml").read_text())
+    spec["mu"] = mu
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "p"
+    rc = main(["plan", str(f), "-o", str(out), "--quiet", "--no-figures"])
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert rep["strategy"]["exists"] is exists
+    if exists:
+        assert rc == 0
+    else:
+        assert rc == 3
+        assert "corner crossing" in rep["strategy"]["why"]
+        assert rep["strategy"]["why"].count("no wrench certifies segment '3 slide'") == 1
+        assert "No certified strategy" in (out / "report.md").read_text()

@@ -121,6 +121,8 @@ def validate(data: dict) -> None:
     options = data.get("options", {})
     if options is not None:
         _mapping(options, "options")
+    if strategy.get("exists") is False and data.get("chosen_path") is None:
+        return  # a plan that found no strategy: valid, and the commands that need one say so
     path = _mapping(data.get("chosen_path", {}), "chosen_path")
     if kind == "planar":
         _string(ic, "configuration", "initial_condition")

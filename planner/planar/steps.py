@@ -400,7 +400,11 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         if ok_path and (best is None or len(steps) < len(best[1])):
             best = (path, steps)
     if best is None:
-        reasons = "; ".join(p["why_not"] for p in paths_out)
+        reasons = "; ".join(dict.fromkeys(p["why_not"] for p in paths_out))
+        if not segs["3 slide"].certifiable:
+            reasons += (f"; so no certified strategy reaches the corner crossing (at μ = {spec.mu:g} "
+                        "each test alone admits wrenches at every state of configuration 3, but no "
+                        "wrench keeps both contacts, lowers the tilt and escapes the hold LP at once)")
         return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
                          f"no certified path from the start: {reasons}")
     path, step_segs = best
