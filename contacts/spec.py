@@ -6,7 +6,16 @@ All lengths are converted once, on load, to metres (``*_m`` attributes are not
 used: every length attribute of a spec object is in metres).  ``spec.units``
 keeps the unit the user wrote so that reports can show lengths in it again
 (:meth:`PlanarSpec.to_display`).  Angles in a spec are in radians unless the
-spec says ``angle_units: deg``; internally they are always radians.
+spec says ``angle_units: deg``; internally they are always radians, and
+``spec.angle_units`` keeps the unit the user wrote so that reports show angles
+in it (:class:`contacts.units.Display`).  ``orientation_uncertainty`` and the
+``start:`` angles are radians whatever ``angle_units`` says (their schema
+entries say so).
+
+A spec loaded from a mapping keeps that mapping (``spec.source``):
+:meth:`PlanarSpec.echo` gives it back as written, so a report's spec echo is
+the user's own file.  A spec changed with :meth:`replace` has no source and
+echoes its values in its own ``units`` and ``angle_units``.
 
 Planar spec (thesis Chapter 2, Fig. 2.11)::
 
@@ -37,6 +46,7 @@ unvalidated here and validated by the component that owns it (for example
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,9 +54,8 @@ from typing import Any
 
 from contacts import schema, yaml_strict
 from contacts.errors import SpecError
-from contacts.units import TO_METRE
+from contacts.units import ANGLE_UNITS, TO_METRE
 
-ANGLE_UNITS = ("rad", "deg")
 # Sections owned by other components (validated there, echoed here).
 EXTRA_SECTIONS = ("planner", "passive", "tool", "simulation", "start", "controller", "robot")
 
@@ -134,9 +143,22 @@ class _Lengths:
         return metres / self.scale
 
     def replace(self, **changes):
+        """A copy with ``changes``; it no longer echoes the file it was read from."""
         from dataclasses import replace
 
-        return replace(self, **changes)
+        return replace(self, **{"source": None, **changes})
+
+    def _echo_source(self) -> dict | None:
+        """The mapping the spec was read from, as written (plus its name, so that a
+        report's echo reads back under the same name)."""
+        if self.source is None:
+            return None
+        out = copy.deepcopy(self.source)
+        if "kind" not in out:
+            out = {"kind": self.kind, **out}
+        if self.name and "name" not in out:
+            out["name"] = self.name
+        return out
 
     def _echo_tail(self, out: dict) -> dict:
         if self.name:
@@ -159,6 +181,8 @@ class PlanarSpec(_Lengths):
     uncertainty: float = 0.0  # epsilon, metres
     name: str = ""
     extra: dict = field(default_factory=dict, compare=False)
+    angle_units: str = "rad"  # the unit angles were written in (and are reported in)
+    source: dict | None = field(default=None, compare=False, repr=False)
 
     kind = "planar"
 
@@ -172,7 +196,11 @@ class PlanarSpec(_Lengths):
         return math.acos(self.d / self.D)
 
     def echo(self) -> dict:
-        """The spec as the user would write it (display units)."""
+        """The spec as the user wrote it (:attr:`source`); without one, as the user would
+        write it (display units and angle units)."""
+        src = self._echo_source()
+        if src is not None:
+            return src
         out = {
             "kind": "planar",
             "units": self.units,
@@ -183,13 +211,24 @@ class PlanarSpec(_Lengths):
             "uncertainty": _r(self.to_display(self.uncertainty)),
         }
         if self.initial_tilt is not None:
-            out["initial_tilt"] = _r(self.initial_tilt)
-            out["angle_units"] = "rad"
+            deg = self.angle_units == "deg"
+            out["initial_tilt"] = _r(math.degrees(self.initial_tilt) if deg else self.initial_tilt)
+            out["angle_units"] = self.angle_units
         return self._echo_tail(out)
 
 
 def _r(x: float) -> float:
     return float(f"{x:.12g}")
+
+
+def _plain(data):
+    """A deep copy of a YAML mapping in plain dicts, lists and scalars (what the report
+    writer dumps)."""
+    if isinstance(data, dict):
+        return {str(k): _plain(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_plain(v) for v in data]
+    return data
 
 
 MIN_RELATIVE_CLEARANCE = 1e-6
@@ -252,7 +291,8 @@ def planar_from_dict(data: dict, name: str = "") -> PlanarSpec:
                     hole.get("clearance", hole.get("width")), "peg.width")
     spec_name, extra = _name_and_sections(data, name)
     return PlanarSpec(d=d, D=D, L=L, mu=mu, units=units, initial_tilt=tilt,
-                      uncertainty=eps, name=spec_name, extra=extra)
+                      uncertainty=eps, name=spec_name, extra=extra, angle_units=ang,
+                      source=_plain(data))
 
 
 # --------------------------------------------------------------------------- spatial
@@ -272,10 +312,16 @@ class SpatialSpec(_Lengths):
     extra: dict = field(default_factory=dict, compare=False)
     # rad; None: uncertainty / min(l, w) (planner.spatial.corner_plan.orientation_uncertainty)
     orientation_uncertainty: float | None = None
+    angle_units: str = "rad"  # the unit reports show angles in
+    source: dict | None = field(default=None, compare=False, repr=False)
 
     kind = "spatial"
 
     def echo(self) -> dict:
+        """The spec as the user wrote it (:attr:`source`); without one, in display units."""
+        src = self._echo_source()
+        if src is not None:
+            return src
         return self._echo_tail({
             "kind": "spatial",
             "units": self.units,
@@ -287,6 +333,7 @@ class SpatialSpec(_Lengths):
             "uncertainty": _r(self.to_display(self.uncertainty)),
             **({} if self.orientation_uncertainty is None
                else {"orientation_uncertainty": _r(self.orientation_uncertainty)}),
+            **({} if self.angle_units == "rad" else {"angle_units": self.angle_units}),
         })
 
 
@@ -299,7 +346,7 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     schema.validate({"kind": "spatial", **data})
     _only_keys(data, SPATIAL_KEYS, "")
     units = _choice(data, "units", tuple(TO_METRE), "", None)
-    _choice(data, "angle_units", ANGLE_UNITS, "", "rad")
+    ang = _choice(data, "angle_units", ANGLE_UNITS, "", "rad")
     s = TO_METRE[units]
     if "peg" not in data:
         raise SpecError("peg", None, "is required")
@@ -350,7 +397,8 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     # that start is used (planner.spatial.plan.start_state): the default start is the
     # planner's own choice since issue 11, which exists for pegs Case 1 cannot hold.
     return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
-                       uncertainty=eps, name=spec_name, extra=extra, orientation_uncertainty=ori)
+                       uncertainty=eps, name=spec_name, extra=extra, orientation_uncertainty=ori,
+                       angle_units=ang, source=_plain(data))
 
 
 def spec_from_dict(data: dict, name: str = "") -> PlanarSpec | SpatialSpec:

@@ -122,9 +122,14 @@ def _plan_planar(spec, out: Path, args, refinement=None) -> int:
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     st = report["strategy"]
     if st["exists"]:
+        from contacts.units import Display
+
+        disp = Display.of_spec(spec)
         w = st["steps"][0]["wrench"]
-        print(f"strategy: single wrench alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} "
-              f"{spec.units} along {' -> '.join(report['chosen_path']['configurations'])}")
+        a = disp.ang_f(w["alpha"], 6 if disp.angle == "rad" else 3)
+        path = " -> ".join(report["chosen_path"]["configurations"])
+        print(f"strategy: single wrench alpha = {a}, M/F = {w['m_over_f']:.6g} {spec.units} "
+              f"along {path}")
     else:
         print("strategy: no single wrench exists (see report.md for why)")
     print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from contacts.units import Display
 from planner.feasibility.sim.coverage import start_coverage
 from planner.output import dump_yaml, staged_output
 from planner.planar.exact_report import build_exact_markdown, build_exact_report
@@ -46,12 +47,14 @@ def plan_planar_exact(spec, out: Path, args) -> int:
         print(f"strategy: none certified: {st['why']}")
         print(f"report written to {out / 'report.md'} (and report.yaml)")
         return NO_CERTIFIED_PATH
+    disp = Display.of_spec(spec)
     parts = []
     for s in st["steps"]:
         w = s["wrench"]
         sw = s["switch_condition"]
-        parts.append(f"alpha = {w['alpha']:.6f} rad, M/F = {w['m_over_f']:.6g} {spec.units}"
-                     + (f" until tilt < {sw['tilt_below']:.4g} rad" if sw else ""))
+        parts.append(f"alpha = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}, "
+                     f"M/F = {w['m_over_f']:.6g} {spec.units}"
+                     + (f" until tilt < {disp.ang(sw['tilt_below'], 4)}" if sw else ""))
     print(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
           + f" along {' -> '.join(report['chosen_path']['segments'])}")
     print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
@@ -68,7 +71,7 @@ def verify(out: Path, spec, n: int, args) -> int:
 
     from planner.cli.check import run as run_check
     from planner.cli.simulate import run as run_sim
-    from planner.feasibility.sim.report_io import add_to_report, load_report
+    from planner.feasibility.sim.report_io import add_to_report, load_report, rewrite_head
 
     run_check(SimpleNamespace(report=str(out), samples=None))
     run_sim(SimpleNamespace(report=str(out), trials=n, seed=0, workers=getattr(args, "workers", 1),
@@ -88,5 +91,6 @@ def verify(out: Path, spec, n: int, args) -> int:
     add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
                   f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed 0) "
                   f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
+    rewrite_head(rep, build_exact_markdown(rep.data))
     print(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
     return 0 if ok else VERIFY_FAILED

@@ -1,6 +1,8 @@
 """Report (``report.yaml`` / ``report.md``) of a planar plan made with the exact formulation.
 
-Lengths and M/F in the spec's display unit, angles in radians, floats with
+report.yaml: lengths and M/F in the spec's display unit, angles in radians (its
+``units:`` block says so); report.md shows angles in the spec's ``angle_units``.
+Floats with
 10 significant digits (identical input gives byte-identical reports).  The
 layout keeps the keys ``chamferless simulate`` and ``check`` read
 (:mod:`planner.feasibility.sim.report_io`): ``initial_condition``, ``options.goal_depth``,
@@ -15,6 +17,7 @@ import numpy as np
 from planner import __version__
 from planner.planar.steps import ExactPlan
 from planner.planar.strategy import goal_tilt
+from planner.report_text import display, figure
 
 
 def _r(x: float) -> float:
@@ -120,7 +123,24 @@ def _configs(segments: list[str]) -> list[str]:
     return out + ["inserted"]
 
 
+def _measured(rep: dict) -> str:
+    """The measured success rate, when the report has been simulated (plan --verify N or
+    chamferless simulate), as a sentence; else what to run."""
+    ver = rep.get("verification")
+    if ver:
+        return (f"**Measured:** {100 * ver['measured_success_rate']:.1f} % of {ver['trials']} "
+                f"simulated trials inserted (`plan --verify`, seed {ver['seed']}; check: "
+                f"{ver['check_verdict']}): **{ver['verdict']}**.")
+    sim = (rep.get("simulation") or {}).get("summary", {}).get("planner strategy")
+    if sim:
+        return (f"**Measured:** {100 * sim['success_rate']:.1f} % of {sim['trials']} simulated "
+                "trials inserted (`chamferless simulate`).")
+    return ("Not yet simulated: `chamferless simulate` (or `plan --verify N`) measures how "
+            "often it inserts.")
+
+
 def build_exact_markdown(rep: dict) -> str:
+    disp = display(rep)
     u = rep["units"]["length"]
     sp = rep["spec"]
     L = [f"# Insertion strategy: {sp.get('name', '') or 'planar peg'}\n",
@@ -133,22 +153,29 @@ def build_exact_markdown(rep: dict) -> str:
     else:
         L.append("**Verdict:** certified by the exact damped Coulomb model at every planned state "
                  "(contacts kept, motion toward the goal, no hold).  That is a model's verdict: "
-                 "`chamferless check` re-tests it densely and `chamferless simulate` (or `plan "
-                 "--verify N`) measures how often it inserts.\n")
-        L.append(f"**A {len(st['steps'])}-step strategy along {' → '.join(rep['chosen_path']['segments'])} "
-                 "→ inserted:**\n")
+                 "`chamferless check` re-tests it densely and simulation measures it.  "
+                 + _measured(rep) + "\n")
+        L.append("## The wrench to command\n")
+        L.append(f"A {len(st['steps'])}-step strategy along "
+                 f"{' → '.join(rep['chosen_path']['segments'])} → inserted.  Push at angle α from "
+                 f"the peg axis with moment per unit force M/F about the force point; the force "
+                 f"magnitude is free.\n")
+        L.append(f"| step | segments | α ({disp.angle_label}) | M/F ({u}) | admissible M/F at "
+                 f"this α ({u}) | robust margin (per unit load) | ends when |")
+        L.append("|---|---|---|---|---|---|---|")
         for s in st["steps"]:
             w = s["wrench"]
             iv = s["admissible_m_over_f_at_alpha"]
             sw = s["switch_condition"]
-            ivs = (f"any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works at this α" if iv else
-                   "the admissible M/F interval at this α is narrower than the 801-point sampling")
-            L.append(f"{s['step'] + 1}. push at α = {w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
-                     f"({', '.join(s['segments'])}); {ivs}; robust margin "
-                     f"{s['robust_margin_per_unit_load']:.4g} per unit load"
-                     + (f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
-                        if sw else "; until inserted")
-                     + (" (the moment limit binds)" if s["limit_binding"] else "") + ".")
+            ivs = (f"{iv[0]:.6g} to {iv[1]:.6g}" if iv else
+                   "narrower than the 801-point sampling")
+            if s["limit_binding"]:
+                ivs += " (the moment limit binds)"
+            ends = f"tilt < {disp.ang(sw['tilt_below'])}" if sw else "inserted"
+            L.append(f"| {s['step'] + 1} | {', '.join(s['segments'])} | "
+                     f"{disp.angle_value(w['alpha']):.{4 if disp.angle == 'rad' else 2}f} | "
+                     f"{w['m_over_f']:.6g} | {ivs} | {s['robust_margin_per_unit_load']:.4g} | "
+                     f"{ends} |")
         L.append("")
         c = rep["controller"]
         cr = c.get("certified_rotational_damping_length")
@@ -158,18 +185,38 @@ def build_exact_markdown(rep: dict) -> str:
                  f"{c['compliance_centre_above_force_point']:.6g} {u} above the force point"
                  + (f"; the strategy stays certified for lengths from {cr['low']:.4g} to {cr['high']:.4g} "
                     f"{u}" if cr and cr["low"] is not None else "") + ".\n")
-        cov = rep["start_coverage"]
+        L.append("## What to sense\n")
+        for s in st["steps"]:
+            sw = s["switch_condition"]
+            if sw:
+                pred = s.get("switch_prediction")
+                extra = "" if not pred else (
+                    f"; the model's tilt rate there is {disp.ang(pred['tilt_rate_at_switch_rad_per_s'], 4)}"
+                    f"/s, the peg runs on {disp.ang(pred['run_on_after_switch_rad'], 4)} after the "
+                    f"switch and comes to rest within "
+                    f"[{disp.ang(pred['residual_tilt_band_rad'][0], 4)}, "
+                    f"{disp.ang(pred['residual_tilt_band_rad'][1], 4)}] of upright (the next push "
+                    f"is certified to bring back up to {disp.ang(pred['push_certified_tilt_rad'], 4)})")
+                L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: sense the peg's tilt (its "
+                         f"axis from the hole's axis); **switch when it falls below "
+                         f"{disp.ang(sw['tilt_below'])}**{extra}.")
+            else:
+                L.append(f"- step {s['step'] + 1}: hold the wrench until the peg is inserted "
+                         f"(its tip {rep['options']['goal_depth']:.6g} {u} deep).")
+        L.append("")
+    L.append("## Evidence\n")
+    cov = rep.get("start_coverage")
+    if cov and st["exists"]:
         L.append(f"Start box (±ε, geometry, {cov['samples']} samples): "
                  f"{100 * cov['covered_fraction']:.1f} % of starts are in configuration 3, the "
                  f"plan's start; {100 * cov['uncovered_fraction']:.1f} % are elsewhere "
                  f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
     figs = rep.get("figures") or []
     if figs:
-        L.append("## Figures\n")
+        L.append("### Figures\n")
         for f in figs:
-            L.append(f"![{f['caption']}]({f['file']})\n")
-            L.append(f"*{f['caption']}*\n")
-    L.append("## Segments searched\n")
+            L += figure(f["file"], f["caption"])
+    L.append("### Segments searched\n")
     L.append("| segment | configuration | motion | certifiable | admissible grid points |")
     L.append("|---|---|---|---|---|")
     for name, s in rep["segments"].items():
@@ -181,4 +228,7 @@ def build_exact_markdown(rep: dict) -> str:
                  + " | ".join(", ".join(s) for s in p["steps"]) if p["certified"] else p["why_not"]))
     L.append("")
     L.append(f"Model: {rep['model']}.  Switch tilt rule: {rep['options']['switch_tilt_rule']}.\n")
+    L.append(f"Units: lengths and M/F in {u}, angles in {disp.angle_label}; robust margins are "
+             "forces per unit applied force (report.yaml keeps angles in rad, as its `units:` "
+             "block says).\n")
     return "\n".join(L)

@@ -1,17 +1,18 @@
 """The planar strategy report: ``report.yaml`` (machine-readable) and ``report.md``.
 
-Everything in the report is in the spec's display unit for lengths and M/F,
-and radians for angles.  Floats are written with 10 significant digits so
-that identical input gives byte-identical reports.
+Everything in report.yaml is in the spec's display unit for lengths and M/F,
+and radians for angles (its ``units:`` block says so); report.md shows
+angles in the spec's ``angle_units`` and every number with its unit.  Floats
+are written with 10 significant digits so that identical input gives
+byte-identical reports.
 """
 
 from __future__ import annotations
 
-import math
-
 from contacts.planar.statics import LinearConstraint, Region, hold_cone
 from planner import __version__
 from planner.planar.plan import PathResult, PlanResult, describe_configuration, goal_tilt_of, path_margins
+from planner.report_text import display, figure, state_tag
 
 ASSUMPTIONS = [
     "quasi-static: inertia and damping negligible, the peg is massless (thesis §2.4.1)",
@@ -94,7 +95,8 @@ def _reasons(p: PathResult, res: PlanResult) -> dict:
     i = r.get("first_empty_index")
     if i is not None:
         s = states[i].state
-        out["running_intersection_empties_at"] = f"state {i}: configuration {s.label} at tilt {s.tilt:.6g}"
+        out["running_intersection_empties_at"] = (f"state {i}: configuration {s.label} at tilt "
+                                                  f"{s.tilt:.6g} rad")
     pairs = r.get("disjoint_pairs", [])
     out["earlier_states_disjoint_from_it"] = len(pairs)
     out["examples"] = [f"{states[a].state.label}@{states[a].state.tilt:.6g} vs "
@@ -113,6 +115,9 @@ def build_report(res: PlanResult, figures: list[str]) -> dict:
         "kind": "planar",
         "spec": sp.echo(),
         "units": {"length": sp.units, "angle": "rad", "m_over_f": sp.units},
+        "parts": {"peg_width": _r(to(sp.d)), "hole_width": _r(to(sp.D)),
+                  "clearance": _r(to(sp.clearance)), "force_distance": _r(to(sp.L)),
+                  "mu": _r(sp.mu), "uncertainty": _r(to(sp.uncertainty))},
         "conventions": CONVENTIONS,
         "assumptions": ASSUMPTIONS,
         "options": {
@@ -219,43 +224,103 @@ def hold_summary(chosen: PathResult, spec) -> dict:
     }
 
 
-def _fmt_interval(iv):
-    return "none" if iv is None else f"[{iv[0]:.6f}, {iv[1]:.6f}] rad"
+def _fmt_interval(iv, disp):
+    return "none" if iv is None else f"[{disp.ang_f(iv[0], 6)}, {disp.ang_f(iv[1], 6)}]"
+
+
+def figure_caption(name: str, report: dict) -> str:
+    """The one-line caption of a figure of this report (what it shows, how to read it)."""
+    disp = display(report)
+    u = report["units"]["length"]
+    cc = report["corner_crossing"]
+    if name == "corner_crossing.png":
+        return (f"Wrenches (α, M/F) under which the peg keeps sliding at the corner crossing "
+                f"θc = {disp.ang(cc['theta_c'], 4)}: configuration 3 (blue outline, / hatch), "
+                f"configuration 5 (orange outline, \\ hatch), both (grey); solid curves are "
+                f"sliding limits, dashed lines contact-keeping limits; red star: the chosen wrench.")
+    if name == "opposite_tilts.png":
+        return ("Wrenches admissible for the peg leaning right (blue, / hatch) and left (orange, "
+                "\\ hatch), outside the hole (3 vs 3′) and inside it (5 vs 5′); grey: wrenches "
+                "that work for both leans (empty: the robot must know which way the peg leans).")
+    if name == "path_intersection.png":
+        ch = report.get("chosen_path") or {}
+        mg = (report.get("strategy") or {}).get("margin") or {}
+        return (f"Grey: the wrenches admissible at all {ch.get('states', '?')} states of the path "
+                f"{' → '.join(ch.get('configurations', []))}; red circle: the largest circle "
+                f"inside it, radius {disp.ang(mg.get('as_alpha', 0.0), 4)} in α "
+                f"= {mg.get('as_m_over_f', 0.0):.4g} {u} in M/F ({report['options']['margin_scale']}); "
+                f"red star: the chosen wrench at its centre.")
+    if name.startswith("configuration_"):
+        label = name[len("configuration_"):-len(".png")].replace("p", "′")
+        return (f"Configuration {label}: the admissible region (outline and hatch) at up to four "
+                f"tilts along the path, one colour per tilt, with its sliding (solid) and "
+                f"contact-keeping (dashed) limits; red star: the chosen wrench.")
+    if name == "passive_linkage.png":
+        return ("The passive linkage's wrenches (dots; green: inside the corner-crossing overlap, "
+                "grey: outside) over the regions of configurations 3 (blue) and 5 (orange) at θc "
+                "and their overlap (grey).")
+    return name
 
 
 def build_markdown(report: dict) -> str:
-    sp = report["spec"]
+    disp = display(report)
+    pt = report["parts"]
     u = report["units"]["length"]
+    st = report["strategy"]
     L = []
     L.append(f"# Insertion strategy: {report['spec'].get('name', '') or 'planar peg'}\n")
-    L.append(f"chamferless {report['chamferless_version']} · planar (tab-and-slot) peg and hole\n")
-    L.append("## The parts\n")
-    L.append(f"- peg width d = {sp['peg']['width']} {u}, hole width D = {sp['hole']['width']} {u} "
-             f"(clearance {sp['hole']['width'] - sp['peg']['width']:.6g} {u})")
-    L.append(f"- the force acts on the peg axis L = {sp['force_distance']} {u} above the tip; "
-             f"friction coefficient mu = {sp['mu']}")
-    L.append(f"- start: tilted two-point contact (configuration 3) at tilt "
-             f"{report['initial_condition']['tilt']} rad; {report['initial_condition']['robust_if']}\n")
-    st = report["strategy"]
+    L.append(f"chamferless {report['chamferless_version']} · planar (tab-and-slot) peg and hole · "
+             "thesis formulation (`--formulation thesis`)\n")
     L.append("## Result\n")
-    L.append("**Verdict:** the thesis's formulation (`--formulation thesis`): this wrench passes "
-             "the thesis's sliding test (delta), which is necessary but not sufficient.  On the "
-             "thesis's peg `chamferless check` refuses it and it inserts in 0 % of simulated "
-             "trials; the default exact formulation plans strategies that insert (README).\n")
+    L.append("**Verdict:** not certified to insert.  This wrench passes the thesis's sliding "
+             "test (δ ≥ 0, the only model this formulation uses), which is necessary but not "
+             "sufficient.  On the thesis's peg `chamferless check` refuses it and it inserts in "
+             "0 % of simulated trials; run `chamferless check` and `chamferless simulate` on "
+             "this report to measure it on yours.  The default exact formulation plans "
+             "strategies that insert (README).\n")
     if st["exists"]:
         w = st["steps"][0]["wrench"]
         path = report["chosen_path"]["configurations"]
-        L.append(f"**One wrench inserts the peg along the whole path {' → '.join(path)}:**\n")
-        L.append(f"- push at **α = {w['alpha']:.6f} rad ({math.degrees(w['alpha']):.3f}°)** from the "
-                 f"peg axis, tilted toward the side the peg leans to,")
-        L.append(f"- with **M/F = {w['m_over_f']:.6g} {u}** (moment per unit force about the force "
-                 f"point, counter-clockwise positive).\n")
         mg = st["margin"]
-        L.append(f"It lies inside the admissible region of every one of the "
-                 f"{report['chosen_path']['states']} states of the path "
-                 f"(checked: {st['inside_every_state']}). Its clearance from the nearest boundary is "
-                 f"{mg['as_alpha']:.4g} rad in α, or equivalently {mg['as_m_over_f']:.4g} {u} in M/F "
-                 f"({report['options']['margin_scale']}).")
+        L.append("## The wrench to command\n")
+        L.append(f"**One wrench along the whole path {' → '.join(path)}:**\n")
+        L.append(f"- push at **α = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}** "
+                 f"from the peg axis, tilted toward the side the peg leans to,")
+        L.append(f"- with **M/F = {w['m_over_f']:.6g} {u}** (moment per unit force about the force "
+                 f"point, counter-clockwise positive); the force magnitude is free.")
+        L.append(f"- admissible range: every wrench within {disp.ang(mg['as_alpha'], 4)} in α, or "
+                 f"{mg['as_m_over_f']:.4g} {u} in M/F, of this one passes the test at every one "
+                 f"of the {report['chosen_path']['states']} states "
+                 f"({report['options']['margin_scale']}; checked: {st['inside_every_state']}).")
+        if mg["cap_binding"]:
+            L.append(f"- the margin is limited by the stated cap |M/F| ≤ "
+                     f"{report['options']['m_over_f_cap']} {u}.")
+        L.append("")
+        L.append("## What to sense\n")
+        L.append(f"Nothing switches: hold the one wrench until the peg's tip is "
+                 f"{report['options']['goal_depth']:.6g} {u} deep (the goal, sensed as depth).\n")
+    else:
+        L.append(f"**No single wrench exists.** {st['why']}.\n")
+        for p in report["candidate_paths"]:
+            if "why_no_wrench" in p:
+                why = p["why_no_wrench"]
+                at = why.get("running_intersection_empties_at")
+                L.append(f"- path {' → '.join(p['configurations'])}: the common region empties at "
+                         f"{at}; {why.get('earlier_states_disjoint_from_it', 0)} earlier states "
+                         "are disjoint from it")
+        L.append("")
+    L.append("## The parts\n")
+    L.append(f"- peg width d = {pt['peg_width']:.6g} {u}, hole width D = {pt['hole_width']:.6g} {u} "
+             f"(clearance {pt['clearance']:.6g} {u})")
+    L.append(f"- the force acts on the peg axis L = {pt['force_distance']:.6g} {u} above the tip; "
+             f"friction coefficient μ = {pt['mu']:.6g}")
+    ic = report["initial_condition"]
+    L.append(f"- start: tilted two-point contact (configuration 3) at tilt "
+             f"{disp.ang(ic['tilt'])}; the peg's lowest corner lands inside the opening if the "
+             f"position error ε = {pt['uncertainty']:.6g} {u} ≤ D/2 = {pt['hole_width'] / 2:.6g} "
+             f"{u} ({'yes' if ic['epsilon_ok'] else 'no'})\n")
+    L.append("## Evidence\n")
+    if st["exists"]:
         hs = st["static_hold_check"]
         L.append(f"**Stricter check (reported, not used to choose):** with any contact forces "
                  f"inside their friction cones, the contacts could *hold* this wrench at "
@@ -265,26 +330,16 @@ def build_markdown(report: dict) -> str:
                  "and *any* wrench can be held (the wedging geometry of thesis §2.2.2, which its "
                  "model assumes away). The thesis's δ test is necessary for sliding, not "
                  "sufficient; use `chamferless check` and `chamferless simulate` on this report to "
-                 "see what happens.")
-        if mg["cap_binding"]:
-            cap = report["options"]["m_over_f_cap"]
-            L.append(f"The margin is limited by the stated cap |M/F| ≤ {cap} {u}.")
-        L.append("")
-    else:
-        L.append(f"**No single wrench exists.** {st['why']}.\n")
-        for p in report["candidate_paths"]:
-            if "why_no_wrench" in p:
-                L.append(f"- path {' → '.join(p['configurations'])}: {p['why_no_wrench']}")
-        L.append("")
+                 "see what happens.\n")
     cc = report["corner_crossing"]
-    L.append("## Corner crossing (the critical transition)\n")
+    L.append("### Corner crossing (the critical transition)\n")
     L.append(f"The peg's upper bottom corner passes the hole corner at tilt θc = arccos(d/D) = "
-             f"{cc['theta_c']:.6f} rad. There the constraint regions of the two-point contact "
+             f"{disp.ang(cc['theta_c'])}. There the constraint regions of the two-point contact "
              f"outside the hole (configuration 3) and inside it (configuration 5) overlap for α in "
-             f"{_fmt_interval(cc['alpha_limits'])}, area {cc['area']:.6g} rad·{u} (under the cap "
-             f"|M/F| ≤ {report['options']['m_over_f_cap']} {u}).\n")
-    L.append("## Candidate paths\n")
-    L.append("| rank | path | cost | states | single wrench |")
+             f"{_fmt_interval(cc['alpha_limits'], disp)}, area {cc['area']:.6g} rad·{u} (under the "
+             f"cap |M/F| ≤ {report['options']['m_over_f_cap']} {u}).\n")
+    L.append("### Candidate paths\n")
+    L.append("| rank | path | cost (score points) | states | single wrench |")
     L.append("|---|---|---|---|---|")
     for p in report["candidate_paths"]:
         L.append(f"| {p['rank']} | {' → '.join(p['configurations'])} | {p['cost']:g} | {p['states']} | "
@@ -304,24 +359,26 @@ def build_markdown(report: dict) -> str:
         L.append("| state | tightest constraint | margin |")
         L.append("|---|---|---|")
         for m in show:
-            unit = "rad" if m["axis"] == "alpha" else u
-            L.append(f"| {m['state']} | {m['tightest'].split(': ', 1)[1]} | {m['margin']:.4g} {unit} |")
+            margin = disp.ang(m["margin"], 4) if m["axis"] == "alpha" else f"{m['margin']:.4g} {u}"
+            L.append(f"| {state_tag(m['state'], disp)} | {m['tightest'].split(': ', 1)[1]} | "
+                     f"{margin} |")
         L.append("")
     if "passive_mechanism" in report:
         pm = report["passive_mechanism"]
-        L.append("## The passive linkage (§4.1)\n")
+        L.append("### The passive linkage (§4.1)\n")
         L.append(pm["summary"] + "\n")
+    if report["figures"]:
+        L.append("### Figures\n")
+        for f in report["figures"]:
+            L += figure(f, figure_caption(f, report))
     L.append("## How to read this\n")
     L.append("- α is the angle of the applied force from the peg axis; M/F is the applied moment "
              "divided by the force magnitude. Only their ratio matters for rigid parts, so the force "
              "magnitude is free (keep it small enough to avoid elastic wedging).")
     L.append("- 'keep X (f ≥ 0)' constraints stop contact X from lifting off; 'slide (δ ≥ 0)' "
              "constraints stop the peg from jamming (sticking with friction forces inside their cones).")
+    L.append(f"- Units: lengths and M/F in {u}, angles in {disp.angle_label} (report.yaml keeps "
+             "angles in rad, as its `units:` block says).")
     L.append("- Assumptions: " + "; ".join(report["assumptions"]) + ".")
     L.append("")
-    if report["figures"]:
-        L.append("## Figures\n")
-        for f in report["figures"]:
-            L.append(f"![{f}]({f})")
-        L.append("")
     return "\n".join(L)

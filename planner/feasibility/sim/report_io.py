@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import stat
 import tempfile
 from dataclasses import dataclass, field
@@ -185,3 +186,14 @@ def add_to_report(rep: PlanReport, key: str, section: dict, md_title: str, md_bo
     else:
         text = text.rstrip("\n") + "\n\n" + block
     write_atomic(md, text)
+
+
+def rewrite_head(rep: PlanReport, head_md: str) -> None:
+    """Replace report.md up to its first added section (``<!-- key: begin -->``) with
+    ``head_md``: the planner's part, rebuilt after a measurement (``plan --verify``) so
+    that the measured rate appears in the verdict at the top.  Added sections stay."""
+    md = rep.path.with_name("report.md")
+    text = md.read_text(encoding="utf-8") if md.exists() else ""
+    m = re.search(r"^<!-- [A-Za-z_]+: begin -->$", text, flags=re.M)
+    tail = "" if m is None else text[m.start():]
+    write_atomic(md, head_md.rstrip("\n") + ("\n\n" + tail if tail else "\n"))

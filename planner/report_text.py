@@ -1,0 +1,42 @@
+"""Pieces of ``report.md`` every report kind writes the same way.
+
+A report.md is read by the engineer who sets the robot up, so every number in
+it carries its unit (:class:`contacts.units.Display`: the spec's ``units`` and
+``angle_units``) and every figure has a one-line caption under it.  The
+machine fields of report.yaml stay in the units its ``units:`` block names.
+"""
+
+from __future__ import annotations
+
+import re
+
+from contacts.units import Display
+
+# "3@0.17501": a planar state as the planner labels it (configuration @ tilt in rad).
+_STATE_TAG = re.compile(r"^(?P<config>[^@\s]+)@(?P<tilt>[-+0-9.eE]+)$")
+
+
+def display(report: dict) -> Display:
+    """The display units of a report: those of the spec the user wrote."""
+    return Display.of_spec_echo(report.get("spec") or {})
+
+
+def state_tag(tag: str, disp: Display) -> str:
+    """A planar state label ``C@tilt`` (tilt in rad) as ``C at θ = tilt`` in display angles;
+    anything else is returned as it is."""
+    m = _STATE_TAG.match(str(tag))
+    if m is None:
+        return str(tag)
+    return f"{m['config']} at θ = {disp.ang(float(m['tilt']))}"
+
+
+def figure(file: str, caption: str) -> list[str]:
+    """A figure and its one-line caption (the caption is also the image's alt text)."""
+    one_line = " ".join(caption.split())
+    return [f"![{one_line}]({file})", "", f"*{one_line}*", ""]
+
+
+def force_note(disp: Display) -> str:
+    """What the force unit of a tool-frame wrench is."""
+    return (f"forces in {disp.force_unit}, moments in {disp.moment_unit} "
+            f"(the spec is in {disp.length})")
