@@ -12,6 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
 from planner.output import dump_yaml, staged_output
 
@@ -76,9 +77,10 @@ def run_corner(spec, out: Path, args) -> int:
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
         (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
     st = report["status"]
+    disp = Display.of_spec(spec)
     print(f"start: {report['initial_condition']['configuration']} (tilt "
-          f"{cp.start.tilt} rad, corner {cp.start.corner}); pivot margin "
-          f"{cp.margin['margin']:.3g}")
+          f"{disp.ang(cp.start.tilt, 4)}, corner {cp.start.corner}); pivot margin "
+          f"{cp.margin['margin']:.3g} per unit force")
     print(f"status: {st['verdict']}" + (f"; success rate {100 * st['success_rate']:.0f} % "
                                         f"({st['trials']} trials)" if st["success_rate"] is not None
                                         else ""))
@@ -141,7 +143,8 @@ def verify_thesis(out: Path, args) -> int:
     """``--verify`` on a thesis-pipeline report: simulate it and report the rate at the top."""
     from planner.cli.simulate import simulate_report
     from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED
-    from planner.feasibility.sim.report_io import add_to_report, load_report
+    from planner.feasibility.sim.report_io import add_to_report, load_report, rewrite_head
+    from planner.spatial.report import build_markdown
 
     rep = load_report(str(out))
     section, md, _files = simulate_report(rep, args.verify, VERIFY_SEED, max(1, args.workers),
@@ -154,5 +157,6 @@ def verify_thesis(out: Path, args) -> int:
               "success_rate": row["success_rate"], "trials": args.verify}
     add_to_report(rep, "status", status, "Status", f"**{status['verdict']}**; measured success "
                   f"rate {100 * row['success_rate']:.0f} % of {args.verify} trials.\n\n" + md)
+    rewrite_head(rep, build_markdown(rep.data))  # the measured rate beside the verdict
     print(f"status: {status['verdict']}; success rate {100 * row['success_rate']:.0f} %")
     return 0 if ok else NO_WORKING_STRATEGY

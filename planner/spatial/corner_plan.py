@@ -34,6 +34,7 @@ import numpy as np
 
 from contacts.spec import SpatialSpec
 from planner import __version__
+from planner.report_text import display
 from planner.spatial.starts import CORNERS, CornerStart, choose_start, thesis_angles
 
 PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
@@ -130,33 +131,58 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
     }
 
 
+_SWITCH_WORDS = {"any_lean_below": "either lean component falls below",
+                 "lean_below": "the lean falls below"}
+
+
 def corner_markdown(r: dict) -> str:
+    """report.md of a pose-feedback plan: the status (and measured rate) first, then the
+    steps, what to sense, the start; angles in the spec's ``angle_units``."""
+    disp = display(r)
+    au = disp.angle_label
     st, ic, u = r["status"], r["initial_condition"], r["units"]["length"]
+    measured = (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
+                "simulated trials from starts in the planned configuration."
+                if st.get("success_rate") is not None else "")
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
-             f"**Status: {st['verdict']}.**"
-             + (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
-                "simulated trials." if st.get("success_rate") is not None else ""), "",
-             "## Start (the planner's choice)", "",
-             f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, tilted "
-             f"{ic['family']['tilt']} rad, its low corner {ic['family']['offset']:.4g} {u} inside "
-             f"both walls, side edge on the corner: `{ic['configuration']}`. Chosen among "
-             f"{len(r['start_search']['candidates'])} families for the largest certified pivot "
-             f"margin ({r['start_search']['margin'].get('margin', float('nan')):.3g} per unit "
-             f"force) under orientation uncertainty {r['start_search']['orientation_uncertainty']:.3g} rad.",
-             "", "## Steps (each wrench computed from the pose sensed when the step begins)", "",
-             "| step | α (rad) | m_right (" + u + ") | ends when | certified by |", "|---|---|---|---|---|"]
+             f"**Status: {st['verdict']}.**" + measured, "",
+             "## Steps (each wrench computed from the pose sensed when the step begins)", "",
+             f"| step | α ({au}) | m_right ({u}) | ends when | certified by |",
+             "|---|---|---|---|---|"]
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
-        when = "inserted" if not sc else ", ".join(f"{a} < {b:.4g}" if isinstance(b, float) else
-                                                    f"{a} {b}" for a, b in sc.items())
-        lines.append(f"| {k} {s['name']} | {s['rule']['alpha']:.4g} | {s['rule']['m_right']:.4g} | "
-                     f"{when} | {s['certified_by']} |")
+        when = "inserted" if not sc else ", ".join(
+            f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
+            for a, b in sc.items())
+        lines.append(f"| {k} {s['name']} | {disp.ang_num(s['rule']['alpha'])} | "
+                     f"{s['rule']['m_right']:.4g} | {when} | {s['certified_by']} |")
     lines += ["", "Rule for a controller: with the sensed peg axis a (world), h = unit((a_x, a_y, 0)), "
               "command the force direction f = −cos α e_z + sin α h and the moment "
               "M/F = m_right · unit(a × e_z) about the force point, both rotated into the tool frame "
-              "once at the start of the step and then held. Lean components: atan2(a_x, a_z), "
-              "atan2(a_y, a_z).", ""]
+              "once at the start of the step and then held; the force magnitude is free.", "",
+              "## What to sense", "",
+              "The peg's lean, from its sensed axis a (world): the two components atan2(a_x, a_z) "
+              f"and atan2(a_y, a_z), in {au} below.", ""]
+    for k, s in enumerate(r["strategy"]["steps"], 1):
+        sc = s["switch_condition"]
+        if sc:
+            lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when " + ", ".join(
+                f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float)
+                else f"{a} {b}" for a, b in sc.items()) + ".")
+        else:
+            lines.append(f"- step {k} ({s['name']}): hold until inserted.")
+    lines += ["", "## Start (the planner's choice)", "",
+              f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
+              f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
+              f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
+              f"`{ic['configuration']}`. Chosen among {len(r['start_search']['candidates'])} "
+              f"families for the largest certified pivot margin "
+              f"({r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
+              f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
+              ""]
     if r.get("verification"):
         v = r["verification"]
         lines += ["## Verification in simulation", "", f"{v['summary']}", ""]
+    lines += [f"Units: lengths and M/F in {u}, angles in {au}; report.yaml keeps angles in rad, "
+              "as its `units:` block says.", ""]
     return "\n".join(lines) + "\n"

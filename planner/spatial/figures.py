@@ -1,7 +1,8 @@
 """Figures of the 3-D report, after thesis Figs 3.28-3.32.
 
 * ``config_space_paths.png`` (Figs 3.31-3.32): every candidate path in
-  configuration space -- the peg's roll-pitch-yaw angles ``tx, ty, tz`` (rad)
+  configuration space -- the peg's roll-pitch-yaw angles ``tx, ty, tz`` (in the
+  spec's ``angle_units``, as every angle axis here)
   and the depth of its bottom-face centre below the rim (``z'``, spec length
   unit) against the state index, configuration changes marked (filled markers
   = a configuration's entry state, open = its event state), the chosen path
@@ -21,6 +22,11 @@
   box from its bottom face up to the force point (the peg-frame origin), the
   contact points (red), and the applied force of the strategy step covering
   the state (arrow at the peg-frame origin; none if no step covers it).
+
+Regions that a legend names are opaque (grey levels, or a hatched patch with an
+opaque edge) and error boxes are outlines: translucent fills blend where they
+overlap into colours no legend entry has.  The report.md captions are in
+:func:`planner.spatial.report.figure_caption`.
 """
 
 from __future__ import annotations
@@ -37,6 +43,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from contacts.errors import InputError, MechanicsError  # noqa: E402
 from contacts.spatial.kinematics import rpy_matrix  # noqa: E402
+from contacts.units import Display  # noqa: E402
 from planner.spatial.states import rate_jacobian  # noqa: E402
 from planner.spatial.strategy import MOMENTS, intersect  # noqa: E402
 
@@ -79,14 +86,17 @@ def error_box(state, spec) -> np.ndarray | None:
 
 # --------------------------------------------------------------------------- paths
 def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
+    disp = Display.of_spec(spec)
+    au = disp.angle_label
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
-    panels = [(axes[0, 0], "tx (rad)"), (axes[0, 1], "ty (rad)"), (axes[0, 2], "tz (rad)"),
+    panels = [(axes[0, 0], f"tx, roll ({au})"), (axes[0, 1], f"ty, pitch ({au})"),
+              (axes[0, 2], f"tz, yaw ({au})"),
               (axes[1, 0], f"bottom-centre depth z' ({spec.units})")]
     for p in sorted(plans, key=lambda q: q.rank == chosen_rank):  # the chosen one on top
         chosen = p.rank == chosen_rank
         c = COLORS[(p.rank - 1) % len(COLORS)]
         idx = np.arange(len(p.states))
-        vals = [[s.pose.x[k] for s in p.states] for k in range(3)]
+        vals = [[disp.angle_value(s.pose.x[k]) for s in p.states] for k in range(3)]
         vals.append([depth(spec, s.pose.x) for s in p.states])
         entry = np.array([k == 0 or p.states[k].config_id != p.states[k - 1].config_id
                           for k in idx])
@@ -109,32 +119,32 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
     panels[3][0].text(0, 0, " rim", va="bottom", fontsize=8)
     ch = next(p for p in plans if p.rank == chosen_rank)
     ax = axes[1, 1]
-    txs = np.array([s.pose.x[0] for s in ch.states])
-    tys = np.array([s.pose.x[1] for s in ch.states])
+    txs = disp.angle_value(np.array([s.pose.x[0] for s in ch.states]))
+    tys = disp.angle_value(np.array([s.pose.x[1] for s in ch.states]))
     # Near a kinematic singularity the linearized box is meaningless (it can span
     # hundreds of radians): boxes beyond the cap are drawn clipped, dashed and unfilled.
-    cap = max(BOX_CAP, 0.5 * float(np.ptp(txs) + np.ptp(tys)))
+    cap = max(disp.angle_value(BOX_CAP), 0.5 * float(np.ptp(txs) + np.ptp(tys)))
     clipped = 0
     for k, s in enumerate(ch.states):
         c = COLORS[k % len(COLORS)]
         hw = error_box(s, spec)
-        tx, ty = s.pose.x[0], s.pose.x[1]
+        tx, ty = txs[k], tys[k]
         if hw is not None:
+            hw = disp.angle_value(hw)
             big = bool(hw[0] > cap or hw[1] > cap)
             clipped += big
             w, h = min(hw[0], cap), min(hw[1], cap)
-            ax.add_patch(plt.Rectangle((tx - w, ty - h), 2 * w, 2 * h, fc=c if not big else "none",
-                                       ec=c, alpha=0.18 if not big else 0.6,
-                                       ls="-" if not big else "--"))
+            # outlines, not fills: overlapping translucent boxes blend into other colours
+            ax.add_patch(plt.Rectangle((tx - w, ty - h), 2 * w, 2 * h, fc="none", ec=c,
+                                       lw=1.2, ls="-" if not big else "--"))
         ax.plot([tx], [ty], "o", color=c, ms=4)
         ax.annotate(str(k), (tx, ty), fontsize=7, xytext=(3, 3), textcoords="offset points")
-    ax.plot([s.pose.x[0] for s in ch.states], [s.pose.x[1] for s in ch.states], "-", color="k",
-            lw=0.8)
-    ax.set_xlabel("tx (rad)")
-    ax.set_ylabel("ty (rad)")
+    ax.plot(txs, tys, "-", color="k", lw=0.8)
+    ax.set_xlabel(f"tx, roll ({au})")
+    ax.set_ylabel(f"ty, pitch ({au})")
     ax.set_title(f"chosen path {chosen_rank}: states and ±ε error boxes (linearized)"
-                 + (f"; {clipped} near-singular, clipped at ±{cap:.2g} rad (dashed)" if clipped else ""),
-                 fontsize=8)
+                 + (f"; {clipped} near-singular, clipped at ±{cap:.2g} {au} (dashed)"
+                    if clipped else ""), fontsize=8)
     pad = 1.2 * cap
     ax.set_xlim(txs.min() - pad, txs.max() + pad)
     ax.set_ylim(tys.min() - pad, tys.max() + pad)
@@ -162,6 +172,11 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
     regs = p.regions[step.first:step.last + 1]
     w = step.wrench
     mask, lo, hi, ok = intersect(regs)
+    disp = Display.of_spec(spec)
+    au = disp.angle_label
+    A, B = disp.angle_value(A), disp.angle_value(B)
+    lim = disp.angle_value(math.pi / 2)
+    wa, wb = disp.angle_value(w.alpha), disp.angle_value(w.beta)
     fig, axes = plt.subplots(1, 4, figsize=(17, 4.6))
     ax = axes[0]
     if mask.any():
@@ -180,12 +195,12 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
         handles.append(plt.Line2D([], [], color=c, label=lab))
     handles += [plt.Rectangle((0, 0), 1, 1, fc="0.85", label="contacts kept by all"),
                 plt.Rectangle((0, 0), 1, 1, fc="0.55", label="…and all M/F intervals non-empty")]
-    ax.plot([w.alpha], [w.beta], "r*", ms=13)
+    ax.plot([wa], [wb], "r*", ms=13)
     handles.append(plt.Line2D([], [], color="r", marker="*", ls="", ms=10, label="chosen (α, β)"))
-    ax.set_xlim(-math.pi / 2, math.pi / 2)
-    ax.set_ylim(-math.pi / 2, math.pi / 2)
-    ax.set_xlabel("α (rad)")
-    ax.set_ylabel("β (rad)")
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel(f"α, force tilt from the peg axis ({au})")
+    ax.set_ylabel(f"β, force azimuth ({au})")
     ax.set_title(f"step {k + 1}: breaking-contact regions (cf. Fig. 3.28)", fontsize=9)
     ax.legend(handles=handles, fontsize=6, loc="best", framealpha=0.5)
     j = int(np.argmin(np.abs(B[0, :] - w.beta)))
@@ -203,21 +218,24 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
             ax.plot(a, lo_i, "--", color=c, lw=1)
             ax.plot(a, hi_i, "-", color=c, lw=1, label=f"state {step.first + i}")
         good = ok[:, j]
-        ax.fill_between(a, lo[m, :, j], hi[m, :, j], where=good, color="0.5", alpha=0.45,
-                        lw=0, label="common interval")
-        ax.plot([w.alpha], [w.moments[m]], "r*", ms=12)
-        ax.axvline(w.alpha, color="r", lw=0.6, ls=":")
+        # an opaque hatched band under the curves (a translucent one would tint them)
+        ax.fill_between(a, lo[m, :, j], hi[m, :, j], where=good, facecolor="0.85",
+                        edgecolor="0.35", hatch="..", lw=0.8, zorder=0, label="common interval")
+        ax.plot([wa], [w.moments[m]], "r*", ms=12)
+        ax.axvline(wa, color="r", lw=0.6, ls=":")
         cap = float(np.max(np.abs(regs[0].upper))) if regs else 1.0
         ax.set_ylim(-cap * 1.05, cap * 1.05)
-        ax.set_xlim(-math.pi / 2, math.pi / 2)
-        ax.set_xlabel("α (rad)")
+        ax.set_xlim(-lim, lim)
+        ax.set_xlabel(f"α ({au})")
         ax.set_ylabel(f"{name}/F ({spec.units})")
-        ax.set_title(f"{name}/F vs α at β = {B[0, j]:.3f} (cf. Fig. 3.29)", fontsize=9)
+        ax.set_title(f"{name}/F vs α at β = {disp.ang(float(B[0, j]), 4)} (cf. Fig. 3.29)",
+                     fontsize=9)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=6.5, loc="lower left")
-    fig.suptitle(f"Strategy step {k + 1}, states {step.first}..{step.last}: α = {w.alpha:.3f}, "
-                 f"β = {w.beta:.3f} rad, M/F = ({w.moments[0]:.3f}, {w.moments[1]:.3f}, "
-                 f"{w.moments[2]:.3f}) {spec.units}, margin {w.margin:.3g}\n"
+    fig.suptitle(f"Strategy step {k + 1}, states {step.first}..{step.last}: α = "
+                 f"{disp.ang(w.alpha, 4)}, β = {disp.ang(w.beta, 4)}, M/F = ({w.moments[0]:.3f}, "
+                 f"{w.moments[1]:.3f}, {w.moments[2]:.3f}) {spec.units}, margin {w.margin:.3g} "
+                 f"{spec.units}\n"
                  "M/F panels: solid = upper surface, dashed = lower surface (a one-sided bound "
                  "at the ±cap is not drawn), shaded = common interval", fontsize=10)
     fig.tight_layout()
@@ -238,6 +256,7 @@ def state_figure(p, i: int, spec, out: Path) -> str:
     s = p.states[i]
     x = s.pose.x
     to = spec.to_display
+    disp = Display.of_spec(spec)
     H = spec.L
     fig = plt.figure(figsize=(6.4, 6.0))
     ax = fig.add_subplot(projection="3d")
@@ -273,7 +292,7 @@ def state_figure(p, i: int, spec, out: Path) -> str:
         Lf = 0.6 * to(spec.L)
         tail = origin - Fh * Lf
         ax.quiver(*tail, *(Fh * Lf), color="darkred", lw=2, arrow_length_ratio=0.2)
-        force = (f"force α = {w.alpha:.3f}, β = {w.beta:.3f} rad "
+        force = (f"force α = {disp.ang(w.alpha, 4)}, β = {disp.ang(w.beta, 4)} "
                  f"(step {p.steps.index(step) + 1})")
     else:
         force = "no strategy step covers this state"
@@ -292,7 +311,8 @@ def state_figure(p, i: int, spec, out: Path) -> str:
     ax.set_ylabel(f"y' ({spec.units})")
     ax.set_zlabel(f"z' ({spec.units})")
     ax.set_title(f"state {i} ({s.role}): {s.config_id}\n"
-                 f"tx, ty, tz = {x[0]:.3f}, {x[1]:.3f}, {x[2]:.3f} rad; {force}", fontsize=8.5)
+                 f"tx, ty, tz = {disp.ang(x[0], 4)}, {disp.ang(x[1], 4)}, {disp.ang(x[2], 4)}; "
+                 f"{force}", fontsize=8.5)
     fig.tight_layout()
     return _save(fig, out / f"state_{i:02d}.png")
 

@@ -1,7 +1,9 @@
 """The 3-D plan's report: ``report.yaml`` (everything, machine-readable) and
 ``report.md`` (the answer first, for an engineer), built from the results of
-:func:`planner.spatial.plan.plan`.  Lengths are written in the spec's units,
-angles in radians, wrench moments as M/F in the spec's length unit.
+:func:`planner.spatial.plan.plan`.  report.yaml: lengths in the spec's units,
+angles in radians, wrench moments as M/F in the spec's length unit (its
+``units:`` block says so).  report.md: angles in the spec's ``angle_units``,
+every number with its unit.
 """
 
 from __future__ import annotations
@@ -10,7 +12,9 @@ import math
 
 import numpy as np
 
+from contacts.units import Display
 from planner import __version__
+from planner.report_text import display, figure, force_note
 from planner.spatial.graph import (
     GOAL_DEFINITION,
     contact_params,
@@ -39,9 +43,12 @@ ASSUMPTIONS = [
 ]
 
 
-def tool_wrench(w: dict, tool: dict) -> dict:
+def tool_wrench(w: dict, tool: dict, disp: Display | None = None) -> dict:
     """The peg-frame wrench (F = force) at the tool frame: moments about the tool origin
-    ``o`` are ``M - o x F``; components in tool axes (``R`` rows = tool axes in peg frame)."""
+    ``o`` are ``M - o x F``; components in tool axes (``R`` rows = tool axes in peg frame).
+    ``tool.force`` is in the spec's force unit (lbf for inch specs, else N) and lengths in
+    the spec's unit, so moments come out in force unit x spec length (the ``units`` entry
+    says which)."""
     a, b = w["alpha"], w["beta"]
     F = tool["force"] * np.array([math.sin(a) * math.cos(b), math.sin(a) * math.sin(b),
                                   -math.cos(a)])
@@ -49,8 +56,12 @@ def tool_wrench(w: dict, tool: dict) -> dict:
     M_tool = M - np.cross(np.array(tool["offset"]), F)
     R = tool["R"]
     f, m = R @ F, R @ M_tool
-    return {"fx": _r(f[0]), "fy": _r(f[1]), "fz": _r(f[2]), "mx": _r(m[0]), "my": _r(m[1]),
-            "mz": _r(m[2]), "axes": list(tool["axes"]), "offset": [_r(v) for v in tool["offset"]]}
+    out = {"fx": _r(f[0]), "fy": _r(f[1]), "fz": _r(f[2]), "mx": _r(m[0]), "my": _r(m[1]),
+           "mz": _r(m[2]), "axes": list(tool["axes"]), "offset": [_r(v) for v in tool["offset"]]}
+    if disp is not None:
+        out["units"] = {"force": disp.force_unit, "moment": f"{disp.force_unit}·{disp.length}",
+                        "offset": disp.length}
+    return out
 
 
 def _r(x: float) -> float:
@@ -157,7 +168,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
                     "contacts": [f"{a}/{b}" for a, b in st.states[s.switch_state].contacts],
                     "keeps_contacts": s.switch_keeps_contacts, "jams_there": s.switch_jams}}
         if opts.tool:
-            step["tool_wrench"] = tool_wrench(w, opts.tool)
+            step["tool_wrench"] = tool_wrench(w, opts.tool, Display.of_spec(spec))
         steps.append(step)
         del k
     checks = []
@@ -172,6 +183,12 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
         "kind": "spatial",
         "spec": spec.echo(),
         "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
+        "parts": {"peg_length": _r(to(spec.l)), "peg_width": _r(to(spec.w)),
+                  "hole_length": _r(to(spec.lp)), "hole_width": _r(to(spec.wp)),
+                  "clearance_length": _r(to(spec.lp - spec.l)),
+                  "clearance_width": _r(to(spec.wp - spec.w)),
+                  "force_distance": _r(to(spec.L)), "mu": _r(spec.mu),
+                  "uncertainty": _r(to(spec.uncertainty))},
         "conventions": {
             "peg_frame": "origin on the peg axis L above the bottom face; z up the axis, "
                          "x along l, y along w (Fig. 3.9)",
@@ -276,68 +293,150 @@ def _cone_dict(c, spec):
     return out
 
 
-def build_markdown(r: dict) -> str:
-    """report.md: the answer first, then the path, the evidence and the details."""
+def figure_caption(name: str, r: dict) -> str:
+    """The one-line caption of a figure of this report."""
+    disp = display(r)
     u = r["units"]["length"]
-    sp = r["spec"]
+    au = disp.angle_label
+    if name == "config_space_paths.png":
+        return (f"Every candidate path in configuration space: the peg's roll, pitch and yaw "
+                f"(tx, ty, tz, {au}) and the depth of its bottom-face centre ({u}) per state, "
+                f"the chosen path thick (filled marker: a configuration's entry state, open: its "
+                f"event state); bottom middle: the chosen path's states on (tx, ty) with their "
+                f"linearized ±ε error boxes (outlines; dashed: clipped near a singularity).")
+    if name.startswith("strategy_step"):
+        k = int(name[len("strategy_step"):-len(".png")])
+        st = r["strategy"]["steps"][k - 1]
+        return (f"Step {k} (states {st['segment'][0]}–{st['segment'][1]}): left, the force "
+                f"directions (α, β in {au}) that keep each state's contacts (one outline per "
+                f"state; light grey: all of them, dark grey: and every M/F interval non-empty); "
+                f"right, the Mx/F, My/F, Mz/F intervals ({u}) against α at the chosen β "
+                f"(solid upper, dashed lower surfaces; dotted band: the common interval); red "
+                f"star: the chosen wrench.")
+    if name.startswith("state_"):
+        i = int(name[len("state_"):-len(".png")])
+        states = r["chosen_path"]["states"]
+        s = states[i] if i < len(states) else {"configuration": "?", "role": "?"}
+        return (f"State {i} ({s['role']}) in the hole frame ({u}): the hole's rim and walls, the "
+                f"peg (blue) from its bottom face up to the force point, its contacts "
+                f"`{s['configuration']}` (red dots) and the force of the step covering it "
+                f"(dark red arrow).")
+    return name
+
+
+def _tool_lines(steps: list[dict], disp) -> list[str]:
+    """The tool-frame wrench table (only when the spec has a ``tool:`` section)."""
+    if not any("tool_wrench" in s for s in steps):
+        return []
+    t0 = next(s["tool_wrench"] for s in steps if "tool_wrench" in s)
+    fu, mu_ = disp.force_unit, disp.moment_unit
+    lines = [f"**At the robot's tool frame** (axes {', '.join(t0['axes'])} as signed peg axes, "
+             f"origin {', '.join(f'{v:g}' for v in t0['offset'])} {disp.length} from the force "
+             f"point; {force_note(disp)}): command", "",
+             f"| step | Fx ({fu}) | Fy ({fu}) | Fz ({fu}) | Mx ({mu_}) | My ({mu_}) | Mz ({mu_}) |",
+             "|---|---|---|---|---|---|---|"]
+    for k, s in enumerate(steps, 1):
+        t = s.get("tool_wrench")
+        if t is None:
+            continue
+        m = [disp.moment_value(t[c]) for c in ("mx", "my", "mz")]
+        lines.append(f"| {k} | {t['fx']:.4g} | {t['fy']:.4g} | {t['fz']:.4g} | {m[0]:.4g} | "
+                     f"{m[1]:.4g} | {m[2]:.4g} |")
+    return lines + [""]
+
+
+def _measured(r: dict) -> str:
+    st = r.get("status") or {}
+    if st.get("success_rate") is None:
+        return ("Not yet simulated: `chamferless simulate` (or `plan --verify N`) measures how "
+                "often it inserts.")
+    return (f"**Measured:** {100 * st['success_rate']:.0f} % of {st['trials']} simulated trials "
+            f"inserted (`plan --verify`): {st['verdict']}.")
+
+
+def build_markdown(r: dict) -> str:
+    """report.md: the answer first (verdict, wrench, what to sense), then the evidence."""
+    disp = display(r)
+    au = disp.angle_label
+    u = r["units"]["length"]
+    pt = r["parts"]
     st = r["strategy"]
     figs = r.get("figures") or []
-    lines = [f"# 3-D insertion plan: {sp.get('name') or 'rectangular peg'}", "",
-             f"chamferless {r['chamferless_version']} · sliding model: `{st['formulation']}`", "",
-             "## The parts", "",
-             f"- peg {sp['peg']['length']} × {sp['peg']['width']} {u}, hole "
-             f"{sp['hole']['length']} × {sp['hole']['width']} {u} (clearances "
-             f"{sp['hole']['length'] - sp['peg']['length']:.4g} and "
-             f"{sp['hole']['width'] - sp['peg']['width']:.4g} {u})",
-             f"- the force acts on the peg axis {sp['force_distance']} {u} above the bottom face; "
-             f"friction μ = {sp['mu']}; position uncertainty ε = {sp['uncertainty']} {u}",
-             f"- start: `{r['initial_condition']['configuration']}` (peg frame and angles as in "
-             "the thesis, Fig. 3.9)", ""]
-    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}", ""]
+    lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
+             f"chamferless {r['chamferless_version']} · sliding model: `{st['formulation']}` · "
+             "the thesis's start (`--start thesis`)", ""]
+    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}  {_measured(r)}", ""]
+    lines += ["## The wrench to command", ""]
     if st["single_step_exists"]:
         lines.append("**One wrench carries the peg along the whole chosen path.**")
     else:
         lines.append(f"**No single wrench works for the whole chosen path** under the "
                      f"{st['formulation']} model; a {len(st['steps'])}-step strategy "
                      f"{'covers it' if st['complete'] else 'covers only part of it'}:")
-    lines += ["", "| step | states | α (rad) | β (rad) | Mx/F | My/F | Mz/F | margin | switch to the "
-              "next step when |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", f"| step | states | α ({au}) | β ({au}) | Mx/F ({u}) | My/F ({u}) | "
+              f"Mz/F ({u}) | admissible range | margin ({u}) |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for k, s in enumerate(st["steps"], 1):
         w = s["wrench"]
+        hw = s.get("moment_halfwidths") or [0.0, 0.0, 0.0]
+        rng = (f"α, β within {disp.ang(s['angle_margin'], 3)}; M/F within ±"
+               + ", ±".join(f"{v:.3g}" for v in hw) + f" {u}")
+        lines.append(f"| {k} | {s['segment'][0]}–{s['segment'][1]} | {disp.ang_num(w['alpha'])} | "
+                     f"{disp.ang_num(w['beta'])} | {w['mx_over_f']:.4g} | {w['my_over_f']:.4g} | "
+                     f"{w['mz_over_f']:.4g} | {rng} | {s['margin']:.3g} |")
+    lines += ["", "α tilts the force from the peg axis, β is its azimuth; moments per unit force "
+              "are about the force point, in the peg frame, and the force magnitude is free.", ""]
+    lines += _tool_lines(st["steps"], disp)
+    lines += ["## What to sense", ""]
+    for k, s in enumerate(st["steps"], 1):
         sc = s["switch_condition"]
-        when = "—" if not sc else (f"contacts {', '.join(sc['contacts'])} are made (state "
-                                   f"{sc['state']}; contacts kept: {sc['keeps_contacts']}, "
-                                   f"jams there: {sc['jams_there']})")
-        lines.append(f"| {k} | {s['segment'][0]}–{s['segment'][1]} | {w['alpha']:.4f} | "
-                     f"{w['beta']:.4f} | {w['mx_over_f']:.4g} | {w['my_over_f']:.4g} | "
-                     f"{w['mz_over_f']:.4g} | {s['margin']:.3g} {u} | {when} |")
-    lines += ["", f"Moments per unit force (unit: {u}) are about the force point, in the peg frame. "
-              "A switch at a state where the peg jams is deliberate (§3.5.4): the next wrench "
-              "starts from that known state.", ""]
+        if sc:
+            lines.append(f"- step {k} → {k + 1}: sense contact (force/torque or position); "
+                         f"switch when contacts {', '.join(sc['contacts'])} are made (state "
+                         f"{sc['state']}; contacts kept: {sc['keeps_contacts']}, jams there: "
+                         f"{sc['jams_there']}).")
+        else:
+            lines.append(f"- step {k}: hold the wrench until the goal (the bottom face "
+                         f"{r['options']['goal_depth']:.4g} {u} into the hole)"
+                         + ("" if st["complete"] else "; the strategy stops short of it") + ".")
+    lines += ["", "A switch at a state where the peg jams is deliberate (§3.5.4): the next "
+              "wrench starts from that known state.", ""]
     if st["why_no_single_step"]:
         lines.append("Why one wrench is not enough:")
         lines += [f"- {x}" for x in st["why_no_single_step"]]
         lines.append("")
     if not st["complete"]:
         lines += ["The strategy does not cover the whole path (see above).", ""]
+    lines += ["## The parts", "",
+              f"- peg {pt['peg_length']:.6g} × {pt['peg_width']:.6g} {u}, hole "
+              f"{pt['hole_length']:.6g} × {pt['hole_width']:.6g} {u} (clearances "
+              f"{pt['clearance_length']:.4g} and {pt['clearance_width']:.4g} {u})",
+              f"- the force acts on the peg axis {pt['force_distance']:.6g} {u} above the bottom "
+              f"face; friction μ = {pt['mu']:.6g}; position uncertainty ε = "
+              f"{pt['uncertainty']:.6g} {u}",
+              f"- start: `{r['initial_condition']['configuration']}` (peg frame and angles as in "
+              "the thesis, Fig. 3.9)", ""]
+    lines += ["## Evidence", ""]
     key = [f for f in figs if f.startswith(("config_space", "strategy_step"))]
-    lines += [f"![{f}]({f})" for f in key] + [""]
+    for f in key:
+        lines += figure(f, figure_caption(f, r))
     ch = r["chosen_path"]
-    lines += ["## The chosen path", ""]
+    lines += ["### The chosen path", ""]
     lines += [f"{i + 1}. `{c}`" for i, c in enumerate(ch["configurations"])]
     lines += ["", "### Its states", ""]
     for s in ch["states"]:
         lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
-                     f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
-                     f"{s['wrench_check']}")
+                     f"keeps-contact area {100 * s['contact_keeping_area_fraction']:.1f} % of the "
+                     f"(α, β) grid, wrench ok: {s['wrench_check']}")
     lines.append("")
     drawings = [f for f in figs if f.startswith("state_")]
     if drawings:
         lines += ["### The peg and hole at each state", ""]
-        lines += [f"![{f}]({f})" for f in drawings] + [""]
+        for f in drawings:
+            lines += figure(f, figure_caption(f, r))
     lines += ["## Candidate paths", ""]
     for p in r["candidate_paths"]:
-        lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g}; single step: "
+        lines.append(f"### Path {p['rank']} (cost {p['cost']:.4g} score points; single step: "
                      f"{'yes' if p['single_step_strategy_exists'] else 'no'})")
         lines.append("")
         for c, ty in zip(p["configurations"], p["types"], strict=True):
@@ -345,8 +444,10 @@ def build_markdown(r: dict) -> str:
         lines.append("")
         ms = p.get("mean_sensitivity") or {}
         if ms:
+            su = r["sensitivity"]["units"]
             lines.append("Mean sensitivity factor (§3.6.1): " + ", ".join(
-                f"{k} {'n/a' if v is None else f'{v:.4g}'}" for k, v in ms.items()))
+                f"{k} n/a" if v is None else f"{k} {v:.4g} {su.get(k, '')}".rstrip()
+                for k, v in ms.items()))
             lines.append("")
         lines.append("Score, per transition:")
         lines.append("")
@@ -390,4 +491,6 @@ def build_markdown(r: dict) -> str:
         lines.append("")
     lines += ["## Goal", "", r["goal"], "", "## Assumptions", ""]
     lines += [f"- {a}" for a in r["assumptions"]]
+    lines += ["", f"Units: lengths and M/F in {u}, angles in {au} here; report.yaml keeps "
+              "angles in rad, as its `units:` block says."]
     return "\n".join(lines) + "\n"
