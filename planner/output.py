@@ -73,6 +73,33 @@ def _float_repr(dumper: yaml.SafeDumper, value: float):
 _Dumper.add_representer(float, _float_repr)
 
 
+class _SpecFloat(float):
+    """A number the user wrote in a spec: echoed as written (shortest round-trip repr), not
+    at the 10 digits of computed numbers, so that a report's spec echo equals the file."""
+
+
+def _spec_float_repr(dumper: yaml.SafeDumper, value: float):
+    text = repr(float(value))
+    mantissa, e, exponent = text.partition("e")
+    if "." not in mantissa:  # 1e-05 -> 1.0e-05: a float to every YAML reader, not a string
+        mantissa += ".0"
+    text = mantissa + e + exponent
+    return dumper.represent_scalar("tag:yaml.org,2002:float", text)
+
+
+_Dumper.add_representer(_SpecFloat, _spec_float_repr)
+
+
+def _exact_numbers(x):
+    if isinstance(x, dict):
+        return {k: _exact_numbers(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_exact_numbers(v) for v in x]
+    if type(x) is float:
+        return _SpecFloat(x)
+    return x
+
+
 def non_finite_path(data: object, root: str = "") -> tuple[str, float] | None:
     """The key path and value of the first NaN or infinity in ``data`` (None if none).
     Iterative, so that depth is no concern."""
@@ -103,9 +130,13 @@ def check_finite(data: object, what: str = "report") -> None:
 
 
 def dump_yaml(data: object, what: str = "report") -> str:
-    """Deterministic YAML (sorted keys off: insertion order is the report's order).
-    Raises :class:`NonFiniteError` naming the key path of a NaN or an infinity."""
+    """Deterministic YAML (sorted keys off: insertion order is the report's order).  Numbers
+    have 10 significant digits, except in a top-level ``spec`` (the user's own spec echoed),
+    which are written as read.  Raises :class:`NonFiniteError` naming the key path of a NaN or an infinity."""
     check_finite(data, what)
+    if isinstance(data, dict) and isinstance(data.get("spec"), dict):
+        # the spec echo holds the user's numbers: written exactly as read
+        data = {**data, "spec": _exact_numbers(data["spec"])}
     return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100)
 
 

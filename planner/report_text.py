@@ -40,3 +40,29 @@ def force_note(disp: Display) -> str:
     """What the force unit of a tool-frame wrench is."""
     return (f"forces in {disp.force_unit}, moments in {disp.moment_unit} "
             f"(the spec is in {disp.length})")
+
+
+def measured(report: dict) -> str:
+    """What has been measured on this report's strategy, for the verdict: the dense
+    check's verdict and the simulated success rate (``plan --verify`` or ``chamferless
+    simulate``), or what to run to measure it."""
+    out = []
+    cert = (report.get("certification") or {}).get("verdict")
+    if cert:
+        out.append(f"`chamferless check`: **{cert}**.")
+    ver = report.get("verification") or {}
+    status = report.get("status") or {}
+    row = ((report.get("simulation") or {}).get("summary") or {}).get("planner strategy")
+    if ver.get("measured_success_rate") is not None:
+        out.append(f"**Measured: {100 * ver['measured_success_rate']:.1f} % of {ver['trials']} "
+                   f"simulated trials inserted** (`plan --verify`): {ver.get('verdict', '')}.")
+    elif status.get("success_rate") is not None:
+        out.append(f"**Measured: {100 * status['success_rate']:.1f} % of {status['trials']} "
+                   f"simulated trials inserted** (`plan --verify`): {status.get('verdict', '')}.")
+    elif row is not None:
+        out.append(f"**Measured: {100 * row['success_rate']:.1f} % of {row['trials']} simulated "
+                   "trials inserted** (`chamferless simulate`).")
+    else:
+        out.append("Not simulated yet: `chamferless simulate` (or `plan --verify N`) measures "
+                   "how often it inserts.")
+    return " ".join(out)

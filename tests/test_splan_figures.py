@@ -80,3 +80,30 @@ def test_report_sensitivity_and_candidate_order(planned, tmp_path, monkeypatch):
             assert s["sensitivity"]["position"] is None and s["sensitivity"]["note"]
     md = (tmp_path / "report.md").read_text(encoding="utf-8")
     assert "## Sensitivity" in md
+
+
+def test_report_md_tool_frame_wrench_and_degrees(planned, tmp_path, monkeypatch):
+    """With a tool: section report.md gives the tool-frame wrench in lbf and in·lbf (an inch
+    spec); with angle_units: deg the wrench table is in degrees; captions under figures."""
+    import math
+
+    spec, result = planned
+    tool = {"offset": [0, 0, 4.5], "axes": ["-y", "-x", "-z"], "force": 2.0}
+    deg = spec.replace(extra={**spec.extra, "tool": tool}, angle_units="deg")
+    rep = _run((deg, result), tmp_path, monkeypatch, no_figures=False)
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    head = md[:md.index("## Evidence")]
+    assert "| Fx (lbf) | Fy (lbf) | Fz (lbf) | Mx (in·lbf) |" in head
+    tw = rep["strategy"]["steps"][0]["tool_wrench"]
+    assert tw["units"] == {"force": "lbf", "moment": "lbf·in", "offset": "in"}
+    assert f"| 1 | {tw['fx']:.4g} | {tw['fy']:.4g} | {tw['fz']:.4g} | {tw['mx']:.4g} |" in head
+    w = rep["strategy"]["steps"][0]["wrench"]
+    assert "| α (deg) | β (deg) |" in head
+    assert f"| {math.degrees(w['alpha']):.4g} | {math.degrees(w['beta']):.4g} |" in head
+    assert rep["spec"]["angle_units"] == "deg" and rep["units"]["angle"] == "rad"
+    order = ["**Verdict:**", "## The wrench to command", "## What to sense", "## Evidence"]
+    assert [md.index(s) for s in order] == sorted(md.index(s) for s in order)
+    lines = md.splitlines()
+    for f in rep["figures"]:
+        i = next(k for k, x in enumerate(lines) if x.endswith(f"]({f})"))
+        assert lines[i + 2].startswith("*") and lines[i + 2].endswith("*"), f

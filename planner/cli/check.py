@@ -13,6 +13,7 @@ report.yaml and report.md, each written atomically.
 from __future__ import annotations
 
 from contacts.errors import InputError
+from contacts.units import Display
 from planner.cli.summary import add_format
 from planner.output import dump_yaml
 
@@ -30,6 +31,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from planner.cli.report_head import refresh_head
     from planner.feasibility.sim.report_io import add_to_report, load_report, write_atomic
     from planner.output import updated_folder
 
@@ -54,7 +56,7 @@ def run(args) -> int:
             from planner.feasibility.check.spatial import certify_spatial
 
             result = certify_spatial(rep.spec, rep.data, args.samples or 100)
-            md = spatial_markdown(result)
+            md = spatial_markdown(result, rep.spec)
     except (KeyError, TypeError, AttributeError, IndexError) as exc:
         raise InputError("REPORT", str(rep.path), f"is damaged: its content cannot be certified "
                          f"({type(exc).__name__}: {str(exc)[:60]})") from None
@@ -63,6 +65,7 @@ def run(args) -> int:
         rep.path = stage / rep.path.name
         write_atomic(stage / "certification.yaml", dump_yaml(result, "certification"))
         add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
+        refresh_head(rep)  # the check's verdict beside the planner's at the top
     rep.path = folder / rep.path.name
     print(f"verdict: {result['verdict']}")
     for seg in [] if getattr(args, "quiet", False) else result["segments"]:
@@ -97,28 +100,51 @@ def check_planar(rep, samples: int) -> dict:
     return res
 
 
+def _where(ff: dict, disp) -> str:
+    """A first failure: the state, with its tilt in the spec's angle unit when known."""
+    tilt = ff.get("tilt")
+    if not isinstance(tilt, (int, float)):
+        return str(ff["state"])
+    # a planar label "C@tilt[,parameter]" carries the tilt in rad: shown once, with its unit
+    return f"{str(ff['state']).split('@')[0]} at tilt {disp.ang(float(tilt), 4)}"
+
+
+def _word(v: str) -> str:
+    """A margin report.yaml writes as ``.inf`` (no contact force can hold the wrench: the
+    margin is unbounded) or ``-.inf`` (the state could not be solved), in words."""
+    return {".inf": "unbounded", "-.inf": "fails (not solved)"}.get(v, v)
+
+
+MARGIN_UNIT = "per unit force"  # every margin of check is a force divided by the applied one
+
+
 def certification_markdown(result: dict, spec) -> str:
+    disp = Display.of_spec(spec)
     lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
-             "| segment | states | certified | first failure | min contact | min no_hold | "
-             "min sliding | min delta (thesis) |", "|---|---|---|---|---|---|---|---|"]
+             f"| segment | states | certified | first failure | min contact ({MARGIN_UNIT}) | "
+             f"min no_hold ({MARGIN_UNIT}) | min sliding ({MARGIN_UNIT}) | min delta (thesis, "
+             f"{MARGIN_UNIT}) |", "|---|---|---|---|---|---|---|---|"]
     for s in result["segments"]:
         ff = s["first_failure"]
         mg = s["margins"]
 
         def f(k, mg=mg):
             v = mg[k]["min"]
-            return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+            return "—" if v is None else (_word(v) if isinstance(v, str) else f"{v:.4g}")
 
         lines.append(f"| {s['configuration']} | {s['states_checked']} | {s['certified']} | "
-                     + ("—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}")
+                     + ("—" if ff is None else f"{_where(ff, disp)}: {', '.join(ff['failed'])}")
                      + f" | {f('contact')} | {f('no_hold')} | {f('sliding')} | {f('delta')} |")
     return "\n".join(lines) + "\n"
 
 
-def spatial_markdown(result: dict) -> str:
+def spatial_markdown(result: dict, spec) -> str:
+    disp = Display.of_spec(spec)
     lines = [f"Verdict: **{result['verdict']}**.  {result.get('method', '')}", "",
-             "| segment (states) | step | samples | certified | first failure | min contact | "
-             "min no_hold | min sliding | min delta (thesis) | first delta < 0 | max mode angle (rad) |",
+             "| segment (states) | step | samples | certified | first failure | "
+             f"min contact ({MARGIN_UNIT}) | min no_hold ({MARGIN_UNIT}) | min sliding "
+             f"({MARGIN_UNIT}) | min delta (thesis, {MARGIN_UNIT}) | first delta < 0 | max mode "
+             f"angle ({disp.angle_label}) |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in result["segments"]:
         ff = s["first_failure"]
@@ -126,14 +152,18 @@ def spatial_markdown(result: dict) -> str:
 
         def f(k, key="min", mg=mg):
             v = mg[k][key]
-            return "—" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+            return "—" if v is None else (_word(v) if isinstance(v, str) else f"{v:.4g}")
+
+        def ang(k, key="max", mg=mg):
+            v = mg[k][key]
+            return "—" if v is None else (v if isinstance(v, str) else disp.ang_num(v))
 
         fail = "—" if ff is None else f"{ff['state']}: {', '.join(ff['failed'])}"
         th = s.get("first_thesis_delta_failure")
         th = "—" if not th else th["state"]
         lines.append(f"| {s['configuration']} ({s['states'][0]}-{s['states'][1]}) | {s['step']} | "
                      f"{s['states_checked']} | {s['certified']} | {fail} | {f('contact')} | "
-                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {th} | {f('mode_angle', 'max')} |")
+                     f"{f('no_hold')} | {f('sliding')} | {f('delta')} | {th} | {ang('mode_angle')} |")
     lines += ["", "Sample `i+s`: fraction s of the way from planner state i to the next state "
               "of the same configuration."]
     return "\n".join(lines) + "\n"

@@ -141,10 +141,10 @@ def _verify_corner(spec, cp, report, args) -> int:
 
 def verify_thesis(out: Path, args) -> int:
     """``--verify`` on a thesis-pipeline report: simulate it and report the rate at the top."""
+    from planner.cli.report_head import refresh_head
     from planner.cli.simulate import simulate_report
     from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED
-    from planner.feasibility.sim.report_io import add_to_report, load_report, rewrite_head
-    from planner.spatial.report import build_markdown
+    from planner.feasibility.sim.report_io import add_to_report, load_report
 
     rep = load_report(str(out))
     section, md, _files = simulate_report(rep, args.verify, VERIFY_SEED, max(1, args.workers),
@@ -157,6 +157,6 @@ def verify_thesis(out: Path, args) -> int:
               "success_rate": row["success_rate"], "trials": args.verify}
     add_to_report(rep, "status", status, "Status", f"**{status['verdict']}**; measured success "
                   f"rate {100 * row['success_rate']:.0f} % of {args.verify} trials.\n\n" + md)
-    rewrite_head(rep, build_markdown(rep.data))  # the measured rate beside the verdict
+    refresh_head(rep)  # the measured rate beside the verdict
     print(f"status: {status['verdict']}; success rate {100 * row['success_rate']:.0f} %")
     return 0 if ok else NO_WORKING_STRATEGY

@@ -70,8 +70,9 @@ def verify(out: Path, spec, n: int, args) -> int:
     from types import SimpleNamespace
 
     from planner.cli.check import run as run_check
+    from planner.cli.report_head import refresh_head
     from planner.cli.simulate import run as run_sim
-    from planner.feasibility.sim.report_io import add_to_report, load_report, rewrite_head
+    from planner.feasibility.sim.report_io import add_to_report, load_report
 
     run_check(SimpleNamespace(report=str(out), samples=None))
     run_sim(SimpleNamespace(report=str(out), trials=n, seed=0, workers=getattr(args, "workers", 1),
@@ -91,6 +92,6 @@ def verify(out: Path, spec, n: int, args) -> int:
     add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
                   f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed 0) "
                   f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
-    rewrite_head(rep, build_exact_markdown(rep.data))
+    refresh_head(rep)  # the measured rate in the verdict at the top
     print(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
     return 0 if ok else VERIFY_FAILED

@@ -14,8 +14,10 @@ import os
 import time
 
 from contacts.errors import InputError
+from contacts.units import Display
 from planner.cli.summary import add_format
 from planner.output import dump_yaml
+from planner.report_text import figure
 
 PLANNER = "planner strategy"
 
@@ -68,6 +70,7 @@ def run(args) -> int:
     from planner.feasibility.sim.report_io import load_report
 
     rep = load_report(args.report)
+    from planner.cli.report_head import refresh_head
     from planner.feasibility.sim.report_io import add_to_report
     from planner.output import updated_folder
 
@@ -84,6 +87,7 @@ def run(args) -> int:
                              f"is damaged: its content cannot be simulated "
                              f"({type(exc).__name__}: {str(exc)[:60]})") from None
         add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+        refresh_head(rep)  # the measured rate in the verdict at the top
     rep.path = folder / rep.path.name
     s = section["summary"]
     for name, row in s.items():
@@ -107,6 +111,10 @@ def run(args) -> int:
               f"trials, below --min-rate {100 * need:.0f} %")
         return 3
     return 0
+
+
+DEPTH_CAPTION = ("Depth of the peg below the rim ({units}) against time (s) in every trial, one "
+                 "panel per strategy, coloured by outcome; dashed: the goal depth.")
 
 
 def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = True,
@@ -190,9 +198,10 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         "files": ["simulation.yaml", "simulation.md", "depth_vs_time.png"],
     }
     folder = rep.path.parent
+    disp = Display.of_spec(spec)
     lines = [f"Seed {seed}, {trials} trials, each from the planner's initial state perturbed within "
              f"epsilon = {spec.to_display(spec.uncertainty):g} {spec.units} and "
-             f"{eps_t:.4g} rad (the seed of trial i is [seed, i]).", "",
+             f"{disp.ang(eps_t, 4)} (the seed of trial i is [seed, i]).", "",
              "| strategy | inserted | jammed | contact lost | timeout | success rate | inserted from "
              "starts in the planned configuration |",
              "|---|---|---|---|---|---|---|"]
@@ -218,7 +227,7 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         for f in failures[:5]:
             lines.append(f"- trial {f['trial']}: {f['outcome']} at depth {f['depth']:.4g} {spec.units}, "
                          f"contacts {f['contacts']}; {f['assumption']}: {f['evidence']}")
-    lines += ["", "![depth versus time](depth_vs_time.png)", ""]
+    lines += [""] + figure("depth_vs_time.png", DEPTH_CAPTION.format(units=spec.units))
     md = "\n".join(lines)
     depth_png = folder / "depth_vs_time.png"
     tmp_png = folder / f".depth_vs_time.{os.getpid()}.png"

@@ -131,7 +131,7 @@ def build(args) -> dict:
         pt = thesis_point(state, args.alpha, args.beta, (0.0, 0.0, 0.0)) if state.n <= 3 else None
         if pt is not None:
             out["normal_forces"] = {"alpha": args.alpha, "beta": args.beta, **pt["forces"]}
-    return {"report": _plain(out), "state": state}
+    return {"report": _plain(out), "state": state, "spec": spec}
 
 
 def _plain(x):
@@ -144,32 +144,55 @@ def _plain(x):
     return x
 
 
-def plot(state, out_dir) -> None:
+def plot(state, out_dir, spec: SpatialSpec | None = None) -> None:
+    """``--plot DIR``: the breaking-contact curves and the sliding surfaces over the force
+    direction, α (tilt from the peg axis) horizontally and β (azimuth) vertically as in the
+    3-D report's strategy figures, angles in the spec's ``angle_units`` and M/F in its
+    length unit (the statics work in radians and metres)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
+    from contacts.units import Display
     from planner.output import staged_output
 
+    disp = Display.of_spec(spec) if spec is not None else Display("in", "rad")
+    scale = spec.scale if spec is not None else 1.0
+    au = disp.angle_label
     b = np.linspace(-1.57, 1.57, 200)
     al, be = np.meshgrid(b, b, indexing="ij")
     reg = thesis_regions(state, al, be)
+    A, B = disp.angle_value(al), disp.angle_value(be)
+
+    def labels(ax):
+        ax.set_xlabel(f"α, force tilt from the peg axis ({au})")
+        ax.set_ylabel(f"β, force azimuth ({au})")
+
     with staged_output(out_dir, "--plot") as stage:
-        fig, ax = plt.subplots()
+        fig, ax = plt.subplots(figsize=(6.4, 5.2))
+        # an opaque hatched patch with a legend entry of the same look (not a translucent fill)
+        ax.contourf(A, B, reg.contact_kept.astype(float), levels=[0.5, 1.5], colors=["0.88"],
+                    hatches=[".."])
+        handles = [Patch(facecolor="0.88", edgecolor="0.3", hatch="..",
+                         label="all contacts kept (every f ≥ 0)")]
         for i, lab in enumerate(state.labels):
-            ax.contour(be, al, reg.forces[i], levels=[0.0], colors=f"C{i}")
-            ax.plot([], [], color=f"C{i}", label=f"{lab} = 0")
-        ax.contourf(be, al, reg.contact_kept.astype(float), levels=[0.5, 1.5], alpha=0.2)
-        ax.set_xlabel("beta"), ax.set_ylabel("alpha"), ax.legend()
-        ax.set_title("breaking-contact curves (shaded: all f >= 0)")
+            ax.contour(A, B, reg.forces[i], levels=[0.0], colors=f"C{i}")
+            handles.append(plt.Line2D([], [], color=f"C{i}", label=f"{lab} = 0"))
+        labels(ax)
+        ax.legend(handles=handles, fontsize=8)
+        ax.set_title("Breaking-contact curves over the force direction", fontsize=10)
+        fig.tight_layout()
         fig.savefig(stage / "breaking_contact.png"), plt.close(fig)
-        fig, axes = plt.subplots(1, len(reg.surfaces), figsize=(5 * len(reg.surfaces), 4))
+        fig, axes = plt.subplots(1, len(reg.surfaces), figsize=(5 * len(reg.surfaces), 4.2))
         for ax, s in zip(np.atleast_1d(axes), reg.surfaces, strict=True):
-            cs = ax.contour(be, al, reg.values[s.row], levels=15)
+            cs = ax.contour(A, B, reg.values[s.row] / scale, levels=15)
             ax.clabel(cs, fontsize=6)
-            ax.set_title(f"{s.row}/F surface (sliding {s.sliding_side})")
-            ax.set_xlabel("beta"), ax.set_ylabel("alpha")
+            ax.set_title(f"{s.row}/F surface ({disp.length}; sliding {s.sliding_side})",
+                         fontsize=9)
+            labels(ax)
+        fig.tight_layout()
         fig.savefig(stage / "sliding_surfaces.png"), plt.close(fig)
 
 
@@ -182,7 +205,7 @@ def run(args) -> int:
     if args.plot is not None:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
-        plot(res["state"], args.plot)
+        plot(res["state"], args.plot, res["spec"])
     if args.format == "json":
         print(json.dumps(rep, indent=1))
     elif args.format == "yaml":

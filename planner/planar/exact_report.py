@@ -17,7 +17,7 @@ import numpy as np
 from planner import __version__
 from planner.planar.steps import ExactPlan
 from planner.planar.strategy import goal_tilt
-from planner.report_text import display, figure
+from planner.report_text import display, figure, measured
 
 
 def _r(x: float) -> float:
@@ -123,22 +123,6 @@ def _configs(segments: list[str]) -> list[str]:
     return out + ["inserted"]
 
 
-def _measured(rep: dict) -> str:
-    """The measured success rate, when the report has been simulated (plan --verify N or
-    chamferless simulate), as a sentence; else what to run."""
-    ver = rep.get("verification")
-    if ver:
-        return (f"**Measured:** {100 * ver['measured_success_rate']:.1f} % of {ver['trials']} "
-                f"simulated trials inserted (`plan --verify`, seed {ver['seed']}; check: "
-                f"{ver['check_verdict']}): **{ver['verdict']}**.")
-    sim = (rep.get("simulation") or {}).get("summary", {}).get("planner strategy")
-    if sim:
-        return (f"**Measured:** {100 * sim['success_rate']:.1f} % of {sim['trials']} simulated "
-                "trials inserted (`chamferless simulate`).")
-    return ("Not yet simulated: `chamferless simulate` (or `plan --verify N`) measures how "
-            "often it inserts.")
-
-
 def build_exact_markdown(rep: dict) -> str:
     disp = display(rep)
     u = rep["units"]["length"]
@@ -154,7 +138,7 @@ def build_exact_markdown(rep: dict) -> str:
         L.append("**Verdict:** certified by the exact damped Coulomb model at every planned state "
                  "(contacts kept, motion toward the goal, no hold).  That is a model's verdict: "
                  "`chamferless check` re-tests it densely and simulation measures it.  "
-                 + _measured(rep) + "\n")
+                 + measured(rep) + "\n")
         L.append("## The wrench to command\n")
         L.append(f"A {len(st['steps'])}-step strategy along "
                  f"{' → '.join(rep['chosen_path']['segments'])} → inserted.  Push at angle α from "

@@ -12,7 +12,7 @@ from __future__ import annotations
 from contacts.planar.statics import LinearConstraint, Region, hold_cone
 from planner import __version__
 from planner.planar.plan import PathResult, PlanResult, describe_configuration, goal_tilt_of, path_margins
-from planner.report_text import display, figure, state_tag
+from planner.report_text import display, figure, measured, state_tag
 
 ASSUMPTIONS = [
     "quasi-static: inertia and damping negligible, the peg is massless (thesis §2.4.1)",
@@ -277,7 +277,7 @@ def build_markdown(report: dict) -> str:
              "sufficient.  On the thesis's peg `chamferless check` refuses it and it inserts in "
              "0 % of simulated trials; run `chamferless check` and `chamferless simulate` on "
              "this report to measure it on yours.  The default exact formulation plans "
-             "strategies that insert (README).\n")
+             "strategies that insert (README).  " + measured(report) + "\n")
     if st["exists"]:
         w = st["steps"][0]["wrench"]
         path = report["chosen_path"]["configurations"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from contacts.units import Display
 from planner import __version__
-from planner.report_text import display, figure, force_note
+from planner.report_text import display, figure, force_note, measured
 from planner.spatial.graph import (
     GOAL_DEFINITION,
     contact_params,
@@ -345,15 +345,6 @@ def _tool_lines(steps: list[dict], disp) -> list[str]:
     return lines + [""]
 
 
-def _measured(r: dict) -> str:
-    st = r.get("status") or {}
-    if st.get("success_rate") is None:
-        return ("Not yet simulated: `chamferless simulate` (or `plan --verify N`) measures how "
-                "often it inserts.")
-    return (f"**Measured:** {100 * st['success_rate']:.0f} % of {st['trials']} simulated trials "
-            f"inserted (`plan --verify`): {st['verdict']}.")
-
-
 def build_markdown(r: dict) -> str:
     """report.md: the answer first (verdict, wrench, what to sense), then the evidence."""
     disp = display(r)
@@ -365,7 +356,7 @@ def build_markdown(r: dict) -> str:
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
              f"chamferless {r['chamferless_version']} · sliding model: `{st['formulation']}` · "
              "the thesis's start (`--start thesis`)", ""]
-    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}  {_measured(r)}", ""]
+    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}  {measured(r)}", ""]
     lines += ["## The wrench to command", ""]
     if st["single_step_exists"]:
         lines.append("**One wrench carries the peg along the whole chosen path.**")
