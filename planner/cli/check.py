@@ -67,11 +67,12 @@ def run(args) -> int:
         add_to_report(rep, "certification", result, "Dense quasi-static certification", md)
         refresh_head(rep)  # the check's verdict beside the planner's at the top
     rep.path = folder / rep.path.name
+    disp = Display.of_spec(rep.spec)
     print(f"verdict: {result['verdict']}")
     for seg in [] if getattr(args, "quiet", False) else result["segments"]:
         ff = seg["first_failure"]
         what = "certified" if ff is None else \
-            f"first failure at {ff['state']} ({', '.join(ff['failed'])})"
+            f"first failure at {_where(ff, disp)} ({', '.join(ff['failed'])})"
         where = seg["configuration"] + (f" (states {seg['states'][0]}-{seg['states'][1]})"
                                         if "states" in seg else "")
         print(f"  {where}: {seg['states_checked']} states, {what}")

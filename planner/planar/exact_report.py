@@ -194,7 +194,9 @@ def build_exact_markdown(rep: dict) -> str:
         L.append(f"Start box (±ε, geometry, {cov['samples']} samples): "
                  f"{100 * cov['covered_fraction']:.1f} % of starts are in configuration 3, the "
                  f"plan's start; {100 * cov['uncovered_fraction']:.1f} % are elsewhere "
-                 f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
+                 "(samples by configuration: " + ", ".join(
+                     f"{k}: {v}" for k, v in cov["by_configuration"].items())
+                 + ") and this strategy is not certified for them.\n")
     figs = rep.get("figures") or []
     if figs:
         L.append("### Figures\n")

@@ -184,8 +184,9 @@ def opposite_tilts_figure(res, out: Path) -> str:
         r = Region(state_constraints(planar_state(lab, tilt, sp), sp.mu), cap)
         rp = Region(state_constraints(planar_state(lab + "'", tilt, sp), sp.mu), cap)
         both = r.intersect(rp)
-        if not _draw_region(ax, both, to, disp, "k", f"common region (both leans), area "
-                            f"{to(both.area()):.2g} rad·{sp.units}", curves=False, solid=True):
+        area = f"{disp.angle_value(to(both.area())):.2g} {disp.angle_label}·{sp.units}"
+        if not _draw_region(ax, both, to, disp, "k", f"common region (both leans), area {area}",
+                            curves=False, solid=True):
             _empty_note(ax, "common region (both leans)")
         _draw_region(ax, r, to, disp, COLORS[0], f"{lab}, tilt {disp.ang(tilt, 3)}", HATCHES[0])
         _draw_region(ax, rp, to, disp, COLORS[1], f"{lab}′, tilt {disp.ang(tilt, 3)}",

@@ -336,7 +336,8 @@ def build_markdown(report: dict) -> str:
     L.append(f"The peg's upper bottom corner passes the hole corner at tilt θc = arccos(d/D) = "
              f"{disp.ang(cc['theta_c'])}. There the constraint regions of the two-point contact "
              f"outside the hole (configuration 3) and inside it (configuration 5) overlap for α in "
-             f"{_fmt_interval(cc['alpha_limits'], disp)}, area {cc['area']:.6g} rad·{u} (under the "
+             f"{_fmt_interval(cc['alpha_limits'], disp)}, area {disp.angle_value(cc['area']):.6g} "
+             f"{disp.angle_label}·{u} (under the "
              f"cap |M/F| ≤ {report['options']['m_over_f_cap']} {u}).\n")
     L.append("### Candidate paths\n")
     L.append("| rank | path | cost (score points) | states | single wrench |")
