@@ -44,6 +44,9 @@ def step_figure(plan: ExactPlan, i: int, path: Path) -> str:
                        markersize=15, linestyle="none",
                        label=f"chosen: α = {disp.ang(st.alpha, 4)}, M/F = "
                              f"{sp.to_display(st.m):.3g} {sp.units}")
+    # a little room beyond the grid: a chosen α at the grid's edge stays visible
+    span = float(A.max() - A.min())
+    ax.set_xlim(float(A.min()) - 0.03 * span, float(A.max()) + 0.03 * span)
     ax.set_xlabel(f"α ({disp.angle_label} from the peg axis)")
     ax.set_ylabel(f"M/F ({sp.units})")
     ax.set_title(f"Step {i + 1} ({', '.join(st.segments)}): certified wrenches", fontsize=9)

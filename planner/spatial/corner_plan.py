@@ -99,7 +99,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
     return {
         "chamferless_version": __version__, "command": "plan", "kind": "spatial",
         "spec": spec.echo(),
-        "units": {"length": spec.units, "angle": "rad", "moment_over_force": spec.units},
+        "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
         "status": {"verdict": "partly certified by the mechanics (step 1); not verified in "
                               "simulation (run plan --verify N)",
                    "certified_steps": [1], "simulation_only_steps": [2, 3],
