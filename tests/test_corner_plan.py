@@ -80,3 +80,10 @@ def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
     assert rep["strategy"]["steps"][0]["certified_by"] == "mechanics"
     assert "not verified" in rep["status"]["verdict"]
     assert (out / "report.md").read_text().startswith("# 3-D insertion plan")
+    # report.md in the spec's angle unit (the same report shown for a degree spec)
+    from planner.spatial.corner_plan import corner_markdown
+
+    md = corner_markdown({**rep, "spec": {**rep["spec"], "angle_units": "deg"}})
+    sense = md[md.index("## What to sense"):md.index("## Start")]
+    assert "| α (deg) |" in md and "°" in sense and " rad" not in sense
+    assert "| α (rad) |" in (out / "report.md").read_text()

@@ -141,9 +141,12 @@ def corner_markdown(r: dict) -> str:
     disp = display(r)
     au = disp.angle_label
     st, ic, u = r["status"], r["initial_condition"], r["units"]["length"]
+    simulated = (r.get("simulation") or {}).get("summary", {}).get("planner strategy")
     measured = (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
                 "simulated trials from starts in the planned configuration."
-                if st.get("success_rate") is not None else "")
+                if st.get("success_rate") is not None else
+                f" `chamferless simulate`: {100 * simulated['success_rate']:.1f} % of "
+                f"{simulated['trials']} trials inserted." if simulated else "")
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
              f"**Status: {st['verdict']}.**" + measured, "",
              "## Steps (each wrench computed from the pose sensed when the step begins)", "",
