@@ -1,6 +1,8 @@
 """Report (``report.yaml`` / ``report.md``) of a planar plan made with the exact formulation.
 
-Lengths and M/F in the spec's display unit, angles in radians, floats with
+report.yaml: lengths and M/F in the spec's display unit, angles in radians (its
+``units:`` block says so); report.md shows angles in the spec's ``angle_units``.
+Floats with
 10 significant digits (identical input gives byte-identical reports).  The
 layout keeps the keys ``chamferless simulate`` and ``check`` read
 (:mod:`planner.feasibility.sim.report_io`): ``initial_condition``, ``options.goal_depth``,
@@ -15,6 +17,7 @@ import numpy as np
 from planner import __version__
 from planner.planar.steps import ExactPlan
 from planner.planar.strategy import goal_tilt
+from planner.report_text import display, figure, measured
 
 
 def _r(x: float) -> float:
@@ -131,11 +134,18 @@ def _configs(segments: list[str]) -> list[str]:
     return out + ["inserted"]
 
 
-def _switch_text(sw: dict | None, u: str) -> str:
+def _ends(sw: dict | None, disp, u: str) -> str:
     if sw is None:
-        return "; until inserted"
+        return "inserted"
     if "tilt_below" in sw:
-        return f"; **switch when the sensed tilt falls below {sw['tilt_below']:.6g} rad**"
+        return f"tilt < {disp.ang(sw['tilt_below'])}"
+    if "low_corner_depth" in sw:
+        return f"lowest corner {sw['low_corner_depth']:.4g} {u} below the rim"
+    return f"contact {', '.join(sw['contacts'])} made"
+
+
+def _switch_text(sw: dict, u: str) -> str:
+    """A branch step's switch (tilt switches are written with the display's angle unit)."""
     if "low_corner_depth" in sw:
         return (f"; **switch when the peg's lowest corner is {sw['low_corner_depth']:.4g} {u} below "
                 "the rim** (it has passed the rim corner)")
@@ -143,6 +153,7 @@ def _switch_text(sw: dict | None, u: str) -> str:
 
 
 def build_exact_markdown(rep: dict) -> str:
+    disp = display(rep)
     u = rep["units"]["length"]
     sp = rep["spec"]
     L = [f"# Insertion strategy: {sp.get('name', '') or 'planar peg'}\n",
@@ -155,26 +166,35 @@ def build_exact_markdown(rep: dict) -> str:
     else:
         L.append("**Verdict:** certified by the exact damped Coulomb model at every planned state "
                  "(contacts kept, motion toward the goal, no hold).  That is a model's verdict: "
-                 "`chamferless check` re-tests it densely and `chamferless simulate` (or `plan "
-                 "--verify N`) measures how often it inserts.\n")
-        L.append(f"**A {len(st['steps'])}-step strategy along {' → '.join(rep['chosen_path']['segments'])} "
-                 "→ inserted:**\n")
+                 "`chamferless check` re-tests it densely and simulation measures it.  "
+                 + measured(rep) + "\n")
+        L.append("## The wrench to command\n")
+        L.append(f"A {len(st['steps'])}-step strategy along "
+                 f"{' → '.join(rep['chosen_path']['segments'])} → inserted.  Push at angle α from "
+                 f"the peg axis with moment per unit force M/F about the force point; the force "
+                 f"magnitude is free.\n")
         if any(s.get("branch") for s in st["steps"]):
             L.append("Steps marked *branch* are for starts the ±ε box puts in configuration 1 (the "
                      "low corner on the top surface beside the hole); the robot skips each one whose "
                      "switch condition already holds when it starts, so a start in configuration 3 "
                      "begins at the first step after them.\n")
+        L.append(f"| step | segments | α ({disp.angle_label}) | M/F ({u}) | admissible M/F at "
+                 f"this α ({u}) | robust margin (per unit load) | ends when |")
+        L.append("|---|---|---|---|---|---|---|")
         for s in st["steps"]:
             w = s["wrench"]
             iv = s["admissible_m_over_f_at_alpha"]
-            ivs = (f"any M/F from {iv[0]:.6g} to {iv[1]:.6g} {u} works at this α" if iv else
-                   "the admissible M/F interval at this α is narrower than the 801-point sampling")
-            L.append(f"{s['step'] + 1}. {'*branch:* ' if s.get('branch') else ''}push at α = "
-                     f"{w['alpha']:.6f} rad with M/F = {w['m_over_f']:.6g} {u} "
-                     f"({', '.join(s['segments'])}); {ivs}; robust margin "
-                     f"{s['robust_margin_per_unit_load']:.4g} per unit load"
-                     + _switch_text(s["switch_condition"], u)
-                     + (" (the moment limit binds)" if s["limit_binding"] else "") + ".")
+            sw = s["switch_condition"]
+            ivs = (f"{iv[0]:.6g} to {iv[1]:.6g}" if iv else
+                   "narrower than the 801-point sampling")
+            if s["limit_binding"]:
+                ivs += " (the moment limit binds)"
+            ends = _ends(sw, disp, u)
+            L.append(f"| {s['step'] + 1}{' (branch)' if s.get('branch') else ''} | "
+                     f"{', '.join(s['segments'])} | "
+                     f"{disp.angle_value(w['alpha']):.{4 if disp.angle == 'rad' else 2}f} | "
+                     f"{w['m_over_f']:.6g} | {ivs} | {s['robust_margin_per_unit_load']:.4g} | "
+                     f"{ends} |")
         L.append("")
         c = rep["controller"]
         cr = c.get("certified_rotational_damping_length")
@@ -184,19 +204,46 @@ def build_exact_markdown(rep: dict) -> str:
                  f"{c['compliance_centre_above_force_point']:.6g} {u} above the force point"
                  + (f"; the strategy stays certified for lengths from {cr['low']:.4g} to {cr['high']:.4g} "
                     f"{u}" if cr and cr["low"] is not None else "") + ".\n")
-        cov = rep["start_coverage"]
+        L.append("## What to sense\n")
+        for s in st["steps"]:
+            sw = s["switch_condition"]
+            if sw:
+                pred = s.get("switch_prediction")
+                extra = "" if not pred else (
+                    f"; the model's tilt rate there is {disp.ang(pred['tilt_rate_at_switch_rad_per_s'], 4)}"
+                    f"/s, the peg runs on {disp.ang(pred['run_on_after_switch_rad'], 4)} after the "
+                    f"switch and comes to rest within "
+                    f"[{disp.ang(pred['residual_tilt_band_rad'][0], 4)}, "
+                    f"{disp.ang(pred['residual_tilt_band_rad'][1], 4)}] of upright (the next push "
+                    f"is certified to bring back up to {disp.ang(pred['push_certified_tilt_rad'], 4)})")
+                if "tilt_below" in sw:
+                    L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: sense the peg's tilt (its "
+                             f"axis from the hole's axis); **switch when it falls below "
+                             f"{disp.ang(sw['tilt_below'])}**{extra}.")
+                else:
+                    L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: {_switch_text(sw, u)[2:]}"
+                             + (" (skipped when it already holds at the start)" if s.get("branch")
+                                else "") + ".")
+            else:
+                L.append(f"- step {s['step'] + 1}: hold the wrench until the peg is inserted "
+                         f"(its tip {rep['options']['goal_depth']:.6g} {u} deep).")
+        L.append("")
+    L.append("## Evidence\n")
+    cov = rep.get("start_coverage")
+    if cov and st["exists"]:
         L.append(f"Start box (±ε, geometry, {cov['samples']} samples): "
                  f"{100 * cov['covered_fraction']:.1f} % of starts are in a configuration the "
-                 f"strategy is certified from ({', '.join(cov['covered_configurations'])}); "
+                 f"strategy is certified from ({', '.join(cov.get('covered_configurations', ['3']))}); "
                  f"{100 * cov['uncovered_fraction']:.1f} % are elsewhere "
-                 f"({cov['by_configuration']}) and this strategy is not certified for them.\n")
+                 "(samples by configuration: " + ", ".join(
+                     f"{k}: {v}" for k, v in cov["by_configuration"].items())
+                 + ") and this strategy is not certified for them.\n")
     figs = rep.get("figures") or []
     if figs:
-        L.append("## Figures\n")
+        L.append("### Figures\n")
         for f in figs:
-            L.append(f"![{f['caption']}]({f['file']})\n")
-            L.append(f"*{f['caption']}*\n")
-    L.append("## Segments searched\n")
+            L += figure(f["file"], f["caption"])
+    L.append("### Segments searched\n")
     L.append("| segment | configuration | motion | certifiable | admissible grid points |")
     L.append("|---|---|---|---|---|")
     for name, s in rep["segments"].items():
@@ -208,4 +255,7 @@ def build_exact_markdown(rep: dict) -> str:
                  + " | ".join(", ".join(s) for s in p["steps"]) if p["certified"] else p["why_not"]))
     L.append("")
     L.append(f"Model: {rep['model']}.  Switch tilt rule: {rep['options']['switch_tilt_rule']}.\n")
+    L.append(f"Units: lengths and M/F in {u}, angles in {disp.angle_label}; robust margins are "
+             "forces per unit applied force (report.yaml keeps angles in rad, as its `units:` "
+             "block says).\n")
     return "\n".join(L)
