@@ -106,6 +106,11 @@ def validate(data: dict) -> None:
             rule = _mapping(st.get("rule"), f"{where}.rule")
             for k in ("alpha", "m_right"):
                 _number(rule, k, f"{where}.rule")
+            for k in ("k_yaw", "k_lean"):
+                if k in rule:
+                    _number(rule, k, f"{where}.rule")
+            if "continuous" in rule and not isinstance(rule["continuous"], bool):
+                raise InputError(f"{where}.rule.continuous", rule["continuous"], "must be true or false")
         else:
             w = _mapping(st.get("wrench"), f"{where}.wrench")
             for k in keys:

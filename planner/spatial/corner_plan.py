@@ -13,9 +13,12 @@ when it begins):
    (:func:`planner.spatial.starts.pivot_margin`, complementarity Coulomb mode) at
    the start family's poses and its orientation-uncertainty box; ends when either
    sensed lean component is below ``switch_1``.
-2. **re-aim** -- the same rule form, recomputed from the pose sensed at the switch
-   (the upright-turning axis now points at the remaining lean component), seeded
-   with a third of the pivot's force angle and a quarter of its moment; ends when
+2. **re-aim** -- the same rule form, re-evaluated from the sensed pose at every
+   sensing interval (continuous feedback): the upright-turning axis follows the
+   remaining lean, and the moment, ``m_2`` at the switch lean ``switch_1``, falls in
+   proportion to the sensed tilt (``k_lean = m_2 / switch_1``), so that the peg does
+   not over-rotate into an in-hole wedge; seeded with a third of the pivot's force
+   angle and a quarter of its moment; ends when
    both lean components are below ``switch_2`` (the clearance angle).  Certified
    only by simulation (``plan --verify``).
 3. **free push** -- straight down the peg axis, no moment, the peg nearly free in
@@ -76,8 +79,12 @@ def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = Non
                                    "k_yaw": 0.0},
          "switch_condition": {"any_lean_below": params["switch_1"]},
          "certified_by": cert.get(0, "mechanics")},
-        {"name": "re-aim", "rule": {"alpha": params["alpha_2"], "m_right": params["m_2"] / sc,
-                                    "k_yaw": 0.0},
+        # Continuous feedback: the upright-turning moment m_2 at the switch lean switch_1,
+        # scaled down with the sensed tilt at every sensing interval, so the peg cannot
+        # over-rotate into an in-hole wedge (measured: thesis-3d 87 % -> 92 %, docs/planner.md).
+        {"name": "re-aim", "rule": {"alpha": params["alpha_2"], "m_right": 0.0,
+                                    "k_lean": params["m_2"] / sc / params["switch_1"],
+                                    "k_yaw": 0.0, "continuous": True},
          "switch_condition": {"lean_below": params["switch_2"]},
          "certified_by": cert.get(1, "simulation only")},
         {"name": "free push", "rule": {"alpha": 0.0, "m_right": 0.0, "k_yaw": 0.0},
@@ -149,20 +156,25 @@ def corner_markdown(r: dict) -> str:
                 f"{simulated['trials']} trials inserted." if simulated else "")
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
              f"**Status: {st['verdict']}.**" + measured, "",
-             "## Steps (each wrench computed from the pose sensed when the step begins)", "",
-             f"| step | α ({au}) | m_right ({u}) | ends when | certified by |",
-             "|---|---|---|---|---|"]
+             "## Steps (each wrench computed from the sensed pose)", "",
+             f"| step | α ({au}) | m_right ({u}) | k_lean ({u}/rad) | wrench evaluated | ends when | "
+             "certified by |",
+             "|---|---|---|---|---|---|---|"]
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
         when = "inserted" if not sc else ", ".join(
             f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
             for a, b in sc.items())
-        lines.append(f"| {k} {s['name']} | {disp.ang_num(s['rule']['alpha'])} | "
-                     f"{s['rule']['m_right']:.4g} | {when} | {s['certified_by']} |")
-    lines += ["", "Rule for a controller: with the sensed peg axis a (world), h = unit((a_x, a_y, 0)), "
-              "command the force direction f = −cos α e_z + sin α h and the moment "
-              "M/F = m_right · unit(a × e_z) about the force point, both rotated into the tool frame "
-              "once at the start of the step and then held; the force magnitude is free.", "",
+        ru = s["rule"]
+        lines.append(f"| {k} {s['name']} | {disp.ang_num(ru['alpha'])} | "
+                     f"{ru['m_right']:.4g} | {ru.get('k_lean', 0.0):.4g} | "
+                     f"{'every 1 ms (continuous)' if ru.get('continuous') else 'once, at the step start'}"
+                     f" | {when} | {s['certified_by']} |")
+    lines += ["", "Rule for a controller: with the sensed peg axis a (world), h = unit((a_x, a_y, 0)) "
+              "and tilt = acos(a_z) (radians), command the force direction f = −cos α e_z + sin α h "
+              "and the moment M/F = (m_right + k_lean · tilt) · unit(a × e_z) about the force point, "
+              "both rotated into the tool frame: once at the start of a step and then held, or at "
+              "every sensing interval for a continuous step; the force magnitude is free.", "",
               "## What to sense", "",
               "The peg's lean, from its sensed axis a (world): the two components atan2(a_x, a_z) "
               f"and atan2(a_y, a_z), in {au} below.", ""]

@@ -110,6 +110,10 @@ class PoseRule:
     alpha: float
     m_right: float
     k_yaw: float = 0.0
+    # Continuous feedback (a push): re-evaluated at every sensing interval, with an
+    # upright-turning M/F of k_lean (m/rad) per radian of sensed tilt added to m_right.
+    k_lean: float = 0.0
+    continuous: bool = False
 
     def wrench(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(force direction, M/F) in the peg frame for the sensed rotation ``R``."""
@@ -121,16 +125,22 @@ class PoseRule:
         f /= np.linalg.norm(f)
         axis = np.cross(a, UP)
         na = float(np.linalg.norm(axis))
-        m = self.m_right * axis / na if na > 1e-9 else np.zeros(3)
+        tilt = math.acos(max(-1.0, min(1.0, float(a[2]))))
+        m = (self.m_right + self.k_lean * tilt) * axis / na if na > 1e-9 else np.zeros(3)
         m = m - self.k_yaw * sensed(R)["yaw"] * a
         return R.T @ f, R.T @ m
 
     def describe(self, length_unit: str = "m", scale: float = 1.0) -> dict:
         """The rule as a controller implements it (lengths in ``length_unit``: metres / scale)."""
         return {"alpha": self.alpha, "m_right": self.m_right / scale,
-                "k_yaw": self.k_yaw / scale, "units": length_unit,
+                "k_yaw": self.k_yaw / scale, "k_lean": self.k_lean / scale,
+                "continuous": self.continuous, "units": length_unit,
                 "force": "f = -cos(alpha) e_z + sin(alpha) h, h = unit((a_x, a_y, 0)) of the "
                          "sensed peg axis a (0 when upright)",
-                "moment": "M/F = m_right unit(a x e_z) - k_yaw yaw a, about the force point",
-                "frame": "computed in the hole (world) frame from the pose sensed when the step "
-                         "begins, then held constant in the peg (tool) frame"}
+                "moment": "M/F = (m_right + k_lean tilt) unit(a x e_z) - k_yaw yaw a, about the "
+                          "force point (tilt = acos(a_z))",
+                "frame": ("recomputed in the hole (world) frame from the pose sensed at every "
+                          "sensing interval (1 ms) and commanded in the peg (tool) frame"
+                          if self.continuous else
+                          "computed in the hole (world) frame from the pose sensed when the step "
+                          "begins, then held constant in the peg (tool) frame")}

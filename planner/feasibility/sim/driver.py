@@ -299,11 +299,15 @@ class Driver:
         steps = list(steps)
         loc = bottom_corners(g)
         k_step = self._first_step(steps, loc)
+        # A continuous rule (PoseRule.continuous) is re-evaluated at every record; others once,
+        # when their step begins.
+        rule_start = steps[k_step].rule if getattr(steps[k_step].rule, "continuous", False) else None
         steps[k_step] = steps[k_step].resolved(d.xmat[body].reshape(3, 3).copy())
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
         Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
         gear = m.actuator_gear[self.act]
         gear[:] = 0.0 if per_step else np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
+        rule_now = rule_start
         ctrl = d.ctrl
         ctrl[self.act] = 0.0
         hist_p: list[np.ndarray] = []
@@ -340,6 +344,11 @@ class Driver:
             p = xpos[body].copy()
             R = xmat[body].reshape(3, 3).copy()
             dep = float(-(p[2] + loc @ R[2]).max())
+            if rule_now is not None:
+                f_now, m_now = rule_now.wrench(R)
+                Wp = np.column_stack([f_now, m_now]) * F
+                if not per_step:
+                    gear[:] = np.concatenate([f_now, m_now]) * F
             trace.t.append(float(d.time))
             trace.depth.append(dep)
             trace.step.append(k_step)
@@ -370,6 +379,8 @@ class Driver:
                     ok = cond.met(d_now, {c.name for c in cts}, tilt_now)
                 if ok:
                     k_step += 1
+                    cont = getattr(steps[k_step].rule, "continuous", False)
+                    rule_now = steps[k_step].rule if cont else None
                     steps[k_step] = steps[k_step].resolved(R)
                     Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
                     if not per_step:

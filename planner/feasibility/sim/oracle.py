@@ -30,7 +30,7 @@ REFINE_SEED = 7
 POPULATION = 10
 ELITE = 3
 ITERATIONS = 3
-K_STARTS = 12
+K_STARTS = 24
 REQUIRED = 0.9  # the success rate a strategy must reach to count as working
 
 
