@@ -87,3 +87,38 @@ def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
     sense = md[md.index("## What to sense"):md.index("## Start")]
     assert "| α (deg) |" in md and "°" in sense and " rad" not in sense
     assert "| α (rad) |" in (out / "report.md").read_text()
+
+
+def test_controller_section_sets_the_3d_admittance(tmp_path):
+    """The spec's controller (rotational damping length, compliance centre) is the damping
+    the 3-D pivot is certified under and the MuJoCo model damps with, and the report says
+    what the controller must be."""
+    import yaml
+
+    from contacts.spec import load_spec
+    from planner.feasibility.check.spatial import damping_metric
+    from planner.feasibility.sim.settings import settings_from_spec
+
+    raw = yaml.safe_load(open("configs/loose-3d.yaml"))
+    base = load_spec("configs/loose-3d.yaml")
+    raw["controller"] = {"rotational_damping_length": 1.5, "compliance_centre": 1.0}
+    f = tmp_path / "c.yaml"
+    f.write_text(yaml.safe_dump(raw))
+    spec = load_spec(f)
+    C0, C = damping_metric(base), damping_metric(spec)
+    assert np.allclose(C0, np.diag(np.diag(C0)))  # default: diagonal at the force point
+    assert C[5, 5] == pytest.approx(1.5 ** 2) and C[0, 4] != 0.0  # centre off the force point
+    s = settings_from_spec(spec)
+    assert s.rot_length == pytest.approx(1.5 * spec.scale)
+    assert s.centre == pytest.approx(1.0 * spec.scale - spec.L)
+    from planner.cli import main
+
+    out = tmp_path / "p"
+    main(["plan", str(f), "-o", str(out), "--quiet"])
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert rep["controller"]["from_spec"] is True
+    assert rep["controller"]["rotational_damping_length"] == pytest.approx(1.5)
+    assert "What the robot's controller must be" in (out / "report.md").read_text()
+    raw["controller"] = {"rotational_damping_length": -1}
+    f.write_text(yaml.safe_dump(raw))
+    assert main(["plan", str(f), "-o", str(tmp_path / "q"), "--quiet"]) == 2

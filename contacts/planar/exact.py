@@ -43,7 +43,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contacts.errors import InputError
 from contacts.planar.model import PlanarContact
 from contacts.spec import PlanarSpec
 
@@ -83,21 +82,9 @@ def admittance_from_spec(spec: PlanarSpec, length: float | None = None) -> Admit
     point).  ``length`` overrides the damping length (metres), for the
     admittance-range study.
     """
-    raw = spec.extra.get("controller", {}) or {}
-    if not isinstance(raw, dict):
-        raise InputError("controller", raw, "must be a mapping")
-    allowed = ("rotational_damping_length", "compliance_centre")
-    for k in raw:
-        if k not in (*allowed, "rotational_damping_length_range"):  # the range: ExactOptions
-            raise InputError(f"controller.{k}", raw[k], f"unknown key (allowed: {', '.join(allowed)}, "
-                             "rotational_damping_length_range)")
-    vals = {}
-    for k in allowed:
-        if k in raw:
-            v = raw[k]
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise InputError(f"controller.{k}", v, "must be a finite number > 0")
-            vals[k] = float(v) * spec.scale
+    from contacts.controller import controller_values
+
+    vals = controller_values(spec)
     ell = vals.get("rotational_damping_length", spec.L + spec.d) if length is None else length
     centre = vals.get("compliance_centre", spec.L) - spec.L
     return Admittance(ell, centre)

@@ -114,6 +114,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
         "options": {"goal_depth": spec.to_display(min(spec.l, spec.w) / 2),
                     "orientation_uncertainty": unc,
                     "damping_metric": np.diag(C).tolist()},
+        "controller": _controller(spec, C),
         "initial_condition": {
             "configuration": f"{side}/{corner}",
             "start_contacts_accepted": [f"{side}/{corner}", f"{side}/{edges[0]}",
@@ -136,6 +137,19 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                                                              for k, v in cp.params.items()},
                      "steps": strategy_steps(cp.params, spec)},
     }
+
+
+def _controller(spec: SpatialSpec, C: np.ndarray) -> dict:
+    """The admittance the pivot is certified under (spec ``controller:``; spec units)."""
+    from contacts.controller import controller_values
+
+    vals = controller_values(spec)
+    return {"rotational_damping_length": spec.to_display(
+                vals.get("rotational_damping_length", spec.L + max(spec.l, spec.w))),
+            "compliance_centre_above_force_point": spec.to_display(
+                vals.get("compliance_centre", spec.L) - spec.L),
+            "from_spec": bool(vals),
+            "damping_matrix_at_force_point": [[float(x) for x in row] for row in C]}
 
 
 _SWITCH_WORDS = {"any_lean_below": "either lean component falls below",
@@ -186,6 +200,16 @@ def corner_markdown(r: dict) -> str:
                 else f"{a} {b}" for a, b in sc.items()) + ".")
         else:
             lines.append(f"- step {k} ({s['name']}): hold until inserted.")
+    ctl = r.get("controller")
+    if ctl:
+        lines += ["", "## What the robot's controller must be", "",
+                  f"A damper (admittance) controller with rotational damping length "
+                  f"{ctl['rotational_damping_length']:.4g} {u} (rotational damping = translational "
+                  f"damping × length²) about a compliance centre "
+                  f"{ctl['compliance_centre_above_force_point']:.4g} {u} above the force point"
+                  + (" (from the spec's `controller:` section)" if ctl["from_spec"] else
+                     " (the default; set `controller:` in the spec for yours)")
+                  + ": the pivot is certified, and the strategy simulated, under it."]
     lines += ["", "## Start (the planner's choice)", "",
               f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
               f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "

@@ -66,9 +66,22 @@ INFO = ("delta", "mode_angle")
 
 
 def damping_metric(spec) -> np.ndarray:
-    """(v, omega) metric in the spec's length unit: rotational damping length
-    L + max(l, w)."""
-    return common.damping_metric(3, 3, spec.to_display(spec.L + max(spec.l, spec.w)))
+    """The controller's damping C at the force point, for twists (v, ω) in the peg frame, in
+    the spec's length unit (:mod:`contacts.controller`): diag(1, 1, 1, ℓ², ℓ², ℓ²) at the
+    compliance centre, a height c above the force point on the peg axis, moved to the force
+    point as Tᵀ C T with v_centre = v + ω × (0, 0, c).  Default ℓ = L + max(l, w), c = 0."""
+    from contacts.controller import controller_values
+
+    vals = controller_values(spec)
+    ell = spec.to_display(vals.get("rotational_damping_length", spec.L + max(spec.l, spec.w)))
+    c = spec.to_display(vals.get("compliance_centre", spec.L) - spec.L)
+    C = common.damping_metric(3, 3, ell)
+    if c == 0.0:
+        return C
+    T = np.eye(6)
+    # ω × (0, 0, c) = (c ω_y, −c ω_x, 0)
+    T[0, 4], T[1, 3] = c, -c
+    return T.T @ C @ T
 
 
 def _rate_basis(pose, ind: tuple[str, ...], spec):

@@ -92,15 +92,13 @@ def settings_from_spec(spec) -> SimSettings:
         out["speed"] *= spec.scale
     if out.get("dt", 1e-4) > 1e-3:
         raise InputError("simulation.dt", out["dt"], "must be <= 1e-3 s (contacts are not resolved)")
-    ctrl = spec.extra.get("controller", {}) or {}
-    if isinstance(ctrl, dict):
-        for key, field_ in (("rotational_damping_length", "rot_length"),):
-            v = ctrl.get(key)
-            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
-                out[field_] = float(v) * spec.scale
-        v = ctrl.get("compliance_centre")
-        if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
-            out["centre"] = float(v) * spec.scale - spec.L
+    from contacts.controller import controller_values
+
+    ctrl = controller_values(spec)  # metres; bad input raises InputError
+    if "rotational_damping_length" in ctrl:
+        out["rot_length"] = ctrl["rotational_damping_length"]
+    if "compliance_centre" in ctrl:
+        out["centre"] = ctrl["compliance_centre"] - spec.L
     s = SimSettings(**out)
     if s.ramp >= s.timeout:
         raise InputError("simulation.ramp", s.ramp, f"must be shorter than timeout ({s.timeout} s)")
