@@ -15,14 +15,29 @@ from planner.planar.steps import plan_exact
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def cold() -> None:
+    """Empty the per-plan caches (states, Coulomb modes), so that each timed plan does
+    all of its work, as a fresh `chamferless plan` process does."""
+    import contacts.planar.exact as exact
+    import planner.planar.segments as segments
+
+    for f in (segments._states_1, segments._states_drop, segments._states_3,
+              segments._states_5, segments._states_push):
+        f.cache_clear()
+    exact._MODE_CACHE.clear()
+
+
 def main() -> None:
     spec = load_spec(ROOT / "configs/planar-thesis.yaml")
+    plan_exact(spec, with_range=False)  # imports and first-call costs out of the timings
     t0 = time.perf_counter()
     plan_planar(spec)
     t_thesis = time.perf_counter() - t0
+    cold()
     t0 = time.perf_counter()
     plan_exact(spec, with_range=False)
     t_exact = time.perf_counter() - t0
+    cold()
     t0 = time.perf_counter()
     plan_exact(spec)
     t_full = time.perf_counter() - t0

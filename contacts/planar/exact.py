@@ -210,6 +210,22 @@ def modes(state: ExactState, mu: float, C: np.ndarray) -> list[Mode]:
     return out
 
 
+_MODE_CACHE: dict = {}
+
+
+def _modes_cached(state: ExactState, mu: float, C: np.ndarray) -> list[Mode]:
+    """:func:`modes`, computed once per (state object, μ, C): a plan evaluates the same
+    states for many wrench batches.  The cache holds the state, so its id stays its own."""
+    key = (id(state), float(mu), C.tobytes())
+    hit = _MODE_CACHE.get(key)
+    if hit is None or hit[0] is not state:
+        if len(_MODE_CACHE) > 20000:
+            _MODE_CACHE.clear()
+        hit = (state, modes(state, mu, C))
+        _MODE_CACHE[key] = hit
+    return hit[1]
+
+
 @dataclass
 class ModeResult:
     """The consistent Coulomb mode at every grid wrench (arrays of shape (N,) or (N, k))."""
@@ -236,7 +252,7 @@ def solve_modes(state: ExactState, mu: float, C: np.ndarray, W: np.ndarray) -> M
     slack = np.full(N, np.inf)
     speed = np.full(N, np.inf)
     kind = np.zeros(N, int)
-    for mode in modes(state, mu, C):
+    for mode in _modes_cached(state, mu, C):
         X = W @ mode.K.T
         V = X[:, -3:]
         if mode.kind == "slide":

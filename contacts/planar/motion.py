@@ -47,48 +47,57 @@ class Batch:
 
 
 def fr_cr_modes(l: np.ndarray, W: np.ndarray, spec: PlanarSpec, adm: Admittance) -> Batch:
-    """Batched exact mode of the contact FR-CR (normal −x, tangent +y in the peg frame)."""
+    """Batched exact mode of the contact FR-CR (normal −x, tangent +y in the peg frame).
+
+    Closed form of the damped Coulomb mode of one contact (the systems of
+    :func:`contacts.planar.exact.modes`, solved by hand; cross-checked against them in
+    the tests): with C the damping and a(u) = (u, p × u) the contact wrench of a unit
+    force along u at p, the twist is V = C⁻¹ (W + Σ a f).  Sliding with friction sense
+    s: u = n + μ s τ and the normal velocity b·V = 0 (b = (n, p × n)) give
+    f = −(b C⁻¹ W) / (b C⁻¹ a(u)).  Sticking: both velocity components of the
+    contact point vanish, a 2 × 2 system for (f, g), solved by Cramer's rule.
+    """
     N = len(W)
     mu = spec.mu
-    C = adm.matrix()
-    px = np.full(N, spec.d / 2)
-    py = l - spec.L
+    Ci = np.linalg.inv(adm.matrix())
+    px = spec.d / 2
+    py = np.asarray(l, float) - spec.L
     found = np.zeros(N, bool)
     f_out = np.zeros(N)
     V_out = np.zeros((N, 3))
     kind = np.zeros(N, int)
     n = np.array([-1.0, 0.0])
     t = np.array([0.0, 1.0])
-    for s in (1.0, -1.0):
-        u = n + mu * s * t
-        A = np.zeros((N, 4, 4))
-        A[:, 0, 0] = u[0]
-        A[:, 1, 0] = u[1]
-        A[:, 2, 0] = px * u[1] - py * u[0]
-        A[:, :3, 1:] = -C
-        # normal velocity n·(v + ω × p) = n_x (v_x − ω p_y) + n_y (v_y + ω p_x)
-        A[:, 3, 1] = n[0]
-        A[:, 3, 2] = n[1]
-        A[:, 3, 3] = -n[0] * py + n[1] * px
-        rhs = np.zeros((N, 4))
-        rhs[:, :3] = -W
-        X = np.linalg.solve(A, rhs[..., None])[..., 0]
-        f, V = X[:, 0], X[:, 1:]
-        vt = t[0] * (V[:, 0] - V[:, 2] * py) + t[1] * (V[:, 1] + V[:, 2] * px)
-        ok = (f >= 0) & (-s * vt > 0) & ~found
+
+    def wrench(u):  # (N, 3): the contact wrench of a unit force along u at (px, py)
+        return np.column_stack([np.full(N, u[0]), np.full(N, u[1]), px * u[1] - py * u[0]])
+
+    def rows(v):  # (N, 3): the row r with r·V the velocity of the contact point along v
+        return np.column_stack([np.full(N, v[0]), np.full(N, v[1]), -v[0] * py + v[1] * px])
+
+    CiW = W @ Ci.T
+    bn, bt = rows(n), rows(t)
+    for sg in (1.0, -1.0):
+        Cia = wrench(n + mu * sg * t) @ Ci.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = -np.einsum("ij,ij->i", bn, CiW) / np.einsum("ij,ij->i", bn, Cia)
+        V = CiW + f[:, None] * Cia
+        vt = np.einsum("ij,ij->i", bt, V)
+        ok = np.isfinite(f) & (f >= 0) & (-sg * vt > 0) & ~found
         f_out[ok], V_out[ok], kind[ok] = f[ok], V[ok], 1
         found |= ok
-    A = np.zeros((N, 5, 5))
-    A[:, 0, 0], A[:, 1, 0], A[:, 2, 0] = n[0], n[1], px * n[1] - py * n[0]
-    A[:, 0, 1], A[:, 1, 1], A[:, 2, 1] = t[0], t[1], px * t[1] - py * t[0]
-    A[:, :3, 2:] = -C
-    A[:, 3, 2], A[:, 3, 4] = 1.0, -py
-    A[:, 4, 3], A[:, 4, 4] = 1.0, px
-    rhs = np.zeros((N, 5))
-    rhs[:, :3] = -W
-    X = np.linalg.solve(A, rhs[..., None])[..., 0]
-    f, g, V = X[:, 0], X[:, 1], X[:, 2:]
-    ok = (f >= 0) & (np.abs(g) <= mu * f) & ~found
+    Cn, Ct = wrench(n) @ Ci.T, wrench(t) @ Ci.T
+    # [bn·Cn  bn·Ct] [f]   [−bn·CiW]
+    # [bt·Cn  bt·Ct] [g] = [−bt·CiW]
+    a11, a12 = np.einsum("ij,ij->i", bn, Cn), np.einsum("ij,ij->i", bn, Ct)
+    a21, a22 = np.einsum("ij,ij->i", bt, Cn), np.einsum("ij,ij->i", bt, Ct)
+    r1, r2 = -np.einsum("ij,ij->i", bn, CiW), -np.einsum("ij,ij->i", bt, CiW)
+    det = a11 * a22 - a12 * a21
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = (r1 * a22 - a12 * r2) / det
+        g = (a11 * r2 - a21 * r1) / det
+    V = CiW + f[:, None] * Cn + g[:, None] * Ct
+    ok = np.isfinite(f) & (f >= 0) & (np.abs(g) <= mu * f) & ~found
     f_out[ok], V_out[ok], kind[ok] = f[ok], V[ok], 2
     found |= ok
     return Batch(found, f_out, V_out, kind)
@@ -152,8 +161,8 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
         thetas = np.linspace(t0, theta_end, steps + 1)
         l = np.full(N, l0)
 
-        def rate(lv):
-            b = fr_cr_modes(lv, W, spec, adm)
+        def rate(lv, Wv):
+            b = fr_cr_modes(lv, Wv, spec, adm)
             om = b.V[:, 2]
             l_dot = -(b.V[:, 1] + om * spec.d / 2)
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -161,26 +170,36 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
             return b, om, dl_dth
 
         for i in range(steps + 1):
-            b, om, g1 = rate(l)
+            # Only the wrenches still certified are integrated on: a failed one stays failed
+            # (its contact height is kept where it failed).
+            idx = np.flatnonzero(ok)
+            if idx.size == 0:
+                break
+            Wi, li = W[idx], l[idx]
+            b, om, g1 = rate(li, Wi)
             m_here = np.minimum(b.f - contact_margin, om * ell)
             bad_mode = ~b.found
-            vl_c, cl_c = clearances(np.full(N, thetas[i]), l, spec)
-            geom_bad = (vl_c < -tol) | (cl_c < -tol) | (l <= 0) | (l > spec.L + spec.d)
-            fail = ok & (bad_mode | (m_here <= 0) | geom_bad)
-            why[fail & bad_mode] = "no Coulomb mode keeps FR-CR"
-            why[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR-CR force below the margin"
-            why[fail & ~bad_mode & (om <= 0)] = "tilt does not fall"
-            why[fail & ~bad_mode & (vl_c < -tol)] = "far corner VL meets the wall or top surface"
-            why[fail & ~bad_mode & (cl_c < -tol)] = "bottom face comes down on CL (stays in 3)"
-            why[fail & (l <= 0)] = "the peg slides off the rim corner"
-            ok &= ~fail
-            margin = np.where(ok, np.minimum(margin, m_here), margin)
+            vl_c, cl_c = clearances(np.full(idx.size, thetas[i]), li, spec)
+            geom_bad = (vl_c < -tol) | (cl_c < -tol) | (li <= 0) | (li > spec.L + spec.d)
+            fail = bad_mode | (m_here <= 0) | geom_bad
+            w = np.full(idx.size, "", dtype=object)
+            w[fail & bad_mode] = "no Coulomb mode keeps FR-CR"
+            w[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR-CR force below the margin"
+            w[fail & ~bad_mode & (om <= 0)] = "tilt does not fall"
+            w[fail & ~bad_mode & (vl_c < -tol)] = "far corner VL meets the wall or top surface"
+            w[fail & ~bad_mode & (cl_c < -tol)] = "bottom face comes down on CL (stays in 3)"
+            w[fail & (li <= 0)] = "the peg slides off the rim corner"
+            why[idx[fail]] = w[fail]
+            ok[idx[fail]] = False
+            keep = ~fail
+            margin[idx[keep]] = np.minimum(margin[idx[keep]], m_here[keep])
             if i == steps:
                 break
             h = thetas[i + 1] - thetas[i]
-            lp = l + h * g1
-            _, _, g2 = rate(np.clip(lp, 1e-9, None))
-            l = l + 0.5 * h * (g1 + g2)
+            idx, Wi, li, g1 = idx[keep], Wi[keep], li[keep], g1[keep]
+            lp = li + h * g1
+            _, _, g2 = rate(np.clip(lp, 1e-9, None), Wi)
+            l[idx] = li + 0.5 * h * (g1 + g2)
         dep = l * math.cos(theta_end) - spec.d * math.sin(theta_end)
         shallow = ok & (dep < min_end_depth)
         why[shallow] = "ends too shallow for the push"

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -68,6 +69,7 @@ def drop_switch_depth(spec, opts) -> float:
     return DROP_SWITCH_FRACTION * spec.D * math.sin(float(branch_tilts(spec, opts)[0]))
 
 
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_1(spec, opts, n_tilt: int = 5, n_x: int = 3):
     """1 (VR on TR) at x′ from just right of CR to 2ε right of it (a start lifted onto the
     top surface is at most ε right of the planned one) and tilts of the start box."""
@@ -78,6 +80,7 @@ def _states_1(spec, opts, n_tilt: int = 5, n_x: int = 3):
     return out
 
 
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_drop(spec, opts, n_tilt: int = 5, n_l: int = 5):
     """2 (FR on CR) at the branch's tilts with the contact from near the corner VR up to where
     FB meets CL (l = D sin θ): the peg sliding down FR into configuration 3."""
@@ -89,12 +92,14 @@ def _states_drop(spec, opts, n_tilt: int = 5, n_l: int = 5):
     return out
 
 
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_3(spec, opts):
     tc = corner_crossing_tilt(spec)
     top = slide_top(opts)
     return [state_from_planar(planar_state("3", t, spec), spec) for t in np.linspace(top, tc, 24)]
 
 
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_5(spec, opts):
     tc = corner_crossing_tilt(spec)
     tg = goal_tilt(spec, opts.goal_depth)
@@ -102,6 +107,7 @@ def _states_5(spec, opts):
             for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
 
 
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
     """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
     tilts from near zero up to PUSH_TILT_FRACTION of the tilt at which the peg would touch
@@ -172,9 +178,11 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
         margin[sel] = r.margin
         end = np.zeros(len(W))
         end[sel] = r.end_depth
+        end_l = np.zeros(len(W))
+        end_l[sel] = r.end_l
         why = np.full(len(W), "not evaluated", dtype=object)
         why[sel] = r.why
-        extra = {"end_depth": end, "why": why}
+        extra = {"end_depth": end, "end_l": end_l, "why": why}
         return SegmentEval(name, "2", "turn-upright", "one contact FR-CR: the peg turns upright about "
                            f"the rim corner CR from θc to the switch tilt {opts.switch_tilt:.6g} rad "
                            "(model trajectory)", margin,

@@ -126,7 +126,7 @@ def residual_bound(spec: PlanarSpec, opts: ExactOptions) -> float:
 
 
 def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                lat: Latency) -> dict:
+                lat: Latency, end_l: np.ndarray | None = None) -> dict:
     """The sensed switch tilt of a turn step, per wrench row of W (N, 3).
 
     The turn is integrated from the corner crossing (θc, D sin θc) and from a
@@ -137,16 +137,21 @@ def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admitt
     falls below θs = max(θg, ω τ_eff + ω Δt / 2) (worst case over the two starts:
     the peg then comes to rest within ±ω Δt / 2 of upright); the residual band
     [θs − ω (τ_eff + Δt), θs − ω τ_eff] must lie within ± :func:`residual_bound`,
-    the tilts the push is certified to bring back from both sides.
+    the tilts the push is certified to bring back from both sides.  ``end_l``: the
+    contact heights the turn from (θc, D sin θc) ends at, when the caller has them (the
+    ``2 turn`` segment integrates the same trajectory).
     """
     tc = corner_crossing_tilt(spec)
     lc = spec.D * math.sin(tc)
     overs, lows = [], []
     rates = []
     for l0 in (lc, 0.99 * lc):
-        r = integrate_turn(W, spec, adm, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
-                           opts.contact_margin, 60)
-        b = fr_cr_modes(np.clip(r.end_l, 1e-9, None), W, spec, adm)
+        if l0 == lc and end_l is not None:
+            ends = end_l
+        else:
+            ends = integrate_turn(W, spec, adm, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
+                                  opts.contact_margin, 60).end_l
+        b = fr_cr_modes(np.clip(ends, 1e-9, None), W, spec, adm)
         rate, tau, over = lat.overshoot(b.V, adm)
         rate = np.where(b.found, rate, np.inf)
         over = np.where(b.found, over, np.inf)
@@ -426,7 +431,10 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         if tilt_switch:
             # Only wrenches whose residual band after the switch the push can bring back.
             ok = np.where(margin > 0)[0]
-            fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat)["slack"] > 0
+            ends = segs[segnames[-1]].extra.get("end_l")
+            reuse = ends is not None and not opts.damping_lengths and g is grid
+            fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat,
+                               ends[ok] if reuse else None)["slack"] > 0
             margin = margin.copy()
             margin[ok[~fits]] = -1.0
             if not np.any(margin > 0):
