@@ -270,3 +270,23 @@ def test_no_certified_corner_crossing_at_high_friction(tmp_path, mu, exists):
         assert "corner crossing" in rep["strategy"]["why"]
         assert rep["strategy"]["why"].count("no wrench certifies segment '3 slide'") == 1
         assert "No certified strategy" in (out / "report.md").read_text()
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.01, 0.3), st.floats(0.001, 0.06), st.floats(0.3, 3.0), st.floats(0.0, 1.0))
+def test_fr_cr_closed_form_equals_the_general_mode_solver(tilt, l_in, ell_over, centre_over):
+    """The turn's one-contact mode in closed form (contacts.planar.motion.fr_cr_modes) and
+    the general damped Coulomb mode solver (contacts.planar.exact.solve_modes) agree."""
+    from contacts.planar.exact import Admittance, Grid, solve_modes
+    from contacts.planar.motion import fr_cr_modes
+
+    L = SPEC.L
+    adm = Admittance(ell_over * (L + SPEC.d), centre_over * L)
+    W = Grid.make(0.3, 21, 21).wrenches()
+    l = l_in * SPEC.scale
+    es = state_from_planar(planar_state("2", tilt, SPEC, l), SPEC)
+    r = solve_modes(es, SPEC.mu, adm.matrix(), W)
+    b = fr_cr_modes(np.full(len(W), l), W, SPEC, adm)
+    assert (r.kind == b.kind).all()
+    assert np.allclose(r.twist[r.found], b.V[b.found], rtol=1e-9, atol=1e-12)
+    assert np.allclose(r.forces[r.found, 0], b.f[b.found], rtol=1e-9, atol=1e-12)
