@@ -66,7 +66,7 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray) -> CornerPlan | None:
     clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
               "switch_1": 0.03, "alpha_2": float(ch.rule.alpha) / 3,
-              "m_2": float(ch.rule.m_right) / 4, "switch_2": max(clear, 1e-3)}
+              "m_2": float(ch.rule.m_right) / 2, "switch_2": max(clear, 1e-3)}
     return CornerPlan(ch.start, params, ch.margin, ch.candidates)
 
 

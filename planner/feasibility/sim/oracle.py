@@ -65,6 +65,24 @@ def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1) -> 
             "success_rate_from_planned_starts": ins_pl / n_pl if n_pl else 0.0, "seed": seed}
 
 
+def raced_score(spec, start, params, n: int, seed: int, accepted, max_fail: int) -> int:
+    """Insertions on the refinement starts 0..n-1, stopped once more than ``max_fail`` have
+    failed: the candidate can then no longer reach the elite, so the rest is not simulated
+    (racing; complete scores are exact, stopped ones are upper-bounded below the elite)."""
+    from planner.feasibility.sim.trials import run_trial
+
+    plan = _plan(spec, start, params, seed, accepted)
+    ins = fails = 0
+    for i in range(n):
+        if run_trial(plan, i)["runs"]["planner strategy"]["outcome"] == "inserted":
+            ins += 1
+        else:
+            fails += 1
+            if fails > max_fail:
+                break
+    return ins
+
+
 def refine(spec, start, params: dict, accepted, workers: int = 1) -> tuple[dict, list]:
     """Cross-entropy refinement (module docstring); returns the best parameters and the
     history (mean score per iteration)."""
@@ -82,7 +100,12 @@ def refine(spec, start, params: dict, accepted, workers: int = 1) -> tuple[dict,
         scores = []
         for x in pop:
             p = dict(zip(PARAMS, map(float, x), strict=True))
-            scores.append(rate(spec, start, p, K_STARTS, REFINE_SEED, accepted, workers)["success_rate"])
+            # Once ELITE candidates are scored, one that fails more often than the current
+            # ELITE-th best cannot enter the elite: stop simulating it there.
+            top = sorted(scores, reverse=True)
+            max_fail = K_STARTS if len(top) < ELITE else int(round(K_STARTS * (1 - top[ELITE - 1])))
+            scores.append(raced_score(spec, start, p, K_STARTS, REFINE_SEED, accepted, max_fail)
+                          / K_STARTS)
         order = np.argsort(scores)[::-1]
         elite = pop[order[:ELITE]]
         mean, sd = elite.mean(0), np.maximum(elite.std(0), 0.02 * (hi - lo))
