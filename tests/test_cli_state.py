@@ -15,12 +15,12 @@ def test_bare_angles_equal_named_angles(capsys):
     ref = json.loads(capsys.readouterr().out)
     p = ref["pose"]
     tx, ty, tz = p["tx"], p["ty"], p["tz"]
-    assert main(["state", SPEC, "--config", ",".join(ref["configuration"]), "--format", "json",
+    assert main(["state", SPEC, "--config", ref["configuration"], "--format", "json",
                  "--angles", repr(tx), repr(ty), repr(tz)]) == 0
     got = json.loads(capsys.readouterr().out)
     for k in ("Rx", "Ry", "Rz"):
         assert abs(got["pose"][k] - p[k]) < 1e-9
-    assert main(["state", SPEC, "--config", ",".join(ref["configuration"]), "--format", "json",
+    assert main(["state", SPEC, "--config", ref["configuration"], "--format", "json",
                  "--angles", f"tx={tx!r}", f"ty={ty!r}", f"tz={tz!r}"]) == 0
     named = json.loads(capsys.readouterr().out)
     assert named["pose"] == got["pose"]

@@ -40,6 +40,7 @@ from itertools import combinations
 import numpy as np
 
 from contacts import elements as E
+from contacts import ids
 from contacts.catalogue import Configuration, ConfigurationSet, Options
 
 # The thesis's figure numbers for the unprimed (t = +1) configurations.
@@ -190,9 +191,9 @@ def _default_planar() -> ConfigurationSet:
 
 
 def _planar_type(contacts) -> str:
-    peg = ".".join(p for p, _ in contacts)
-    hole = ".".join(h for _, h in contacts)
-    return f"{peg}:{hole}"
+    # The thesis has no type notation in the plane (every planar configuration is
+    # its own type): the type is the contacts, written as every id is (contacts.ids).
+    return ids.JOIN.join(ids.format_contact(p, h) for p, h in contacts)
 
 
 def _crossing_partners(contacts, t, sets, labels) -> list[str]:

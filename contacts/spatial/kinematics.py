@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from contacts import ids
 from contacts.errors import InputError, MechanicsError
 
 if TYPE_CHECKING:  # annotations only: the spec module itself uses kinematics (plausibility)
@@ -336,6 +337,22 @@ def build_configuration(contacts, spec: SpatialSpec, names=None) -> Configuratio
     return cfg
 
 
+def qualified_names(cfg: Configuration3D) -> dict[str, str]:
+    """Each contact parameter's name in ``cfg`` -> its name in every report,
+    ``PEG/HOLE:NAME`` with NAME the default letter of the contact's position in the
+    canonical id (:mod:`contacts.ids`).  ``cfg`` may be built in another order or
+    with the thesis's names (Appendix C); the report's name is the same for all."""
+    order = ids.canonical((c.peg.name, c.hole.name) for c in cfg.contacts)
+    out = {}
+    for c in cfg.contacts:
+        k = order.index((c.peg.name, c.hole.name))
+        pn, hn = _default_names(k, c.peg, c.hole)
+        cid = ids.format_contact(c.peg.name, c.hole.name)
+        for mine, std in zip(c.peg_names + c.hole_names, pn + hn, strict=True):
+            out[mine] = f"{cid}:{std}"
+    return out
+
+
 # --------------------------------------------------------------------------- pose
 @dataclass(frozen=True)
 class Pose:
@@ -512,7 +529,7 @@ def solve_pose(config, spec: SpatialSpec | None = None, independent: dict | None
     if best_invalid is not None and not require_valid:
         return best_invalid
     what = ", ".join(f"{k}={v:.6g}" for k, v in independent.items())
-    names_ = "/".join(f"{c.peg.name}:{c.hole.name}" for c in config.contacts)
+    names_ = ids.format_id([(c.peg.name, c.hole.name) for c in config.contacts])
     if best_invalid is not None:
         raise MechanicsError(f"{names_} at {what}: no valid pose "
                              f"({best_invalid.violations[0]})")

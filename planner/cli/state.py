@@ -7,13 +7,21 @@ import math
 
 import numpy as np
 
+from contacts import ids
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spatial import thesis_cases as tc
 from contacts.spatial.contact_frames import contact_frames, motion
-from contacts.spatial.kinematics import ANGLE_NAMES, build_configuration, solve_pose
+from contacts.spatial.kinematics import (
+    ANGLE_NAMES,
+    POSE_NAMES,
+    build_configuration,
+    qualified_names,
+    solve_pose,
+)
 from contacts.spatial.statics import statics_state, thesis_point, thesis_regions
 from contacts.spec import SpatialSpec, load_spec
+from contacts.thesis_labels import thesis_label
 from planner.cli.options import finite_float, number
 
 MAX_STATE_VALUE = 1e3  # |angle| in rad or |length| in spec units of a state given on the line
@@ -22,14 +30,17 @@ MAX_STATE_VALUE = 1e3  # |angle| in rad or |length| in spec units of a state giv
 def register(subparsers) -> None:
     p = subparsers.add_parser("state", help="print a spatial state (thesis §3.3)")
     p.add_argument("spec", nargs="?", help="spatial spec YAML (default: thesis-3d)")
-    p.add_argument("--config", help="contacts as PEG:HOLE,PEG:HOLE,... or an enumerator id")
+    p.add_argument("--config", help="a configuration id as plan, enumerate and reports write "
+                   "it: PEG/HOLE contacts joined by commas, e.g. SE--/C00,BEx-/C0w (any order; "
+                   "PEG:HOLE is read too)")
     p.add_argument("--thesis-case", type=int, choices=(1, 2, 3, 4))
     g = p.add_mutually_exclusive_group()
     g.add_argument("--angles", nargs="+", metavar="TX TY TZ",
                    help="roll-pitch-yaw angles (rad): three numbers TX TY TZ, or NAME=RAD pairs "
                         "for a subset (tx=.. ty=.. tz=..)")
     g.add_argument("--params", nargs="+", metavar="NAME=VALUE",
-                   help="independent unknowns (angles rad, lengths in spec units)")
+                   help="independent unknowns (angles rad, lengths in spec units); contact "
+                        "parameters by their report name (SE--/TEy0:a) or letter (a)")
     p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
     p.add_argument("--phi", nargs="+", metavar="K=RAD", help="edge-corner angle of contact K")
     p.add_argument("--alpha", type=finite_float(-math.pi, math.pi), default=0.0,
@@ -63,18 +74,24 @@ def _angles(items) -> dict[str, float]:
 
 
 def _contacts(text: str):
-    try:
-        from contacts import configuration  # the enumerator, when present
+    """``--config``: any id ``plan``, ``enumerate`` or a report writes (contacts.ids, the
+    one parser; the legacy PEG:HOLE is accepted), in canonical order, so that contact k
+    and parameter letter k are those of the report's id."""
+    return ids.parse_id(text, "--config", dim=3)
 
-        return configuration(text).contacts
-    except Exception:  # noqa: BLE001 - fall back to an explicit list
-        pass
-    pairs = []
-    for part in text.split(","):
-        if ":" not in part:
-            raise InputError("--config", text, "must be PEG:HOLE,... or a configuration id")
-        pairs.append(tuple(part.split(":", 1)))
-    return pairs
+
+def _named(given: dict[str, float], cfg, field: str) -> dict[str, float]:
+    """Parameters given by their report name (``SE--/TEy0:a``) or by their name in
+    this configuration (``a``; the thesis's names with --thesis-case)."""
+    mine = {q: n for n, q in qualified_names(cfg).items()}
+    out = {}
+    for k, v in given.items():
+        n = mine.get(k, k)
+        if n not in cfg.unknowns:
+            raise InputError(f"{field}.{k}", v, "is not an unknown of this configuration ("
+                             + ", ".join(list(cfg.unknowns[:6]) + sorted(mine)) + ")")
+        out[n] = v
+    return out
 
 
 def build(args) -> dict:
@@ -95,12 +112,13 @@ def build(args) -> dict:
             raise InputError("--config", None, "is required without --thesis-case")
         cfg = build_configuration(_contacts(args.config), spec)
         ind, rates, phi, labels = {}, {}, {}, None
-    given = _angles(args.angles) if args.angles else _pairs(args.params, "--params")
+    given = _angles(args.angles) if args.angles else _named(_pairs(args.params, "--params"),
+                                                            cfg, "--params")
     if given:
         ind = {k: (v if k in ANGLE_NAMES else v * s) for k, v in given.items()}
     if args.rates:
         rates = {k: (v if k in ANGLE_NAMES else v * s)
-                 for k, v in _pairs(args.rates, "--rates").items()}
+                 for k, v in _named(_pairs(args.rates, "--rates"), cfg, "--rates").items()}
     if args.phi:
         phi = {}
         for k, v in _pairs(args.phi, "--phi").items():
@@ -108,12 +126,22 @@ def build(args) -> dict:
                 raise InputError("--phi", k, f"contact number must be 1..{len(cfg.contacts)}")
             phi[int(k) - 1] = v
     pose = solve_pose(cfg, independent=ind)
-    out = {"configuration": [f"{c.peg.name}:{c.hole.name}" for c in cfg.contacts],
-           "units": spec.units, "pose": pose.display(), "contacts": []}
+    shown = pose.display()
+    qual = qualified_names(cfg)
+    cid = ids.format_id([(c.peg.name, c.hole.name) for c in cfg.contacts])
+    out = {"configuration": cid, "thesis": thesis_label(cid),
+           "units": spec.units, "pose": {k: shown[k] for k in POSE_NAMES},
+           # keyed as report.yaml keys them (contacts.ids): the same letters everywhere
+           "contact_parameters": {qual[n]: shown[n] for n in cfg.param_names},
+           "contacts": []}
+    if labels:
+        out["thesis_parameters"] = {n: qual[n] for n in cfg.param_names}
     frames = contact_frames(pose)
     mot = motion(pose, rates) if rates else None
     for i, fr in enumerate(frames):
-        d = {"kind": fr.kind, "point_peg": list(fr.point / s), "point_hole": list(fr.point_hole / s)}
+        c = cfg.contacts[i]
+        d = {"contact": ids.format_contact(c.peg.name, c.hole.name), "kind": fr.kind,
+             "point_peg": list(fr.point / s), "point_hole": list(fr.point_hole / s)}
         if fr.normals is not None:
             d["normals"] = [list(fr.normals[0]), list(fr.normals[1])]
         else:
@@ -190,10 +218,16 @@ def run(args) -> int:
 
         print(dump_yaml(rep), end="")
     else:
-        print("configuration:", ", ".join(rep["configuration"]), f"({rep['units']})")
+        label = f"  [{rep['thesis']}]" if rep["thesis"] else ""
+        print("configuration:", rep["configuration"], f"({rep['units']}){label}")
         print("pose:", "  ".join(f"{k}={v:.6g}" for k, v in rep["pose"].items()))
+        print("contact parameters:", "  ".join(f"{k}={v:.6g}" for k, v
+                                               in rep["contact_parameters"].items()))
+        if "thesis_parameters" in rep:
+            print("thesis names:", "  ".join(f"{k} = {v}" for k, v
+                                             in rep["thesis_parameters"].items()))
         for i, c in enumerate(rep["contacts"], 1):
-            print(f"contact {i} [{c['kind']}]: point {np.round(c['point_peg'], 6).tolist()}"
+            print(f"contact {i} {c['contact']} [{c['kind']}]: point {np.round(c['point_peg'], 6).tolist()}"
                   f" normal {np.round(c.get('normal', c.get('normals')), 6).tolist()}"
                   + (f" v {np.round(c['unit_velocity'], 6).tolist()}" if "unit_velocity" in c
                      else ""))

@@ -155,16 +155,14 @@ def start_state(spec: SpatialSpec):
 
         check_spatial(spec)
     cid = raw.get("configuration", THESIS_START)
-    if not isinstance(cid, str):
-        raise InputError("start.configuration", cid, "must be a configuration id string")
-    # ``state`` writes contacts PEG:HOLE, ``plan`` PEG/HOLE: both name the same contact
-    cid = cid.replace(":", "/")
-    from contacts.spatial.kinematics import build_configuration
+    from contacts import ids
+    from contacts.spatial.kinematics import build_configuration, qualified_names
 
+    # one parser for every id (contacts.ids; the legacy PEG:HOLE is normalised); the
     # parameters are named by the contacts' order as written (contact k: letter k)
-    written = tuple(tuple(part.split("/")) for part in cid.split(","))
+    written = ids.parse_id(cid, "start.configuration", dim=3, keep_order=True)
+    contacts = ids.canonical(written)
     try:
-        contacts = parse_id(cid)
         cfg = build_configuration(written, spec)
     except (InputError, KeyError, ValueError, TypeError) as exc:
         raise InputError("start.configuration", raw.get("configuration"),
@@ -174,8 +172,10 @@ def start_state(spec: SpatialSpec):
     if "parameters" in raw and "angles" in raw:
         raise InputError("start", raw, "give parameters or angles, not both")
     if "parameters" in raw:
-        ind = {k: float(v) * spec.scale for k, v in _mapping(raw["parameters"],
-                                                             "start.parameters").items()}
+        # a report's name (SE--/TEy0:a, contacts.ids) names one parameter in any order
+        mine = {q: n for n, q in qualified_names(cfg).items()}
+        ind = {mine.get(k, k): float(v) * spec.scale
+               for k, v in _mapping(raw["parameters"], "start.parameters").items()}
     elif "angles" in raw:
         ind = {k: float(v) for k, v in _mapping(raw["angles"], "start.angles").items()}
     elif canonical(written) == canonical(parse_id(THESIS_START)):

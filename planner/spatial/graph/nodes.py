@@ -13,40 +13,28 @@ from functools import lru_cache
 import numpy as np
 
 from contacts import elements as E
+from contacts import ids
 from contacts.configurations import enumerate_configurations
-from contacts.errors import InputError
 from contacts.spatial.kinematics import Configuration3D, build_configuration, rpy_matrix
 from contacts.spec import SpatialSpec
 
 ENUM_KINDS = ("edge-edge", "vertex-face", "edge-corner")
 MAX_CONSTRAINTS = 5
-# The enumerator's order (kind, then element-model order), so that node ids are its ids.
-_KIND_ORDER = ("SE", "BE", "V", "F", "FB", "TE", "C", "S", "T")
-_NAMES = list(E.SPATIAL)
 
-Contacts = tuple[tuple[str, str], ...]
-
-
-def canonical(contacts) -> Contacts:
-    """Contacts in a fixed order (peg element order, then hole element order)."""
-    def key(c):
-        p, h = E.element(c[0]), E.element(c[1])
-        return (_KIND_ORDER.index(p.kind), _NAMES.index(p.name), _KIND_ORDER.index(h.kind),
-                _NAMES.index(h.name))
-    return tuple(sorted((tuple(c) for c in contacts), key=key))
+Contacts = ids.Contacts
+# One id syntax everywhere (contacts.ids): the enumerator's order, so node ids are its ids.
+canonical = ids.canonical
 
 
 def node_id(contacts: Contacts) -> str:
-    """The enumerator's id format: ``peg/hole`` pairs joined by commas."""
-    return ",".join(f"{p}/{h}" for p, h in contacts)
+    """The id of a node (its contacts are in canonical order): ``peg/hole`` pairs
+    joined by commas (:func:`contacts.ids.format_id`)."""
+    return ids.format_id(contacts, presorted=True)
 
 
-def parse_id(cid: str) -> Contacts:
-    try:
-        return canonical(tuple(part.split("/")) for part in cid.split(","))
-    except ValueError:
-        raise InputError("configuration", cid, "must be 'peg/hole' pairs joined by commas, "
-                         "e.g. BEy-/TExl,SE--/TEy0,BEx-/TEx0") from None
+def parse_id(cid: str, field: str = "configuration") -> Contacts:
+    """A spatial id in any accepted form (:func:`contacts.ids.parse_id`), canonical."""
+    return ids.parse_id(cid, field, dim=3)  # type: ignore[return-value]
 
 
 @lru_cache(maxsize=4)

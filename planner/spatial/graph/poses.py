@@ -12,7 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from contacts.spatial.kinematics import Configuration3D, check_validity, rpy_matrix
+from contacts.spatial.kinematics import Configuration3D, check_validity, qualified_names, rpy_matrix
 from contacts.spec import SpatialSpec
 from planner.spatial.graph.nodes import param_index
 
@@ -173,12 +173,13 @@ def project(cfg: Configuration3D, x0: np.ndarray, fixed: dict[int, float] | None
 
 
 def contact_params(cfg: Configuration3D, x: np.ndarray) -> dict[str, float]:
-    """Contact parameters keyed ``'<peg element>/<hole element>:<name>'`` (metres)."""
+    """Contact parameters keyed ``'<peg element>/<hole element>:<name>'`` (metres),
+    the names of :func:`contacts.spatial.kinematics.qualified_names` (as ``state``)."""
     out = {}
     names = cfg.unknowns
-    for i, _side, _j, k in param_index(cfg):
-        c = cfg.contacts[i]
-        out[f"{c.peg.name}/{c.hole.name}:{names[k]}"] = float(x[k])
+    q = qualified_names(cfg)
+    for _i, _side, _j, k in param_index(cfg):
+        out[q[names[k]]] = float(x[k])
     return out
 
 
