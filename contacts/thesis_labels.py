@@ -17,6 +17,7 @@ from contacts.errors import InputError
 
 # Fig. 3.10 is Case One, ... Fig. 3.13 Case Four (thesis §3.3.2).
 CASE_FIGURES = {1: "3.10", 2: "3.11", 3: "3.12", 4: "3.13"}
+FIG_2_8 = "thesis Fig. 2.8"
 # The planar configurations whose equilibrium the thesis draws (§2.5).
 PLANAR_EQUILIBRIUM_FIGURES = {"3": "2.13", "5": "2.14", "4": "2.15"}
 
@@ -51,7 +52,7 @@ def thesis_label(cid) -> str | None:
         label = ids.parse_id(cid, dim=2)
     except InputError:
         return None
-    out = f"thesis Fig. 2.8, configuration {label}"
+    out = f"{FIG_2_8}, configuration {label}"
     base = label.rstrip("'")
     if base in PLANAR_EQUILIBRIUM_FIGURES:
         mirror = " mirrored" if label.endswith("'") else ""

@@ -151,3 +151,14 @@ def test_report_states_the_stricter_hold_check(thesis_run):
         st = planar_state(s["configuration"], min(max(s["tilt"], lo), hi), spec)
         n += bool(hold_cone(st, spec.mu).holds(w["alpha"], w["m_over_f"] * spec.scale))
     assert hs["states_where_the_peg_can_stick"] == n
+
+
+def test_thesis_report_names_fig_2_8_beside_the_configurations(thesis_run):
+    from contacts.thesis_labels import thesis_label
+
+    rep = yaml.safe_load((thesis_run / "report.yaml").read_text())
+    for p in rep["candidate_paths"]:
+        assert p["thesis"] == [thesis_label(c) for c in p["configurations"]]
+    assert rep["configurations"]["5'"]["thesis"] == (
+        "thesis Fig. 2.8, configuration 5'; equilibrium Fig. 2.14 mirrored")
+    assert rep["configurations"]["3"]["contacts"] == ["FB/CL", "FR/CR"]

@@ -148,3 +148,27 @@ def test_random_permutations_of_a_long_id():
         parts = long.split(",")
         rnd.shuffle(parts)
         assert ids.normalise_id(",".join(parts)) == long
+
+
+def test_3d_report_names_the_thesis_cases_beside_its_ids(report, tmp_path_factory):
+    """The thesis pipeline's path runs through Cases 1, 2, 3 and 4; the report says so
+    beside the ids (report.yaml and report.md)."""
+    ch = report["chosen_path"]
+    labels = dict(zip(ch["configurations"], ch["thesis"], strict=True))
+    assert {thesis_case(c) for c in labels} >= {1, 2, 3, 4}
+    for c, lab in labels.items():
+        assert lab == thesis_label(c)
+    assert report["initial_condition"]["thesis"] == "thesis Case 1 (Fig. 3.10)"
+    assert all(s["thesis"] == thesis_label(s["configuration"]) for s in ch["states"])
+
+
+def test_planar_exact_report_names_fig_2_8(tmp_path):
+    out = tmp_path / "p"
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out),
+                 "--quiet", "--no-figures"]) == 0
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    ch = rep["chosen_path"]
+    assert ch["thesis"][0] == "thesis Fig. 2.8, configuration 3; equilibrium Fig. 2.13"
+    assert ch["thesis"][-1] is None  # "inserted" is not a configuration
+    assert rep["initial_condition"]["thesis"].startswith("thesis Fig. 2.8, configuration 3")
+    assert "thesis Fig. 2.8" in (out / "report.md").read_text()

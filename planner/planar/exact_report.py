@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from contacts.thesis_labels import FIG_2_8, thesis_label
 from planner import __version__
 from planner.planar.steps import ExactPlan
 from planner.planar.strategy import goal_tilt
@@ -60,7 +61,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
                        "compliance_centre_above_force_point": _r(to(plan.admittance.centre)),
                        "damping_matrix_per_unit_translational_damping":
                            [[_r(x) for x in row] for row in plan.admittance.matrix()]},
-        "initial_condition": {"configuration": "3", "tilt": _r(o.initial_tilt)},
+        "initial_condition": {"configuration": "3", "thesis": thesis_label("3"),
+                              "tilt": _r(o.initial_tilt)},
         "segments": {name: {"configuration": ev.configuration, "motion": ev.motion,
                             "description": ev.description, "certifiable": ev.certifiable,
                             "admissible_grid_points": int(np.sum(ev.margin > 0)),
@@ -74,7 +76,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
         rep["strategy"] = {"exists": False, "formulation": "exact", "why": plan.why_none, "steps": []}
         return rep
     rep["chosen_path"] = {"segments": plan.chosen_path,
-                          "configurations": _configs(plan.chosen_path)}
+                          "configurations": _configs(plan.chosen_path),
+                          "thesis": [thesis_label(c) for c in _configs(plan.chosen_path)]}
     steps = []
     for i, st in enumerate(plan.steps):
         steps.append({
@@ -170,6 +173,7 @@ def build_exact_markdown(rep: dict) -> str:
             L.append(f"![{f['caption']}]({f['file']})\n")
             L.append(f"*{f['caption']}*\n")
     L.append("## Segments searched\n")
+    L.append(f"Configurations are numbered as in {FIG_2_8} (a prime: the mirror image).\n")
     L.append("| segment | configuration | motion | certifiable | admissible grid points |")
     L.append("|---|---|---|---|---|")
     for name, s in rep["segments"].items():

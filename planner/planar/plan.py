@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from contacts import ids
 from contacts.planar.model import CONFIGS, corner_crossing_tilt, planar_state
 from contacts.planar.statics import Region, state_constraints
 from contacts.spec import PlanarSpec
+from contacts.thesis_labels import thesis_label
 from planner.planar.graph import GOAL, build_graph, candidate_paths, path_cost
 from planner.planar.strategy import (
     EvaluatedState,
@@ -105,7 +107,8 @@ def plan_planar(spec: PlanarSpec, progress=None, refinement: dict | None = None)
 
 def describe_configuration(label: str) -> dict:
     info = CONFIGS[label]
-    return {"contacts": [f"{p}-{h}" for p, h in info.contacts], "dof": info.dof,
+    return {"contacts": [ids.format_contact(p, h) for p, h in info.contacts],
+            "thesis": thesis_label(label), "dof": info.dof,
             "sliding": info.sliding, "description": info.description}
 
 

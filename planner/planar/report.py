@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from contacts.planar.statics import LinearConstraint, Region, hold_cone
+from contacts.thesis_labels import FIG_2_8, thesis_label
 from planner import __version__
 from planner.planar.plan import PathResult, PlanResult, describe_configuration, goal_tilt_of, path_margins
 
@@ -67,6 +68,7 @@ def _path_dict(p: PathResult, res: PlanResult, full: bool) -> dict:
     out = {
         "rank": p.rank,
         "configurations": p.configurations,
+        "thesis": [thesis_label(c) for c in p.configurations],
         "cost": _r(p.cost),
         "score_explained": [f"{t['from']} -> {t['to']}: {t['kind']} (+{t['cost']:g}): {t['event']}"
                             for t in p.transitions],
@@ -125,7 +127,7 @@ def build_report(res: PlanResult, figures: list[str]) -> dict:
             "tol_alpha": _r(opts.tol_alpha),
         },
         "initial_condition": {
-            "configuration": "3",
+            "configuration": "3", "thesis": thesis_label("3"),
             "tilt": _r(opts.initial_tilt),
             "robust_if": f"the peg's lowest corner lands inside the opening: position error "
                          f"epsilon = {to(sp.uncertainty):.6g} <= D/2 = {to(sp.D) / 2:.6g}",
@@ -284,6 +286,7 @@ def build_markdown(report: dict) -> str:
              f"{_fmt_interval(cc['alpha_limits'])}, area {cc['area']:.6g} rad·{u} (under the cap "
              f"|M/F| ≤ {report['options']['m_over_f_cap']} {u}).\n")
     L.append("## Candidate paths\n")
+    L.append(f"Configurations are numbered as in {FIG_2_8} (a prime: the mirror image).\n")
     L.append("| rank | path | cost | states | single wrench |")
     L.append("|---|---|---|---|---|")
     for p in report["candidate_paths"]:

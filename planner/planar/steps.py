@@ -252,6 +252,11 @@ def _states_5(spec, opts):
             for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
 
 
+# The push's states are in configuration 2 (leaning right) or 6' (leaning left): not one
+# id, so written as a choice; "/" is the contact separator of every id (contacts.ids).
+PUSH_CONFIGURATIONS = "2 or 6'"
+
+
 def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
     """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
     tilts from near zero up to PUSH_TILT_FRACTION of the tilt at which the peg would touch
@@ -316,9 +321,10 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admit
     if name == "upright push":
         sts = _states_push(spec, opts, opts.min_push_depth)
         margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
-        return SegmentEval(name, "2/6'", "push", "nearly upright against the right wall (2 leaning "
-                           "right, 6' leaning left, tilt up to the switch tilt): deeper, and back "
-                           "toward upright, from the depth the turn ends at to the goal",
+        return SegmentEval(name, PUSH_CONFIGURATIONS, "push", "nearly upright against the right "
+                           "wall (2 leaning right, 6' leaning left, tilt up to the switch "
+                           "tilt): deeper, and back toward upright, from the depth the turn "
+                           "ends at to the goal",
                            margin, [s[0].name for s in sts])
     raise ValueError(name)
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contacts import ids
 from contacts.spec import SpatialSpec
 from planner import __version__
 from planner.spatial.starts import CORNERS, CornerStart, choose_start, thesis_angles
@@ -107,7 +108,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                     "orientation_uncertainty": unc,
                     "damping_metric": np.diag(C).tolist()},
         "initial_condition": {
-            "configuration": f"{side}/{corner}",
+            "configuration": ids.format_contact(side, corner),
             "start_contacts_accepted": [f"{side}/{corner}", f"{side}/{edges[0]}",
                                         f"{side}/{edges[1]}"],
             "chosen_by": "start search (corner-first families; largest certified pivot margin)",

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from contacts.thesis_labels import thesis_label
 from planner import __version__
 from planner.spatial.graph import (
     GOAL_DEFINITION,
@@ -53,6 +54,12 @@ def tool_wrench(w: dict, tool: dict) -> dict:
             "mz": _r(m[2]), "axes": list(tool["axes"]), "offset": [_r(v) for v in tool["offset"]]}
 
 
+def _md_label(cid: str) -> str:
+    """The thesis's case beside an id in report.md (contacts.thesis_labels)."""
+    label = thesis_label(cid)
+    return f" — {label}" if label else ""
+
+
 def _r(x: float) -> float:
     return float(f"{x:.10g}")
 
@@ -64,7 +71,8 @@ def _state_dict(i, s, reg, spec, wrench_ok, sens=None):
                  else s.pose.x[names.index(n)]) for n in s.independent}
     rv = np.array([s.rates[n] for n in s.independent])
     unit = rv / np.linalg.norm(rv)
-    return {"index": i, "configuration": s.config_id, "role": s.role, "dof": s.dof,
+    return {"index": i, "configuration": s.config_id, "thesis": thesis_label(s.config_id),
+            "role": s.role, "dof": s.dof,
             "position": pos,
             "unit_velocity": {n: _r(u) for n, u in zip(s.independent, unit, strict=True)},
             "parameters": 2 * s.dof - 1,
@@ -192,7 +200,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
                     "goal_depth": _r(to(opts.goal_depth))},
         "goal": GOAL_DEFINITION,
         "initial_condition": {
-            "configuration": node_id(start[0]),
+            "configuration": node_id(start[0]), "thesis": thesis_label(node_id(start[0])),
             "pose": {n: _r(x0[i] if i < 3 else to(x0[i])) for i, n in
                      enumerate(("tx", "ty", "tz", "Rx", "Ry", "Rz"))},
             "contact_parameters": {k: _r(to(v)) for k, v in contact_params(cfg0, x0).items()},
@@ -204,6 +212,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
         "graph": graph_section(builder),
         "candidate_paths": cand,
         "chosen_path": {"rank": st.rank, "configurations": list(st.path.configurations),
+                        "thesis": [thesis_label(c) for c in st.path.configurations],
                         "states": [_state_dict(i, s, r, spec, checks[i], sens[st.rank][0][i])
                                    for i, (s, r) in enumerate(zip(st.states, st.regions,
                                                                   strict=True))],
@@ -291,7 +300,8 @@ def build_markdown(r: dict) -> str:
              f"{sp['hole']['width'] - sp['peg']['width']:.4g} {u})",
              f"- the force acts on the peg axis {sp['force_distance']} {u} above the bottom face; "
              f"friction μ = {sp['mu']}; position uncertainty ε = {sp['uncertainty']} {u}",
-             f"- start: `{r['initial_condition']['configuration']}` (peg frame and angles as in "
+             f"- start: `{r['initial_condition']['configuration']}`"
+             f"{_md_label(r['initial_condition']['configuration'])} (peg frame and angles as in "
              "the thesis, Fig. 3.9)", ""]
     lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}", ""]
     if st["single_step_exists"]:
@@ -324,10 +334,11 @@ def build_markdown(r: dict) -> str:
     lines += [f"![{f}]({f})" for f in key] + [""]
     ch = r["chosen_path"]
     lines += ["## The chosen path", ""]
-    lines += [f"{i + 1}. `{c}`" for i, c in enumerate(ch["configurations"])]
+    lines += [f"{i + 1}. `{c}`{_md_label(c)}" for i, c in enumerate(ch["configurations"])]
     lines += ["", "### Its states", ""]
     for s in ch["states"]:
-        lines.append(f"- {s['index']}: `{s['configuration']}` {s['role']}, DOF {s['dof']}, "
+        lines.append(f"- {s['index']}: `{s['configuration']}`{_md_label(s['configuration'])} "
+                     f"{s['role']}, DOF {s['dof']}, "
                      f"keeps-contact area {s['contact_keeping_area_fraction']:.3f}, wrench ok: "
                      f"{s['wrench_check']}")
     lines.append("")
@@ -341,7 +352,7 @@ def build_markdown(r: dict) -> str:
                      f"{'yes' if p['single_step_strategy_exists'] else 'no'})")
         lines.append("")
         for c, ty in zip(p["configurations"], p["types"], strict=True):
-            lines.append(f"- `{c}` ({ty})")
+            lines.append(f"- `{c}` ({ty}){_md_label(c)}")
         lines.append("")
         ms = p.get("mean_sensitivity") or {}
         if ms:

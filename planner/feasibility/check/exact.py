@@ -24,7 +24,7 @@ from contacts.planar.exact import Motion, admittance_from_spec, state_from_plana
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from planner.feasibility.check.common import yaml_number
-from planner.planar.steps import ExactOptions, _states_push
+from planner.planar.steps import PUSH_CONFIGURATIONS, ExactOptions, _states_push
 
 
 def _seg(name, cfg, n, ok, first, mins, wrench, spec):
@@ -92,7 +92,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                         first = {"state": es.name, "tilt": es.tilt,
                                  "failed": [kk for kk, v in vals.items() if v <= 0],
                                  "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
-                out.append(_seg(name, "2/6'", len(sts), first is None, first, mins, w, spec))
+                out.append(_seg(name, PUSH_CONFIGURATIONS, len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"
     return {"verdict": verdict, "segments": out,
             "method": f"exact damped-Coulomb model, {samples} samples per segment; tests contact "
