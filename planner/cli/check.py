@@ -52,8 +52,14 @@ def run(args) -> int:
             md = certification_markdown(result, rep.spec)
         else:
             from planner.feasibility.check.spatial import certify_spatial
+            from planner.progress import Progress
 
-            result = certify_spatial(rep.spec, rep.data, args.samples or 100)
+            bar = Progress(not getattr(args, "quiet", False))
+            try:
+                result = certify_spatial(rep.spec, rep.data, args.samples or 100, lambda done, n:
+                                         bar.update("certifying", done, n, "segments"))
+            finally:
+                bar.close()
             md = spatial_markdown(result)
     except (KeyError, TypeError, AttributeError, IndexError) as exc:
         raise InputError("REPORT", str(rep.path), f"is damaged: its content cannot be certified "

@@ -4,6 +4,13 @@ JSON/YAML output is a list of configurations (``id``, ``type`` in the
 thesis's notation, ``dof``, ...).  With ``--group-by`` the list is ordered by
 group and ends with one element ``{"totals": {group: count, ...,
 "configurations": N, "types": T, "contact_sets": S}}``.
+
+``--catalogue thesis`` (default) is the thesis's view (§3.2.2.2: edge-edge and
+vertex-face contacts, at most four); ``--catalogue planner`` the set the 3-D
+planner searches (edge-corner contacts too, at most five constraints: the
+thesis's Cases 2-4 are in it).  ``--realizable SPEC`` counts, by type, the
+configurations of the catalogue that have a witness pose for the spec's
+dimensions (:mod:`planner.spatial.graph.witness`) instead of listing them.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ from contacts.catalogue import CONTACT_KINDS, GROUP_BY
 from contacts.configurations import enumerate_configurations
 from contacts.errors import InputError
 from planner.output import dump_yaml
+from planner.spatial.graph.nodes import CATALOGUES
 
 FORMATS = ("table", "json", "csv", "yaml")
 
@@ -35,6 +43,15 @@ def register(subparsers) -> None:
     p.add_argument("--columns", default="thesis",
                    help="thesis (the notation columns of §3.2.2.2) or all (any group)")
     p.add_argument("--shape", default="rectangle", help="rectangle or square (symmetry orbits)")
+    p.add_argument("--catalogue", choices=tuple(CATALOGUES), default="thesis",
+                   help="3-D: thesis (the thesis's view, default) or planner (the set the 3-D "
+                        "planner searches: edge-corner contacts too, at most 5 constraints)")
+    p.add_argument("--realizable", metavar="SPEC",
+                   help="3-D: count by type the configurations with a witness pose for this "
+                        "spec (a file or a shipped name) instead of listing them")
+    p.add_argument("--workers", type=int, default=1,
+                   help="worker processes for --realizable (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress output (--realizable)")
     p.set_defaults(func=run)
 
 
@@ -48,15 +65,30 @@ def _group_key(c, by: str) -> str:
     return c.orbit
 
 
-def run(args) -> int:
-    options = {"rules": args.rules, "columns": args.columns, "shape": args.shape}
-    if args.max_contacts is not None:
-        options["max_contacts"] = args.max_contacts
-    if args.kinds is not None:
-        options["kinds"] = args.kinds
+def catalogue_options(args) -> dict:
+    """The enumerator's options of ``--catalogue`` plus the explicit ones."""
+    catalogue = getattr(args, "catalogue", "thesis")
+    options = {"rules": args.rules, "columns": args.columns, "shape": args.shape,
+               **CATALOGUES[catalogue]}
+    if catalogue != "thesis" and args.dim == 2:
+        raise InputError("--catalogue", catalogue, "is a 3-D catalogue (use --dim 3)")
+    for name in ("max_contacts", "kinds"):
+        value = getattr(args, name)
+        if value is not None:
+            if catalogue != "thesis":
+                raise InputError(f"--{name.replace('_', '-')}", value,
+                                 f"is fixed by --catalogue {catalogue}")
+            options[name] = value
     if args.dim == 2 and args.columns != "thesis":
         raise InputError("columns", args.columns, "planar contacts have no notation columns")
+    return options
+
+
+def run(args) -> int:
+    options = catalogue_options(args)
     configs = enumerate_configurations(dim=args.dim, **options)
+    if getattr(args, "realizable", None) is not None:
+        return _realizable(args, configs)
     items = list(configs)
     totals: dict[str, int] | None = None
     if args.group_by:
@@ -126,4 +158,65 @@ def _render(items, args, totals, summary) -> str:
         lines.append(f"# totals by {by}:")
         lines += [f"#   {k}: {v}" for k, v in totals.items()]
     lines.append("# " + ", ".join(f"{k} {v}" for k, v in summary.items()))
+    if args.dim == 3 and getattr(args, "catalogue", "thesis") == "thesis":
+        lines.append("# the thesis (§3.2.2.2) prints 23 types and 1060 configurations; why the "
+                     "derivation gives 2568: docs/enumeration.md")
     return "\n".join(lines) + "\n"
+
+
+def _realizable(args, configs) -> int:
+    """``--realizable SPEC``: per type, the configurations with a witness pose."""
+    import time
+
+    from contacts.shipped import resolve
+    from contacts.spec import SpatialSpec, load_spec
+    from planner.progress import Progress
+    from planner.spatial.graph.witness import realizable_counts
+
+    if args.dim != 3:
+        raise InputError("--realizable", args.realizable, "applies to --dim 3")
+    spec = load_spec(resolve(args.realizable))
+    if not isinstance(spec, SpatialSpec):
+        raise InputError("--realizable", args.realizable, "must be a spatial spec (kind: spatial)")
+    if args.group_by not in (None, "type"):
+        raise InputError("--group-by", args.group_by, "--realizable counts by type only")
+    if not 1 <= args.workers <= 64:
+        raise InputError("--workers", args.workers, "must be an integer in 1..64")
+    bar = Progress(not args.quiet)
+    t0 = time.monotonic()
+    try:
+        res = realizable_counts(configs, spec, lambda done, n: bar.update(
+            "searching witness poses", done, n, "symmetry orbits"), args.workers)
+    finally:
+        bar.close()
+    seconds = time.monotonic() - t0
+    summary = {"spec": spec.name or args.realizable, "catalogue": args.catalogue,
+               "configurations": res["configurations"], "realizable": res["realizable"],
+               "orbits": res["orbits"], "orbits_realizable": res["orbits_realizable"],
+               "seconds": round(seconds, 1), "workers": args.workers, "types": res["types"],
+               "rule": "a configuration counts when a pose is found with every contact point "
+                       "inside its elements (not at an end), no penetration and crossing "
+                       "edges; one pose per symmetry orbit; a lower bound"}
+    if args.format == "json":
+        sys.stdout.write(json.dumps(summary, indent=1) + "\n")
+    elif args.format == "yaml":
+        sys.stdout.write(dump_yaml(summary))
+    elif args.format == "csv":
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["type", "configurations", "realizable"])
+        for t, c in res["types"].items():
+            w.writerow([t, c["configurations"], c["realizable"]])
+        w.writerow(["TOTAL", res["configurations"], res["realizable"]])
+        sys.stdout.write(buf.getvalue())
+    else:
+        width = max(len("type"), *(len(t) for t in res["types"]))
+        lines = [f"{'type'.ljust(width)}  configurations  realizable"]
+        lines += [f"{t.ljust(width)}  {c['configurations']:>14}  {c['realizable']:>10}"
+                  for t, c in res["types"].items()]
+        lines.append(f"# {summary['spec']}, catalogue {args.catalogue}: {res['realizable']} of "
+                     f"{res['configurations']} configurations realizable ({res['orbits_realizable']} "
+                     f"of {res['orbits']} orbits), {seconds:.1f} s")
+        lines.append("# " + summary["rule"])
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0

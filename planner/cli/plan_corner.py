@@ -54,7 +54,14 @@ def run_corner(spec, out: Path, args) -> int:
     Options.from_spec(spec)  # the planner:, tool: sections are refused here, as on every path
     C = damping_metric(spec)
     _say(args, "searching corner-first start families")
-    cp = plan_corner(spec, C)
+    from planner.progress import Progress
+
+    bar = Progress(not getattr(args, "quiet", False))
+    try:
+        cp = plan_corner(spec, C, lambda done, n: bar.update("pivot rules of the best families",
+                                                              done, n, "families"))
+    finally:
+        bar.close()
     if cp is None:
         why = ("no corner-first start family is valid for these parts: no lean toward a hole "
                "corner puts the low corner inside the opening with a certified pivot (give a "

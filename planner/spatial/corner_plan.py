@@ -55,9 +55,9 @@ class CornerPlan:
     candidates: list
 
 
-def plan_corner(spec: SpatialSpec, C: np.ndarray) -> CornerPlan | None:
+def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan | None:
     unc = orientation_uncertainty(spec)
-    ch = choose_start(spec, C, spec.uncertainty, unc)
+    ch = choose_start(spec, C, spec.uncertainty, unc, progress=progress)
     if ch is None:
         return None
     clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)

@@ -36,6 +36,7 @@ from contacts.errors import InputError, MechanicsError
 from contacts.spatial.kinematics import solve_pose
 from contacts.spec import SpatialSpec
 from planner.output import dump_yaml, staged_output
+from planner.progress import Progress
 from planner.spatial.graph import (
     GraphBuilder,
     canonical,
@@ -213,8 +214,11 @@ class PathPlan:
     max_eps: float = 0.0  # largest uncertainty with every bound event's cone non-empty
 
 
-def plan(spec: SpatialSpec, opts: Options):
+def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
+    bar = progress or Progress(False)
     start, x0 = start_state(spec)
+    bar.phase(f"searching the configuration graph from {node_id(start)} (at most "
+              f"{opts.max_expansions} expansions)")
     builder = GraphBuilder(spec)
     # Transitions with an empty velocity error cone for the spec's uncertainty are
     # rejected in the search (issue 4 item 4).  If that leaves no path, the search is run
@@ -246,6 +250,7 @@ def plan(spec: SpatialSpec, opts: Options):
         s.phi = reg.phi
         return dataclasses.replace(reg, state=s)
 
+    bar.update("states, regions and wrenches of the paths", 0, len(res.paths), "paths")
     for rank, p in enumerate(res.paths, 1):
         states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
         regions = [region(s) for s in states]
@@ -253,6 +258,7 @@ def plan(spec: SpatialSpec, opts: Options):
         single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
         plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons,
                               max_eps(p, spec)))
+        bar.update("states, regions and wrenches of the paths", rank, len(res.paths), "paths")
     return builder, res, plans, (start, x0)
 
 
@@ -276,14 +282,20 @@ def run(spec: SpatialSpec, out_dir, args) -> int:
     if getattr(args, "formulation", None):
         overrides["formulation"] = args.formulation
     opts = Options.from_spec(spec, overrides)
-    builder, res, plans, start = plan(spec, opts)
+    bar = Progress(not getattr(args, "quiet", False))
+    try:
+        builder, res, plans, start = plan(spec, opts, bar)
+    finally:
+        bar.close()
     with staged_output(Path(out_dir)) as stage:
         figures = []
         if not getattr(args, "no_figures", False):
+            bar.phase("drawing the figures")
             from planner.spatial.figures import all_figures
 
             A, B = _grid(opts.grid)
             figures = all_figures(plans, _chosen(plans), spec, A, B, stage)
+        bar.phase("writing the report (with the sensitivities of every path)")
         report = build_report(spec, opts, builder, res, plans, start, figures=figures)
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")

@@ -235,7 +235,7 @@ def landing_fraction(spec: SpatialSpec, start: CornerStart, eps: float, unc: flo
 
 
 def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
-                 corners: tuple[str, ...] | None = None) -> StartChoice | None:
+                 corners: tuple[str, ...] | None = None, progress=None) -> StartChoice | None:
     """The family and pivot rule of largest certified margin (None: no family valid).
 
     Families are ranked first by their landing fraction (:func:`landing_fraction`, to
@@ -244,12 +244,14 @@ def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
     symmetries (the reflections x -> l' - x, y -> w' - y map the parts, their contacts and
     friction onto themselves), so the search runs at C00 and the chosen rule is then
     re-evaluated at every other corner (the same margin, a check of the symmetry); ties
-    keep C00."""
+    keep C00.  ``progress(done, total)`` follows the pivot-rule searches."""
     fams = [(landing_fraction(spec, s, eps, unc), s) for s in start_families(spec, eps)
             if s.corner == "C00"]
     fams.sort(key=lambda x: (-round(x[0] * 20) / 20, x[1].tilt, x[1].offset))
     cands = []
     for frac, s in fams:
+        if progress is not None:
+            progress(len(cands), KEEP)
         if len(cands) >= KEEP:
             break
         try:

@@ -318,8 +318,9 @@ def segment_pairs(states: list[dict]) -> list[tuple[int, int]]:
     return out
 
 
-def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
-    """Dense certification of a 3-D report's strategy (``data`` = report.yaml)."""
+def certify_spatial(spec, data: dict, samples: int = 100, progress=None) -> dict:
+    """Dense certification of a 3-D report's strategy (``data`` = report.yaml);
+    ``progress(done, total)`` is called after each segment."""
     states = data.get("chosen_path", {}).get("states") or []
     steps = data.get("strategy", {}).get("steps") or []
     if not states:
@@ -338,7 +339,10 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
                              "must give alpha, beta, mx_over_f, my_over_f, mz_over_f") from None
     seg_out = []
     all_ok = True
-    for a, b in segment_pairs(states):
+    pairs = segment_pairs(states)
+    for done, (a, b) in enumerate(pairs):
+        if progress is not None:
+            progress(done, len(pairs))
         sa, sb = states[a], states[b]
         k = step_of(steps, a)
         W = wrenches[k]
@@ -405,6 +409,8 @@ def certify_spatial(spec, data: dict, samples: int = 100) -> dict:
         # is the discrete-state assumption of §3.2.1.5 at work.
         rec["first_thesis_delta_failure"] = first_thesis
         seg_out.append(rec)
+    if progress is not None:
+        progress(len(pairs), len(pairs))
     return {"verdict": "certified" if all_ok else "not certified", "segments": seg_out,
             "method": (f"3-D: independent position parameters moved along each segment with the "
                        f"strategy's unit velocity, {samples} samples per segment (planner states "

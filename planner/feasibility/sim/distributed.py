@@ -7,8 +7,6 @@ which batches finish."""
 
 from __future__ import annotations
 
-import sys
-
 from planner.feasibility.sim.trials import TrialPlan, run_trial
 
 DEFAULT_BATCH = 10
@@ -25,10 +23,13 @@ def run_trials_dask(plan: TrialPlan, n: int, scheduler: str | None, workers: int
     from distributed import as_completed
 
     from planner.cluster import dask_client
+    from planner.progress import Progress
 
     address = None if scheduler in (None, "local") else scheduler
     results: list[dict] = [None] * n  # type: ignore[list-item]
     chunks = [list(range(s, min(s + batch, n))) for s in range(0, n, batch)]
+    bar = Progress(progress)
+    bar.update("simulating on dask", 0, n, "trials")
     with dask_client(address, workers) as client:
         remote_plan = client.scatter(plan, broadcast=True)
         futures = [client.submit(_batch, remote_plan, c, pure=False) for c in chunks]
@@ -37,8 +38,6 @@ def run_trials_dask(plan: TrialPlan, n: int, scheduler: str | None, workers: int
             for r in fut.result():
                 results[r["index"]] = r
                 done += 1
-            if progress:
-                print(f"\rsimulating on dask: {done}/{n} trials", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+            bar.update("simulating on dask", done, n, "trials")
+    bar.close()
     return results

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing as mp
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +28,7 @@ from planner.feasibility.sim.honest import start_matches
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.outcome import certifier
 from planner.feasibility.sim.settings import SimSettings
+from planner.progress import Progress
 
 
 @dataclass(frozen=True)
@@ -138,26 +138,25 @@ def run_trials(plan: TrialPlan, n: int, workers: int = 1, progress: bool = True)
     results: list[dict] = [None] * n  # type: ignore[list-item]
     jobs = [(plan, i) for i in range(n)]
 
+    bar = Progress(progress)
+
     def show(done):
-        if progress:
-            w = 30
-            k = int(w * done / max(n, 1))
-            print(f"\rsimulating [{'#' * k}{'.' * (w - k)}] {done}/{n} trials", end="",
-                  file=sys.stderr, flush=True)
+        bar.update("simulating", done, n, "trials")
 
     show(0)
-    if workers <= 1:
-        for j, job in enumerate(jobs):
-            results[j] = _work(job)
-            show(j + 1)
-    else:
-        ctx = mp.get_context("spawn")
-        with ctx.Pool(workers) as pool:
-            for j, r in enumerate(pool.imap_unordered(_work, jobs, chunksize=1)):
-                results[r["index"]] = r
+    try:
+        if workers <= 1:
+            for j, job in enumerate(jobs):
+                results[j] = _work(job)
                 show(j + 1)
-    if progress:
-        print(file=sys.stderr)
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(workers) as pool:
+                for j, r in enumerate(pool.imap_unordered(_work, jobs, chunksize=1)):
+                    results[r["index"]] = r
+                    show(j + 1)
+    finally:
+        bar.close()
     return results
 
 

@@ -20,6 +20,10 @@ from contacts.spec import SpatialSpec
 
 ENUM_KINDS = ("edge-edge", "vertex-face", "edge-corner")
 MAX_CONSTRAINTS = 5
+# The enumerator's options of each catalogue ``enumerate --catalogue`` shows: the
+# thesis's view (§3.2.2.2, its defaults) and the set this planner searches.
+CATALOGUES: dict[str, dict] = {"thesis": {},
+                               "planner": {"kinds": ENUM_KINDS, "max_contacts": MAX_CONSTRAINTS}}
 
 Contacts = ids.Contacts
 # One id syntax everywhere (contacts.ids): the enumerator's order, so node ids are its ids.
