@@ -54,7 +54,7 @@ def test_two_contact_mode_matches_check(tilt, alpha, m_in):
 @given(st.floats(0.01, 0.3), st.floats(0.01, 0.3), st.floats(-1.4, 1.4), st.floats(-12.0, 12.0))
 def test_one_contact_modes_dissipate_and_match_batch(tilt, l_in, alpha, m_in):
     """Power balance W·V = Vᵀ C V + μ f |v_t| (sliding) or Vᵀ C V (sticking), and the batched
-    FR-CR solver of the turn agrees with the general one."""
+    FR/CR solver of the turn agrees with the general one."""
     l = l_in * SPEC.scale
     es = state_from_planar(planar_state("2", tilt, SPEC, l), SPEC)
     C = damping_metric(SPEC)

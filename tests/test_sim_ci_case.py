@@ -61,7 +61,7 @@ def test_simulation_jams_at_mu_09():
     assert res.status == "jammed"
     assert log and log[-1]["holds"]
     assert abs(dtilt) < 1e-4
-    assert {c.name for c in res.contacts} >= {"FB-CL", "FR-CR"}
+    assert {c.name for c in res.contacts} >= {"FB/CL", "FR/CR"}
     assert res.max_penetration < 0.05 * g.clearance
 
 

@@ -134,7 +134,7 @@ def state_from_planar(st, spec: PlanarSpec, name: str | None = None) -> ExactSta
     For configuration 2 (FR on CR; 2' mirrored) the far-side clearance that must
     not close while the peg turns upright about the rim corner: above the
     corner-crossing tilt θc the bottom face over the other rim corner CL (the
-    peg must rise off it: 3 → 2 breaks the FB-CL contact), below θc the far
+    peg must rise off it: 3 → 2 breaks the FB/CL contact), below θc the far
     bottom corner VL against the far wall WL (entering 5 there is the wedging
     zone).
     """

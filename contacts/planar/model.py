@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from contacts import ids
 from contacts.errors import MechanicsError
 from contacts.spec import PlanarSpec
 
@@ -50,7 +51,7 @@ MIRROR = np.array([-1.0, 1.0])
 class PlanarContact:
     """One point-on-plane contact, everything in the peg frame (lengths in metres)."""
 
-    name: str  # "<peg element>-<hole element>", e.g. "FB-CL"
+    name: str  # "<peg element>/<hole element>" (contacts.ids), e.g. "FB/CL"
     point: np.ndarray
     normal: np.ndarray
     tangent: np.ndarray
@@ -62,8 +63,8 @@ class PlanarContact:
 
 def _mirror_name(name: str) -> str:
     swap = {"L": "R", "R": "L"}
-    return "-".join(part[:-1] + swap.get(part[-1], part[-1]) if part[-1] in swap else part
-                    for part in name.split("-"))
+    return ids.PAIR.join(part[:-1] + swap.get(part[-1], part[-1]) if part[-1] in swap else part
+                         for part in name.split(ids.PAIR))
 
 
 @dataclass(frozen=True)
@@ -224,8 +225,8 @@ def planar_state(label: str, tilt: float, spec: PlanarSpec,
         # A hole corner on a peg face: the contact point moves along the face at
         # dp/dθ·θ̇ with θ̇ < 0, the peg moves the other way past the corner, and friction
         # on the peg points along +dp/dt, i.e. −sign(dp/dθ).
-        cts = (PlanarContact("FB-CL", p1, ey, -np.sign(ds) * ex),
-               PlanarContact("FR-CR", p2, -ex, -np.sign(dl) * ey))
+        cts = (PlanarContact("FB/CL", p1, ey, -np.sign(ds) * ex),
+               PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
         origin = np.zeros(2) - R @ p1
         extras = {"s": s, "l": l}
         param = None
@@ -238,15 +239,15 @@ def planar_state(label: str, tilt: float, spec: PlanarSpec,
         dl = (d - D * math.cos(th_in)) / math.sin(th_in) ** 2
         p1, p2 = np.array([-d / 2, -L]), np.array([d / 2, -L + l])
         # VL sinks (its y′ = (d − D cos θ)/sin θ grows with θ): friction from the wall is up.
-        cts = (PlanarContact("VL-WL", p1, xh, yh),
-               PlanarContact("FR-CR", p2, -ex, -np.sign(dl) * ey))
+        cts = (PlanarContact("VL/WL", p1, xh, yh),
+               PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
         origin = np.array([D, 0.0]) - R @ p2
         extras = {"l": l, "depth": -float((origin + R @ p1)[1])}
         param = None
     elif base == "2":
         l = parameter if parameter is not None else (L + d) / 2
         p = np.array([d / 2, -L + l])
-        cts = (PlanarContact("FR-CR", p, -ex, ey),)
+        cts = (PlanarContact("FR/CR", p, -ex, ey),)
         origin = np.array([D, 0.0]) - R @ p
         param = l
     elif base == "4":
@@ -255,13 +256,13 @@ def planar_state(label: str, tilt: float, spec: PlanarSpec,
         if not 0 <= s <= smax:
             raise MechanicsError(f"configuration {label}: s must lie in [0, {smax:.6g}], got {s}")
         p = np.array([-d / 2 + s, -L])
-        cts = (PlanarContact("FB-CL", p, ey, -ex),)
+        cts = (PlanarContact("FB/CL", p, ey, -ex),)
         origin = np.zeros(2) - R @ p
         param = s
     elif base == "6":
         h = parameter if parameter is not None else d
         p = np.array([-d / 2, -L])
-        cts = (PlanarContact("VL-WL", p, xh, yh),)
+        cts = (PlanarContact("VL/WL", p, xh, yh),)
         origin = np.array([0.0, -h]) - R @ p
         param = h
     else:  # 1 or 7: the lowest corner VR on a top surface

@@ -17,7 +17,7 @@ method) from each start of the ε box down to the switch tilt.  Along it the
 tests are the exact model's: a consistent Coulomb mode keeps the contact
 with normal force ≥ the contact margin, the tilt falls, and the geometry
 stays penetration-free — the bottom face stays off the far rim corner CL
-(the FB-CL contact of configuration 3 breaks: 3 → 2) and, once past the
+(the FB/CL contact of configuration 3 breaks: 3 → 2) and, once past the
 corner-crossing tilt θc, the far bottom corner VL stays off the far wall WL
 and off the top surface (entering 5 there is the wedging zone).
 
@@ -38,7 +38,7 @@ from contacts.spec import PlanarSpec
 
 @dataclass
 class Batch:
-    """Coulomb mode of a single FR-CR contact at heights l (N,) under wrenches W (N, 3)."""
+    """Coulomb mode of a single FR/CR contact at heights l (N,) under wrenches W (N, 3)."""
 
     found: np.ndarray
     f: np.ndarray
@@ -47,7 +47,7 @@ class Batch:
 
 
 def fr_cr_modes(l: np.ndarray, W: np.ndarray, spec: PlanarSpec, adm: Admittance) -> Batch:
-    """Batched exact mode of the contact FR-CR (normal −x, tangent +y in the peg frame)."""
+    """Batched exact mode of the contact FR/CR (normal −x, tangent +y in the peg frame)."""
     N = len(W)
     mu = spec.mu
     C = adm.matrix()
@@ -167,8 +167,8 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
             vl_c, cl_c = clearances(np.full(N, thetas[i]), l, spec)
             geom_bad = (vl_c < -tol) | (cl_c < -tol) | (l <= 0) | (l > spec.L + spec.d)
             fail = ok & (bad_mode | (m_here <= 0) | geom_bad)
-            why[fail & bad_mode] = "no Coulomb mode keeps FR-CR"
-            why[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR-CR force below the margin"
+            why[fail & bad_mode] = "no Coulomb mode keeps FR/CR"
+            why[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR/CR force below the margin"
             why[fail & ~bad_mode & (om <= 0)] = "tilt does not fall"
             why[fail & ~bad_mode & (vl_c < -tol)] = "far corner VL meets the wall or top surface"
             why[fail & ~bad_mode & (cl_c < -tol)] = "bottom face comes down on CL (stays in 3)"

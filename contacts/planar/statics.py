@@ -53,7 +53,7 @@ def _cross(p: np.ndarray, v: np.ndarray) -> float:
 class LinearConstraint:
     """cm·m + a·sin α + b·cos α ≥ 0, normalised (|cm| = 1, or hypot(a, b) = 1 if cm = 0)."""
 
-    name: str  # e.g. "3@0.1: f[FB-CL] >= 0"
+    name: str  # e.g. "3@0.1: f[FB/CL] >= 0"
     kind: str  # "contact" | "sliding" | "rotation"
     cm: float
     a: float

@@ -7,13 +7,13 @@ graph of :mod:`planner.planar.graph`) with the motions a peg really makes
 there, each a *segment* whose admissible wrench set is computed on the
 (α, M/F) grid with the exact model (:mod:`contacts.planar.exact`):
 
-``3 slide``      configuration 3 (FB-CL, FR-CR), the tilt falling from the
+``3 slide``      configuration 3 (FB/CL, FR/CR), the tilt falling from the
                  top of the ε box to θc with both contacts sliding;
-``5 slide``      configuration 5 (VL-WL, FR-CR), the tilt falling from θc
+``5 slide``      configuration 5 (VL/WL, FR/CR), the tilt falling from θc
                  to the goal tilt (the thesis's path; its contact height is
                  below μ·d near θc — the wedging zone — where the hold LP
                  holds every wrench, so no wrench certifies it);
-``2 turn``       configuration 2 (FR-CR alone), the peg turning upright
+``2 turn``       configuration 2 (FR/CR alone), the peg turning upright
                  about the rim corner CR from the corner crossing down to
                  the switch tilt, integrated along the model's own
                  trajectory (:mod:`contacts.planar.motion`);
@@ -314,7 +314,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admit
         why = np.full(len(W), "not evaluated", dtype=object)
         why[sel] = r.why
         extra = {"end_depth": end, "why": why}
-        return SegmentEval(name, "2", "turn-upright", "one contact FR-CR: the peg turns upright about "
+        return SegmentEval(name, "2", "turn-upright", "one contact FR/CR: the peg turns upright about "
                            f"the rim corner CR from θc to the switch tilt {opts.switch_tilt:.6g} rad "
                            "(model trajectory)", margin,
                            [f"2 trajectory from θc, {r.samples} samples"], extra)

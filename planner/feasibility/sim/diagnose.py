@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from contacts import ids
 from contacts.errors import MechanicsError
 from contacts.planar.model import CONFIGS, planar_state, tilt_range
 
@@ -50,7 +51,7 @@ def wedged_pairs(points_normals: list[list[float]], mu: float) -> list[tuple[int
 
 
 def planar_configuration(names: list[str]) -> str | None:
-    pairs = {tuple(n.split("-")) for n in names}
+    pairs = {tuple(n.split(ids.PAIR)) for n in names}
     for label, info in CONFIGS.items():
         if set(info.contacts) == pairs:
             return label

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from contacts import ids
 from planner.feasibility.sim.geometry import bottom_corners, depth, penetration
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
@@ -187,7 +188,7 @@ def contact_name(geom: Geometry, pt_peg: np.ndarray, pt_world: np.ndarray, hole_
             hole = f"T{side}"
         else:
             hole = f"W{side}"
-        return f"{peg}-{hole}"
+        return ids.format_contact(peg, hole)  # one id syntax (contacts.ids)
     # Spatial: the element names of contacts.elements, "<peg element>/<hole element>".
     at_y = abs(abs(pt_peg[1]) - hy) < tol
     sx = "-" if pt_peg[0] < 0 else "+"

@@ -160,7 +160,7 @@ def start_configuration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> str:
     right, VR lowest):
 
     * ``3`` - the lowest corner below the rim inside the opening, the other above
-      it: the tilted start of the plan (a one-point start FR-CR or FB-CL of this
+      it: the tilted start of the plan (a one-point start FR/CR or FB/CL of this
       family falls into 3 under any load that keeps it in the hole);
     * ``1`` / ``7`` - the lowest corner resting on the top surface right / left of
       the opening;
