@@ -29,11 +29,14 @@ from pathlib import Path
 
 import yaml
 
-from contacts.configurations import enumerate_configurations
+from contacts import ids
+from contacts.catalogue import ConfigurationSet
+from contacts.configurations import enumerate_configurations as _enumerate
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import PlanarSpec, SpatialSpec
 from contacts.spec import load_spec as _load_spec
+from contacts.thesis_labels import thesis_label
 
 Spec = PlanarSpec | SpatialSpec
 WORKING, NO_STRATEGY = 0, 3
@@ -176,5 +179,47 @@ def simulate(p: Plan, trials: int = 20, seed: int = 0, workers: int = 1) -> Simu
     return Simulation(section["summary"], section)
 
 
-__all__ = ["load_spec", "plan", "check", "simulate", "enumerate_configurations", "Plan",
-           "Certification", "Simulation", "InputError"]
+def enumerate_configurations(dim: int = 3, catalogue: str = "thesis", **options
+                             ) -> ConfigurationSet:
+    """The contact configurations (``chamferless enumerate``): ``catalogue="thesis"``
+    is the thesis's view (§3.2.2.2; the options of
+    :func:`contacts.configurations.enumerate_configurations` apply), ``"planner"``
+    the set the 3-D planner searches (edge-corner contacts too, at most five
+    constraints)."""
+    from planner.spatial.graph.nodes import CATALOGUES
+
+    if catalogue not in CATALOGUES:
+        raise InputError("catalogue", catalogue, f"must be one of {', '.join(CATALOGUES)}")
+    fixed = CATALOGUES[catalogue]
+    for k in fixed:
+        if k in options:
+            raise InputError(k, options[k], f"is fixed by catalogue {catalogue}")
+    if fixed and dim != 3:
+        raise InputError("catalogue", catalogue, "is a 3-D catalogue (dim=3)")
+    return _enumerate(dim=dim, **fixed, **options)
+
+
+def realizable(spec: Spec | str | Path, catalogue: str = "thesis", workers: int = 1,
+               **options) -> dict:
+    """Per type, the configurations of the catalogue with a witness pose for the spec's
+    dimensions (``chamferless enumerate --realizable``): ``{"types": {type:
+    {"configurations": n, "realizable": m}}, "configurations", "realizable", ...,
+    "realizable_ids"}``.  A lower bound: a set counts when a pose is found."""
+    from planner.spatial.graph.witness import realizable_counts
+
+    if not isinstance(spec, (PlanarSpec, SpatialSpec)):
+        spec = load_spec(spec)
+    if not isinstance(spec, SpatialSpec):
+        raise InputError("spec", spec.name, "must be a spatial spec (kind: spatial)")
+    return realizable_counts(enumerate_configurations(3, catalogue, **options), spec,
+                             workers=workers)
+
+
+def parse_id(text: str):
+    """A configuration id in any accepted form (:func:`contacts.ids.parse_id`): the
+    canonical contact tuple (3-D) or label (planar)."""
+    return ids.parse_id(text)
+
+
+__all__ = ["load_spec", "plan", "check", "simulate", "enumerate_configurations", "realizable",
+           "parse_id", "thesis_label", "Plan", "Certification", "Simulation", "InputError"]

@@ -136,3 +136,17 @@ def test_3d_plan_json_stdout_with_progress_on_stderr(tmp_path, capsys):
     assert "pivot rules of the best families" in cap.err
     assert main(["plan", SPEC, "-o", str(out), "--no-figures", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_api_catalogues_and_realizable_equal_the_command(capsys):
+    from planner import api
+
+    assert len(api.enumerate_configurations(catalogue="planner")) == len(
+        enumerate_configurations(dim=3, **CATALOGUES["planner"]))
+    with pytest.raises(api.InputError, match="^max_contacts: 3: is fixed"):
+        api.enumerate_configurations(catalogue="planner", max_contacts=3)
+    res = api.realizable("thesis-3d", max_contacts=1)
+    assert main(["enumerate", "--max-contacts", "1", "--realizable", "thesis-3d",
+                 "--format", "json", "--quiet"]) == 0
+    assert json.loads(capsys.readouterr().out)["types"] == res["types"]
+    assert api.parse_id("BEx-:C0w, SE--:C00") == (("SE--", "C00"), ("BEx-", "C0w"))
