@@ -25,7 +25,7 @@ def planned():
 
 def _run(planned, out: Path, monkeypatch, no_figures: bool):
     spec, result = planned
-    monkeypatch.setattr(spatial_plan, "plan", lambda s, o: result)  # plan once per module
+    monkeypatch.setattr(spatial_plan, "plan", lambda s, o, progress=None: result)  # plan once per module
     args = argparse.Namespace(no_figures=no_figures, weight=None, formulation=None, quiet=True)
     assert spatial_plan.run(spec, out, args) == 0
     return yaml.safe_load((out / "report.yaml").read_text(encoding="utf-8"))
