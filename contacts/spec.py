@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from contacts import schema, yaml_strict
-from contacts.errors import SpecError
+from contacts import ids, schema, yaml_strict
+from contacts.errors import InputError, SpecError
 from contacts.units import TO_METRE
 
 ANGLE_UNITS = ("rad", "deg")
@@ -346,6 +346,13 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     ori = _number(data, "orientation_uncertainty", "", nonnegative=True, required=False,
                   default=None)
     spec_name, extra = _name_and_sections(data, name)
+    cid = (extra.get("start") or {}).get("configuration")
+    if cid is not None:
+        # one parser for every id (contacts.ids): a bad id is refused when the spec is read
+        try:
+            ids.parse_id(cid, "start.configuration", dim=3)
+        except InputError as exc:
+            raise SpecError(exc.field, exc.value, exc.rule) from None
     # The plausibility of the thesis's Case 1 start (contacts.plausible) is checked where
     # that start is used (planner.spatial.plan.start_state): the default start is the
     # planner's own choice since issue 11, which exists for pegs Case 1 cannot hold.

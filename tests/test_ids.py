@@ -172,3 +172,13 @@ def test_planar_exact_report_names_fig_2_8(tmp_path):
     assert ch["thesis"][-1] is None  # "inserted" is not a configuration
     assert rep["initial_condition"]["thesis"].startswith("thesis Fig. 2.8, configuration 3")
     assert "thesis Fig. 2.8" in (out / "report.md").read_text()
+
+
+def test_a_bad_start_id_is_refused_when_the_spec_is_read():
+    from contacts.errors import SpecError
+    from contacts.spec import spec_from_dict
+
+    raw = yaml.safe_load(open(SPEC).read())
+    with pytest.raises(SpecError, match=r"^start.configuration: 'SE--/XX0': 'XX0' is not a "
+                                        "hole element"):
+        spec_from_dict({**raw, "start": {"configuration": "SE--/XX0"}})

@@ -57,6 +57,7 @@ from contacts.catalogue import (
     ConfigurationSet,
     Options,
 )
+from contacts.ids import format_id
 
 # The thesis's columns (§3.2.2.2): kind -> {count: allowed A/O suffixes}.
 THESIS_COLUMNS: dict[str, dict[int, tuple[str, ...]]] = {
@@ -251,7 +252,8 @@ def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
                     found: list[tuple[tuple[int, ...], int, str]]) -> ConfigurationSet:
     names = [(q.peg.name, q.hole.name) for q in pairs]
     index = {key: k for k, (key, _, _) in enumerate(found)}
-    ids = [",".join([f"{names[j][0]}/{names[j][1]}" for j in key]) for key, _, _ in found]
+    # the one id syntax (contacts.ids); the keys are in its canonical order already
+    ids = [format_id([names[j] for j in key], presorted=True) for key, _, _ in found]
     pair_of = {(q.peg.name, q.hole.name, q.kind): j for j, q in enumerate(pairs)}
     # Symmetry: permutations of pair indices, one per group element.
     syms = E.rectangle_symmetries(square=opts.shape == "square")
