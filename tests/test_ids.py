@@ -95,6 +95,11 @@ def test_state_takes_every_id_plan_writes(report, capsys):
         assert got["configuration"] == s["configuration"]
         for k, v in s["angles"].items():
             assert abs(got["pose"][k] - v) < 1e-6, (s["index"], k)
+    # without --params the pose is a witness of the configuration
+    for cid in report["chosen_path"]["configurations"]:
+        assert main(["state", SPEC, "--config", cid, "--format", "json"]) == 0, cid
+        got = json.loads(capsys.readouterr().out)
+        assert got["configuration"] == cid and "witness" in got["pose_note"]
     ic = report["initial_condition"]
     assert main(["state", SPEC, "--config", ic["configuration"].replace("/", ":"),
                  "--angles", *[repr(ic["pose"][k]) for k in ("tx", "ty", "tz")],

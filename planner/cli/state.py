@@ -94,6 +94,24 @@ def _named(given: dict[str, float], cfg, field: str) -> dict[str, float]:
     return out
 
 
+def _witness_independent(cfg, spec) -> dict[str, float]:
+    """Independent unknowns of a witness pose: the columns a pivoted QR of the contact
+    Jacobian leaves out of a well-conditioned basis, at the witness's values."""
+    from scipy.linalg import qr
+
+    from planner.spatial.graph.witness import witness
+
+    contacts = tuple((c.peg.name, c.hole.name) for c in cfg.contacts)
+    x = witness(contacts, spec)
+    if x is None:
+        raise InputError("--config", ids.format_id(contacts), "no valid pose found for these "
+                         "dimensions (enumerate --realizable); give --params or --angles")
+    J = cfg.jacobian(x)
+    _, _, piv = qr(J, pivoting=True)
+    free = sorted(piv[J.shape[0]:])  # the dependent unknowns are the first rank columns
+    return {cfg.unknowns[k]: float(x[k]) for k in free}
+
+
 def build(args) -> dict:
     spec = load_spec(resolve(args.spec)) if args.spec else tc.thesis_spec()
     if not isinstance(spec, SpatialSpec):
@@ -125,6 +143,11 @@ def build(args) -> dict:
             if not k.isdigit() or not 1 <= int(k) <= len(cfg.contacts):
                 raise InputError("--phi", k, f"contact number must be 1..{len(cfg.contacts)}")
             phi[int(k) - 1] = v
+    note = None
+    if not ind and not args.thesis_case:
+        ind = _witness_independent(cfg, spec)
+        note = ("a witness pose of the configuration (enumerate --realizable's search); "
+                "give --params or --angles to choose the pose")
     pose = solve_pose(cfg, independent=ind)
     shown = pose.display()
     qual = qualified_names(cfg)
@@ -136,6 +159,8 @@ def build(args) -> dict:
            "contacts": []}
     if labels:
         out["thesis_parameters"] = {n: qual[n] for n in cfg.param_names}
+    if note:
+        out["pose_note"] = note
     frames = contact_frames(pose)
     mot = motion(pose, rates) if rates else None
     for i, fr in enumerate(frames):
@@ -221,6 +246,8 @@ def run(args) -> int:
         label = f"  [{rep['thesis']}]" if rep["thesis"] else ""
         print("configuration:", rep["configuration"], f"({rep['units']}){label}")
         print("pose:", "  ".join(f"{k}={v:.6g}" for k, v in rep["pose"].items()))
+        if "pose_note" in rep:
+            print("  (" + rep["pose_note"] + ")")
         print("contact parameters:", "  ".join(f"{k}={v:.6g}" for k, v
                                                in rep["contact_parameters"].items()))
         if "thesis_parameters" in rep:
