@@ -30,7 +30,14 @@ def plan_planar_exact(spec, out: Path, args) -> int:
         linkage_envelope(pp["l1"], pp["l2"], pp["theta2"], pp["phi"])
     if not args.quiet:
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
-    plan = plan_exact(spec)
+    from planner.progress import Progress
+
+    bar = Progress(not getattr(args, "quiet", False))
+    try:
+        plan = plan_exact(spec, progress=lambda done, n: bar.update("segments evaluated", done, n,
+                                                                      "segments"))
+    finally:
+        bar.close()
     coverage = start_coverage(spec, plan.opts)
     with staged_output(out) as stage:
         figures = []

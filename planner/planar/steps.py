@@ -473,7 +473,8 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
     return g, margin.reshape(g.shape)
 
 
-def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
+def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True,
+               progress=None) -> ExactPlan:
     opts = ExactOptions.from_spec(spec)
     adm = adm or admittance_from_spec(spec)
     lat = Latency.from_spec(spec)
@@ -492,6 +493,9 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
 
     paths_out = []
     best = None
+    names = list(dict.fromkeys(n for p in motion_paths() for n in p))  # progress(done, total)
+    if progress is not None:
+        progress(0, len(names))
     for path in motion_paths():
         steps: list[list[str]] = []
         ok_path = True
@@ -503,6 +507,8 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
                 # Across an unsensed boundary the same wrench must carry on: evaluate only there.
                 pre_mask = (running > 0) if (running is not None and (prev, name) not in SENSED) else None
                 segs[name] = seg_eval(name, pre_mask)
+                if progress is not None:
+                    progress(len(segs), len(names))
             ev = segs[name]
             if not ev.certifiable:
                 ok_path, why = False, f"no wrench certifies segment '{name}' ({ev.description})"
