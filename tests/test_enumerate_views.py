@@ -150,3 +150,17 @@ def test_api_catalogues_and_realizable_equal_the_command(capsys):
                  "--format", "json", "--quiet"]) == 0
     assert json.loads(capsys.readouterr().out)["types"] == res["types"]
     assert api.parse_id("BEx-:C0w, SE--:C00") == (("SE--", "C00"), ("BEx-", "C0w"))
+
+
+def test_batched_equations_equal_the_graphs_own():
+    from planner.spatial.graph.witness import _batch
+
+    spec = tc.thesis_spec()
+    rng = np.random.default_rng(1)
+    for case in tc.CASES.values():
+        cfg = model(ids.canonical(case.contacts), spec)
+        x = rng.normal(size=(6, len(cfg.unknowns))) * 0.3
+        r, J, _ = _batch(fast(cfg), x, jac=True)
+        for k in range(len(x)):
+            r0, J0 = fast(cfg).both(x[k])
+            assert np.allclose(r[k], r0, atol=1e-14) and np.allclose(J[k], J0, atol=1e-14)

@@ -5,9 +5,9 @@ The graph builder finds its nodes' witnesses from the pose of a neighbouring
 configuration (:meth:`GraphBuilder._witness`).  Counting the realizable members of
 a whole catalogue has no neighbour to start from, so here the same contact
 equations (:func:`planner.spatial.graph.poses.fast`) are solved by minimum-norm
-Gauss-Newton steps from a fixed set of seed attitudes, all seeds at once, with every contact parameter held
-inside its element, and a solution is a witness when the builder's own test
-accepts it (:func:`planner.spatial.graph.poses.valid_pose`: on the elements, no
+Gauss-Newton steps from a fixed set of seed poses, all seeds at once, with every
+contact parameter held inside its element, and a solution is a witness when the
+builder's own test accepts it (:func:`planner.spatial.graph.poses.valid_pose`: on the elements, no
 penetration, edges crossing).
 
 The answer is one-sided: a witness proves the set realizable; finding none from
@@ -32,8 +32,9 @@ from planner.spatial.graph.poses import fast, valid_pose
 
 # Seed poses: the peg centred over the opening, leaning by (tx, ty) (upright, about
 # the clearance, moderately, steeply; both senses), its bottom centre at each of
-# DEPTHS x L below the rim; contact parameters start at the elements' points nearest
-# each other there, so that the minimum-norm steps move the peg as little as possible.
+# DEPTHS x L below the rim; each contact parameter starts at the projection of the
+# other element's reference point onto its element, so that the minimum-norm steps
+# start from a peg that is nearly in contact and move it as little as possible.
 _LEANS = (0.0, 0.003, -0.003, 0.15, -0.15, 0.5, -0.5)
 SEEDS = tuple((a, b, 0.0) for a in _LEANS for b in _LEANS)
 DEPTHS = (0.0, 0.15, 0.7)
