@@ -4310,6 +4310,8 @@
   - state
   - --config
   - SE--:TEy0,BEy-:TExl
+  - --params
+  - a=0.1
   field: null
 - id: state_ok_111
   argv:
@@ -4369,13 +4371,25 @@
   - --format
   - json
   expect: 0
-- id: enumerate_ok_118
+- id: state_ok_118
+  argv:
+  - state
+  - --config
+  - SE--:TEy0,BEy-:TExl
+  expect: 0
+- id: state_ok_119
+  argv:
+  - state
+  - --config
+  - SE--/C00,BEx-/C0w
+  expect: 0
+- id: enumerate_ok_120
   argv:
   - enumerate
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_119
+- id: enumerate_ok_121
   argv:
   - enumerate
   - --dim
@@ -4383,7 +4397,7 @@
   - --format
   - json
   expect: 0or2
-- id: enumerate_ok_120
+- id: enumerate_ok_122
   argv:
   - enumerate
   - --dim
@@ -4391,7 +4405,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_121
+- id: enumerate_ok_123
   argv:
   - enumerate
   - --dim
@@ -4399,19 +4413,19 @@
   - --format
   - yaml
   expect: 0or2
-- id: enumerate_ok_122
+- id: enumerate_ok_124
   argv:
   - enumerate
   - --group-by
   - type
   expect: 0or2
-- id: enumerate_ok_123
+- id: enumerate_ok_125
   argv:
   - enumerate
   - --group-by
   - dof
   expect: 0or2
-- id: enumerate_ok_124
+- id: enumerate_ok_126
   argv:
   - enumerate
   - --group-by
@@ -4419,7 +4433,7 @@
   - --format
   - csv
   expect: 0or2
-- id: enumerate_ok_125
+- id: enumerate_ok_127
   argv:
   - enumerate
   - --group-by
@@ -4427,91 +4441,91 @@
   - --dim
   - '2'
   expect: 0or2
-- id: enumerate_ok_126
+- id: enumerate_ok_128
   argv:
   - enumerate
   - --rules
   - literal
   expect: 0or2
-- id: enumerate_ok_127
+- id: enumerate_ok_129
   argv:
   - enumerate
   - --max-contacts
   - '2'
   expect: 0or2
-- id: enumerate_ok_128
+- id: enumerate_ok_130
   argv:
   - enumerate
   - --columns
   - all
   expect: 0or2
-- id: enumerate_ok_129
+- id: enumerate_ok_131
   argv:
   - enumerate
   - --shape
   - square
   expect: 0or2
-- id: enumerate_ok_130
+- id: enumerate_ok_132
   argv:
   - enumerate
   - --kinds
   - edge-edge
   expect: 0or2
-- id: enumerate_bad_131
+- id: enumerate_bad_133
   argv:
   - enumerate
   - --dim
   - '4'
   expect: 2
-- id: enumerate_bad_132
+- id: enumerate_bad_134
   argv:
   - enumerate
   - --format
   - xml
   expect: 2
-- id: enumerate_bad_133
+- id: enumerate_bad_135
   argv:
   - enumerate
   - --rules
   - magic
   expect: 2
-- id: enumerate_bad_134
+- id: enumerate_bad_136
   argv:
   - enumerate
   - --max-contacts
   - '-1'
   expect: 2
-- id: enumerate_bad_135
+- id: enumerate_bad_137
   argv:
   - enumerate
   - --max-contacts
   - '99999999999999999999999'
   expect: 2
-- id: enumerate_bad_136
+- id: enumerate_bad_138
   argv:
   - enumerate
   - --max-contacts
   - nan
   expect: 2
-- id: enumerate_bad_137
+- id: enumerate_bad_139
   argv:
   - enumerate
   - --kinds
   - teleport
   expect: 2
-- id: enumerate_bad_138
+- id: enumerate_bad_140
   argv:
   - enumerate
   - --columns
   - bad
   expect: 2
-- id: enumerate_bad_139
+- id: enumerate_bad_141
   argv:
   - enumerate
   - --shape
   - circle
   expect: 2
-- id: enumerate_bad_140
+- id: enumerate_bad_142
   argv:
   - enumerate
   - --dim
@@ -4519,7 +4533,7 @@
   - --columns
   - all
   expect: 2
-- id: enumerate_bad_141
+- id: enumerate_bad_143
   argv:
   - enumerate
   - --group-by

@@ -384,13 +384,14 @@ def cli_cases() -> list[dict]:
                          (["--thesis-case", "9"], "argparse"),
                          (["--thesis-case", "1", "--format", "xml"], "argparse"),
                          (["--thesis-case", "1", "--plot", ""], "--plot"),
-                         (["--config", "SE--:TEy0,BEy-:TExl"], None)):
+                         (["--config", "SE--:TEy0,BEy-:TExl", "--params", "a=0.1"], None)):
         cases.append({"id": f"state_{len(cases)}", "argv": ["state"] + extra, "field": field})
     for extra in (["--thesis-case", "1"], ["--thesis-case", "2", "--format", "json"],
                   ["--thesis-case", "3", "--format", "yaml"], ["--thesis-case", "4"],
                   ["--thesis-case", "1", "--alpha", "0.1", "--beta", "-0.2"],
                   ["--thesis-case", "1", "--plot", "{out}"],
-                  [S, "--thesis-case", "1", "--format", "json"]):
+                  [S, "--thesis-case", "1", "--format", "json"],
+                  ["--config", "SE--:TEy0,BEy-:TExl"], ["--config", "SE--/C00,BEx-/C0w"]):
         case = {"id": f"state_ok_{len(cases)}", "argv": ["state"] + extra, "expect": 0}
         if "--plot" in extra:
             case["files"] = ["breaking_contact.png", "sliding_surfaces.png"]
