@@ -23,7 +23,7 @@ def shipped() -> dict[str, Path]:
     folder = _folder()
     if not folder.is_dir():
         return {}
-    return {p.stem: p for p in sorted(folder.glob("*.yaml"))}
+    return {p.stem: p for p in sorted(folder.glob("*.yaml"), key=lambda p: p.stem)}
 
 
 def shipped_path(name: str) -> Path:

@@ -91,6 +91,6 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     from planner.feasibility.sim.geometry import bottom_corners
 
     # the slide is skipped (the low corner is below the rim); the drop ends as soon as MuJoCo
-    # reports FB on CL (the lifted start may touch at FR-CR only), and the trial inserts
+    # reports FB on CL (the lifted start may touch at FR/CR only), and the trial inserts
     assert dr._first_step(list(rep.steps), bottom_corners(geom)) >= 1
     assert run_trial(plan, three)["runs"]["planned"]["outcome"] == "inserted"

@@ -31,7 +31,14 @@ def plan_planar_exact(spec, out: Path, args) -> int:
         linkage_envelope(pp["l1"], pp["l2"], pp["theta2"], pp["phi"])
     if not args.quiet:
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
-    plan = plan_exact(spec)
+    from planner.progress import Progress
+
+    bar = Progress(not getattr(args, "quiet", False))
+    try:
+        plan = plan_exact(spec, progress=lambda done, n: bar.update("segments evaluated", done, n,
+                                                                      "segments"))
+    finally:
+        bar.close()
     covered = ("3", "1") if plan.opts.branch and plan.steps else ("3",)
     coverage = start_coverage(spec, plan.opts, covered=covered)
     with staged_output(out) as stage:

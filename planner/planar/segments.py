@@ -107,6 +107,11 @@ def _states_5(spec, opts):
             for t in np.linspace(tc * (1 - 1e-6), tg, 24)]
 
 
+# The push's states are in configuration 2 (leaning right) or 6' (leaning left): not one
+# id, so written as a choice; "/" is the contact separator of every id (contacts.ids).
+PUSH_CONFIGURATIONS = "2 or 6'"
+
+
 @lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
     """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
@@ -183,16 +188,17 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
         why = np.full(len(W), "not evaluated", dtype=object)
         why[sel] = r.why
         extra = {"end_depth": end, "end_l": end_l, "why": why}
-        return SegmentEval(name, "2", "turn-upright", "one contact FR-CR: the peg turns upright about "
+        return SegmentEval(name, "2", "turn-upright", "one contact FR/CR: the peg turns upright about "
                            f"the rim corner CR from θc to the switch tilt {opts.switch_tilt:.6g} rad "
                            "(model trajectory)", margin,
                            [f"2 trajectory from θc, {r.samples} samples"], extra)
     if name == "upright push":
         sts = _states_push(spec, opts, opts.min_push_depth)
         margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
-        return SegmentEval(name, "2/6'", "push", "nearly upright against the right wall (2 leaning "
-                           "right, 6' leaning left, tilt up to the switch tilt): deeper, and back "
-                           "toward upright, from the depth the turn ends at to the goal",
+        return SegmentEval(name, PUSH_CONFIGURATIONS, "push", "nearly upright against the right "
+                           "wall (2 leaning right, 6' leaning left, tilt up to the switch "
+                           "tilt): deeper, and back toward upright, from the depth the turn "
+                           "ends at to the goal",
                            margin, [s[0].name for s in sts])
     raise ValueError(name)
 
@@ -210,7 +216,7 @@ SENSED = {("2 turn", "upright push"): "tilt"}
 # The branch for starts in configuration 1, run before the main path; each of its steps is
 # skipped when its switch condition already holds at the start (a start in 3 skips both).
 BRANCH = ("1 slide", "2 drop")
-BRANCH_SWITCH = {"1 slide": "low corner below the rim", "2 drop": "contact FB-CL made"}
+BRANCH_SWITCH = {"1 slide": "low corner below the rim", "2 drop": "contact FB/CL made"}
 
 
 def motion_paths() -> list[list[str]]:

@@ -7,13 +7,13 @@ graph of :mod:`planner.planar.graph`) with the motions a peg really makes
 there, each a *segment* whose admissible wrench set is computed on the
 (α, M/F) grid with the exact model (:mod:`contacts.planar.exact`):
 
-``3 slide``      configuration 3 (FB-CL, FR-CR), the tilt falling from the
+``3 slide``      configuration 3 (FB/CL, FR/CR), the tilt falling from the
                  top of the ε box to θc with both contacts sliding;
-``5 slide``      configuration 5 (VL-WL, FR-CR), the tilt falling from θc
+``5 slide``      configuration 5 (VL/WL, FR/CR), the tilt falling from θc
                  to the goal tilt (the thesis's path; its contact height is
                  below μ·d near θc — the wedging zone — where the hold LP
                  holds every wrench, so no wrench certifies it);
-``2 turn``       configuration 2 (FR-CR alone), the peg turning upright
+``2 turn``       configuration 2 (FR/CR alone), the peg turning upright
                  about the rim corner CR from the corner crossing down to
                  the switch tilt, integrated along the model's own
                  trajectory (:mod:`contacts.planar.motion`);
@@ -345,7 +345,8 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
     return g, margin.reshape(g.shape)
 
 
-def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True) -> ExactPlan:
+def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True,
+               progress=None) -> ExactPlan:
     opts = ExactOptions.from_spec(spec)
     adm = adm or admittance_from_spec(spec)
     lat = Latency.from_spec(spec)
@@ -365,15 +366,19 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     # The branch for starts in configuration 1 first: when it certifies, the 3 slide must
     # also take the tilts it may land at (ExactOptions.branch widens its top).
     ob = replace(opts, branch=True)
-    for name in BRANCH:
+    # Without position uncertainty (ε = 0) no start lands on the top surface: no branch.
+    for name in BRANCH if spec.uncertainty > 0 else ():
         vals = [evaluate_segment(name, spec, ob, Admittance(ell, adm.centre), W) for ell in lengths]
         vals[0].margin = np.minimum.reduce([v.margin for v in vals])
         segs[name] = vals[0]
-    branch_ok = all(segs[name].certifiable for name in BRANCH)
+    branch_ok = spec.uncertainty > 0 and all(segs[name].certifiable for name in BRANCH)
     if branch_ok:
         opts = ob
     paths_out = []
     best = None
+    names = list(BRANCH) + list(dict.fromkeys(n for p in motion_paths() for n in p))
+    if progress is not None:  # progress(done, total) in segments evaluated
+        progress(len(segs), len(names))
     for path in motion_paths():
         steps: list[list[str]] = []
         ok_path = True
@@ -385,6 +390,8 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
                 # Across an unsensed boundary the same wrench must carry on: evaluate only there.
                 pre_mask = (running > 0) if (running is not None and (prev, name) not in SENSED) else None
                 segs[name] = seg_eval(name, pre_mask)
+                if progress is not None:
+                    progress(len(segs), len(names))
             ev = segs[name]
             if not ev.certifiable:
                 ok_path, why = False, f"no wrench certifies segment '{name}' ({ev.description})"
@@ -419,7 +426,7 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
             a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
             val, a, m = _refine([name], spec, opts, adm, a, m, grid)
             switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
-                      else {"contacts": ["FB-CL"]})
+                      else {"contacts": ["FB/CL"]})
             steps_out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
                                   switch, branch=True))
         path = list(BRANCH) + list(path)

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contacts import ids
 from contacts.spec import SpatialSpec
 from planner import __version__
 from planner.report_text import display
@@ -58,9 +59,9 @@ class CornerPlan:
     candidates: list
 
 
-def plan_corner(spec: SpatialSpec, C: np.ndarray) -> CornerPlan | None:
+def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan | None:
     unc = orientation_uncertainty(spec)
-    ch = choose_start(spec, C, spec.uncertainty, unc)
+    ch = choose_start(spec, C, spec.uncertainty, unc, progress=progress)
     if ch is None:
         return None
     clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
@@ -116,7 +117,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                     "damping_metric": np.diag(C).tolist()},
         "controller": _controller(spec, C),
         "initial_condition": {
-            "configuration": f"{side}/{corner}",
+            "configuration": ids.format_contact(side, corner),
             "start_contacts_accepted": [f"{side}/{corner}", f"{side}/{edges[0]}",
                                         f"{side}/{edges[1]}"],
             "chosen_by": "start search (corner-first families; largest certified pivot margin)",

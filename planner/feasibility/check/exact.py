@@ -27,6 +27,7 @@ from contacts.planar.motion import integrate_turn
 from planner.feasibility.check.common import yaml_number
 from planner.planar.segments import (
     BRANCH,
+    PUSH_CONFIGURATIONS,
     _states_1,
     _states_drop,
     _states_push,
@@ -123,7 +124,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                         first = {"state": es.name, "tilt": es.tilt,
                                  "failed": [kk for kk, v in vals.items() if v <= 0],
                                  "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
-                out.append(_seg(name, "2/6'", len(sts), first is None, first, mins, w, spec))
+                out.append(_seg(name, PUSH_CONFIGURATIONS, len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"
     return {"verdict": verdict, "segments": out,
             "method": f"exact damped-Coulomb model, {samples} samples per segment; tests contact "
