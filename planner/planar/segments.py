@@ -92,6 +92,16 @@ def _states_drop(spec, opts, n_tilt: int = 5, n_l: int = 5):
     return out
 
 
+def branch_motion(name: str, spec, opts) -> Motion:
+    """The motion a branch segment is certified with: the slide toward the hole over at most
+    2ε, or the drop down FR over D sin θ, each drifting in tilt by at most BRANCH_DRIFT·εθ."""
+    if name == "1 slide":
+        return Motion("slide-toward-hole", toward=-1.0,
+                      tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty))
+    top = spec.D * math.sin(slide_top(opts))
+    return Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)
+
+
 @lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
 def _states_3(spec, opts):
     tc = corner_crossing_tilt(spec)
@@ -156,22 +166,16 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
         return SegmentEval(name, "3", "tilt-down", "both contacts slide, the tilt falls from the top "
                            f"of the start box ({slide_top(opts):.6g} rad) to θc",
                            margin, [s.name for s in sts])
-    if name == "1 slide":
-        sts = _states_1(spec, opts)
-        drift = BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty)
-        mot = Motion("slide-toward-hole", toward=-1.0, tilt_per_length=drift)
+    if name in BRANCH:
+        sts = _states_1(spec, opts) if name == "1 slide" else _states_drop(spec, opts)
+        mot = branch_motion(name, spec, opts)
         margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
-        return SegmentEval(name, "1", "slide-toward-hole", "branch for starts on the top surface: "
-                           "VR slides left on TR toward the hole, the tilt changing by at most "
-                           f"{BRANCH_DRIFT * opts.eps_tilt:.3g} rad over 2ε", margin, [s.name for s in sts])
-    if name == "2 drop":
-        sts = _states_drop(spec, opts)
-        top = spec.D * math.sin(slide_top(opts))
-        mot = Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)
-        margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
-        return SegmentEval(name, "2", "slide-down-face", "branch: past CR the peg slides down FR "
-                           "over CR into configuration 3 (FB meets CL), the tilt changing by at "
-                           f"most {BRANCH_DRIFT * opts.eps_tilt:.3g} rad", margin, [s.name for s in sts])
+        what = ("branch for starts on the top surface: VR slides left on TR toward the hole, the "
+                "tilt changing by at most {:.3g} rad over 2ε" if name == "1 slide" else
+                "branch: past CR the peg slides down FR over CR into configuration 3 (FB meets "
+                "CL), the tilt changing by at most {:.3g} rad")
+        return SegmentEval(name, "1" if name == "1 slide" else "2", mot.kind,
+                           what.format(BRANCH_DRIFT * opts.eps_tilt), margin, [s.name for s in sts])
     if name == "5 slide":
         sts = _states_5(spec, opts)
         margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)

@@ -31,6 +31,7 @@ from planner.planar.segments import (
     _states_1,
     _states_drop,
     _states_push,
+    branch_motion,
     evaluate_segment,
     slide_top,
 )
@@ -63,39 +64,17 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                 else:
                     from planner.planar.strategy import goal_tilt
                     tilts = np.linspace(tc * (1 - 1e-6), goal_tilt(spec, opts.goal_depth), samples)
-                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
-                first = None
-                for t in tilts:
-                    es = state_from_planar(planar_state(cfg, float(t), spec), spec)
-                    tot, det = state_margin(es, Motion("tilt-down"), spec, adm, W, opts.contact_margin,
-                                            detail=True)
-                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
-                            "no_hold": det["no_hold"][0]}
-                    for k, v in vals.items():
-                        mins[k] = min(mins[k], float(v))
-                    if tot[0] <= 0 and first is None:
-                        first = {"state": es.name, "tilt": float(t),
-                                 "failed": [k for k, v in vals.items() if v <= 0],
-                                 "margins": {k: yaml_number(v) for k, v in vals.items()}}
+                items = [(state_from_planar(planar_state(cfg, float(t), spec), spec), Motion("tilt-down"))
+                         for t in tilts]
+                first, mins = _check_states(items, spec, adm, W, opts.contact_margin)
                 out.append(_seg(name, cfg, len(tilts), first is None, first, mins, w, spec))
             elif name in BRANCH:
                 # denser than the planner's 5 x 3 (slide) and 5 x 5 (drop) states
                 k = max(5, int(round(math.sqrt(samples))))
                 sts = _states_1(spec, opts, k, k) if name == "1 slide" else _states_drop(spec, opts, k, k)
                 ev = evaluate_segment(name, spec, opts, adm, W)  # the planner's motion and bounds
-                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
-                first = None
-                mot = _branch_motion(name, spec, opts)
-                for es in sts:
-                    tot, det = state_margin(es, mot, spec, adm, W, opts.contact_margin, detail=True)
-                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
-                            "no_hold": det["no_hold"][0]}
-                    for kk, v in vals.items():
-                        mins[kk] = min(mins[kk], float(v))
-                    if tot[0] <= 0 and first is None:
-                        first = {"state": es.name, "tilt": es.tilt,
-                                 "failed": [kk for kk, v in vals.items() if v <= 0],
-                                 "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
+                mot = branch_motion(name, spec, opts)
+                first, mins = _check_states([(es, mot) for es in sts], spec, adm, W, opts.contact_margin)
                 ok = first is None and bool(ev.margin[0] > 0)
                 out.append(_seg(name, ev.configuration, len(sts), ok, first, mins, w, spec))
             elif name == "2 turn":
@@ -112,18 +91,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
             else:  # upright push, denser than the planner's
                 k = max(4, int(round(math.sqrt(samples / 2))))
                 sts = _states_push(spec, opts, opts.min_push_depth, k, k)
-                mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
-                first = None
-                for es, mot in sts:
-                    tot, det = state_margin(es, mot, spec, adm, W, opts.contact_margin, detail=True)
-                    vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
-                            "no_hold": det["no_hold"][0]}
-                    for kk, v in vals.items():
-                        mins[kk] = min(mins[kk], float(v))
-                    if tot[0] <= 0 and first is None:
-                        first = {"state": es.name, "tilt": es.tilt,
-                                 "failed": [kk for kk, v in vals.items() if v <= 0],
-                                 "margins": {kk: yaml_number(v) for kk, v in vals.items()}}
+                first, mins = _check_states(sts, spec, adm, W, opts.contact_margin)
                 out.append(_seg(name, PUSH_CONFIGURATIONS, len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"
     return {"verdict": verdict, "segments": out,
@@ -132,12 +100,18 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                       "(not a sliding sense fixed in advance), no_hold (hold LP); margins per unit force"}
 
 
-def _branch_motion(name: str, spec, opts) -> Motion:
-    """The motion the planner certifies the branch segment with (planner.planar.segments)."""
-    from planner.planar.segments import BRANCH_DRIFT
-
-    if name == "1 slide":
-        return Motion("slide-toward-hole", toward=-1.0,
-                      tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty))
-    top = spec.D * math.sin(slide_top(opts))
-    return Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)
+def _check_states(items, spec, adm, W, contact_margin: float) -> tuple[dict | None, dict]:
+    """The first failing state and the smallest margin of each test over ``items``
+    ((state, motion) pairs) at the one wrench W."""
+    mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
+    first = None
+    for es, mot in items:
+        tot, det = state_margin(es, mot, spec, adm, W, contact_margin, detail=True)
+        vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
+                "no_hold": det["no_hold"][0]}
+        for k, v in vals.items():
+            mins[k] = min(mins[k], float(v))
+        if tot[0] <= 0 and first is None:
+            first = {"state": es.name, "tilt": es.tilt, "failed": [k for k, v in vals.items() if v <= 0],
+                     "margins": {k: yaml_number(v) for k, v in vals.items()}}
+    return first, mins
