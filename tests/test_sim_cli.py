@@ -70,3 +70,37 @@ def test_same_results_whatever_the_workers(report):
     a = run_trials(plan, 2, workers=1, progress=False)
     b = run_trials(plan, 2, workers=2, progress=False)
     assert a == b
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda st: st[0].update(switch_condition={"low_corner_depth": -1.0}), "low_corner_depth"),
+    (lambda st: st[0].update(switch_condition=None), "switch_condition"),
+])
+def test_damaged_branch_step_is_refused_in_one_line(tmp_path, edit, field):
+    """A report whose branch step has no switch, or a negative low-corner depth, is bad
+    input for simulate: exit 2, one line naming the field."""
+    out = tmp_path / "p"
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "-o", str(out), "--quiet",
+                 "--no-figures"]) == 0
+    data = yaml.safe_load((out / "report.yaml").read_text())
+    assert data["strategy"]["steps"][0]["branch"] is True
+    edit(data["strategy"]["steps"])
+    (out / "report.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    r = subprocess.run([sys.executable, "-m", "planner.cli", "simulate", str(out), "--trials", "1"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and field in r.stderr
+
+
+def test_damaged_continuous_rule_is_refused(tmp_path):
+    """A 3-D pose rule whose ``continuous`` is not a boolean is bad input (exit 2)."""
+    out = tmp_path / "c"
+    assert main(["plan", "loose-3d", "-o", str(out), "--quiet"]) == 0
+    data = yaml.safe_load((out / "report.yaml").read_text())
+    rule = data["strategy"]["steps"][1]["rule"]
+    assert rule["continuous"] is True and rule["k_lean"] > 0
+    rule["continuous"] = "yes"
+    (out / "report.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    r = subprocess.run([sys.executable, "-m", "planner.cli", "simulate", str(out), "--trials", "1"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "continuous" in r.stderr and "Traceback" not in r.stderr
