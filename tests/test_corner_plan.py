@@ -122,3 +122,19 @@ def test_controller_section_sets_the_3d_admittance(tmp_path):
     raw["controller"] = {"rotational_damping_length": -1}
     f.write_text(yaml.safe_dump(raw))
     assert main(["plan", str(f), "-o", str(tmp_path / "q"), "--quiet"]) == 2
+
+
+def test_verdicts_side_by_side_for_the_pivot(tmp_path):
+    """The corner-first report gives the pivot's exact-model verdict beside the thesis's δ
+    test.  The certified pivot sticks in the corner at every pose, so the thesis's test,
+    which presumes sliding contacts, says "not applicable" rather than a verdict."""
+    out = tmp_path / "p"
+    assert main(["plan", "loose-3d", "-o", str(out), "--quiet"]) == 0
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    sbs = rep["verdicts_side_by_side"]
+    assert sbs["exact"]["verdict"] == "certified" and sbs["exact"]["margin_per_unit_force"] > 0
+    th = sbs["thesis"]
+    assert th["poses"] == th["sticking"] > 0 and th["defined"] == 0
+    assert th["verdict"].startswith("not applicable")
+    assert "Verdicts side by side" in (out / "report.md").read_text()
+    assert main(["simulate", str(out), "--trials", "1", "--quiet"]) in (0, 3)  # still readable

@@ -79,6 +79,7 @@ def run_corner(spec, out: Path, args) -> int:
     rc = 0
     if getattr(args, "verify", 0):
         rc = _verify_corner(spec, cp, report, args)
+    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C)
     report = plain(report)
     with staged_output(out) as stage:
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
@@ -93,6 +94,24 @@ def run_corner(spec, out: Path, args) -> int:
                                         else ""))
     print(f"report written to {out / 'report.md'} (and report.yaml)")
     return rc
+
+
+def _side_by_side(spec, cp, report, C) -> dict:
+    """The pivot's verdict under the exact model beside the thesis's δ test, at the final
+    (possibly refined) pivot rule."""
+    from planner.feasibility.check.beside import thesis_beside_pivot
+    from planner.spatial.rules import PoseRule
+    from planner.spatial.starts import pivot_margin, pivot_poses
+
+    par = report["strategy"]["parameters"]
+    rule = PoseRule(par["alpha_1"], par["m_1"] * spec.scale)
+    poses = pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"])
+    mg = pivot_margin(spec, poses, rule, C)
+    return {"step": 1, "exact": {"model": "damped Coulomb, complementarity mode",
+                                 "margin_per_unit_force": float(mg["margin"]),
+                                 "verdict": "certified" if mg["margin"] > 0 else "not certified"},
+            "thesis": thesis_beside_pivot(spec, poses, rule, C),
+            "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
 
 
 def _verify_corner(spec, cp, report, args) -> int:

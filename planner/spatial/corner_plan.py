@@ -201,6 +201,14 @@ def corner_markdown(r: dict) -> str:
                 else f"{a} {b}" for a, b in sc.items()) + ".")
         else:
             lines.append(f"- step {k} ({s['name']}): hold until inserted.")
+    sbs = r.get("verdicts_side_by_side")
+    if sbs:
+        lines += ["", "## Verdicts side by side (step 1, the pivot)", "",
+                  "| model | verdict |", "|---|---|",
+                  f"| exact damped Coulomb (complementarity mode) | {sbs['exact']['verdict']}, "
+                  f"margin {sbs['exact']['margin_per_unit_force']:.3g} per unit force |",
+                  f"| the thesis's δ test (eq. 3.66) | {sbs['thesis']['verdict']} |", "",
+                  f"Steps 2 and 3: {sbs['steps_2_3']}."]
     ctl = r.get("controller")
     if ctl:
         lines += ["", "## What the robot's controller must be", "",
