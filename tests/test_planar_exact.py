@@ -290,3 +290,37 @@ def test_fr_cr_closed_form_equals_the_general_mode_solver(tilt, l_in, ell_over, 
     assert (r.kind == b.kind).all()
     assert np.allclose(r.twist[r.found], b.V[b.found], rtol=1e-9, atol=1e-12)
     assert np.allclose(r.forces[r.found, 0], b.f[b.found], rtol=1e-9, atol=1e-12)
+
+
+def test_verify_falls_back_to_the_next_candidate(tmp_path, monkeypatch):
+    """When plan --verify measures that the chosen strategy does not work, the next candidate
+    (main-step forces at least AVOID_ALPHA away in α) is planned and verified; the report
+    lists every candidate measured.  The measurement is stubbed (fails once, then works) so
+    that the fallback itself is what is tested."""
+    import planner.cli.plan_exact as pe
+    from planner.cli import main
+    from planner.feasibility.sim.report_io import add_to_report, load_report
+    from planner.planar.steps import AVOID_ALPHA
+
+    calls = []
+
+    def fake_verify(out, spec, n, args):
+        rep = load_report(str(out))
+        ok = len(calls) == 1
+        calls.append([st["wrench"]["alpha"] for st in rep.data["strategy"]["steps"]
+                      if not st["branch"]])
+        add_to_report(rep, "verification", {"check_verdict": "certified", "seed": 1,
+                                            "measured_success_rate": 1.0 if ok else 0.5,
+                                            "predicted": "x", "verdict": "works" if ok else
+                                            "does not work"}, "Verification", "stub")
+        return 0 if ok else 3
+
+    monkeypatch.setattr(pe, "verify", fake_verify)
+    out = tmp_path / "p"
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "-o", str(out), "--quiet",
+                 "--no-figures", "--verify", "5"]) == 0
+    assert len(calls) == 2
+    assert all(abs(a - b) >= AVOID_ALPHA for a, b in zip(calls[0], calls[1], strict=True))
+    ver = yaml.safe_load((out / "report.yaml").read_text())["verification"]
+    assert [c["verdict"] for c in ver["candidates"]] == ["does not work", "works"]
+    assert "Candidates measured" in (out / "report.md").read_text()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -64,6 +65,9 @@ def run(args) -> int:
     out = Path(args.out)
     if getattr(args, "verify", None) is not None and not 1 <= args.verify <= 10000:
         raise InputError("--verify", args.verify, "must be an integer in 1..10000")
+    rate = getattr(args, "verify_rate", 0.8)
+    if not (isinstance(rate, float) and math.isfinite(rate) and 0.0 <= rate <= 1.0):
+        raise InputError("--verify-rate", rate, "must be a success rate from 0 to 1")
     if spec.kind == "planar":
         if getattr(args, "weight", None):
             raise InputError("--weight", args.weight, "applies to spatial specs only")

@@ -36,9 +36,14 @@ def plan_planar_exact(spec, out: Path, args) -> int:
     bar = Progress(not getattr(args, "quiet", False))
     try:
         plan = plan_exact(spec, progress=lambda done, n: bar.update("segments evaluated", done, n,
-                                                                      "segments"))
+                                                                      "segments"),
+                          avoid=getattr(args, "avoid", ()))
     finally:
         bar.close()
+    return _write_and_report(spec, plan, out, args)
+
+
+def _write_and_report(spec, plan, out: Path, args) -> int:
     covered = ("3", "1") if plan.opts.branch and plan.steps else ("3",)
     coverage = start_coverage(spec, plan.opts, covered=covered)
     with staged_output(out) as stage:
@@ -71,9 +76,60 @@ def plan_planar_exact(spec, out: Path, args) -> int:
           + f" along {' -> '.join(report['chosen_path']['segments'])}")
     print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
     n = getattr(args, "verify", None)
-    if n:
-        return verify(out, spec, n, args)
+    if n and not getattr(args, "in_fallback", False):
+        return verify_with_fallback(out, spec, n, args, plan)
     return 0
+
+
+MAX_CANDIDATES = 3  # strategies --verify measures before it reports that none works
+
+
+def verify_with_fallback(out: Path, spec, n: int, args, plan) -> int:
+    """``--verify N`` with fallback: when the chosen strategy does not work, plan the next
+    candidate, whose main-step forces differ by at least AVOID_ALPHA in α from every one
+    measured before, and verify that; up to MAX_CANDIDATES.  The report written is the
+    last candidate's, with every candidate tried and its measured rate."""
+    from types import SimpleNamespace
+
+    from planner.feasibility.sim.report_io import add_to_report, load_report
+    from planner.planar.steps import plan_exact
+
+    tried = []
+    while True:
+        rc = verify(out, spec, n, args)
+        rep = load_report(str(out))
+        ver = rep.data["verification"]
+        main = [st for st in plan.steps if not st.branch]
+        tried.append({"candidate": len(tried) + 1,
+                      "main_step_alphas": [float(st.alpha) for st in main],
+                      "check_verdict": ver["check_verdict"],
+                      "measured_success_rate": ver["measured_success_rate"],
+                      "verdict": ver["verdict"]})
+        if rc == 0 or len(tried) >= MAX_CANDIDATES:
+            break
+        avoid = tuple(tuple(t["main_step_alphas"][i] for t in tried) for i in range(len(main)))
+        nxt = plan_exact(spec, avoid=avoid)
+        if nxt.steps is None:
+            tried.append({"candidate": len(tried) + 1, "none": nxt.why_none})
+            break
+        print(f"verify: candidate {len(tried)} does not work; planning candidate {len(tried) + 1}")
+        plan = nxt
+        _write_and_report(spec, plan, out, SimpleNamespace(**{**vars(args), "in_fallback": True}))
+    rep = load_report(str(out))
+    ver = dict(rep.data["verification"])
+    ver["candidates"] = tried
+    lines = [f"- candidate {t['candidate']}: " + (
+        f"main-step α {', '.join(f'{a:.4g}' for a in t['main_step_alphas'])} rad; check "
+        f"{t['check_verdict']}; {100 * t['measured_success_rate']:.1f} % inserted: {t['verdict']}"
+        if "main_step_alphas" in t else f"none: {t['none']}") for t in tried]
+    add_to_report(rep, "verification", ver, "Verification (check + simulated trials)",
+                  f"check: {ver['check_verdict']}; measured success "
+                  f"{100 * ver['measured_success_rate']:.1f} % over {n} trials (seed {ver['seed']}) "
+                  "against the "
+                  f"prediction: {ver['predicted']}.  Verdict: **{ver['verdict']}**.\n\n"
+                  "Candidates measured (a next one is planned only when the one before does not "
+                  "work):\n\n" + "\n".join(lines))
+    return rc
 
 
 def verify(out: Path, spec, n: int, args) -> int:
@@ -84,10 +140,14 @@ def verify(out: Path, spec, n: int, args) -> int:
     from planner.cli.check import run as run_check
     from planner.cli.report_head import refresh_head
     from planner.cli.simulate import run as run_sim
+    from planner.feasibility.sim.oracle import VERIFY_SEED
     from planner.feasibility.sim.report_io import add_to_report, load_report
 
     run_check(SimpleNamespace(report=str(out), samples=None))
-    run_sim(SimpleNamespace(report=str(out), trials=n, seed=0, workers=getattr(args, "workers", 1),
+    # Verified on seed VERIFY_SEED, not the seed 0 of a later `simulate --seed 0`, so that the
+    # candidate chosen here is not also the one measured on the same starts.
+    run_sim(SimpleNamespace(report=str(out), trials=n, seed=VERIFY_SEED,
+                            workers=getattr(args, "workers", 1),
                             quiet=args.quiet))
     rep = load_report(str(out))
     cert = rep.data.get("certification", {}).get("verdict")
@@ -95,7 +155,7 @@ def verify(out: Path, spec, n: int, args) -> int:
     rate = row["success_rate"]
     cov = rep.data.get("start_coverage", {}).get("covered_fraction")
     covered = rep.data.get("start_coverage", {}).get("covered_configurations", ["3"])
-    section = {"trials": n, "seed": 0, "check_verdict": cert, "measured_success_rate": rate,
+    section = {"trials": n, "seed": VERIFY_SEED, "check_verdict": cert, "measured_success_rate": rate,
                "predicted": "certified for starts in configuration "
                             + " or ".join(covered)
                             + (f" ({100 * cov:.1f} % of the start box)" if cov is not None else ""),
@@ -104,7 +164,7 @@ def verify(out: Path, spec, n: int, args) -> int:
     ok = cert == "certified" and rate >= args.verify_rate
     section["verdict"] = "works" if ok else "does not work"
     add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
-                  f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed 0) "
+                  f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed {VERIFY_SEED}) "
                   f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
     refresh_head(rep)  # the measured rate in the verdict at the top
     print(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")

@@ -345,8 +345,14 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
     return g, margin.reshape(g.shape)
 
 
+AVOID_ALPHA = 0.15  # rad: a next candidate's step force differs at least this much in α
+
+
 def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True,
-               progress=None) -> ExactPlan:
+               progress=None, avoid: tuple[tuple[float, ...], ...] = ()) -> ExactPlan:
+    """The exact-formulation plan.  ``avoid[i]``: force angles α (rad) that main step i
+    (after the branch steps) must stay AVOID_ALPHA away from, for the next candidate when
+    ``plan --verify`` measures that a strategy does not work."""
     opts = ExactOptions.from_spec(spec)
     adm = adm or admittance_from_spec(spec)
     lat = Latency.from_spec(spec)
@@ -449,8 +455,23 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
                                  "no certified path from the start: no turn wrench leaves a residual "
                                  "tilt after the switch (run-on and sensing interval) that the push "
                                  "is certified to bring back")
+        if i < len(avoid) and avoid[i]:
+            rows_alpha = np.repeat(g.alpha, len(g.m))
+            near = np.zeros(len(rows_alpha), bool)
+            for a_prev in avoid[i]:
+                near |= np.abs(rows_alpha - a_prev) < AVOID_ALPHA
+            margin = np.where(near, -1.0, margin)
+            if not np.any(margin > 0):
+                return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
+                                 f"no further candidate: every certified wrench of step "
+                                 f"{', '.join(segnames)} is within {AVOID_ALPHA} rad in α of one "
+                                 "already measured not to work")
         a, m, _ = _robust(margin, g)
         val, a2, m2 = _refine(segnames, spec, opts, adm, a, m, g)
+        if i < len(avoid) and any(abs(a2 - a_prev) < AVOID_ALPHA for a_prev in avoid[i]):
+            # the refinement may not step back next to an avoided force
+            a2, m2 = a, m
+            val = float(_step_margin_fn(segnames, spec, opts, adm)(a, m)[0])
         if not tilt_switch or switch_rule(wrench_rows(a2, m2), spec, opts, adm, lat)["slack"][0] > 0:
             a, m = a2, m2
         else:
