@@ -20,9 +20,15 @@ from planner.output import write_file_atomically
 def report_graph(data: dict) -> nx.DiGraph:
     g = data.get("graph")
     if not isinstance(g, dict) or not isinstance(g.get("edges"), list):
-        why = ("this strategy was not found by a graph search (the corner-first plan); "
-               "plan with --start thesis for the searched graph") if data.get("kind") == "spatial" \
-            else "plan it again with this version of chamferless"
+        kind = data.get("kind") or (data.get("spec") or {}).get("kind")
+        if kind == "planar":
+            why = ("a planar plan does not search the 3-D configuration graph; --graphml applies "
+                   "to 3-D plans made with --start thesis or a start: section")
+        elif kind == "spatial":
+            why = ("this strategy was not found by a graph search (the corner-first plan); "
+                   "plan with --start thesis for the searched graph")
+        else:
+            why = "plan it again with this version of chamferless"
         raise InputError("graph", None, f"the report has no graph section: {why}")
     path = [str(c) for c in (data.get("chosen_path") or {}).get("configurations") or []]
     on_path = set(zip(path, path[1:], strict=False))
