@@ -75,6 +75,7 @@ def test_same_results_whatever_the_workers(report):
 @pytest.mark.parametrize("edit, field", [
     (lambda st: st[0].update(switch_condition={"low_corner_depth": -1.0}), "low_corner_depth"),
     (lambda st: st[0].update(switch_condition=None), "switch_condition"),
+    (lambda st: st[0].update(branch="yes"), "branch"),
 ])
 def test_damaged_branch_step_is_refused_in_one_line(tmp_path, edit, field):
     """A report whose branch step has no switch, or a negative low-corner depth, is bad

@@ -118,6 +118,8 @@ def validate(data: dict) -> None:
         sw = st.get("switch_condition")
         if sw is not None:
             _mapping(sw, f"{where}.switch_condition")
+        if "branch" in st and not isinstance(st["branch"], bool):
+            raise InputError(f"{where}.branch", st["branch"], "must be true or false")
         seg = st.get("segment")
         if kind == "spatial" and seg is not None and (not isinstance(seg, list) or len(seg) != 2 or not all(
                 isinstance(x, int) and not isinstance(x, bool) for x in seg)):
