@@ -235,7 +235,7 @@ def test_branch_for_starts_on_the_top_surface(exact_plan):
     assert slide.alpha < 0  # the force pushes toward the hole (left of VR)
     assert slide.switch["low_corner_depth"] == pytest.approx(
         DROP_SWITCH_FRACTION * SPEC.D * math.sin(branch_tilts(SPEC, p.opts)[0]))
-    assert drop.switch == {"contacts": ["FB/CL"]}
+    assert drop.switch == {"contacts": ["FB/CL"], "or_tilt_below": corner_crossing_tilt(SPEC)}
     assert slide_top(p.opts) == pytest.approx(p.opts.initial_tilt
                                               + p.opts.eps_tilt * (1 + 2 * BRANCH_DRIFT))
     assert f"{slide_top(p.opts):.6g}" in p.segments["3 slide"].description

@@ -94,3 +94,38 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     # reports FB on CL (the lifted start may touch at FR/CR only), and the trial inserts
     assert dr._first_step(list(rep.steps), bottom_corners(geom)) >= 1
     assert run_trial(plan, three)["runs"]["planned"]["outcome"] == "inserted"
+
+
+def test_drop_ends_at_once_for_a_start_past_the_corner_crossing(tmp_path):
+    """With a 0.02 in clearance the start box (0.2 ± 0.02 rad) reaches below the corner-
+    crossing tilt θc = 0.2003 rad, where FB cannot meet CL: the drop's switch also ends it
+    when the sensed tilt is below θc, so such a start goes on to the turn and inserts
+    (measured: 60 % -> 97 % over 100 trials; without the alternative the drop sank it
+    into the wedging zone of 5)."""
+    pytest.importorskip("mujoco")
+    import yaml
+
+    from contacts.planar.model import corner_crossing_tilt
+    from planner.cli import main
+    from planner.feasibility.sim.model import geometry
+    from planner.feasibility.sim.report_io import load_report
+    from planner.feasibility.sim.settings import settings_from_spec
+    from planner.feasibility.sim.trials import TrialPlan, perturbed_start, pose_summary, run_trial
+
+    raw = yaml.safe_load(open("configs/planar-thesis.yaml"))
+    raw["hole"] = {"width": 1.015}
+    f = tmp_path / "c02.yaml"
+    f.write_text(yaml.safe_dump(raw))
+    out = tmp_path / "p"
+    assert main(["plan", str(f), "-o", str(out), "--quiet", "--no-figures"]) == 0
+    rep = load_report(str(out))
+    tc = corner_crossing_tilt(rep.spec)
+    assert rep.steps[1].until.or_tilt_below == pytest.approx(tc)
+    geom = geometry(rep.spec, rep.goal_depth)
+    plan = TrialPlan(geom, settings_from_spec(rep.spec), (("planned", tuple(rep.steps)),),
+                     rep.start, rep.goal_depth, rep.spec.uncertainty,
+                     rep.spec.uncertainty / rep.spec.d, 0)
+    past = next(i for i in range(40)
+                if abs(pose_summary(geom, *perturbed_start(plan, i)[:2])["tilt"]) < tc)
+    run = run_trial(plan, past)["runs"]["planned"]
+    assert run["outcome"] == "inserted" and run["depth"] >= rep.goal_depth

@@ -68,7 +68,9 @@ def _write_and_report(spec, plan, out: Path, args) -> int:
         until = (f" until tilt < {disp.ang(sw['tilt_below'], 4)}" if "tilt_below" in sw else
                  f" until the low corner is {sw['low_corner_depth']:.4g} {spec.units} below the rim"
                  if "low_corner_depth" in sw else
-                 f" until contact {','.join(sw['contacts'])}" if "contacts" in sw else "")
+                 f" until contact {','.join(sw['contacts'])}"
+                 + (f" or tilt < {disp.ang(sw['or_tilt_below'], 4)}" if sw.get("or_tilt_below") else "")
+                 if "contacts" in sw else "")
         parts.append(("(branch) " if s.get("branch") else "")
                      + f"alpha = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}, "
                      f"M/F = {w['m_over_f']:.6g} {spec.units}" + until)

@@ -124,7 +124,10 @@ def _switch_condition(sw: dict | None, to) -> dict | None:
         return {"tilt_below": _r(sw["tilt_below"])}
     if "low_corner_depth" in sw:
         return {"low_corner_depth": _r(to(sw["low_corner_depth"]))}
-    return {"contacts": list(sw["contacts"])}
+    out = {"contacts": list(sw["contacts"])}
+    if sw.get("or_tilt_below") is not None:
+        out["or_tilt_below"] = _r(sw["or_tilt_below"])
+    return out
 
 
 def _configs(segments: list[str]) -> list[str]:
@@ -144,7 +147,8 @@ def _ends(sw: dict | None, disp, u: str) -> str:
         return f"tilt < {disp.ang(sw['tilt_below'])}"
     if "low_corner_depth" in sw:
         return f"lowest corner {sw['low_corner_depth']:.4g} {u} below the rim"
-    return f"contact {', '.join(sw['contacts'])} made"
+    return f"contact {', '.join(sw['contacts'])} made" + (
+        f", or tilt < {disp.ang(sw['or_tilt_below'])}" if sw.get("or_tilt_below") else "")
 
 
 def _switch_text(sw: dict, u: str) -> str:
@@ -152,7 +156,10 @@ def _switch_text(sw: dict, u: str) -> str:
     if "low_corner_depth" in sw:
         return (f"; **switch when the peg's lowest corner is {sw['low_corner_depth']:.4g} {u} below "
                 "the rim** (it has passed the rim corner)")
-    return f"; **switch when contact {', '.join(sw['contacts'])} is made** (the peg stops dropping)"
+    return (f"; **switch when contact {', '.join(sw['contacts'])} is made** (the peg stops dropping)"
+            + (f", or at once when the sensed tilt is below {sw['or_tilt_below']:.6g} rad, the "
+               "corner-crossing tilt (the peg is already past it, where FB cannot meet CL)"
+               if sw.get("or_tilt_below") else ""))
 
 
 def build_exact_markdown(rep: dict) -> str:

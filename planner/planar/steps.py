@@ -431,8 +431,10 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
         for name in BRANCH:
             a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
             val, a, m = _refine([name], spec, opts, adm, a, m, grid)
+            # FB meets CL only above the corner-crossing tilt: a peg already past it (a start
+            # of the ε box beyond θc) ends the drop at once instead of sinking into 5.
             switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
-                      else {"contacts": ["FB/CL"]})
+                      else {"contacts": ["FB/CL"], "or_tilt_below": corner_crossing_tilt(spec)})
             steps_out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
                                   switch, branch=True))
         path = list(BRANCH) + list(path)

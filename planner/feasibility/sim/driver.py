@@ -58,13 +58,17 @@ class SwitchCondition:
     depth: float | None = None
     contacts: tuple[str, ...] = ()
     tilt_below: float | None = None
+    # "contacts" only: also met when the sensed tilt is at most this (the planar drop ends
+    # at FB/CL, which cannot be made below the corner-crossing tilt)
+    or_tilt_below: float | None = None
 
     def met(self, d_now: float, names: set[str], tilt_now: float = math.inf) -> bool:
         if self.kind in ("depth", "low_depth"):
             return d_now >= self.depth
         if self.kind == "tilt":
             return tilt_now <= self.tilt_below
-        return set(self.contacts) <= names
+        return set(self.contacts) <= names or (self.or_tilt_below is not None
+                                               and tilt_now <= self.or_tilt_below)
 
     def describe(self) -> dict:
         if self.kind == "depth":
@@ -73,7 +77,10 @@ class SwitchCondition:
             return {"low_corner_depth": self.depth}
         if self.kind == "tilt":
             return {"tilt_below": self.tilt_below}
-        return {"contacts": list(self.contacts)}
+        out = {"contacts": list(self.contacts)}
+        if self.or_tilt_below is not None:
+            out["or_tilt_below"] = self.or_tilt_below
+        return out
 
 
 @dataclass(frozen=True)

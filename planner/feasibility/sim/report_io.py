@@ -148,7 +148,13 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
                 raise InputError(f"{where}.tilt_below", t, "must be a tilt > 0 (radians)")
             return SwitchCondition("tilt", tilt_below=t)
         if "contacts" in raw and isinstance(raw["contacts"], list):
-            return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]))
+            alt = None
+            if "or_tilt_below" in raw:
+                alt = _num(raw, "or_tilt_below", where)
+                if alt <= 0:
+                    raise InputError(f"{where}.or_tilt_below", alt, "must be a tilt > 0 (radians)")
+            return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]),
+                                   or_tilt_below=alt)
         if any(k in raw for k in ("lean_below", "any_lean_below", "yaw_below")):
             from planner.feasibility.sim.feedback import switch_from_report
 
