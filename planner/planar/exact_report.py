@@ -151,13 +151,13 @@ def _ends(sw: dict | None, disp, u: str) -> str:
         f", or tilt < {disp.ang(sw['or_tilt_below'])}" if sw.get("or_tilt_below") else "")
 
 
-def _switch_text(sw: dict, u: str) -> str:
+def _switch_text(sw: dict, u: str, disp) -> str:
     """A branch step's switch (tilt switches are written with the display's angle unit)."""
     if "low_corner_depth" in sw:
         return (f"; **switch when the peg's lowest corner is {sw['low_corner_depth']:.4g} {u} below "
                 "the rim** (it has passed the rim corner)")
     return (f"; **switch when contact {', '.join(sw['contacts'])} is made** (the peg stops dropping)"
-            + (f", or at once when the sensed tilt is below {sw['or_tilt_below']:.6g} rad, the "
+            + (f", or at once when the sensed tilt is below {disp.ang(sw['or_tilt_below'])}, the "
                "corner-crossing tilt (the peg is already past it, where FB cannot meet CL)"
                if sw.get("or_tilt_below") else ""))
 
@@ -231,7 +231,7 @@ def build_exact_markdown(rep: dict) -> str:
                              f"axis from the hole's axis); **switch when it falls below "
                              f"{disp.ang(sw['tilt_below'])}**{extra}.")
                 else:
-                    L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: {_switch_text(sw, u)[2:]}"
+                    L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: {_switch_text(sw, u, disp)[2:]}"
                              + (" (skipped when it already holds at the start)" if s.get("branch")
                                 else "") + ".")
             else:
