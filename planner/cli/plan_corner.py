@@ -101,15 +101,18 @@ def _side_by_side(spec, cp, report, C) -> dict:
     (possibly refined) pivot rule."""
     from planner.feasibility.check.beside import thesis_beside_pivot
     from planner.spatial.rules import PoseRule
-    from planner.spatial.starts import pivot_margin, pivot_poses
+    from planner.spatial.starts import pivot_poses
 
     par = report["strategy"]["parameters"]
     rule = PoseRule(par["alpha_1"], par["m_1"] * spec.scale)
     poses = pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"])
-    mg = pivot_margin(spec, poses, rule, C)
+    # the pivot's exact margin is already known: the start search's, or the re-certified
+    # one of a rule refined by --verify
+    refined = (report.get("verification") or {}).get("refined")
+    margin = float(refined["pivot_margin"] if refined else cp.margin["margin"])
     return {"step": 1, "exact": {"model": "damped Coulomb, complementarity mode",
-                                 "margin_per_unit_force": float(mg["margin"]),
-                                 "verdict": "certified" if mg["margin"] > 0 else "not certified"},
+                                 "margin_per_unit_force": margin,
+                                 "verdict": "certified" if margin > 0 else "not certified"},
             "thesis": thesis_beside_pivot(spec, poses, rule, C),
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
 

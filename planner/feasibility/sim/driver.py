@@ -270,7 +270,7 @@ class Driver:
         while k + 1 < len(steps) and steps[k].skip_at_start and steps[k].until is not None:
             p, R = peg_pose(m, d, self.body)
             names = {c.name for c in peg_contacts(m, d, self.geom, self.body, self.peg_geom)}
-            if not _sensed(steps[k].until, self.geom, p, R, loc, names):
+            if not _sensed(steps[k].until, p, R, loc, names):
                 break
             k += 1
         return k
@@ -307,15 +307,21 @@ class Driver:
         steps = list(steps)
         loc = bottom_corners(g)
         k_step = self._first_step(steps, loc)
-        # A continuous rule (PoseRule.continuous) is re-evaluated at every record; others once,
-        # when their step begins.
-        rule_start = steps[k_step].rule if getattr(steps[k_step].rule, "continuous", False) else None
-        steps[k_step] = steps[k_step].resolved(d.xmat[body].reshape(3, 3).copy())
-        # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
-        Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
         gear = m.actuator_gear[self.act]
-        gear[:] = 0.0 if per_step else np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
-        rule_now = rule_start
+
+        def begin(step: WrenchStep, R: np.ndarray):
+            """A step begins at sensed rotation R: its wrench resolved, and its rule kept when
+            the rule is continuous (re-evaluated at every record, PoseRule.continuous)."""
+            rule = step.rule if getattr(step.rule, "continuous", False) else None
+            step = step.resolved(R)
+            # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
+            if not per_step:
+                gear[:] = np.concatenate([step.force, step.moment]) * F
+            return step, rule, np.column_stack([step.force, step.moment]) * F
+
+        if per_step:
+            gear[:] = 0.0
+        steps[k_step], rule_now, Wp = begin(steps[k_step], d.xmat[body].reshape(3, 3).copy())
         ctrl = d.ctrl
         ctrl[self.act] = 0.0
         hist_p: list[np.ndarray] = []
@@ -382,17 +388,10 @@ class Driver:
                     ok = cond.met(dep, names, R)
                 else:
                     cts = peg_contacts(m, d, g, body, self.peg_geom) if kind == "contacts" else ()
-                    tilt_now = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
-                    d_now = float(-(p[2] + loc @ R[2]).min()) if kind == "low_depth" else dep
-                    ok = cond.met(d_now, {c.name for c in cts}, tilt_now)
+                    ok = _sensed(cond, p, R, loc, {c.name for c in cts})
                 if ok:
                     k_step += 1
-                    cont = getattr(steps[k_step].rule, "continuous", False)
-                    rule_now = steps[k_step].rule if cont else None
-                    steps[k_step] = steps[k_step].resolved(R)
-                    Wp = np.column_stack([steps[k_step].force, steps[k_step].moment]) * F
-                    if not per_step:
-                        gear[:] = np.concatenate([steps[k_step].force, steps[k_step].moment]) * F
+                    steps[k_step], rule_now, Wp = begin(steps[k_step], R)
                     hist_p.clear()
                     hist_R.clear()
             if d.time > s.ramp:
@@ -428,12 +427,14 @@ class Driver:
                          peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
 
 
-def _sensed(cond, geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:
-    """Whether a (non-pose) switch condition holds at pose (p, R) with contacts ``names``."""
-    dep = float(-(p[2] + loc @ R[2]).max())
-    low = float(-(p[2] + loc @ R[2]).min())
+def _sensed(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:
+    """Whether a (non-pose) switch condition holds at pose (p, R) with contacts ``names``:
+    depth of the highest (``low_depth``: the lowest) bottom corner below the rim, and the
+    tilt of the peg axis from the vertical."""
+    z = p[2] + loc @ R[2]
+    dep = float(-(z.min() if cond.kind == "low_depth" else z.max()))
     tilt = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
-    return cond.met(low if cond.kind == "low_depth" else dep, names, tilt)
+    return cond.met(dep, names, tilt)
 
 
 def corner_in_opening(geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray) -> bool:
