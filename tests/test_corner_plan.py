@@ -13,7 +13,9 @@ from planner.cli import main
 from planner.feasibility.check.spatial import damping_metric
 from planner.spatial.rules import PoseRule, PoseSwitch, sensed
 from planner.spatial.starts import (
+    MOMENTS,
     CornerStart,
+    best_rule,
     choose_start,
     config_pose,
     landing_fraction,
@@ -48,6 +50,45 @@ def test_pivot_margin_separates_good_and_bad_rules():
     # straight down, no moment: the edge slides down the corner
     down = pivot_margin(SPEC, poses, PoseRule(0.0, 0.0), C)
     assert down["margin"] < 0
+
+
+def test_pivot_rules_are_compared_per_unit_wrench():
+    """Per unit force the margin keeps growing with the moment (a larger moment is a larger
+    wrench); per unit wrench in the damping metric it has an interior maximum, which is the
+    rule the planner takes."""
+    s = CornerStart("C00", 0.5, 0.05 * SPEC.scale)
+    poses = pivot_poses(SPEC, s, 0.02)
+    ell = math.sqrt(C[3, 3])
+    grid = [pivot_margin(SPEC, poses, PoseRule(1.0, k * SPEC.L), C) for k in (2.0, 4.0, 8.0)]
+    assert grid[0]["margin"] < grid[1]["margin"] < grid[2]["margin"]
+    for k, g in zip((2.0, 4.0, 8.0), grid, strict=True):
+        norm = math.sqrt(1.0 + (k * SPEC.L / SPEC.scale / ell) ** 2)
+        assert g["per_wrench"] <= g["margin"] / norm + 1e-12
+    assert grid[2]["per_wrench"] < grid[1]["per_wrench"]
+    rule, mg = best_rule(SPEC, poses, C)
+    assert mg["margin"] > 0
+    assert MOMENTS[0] * SPEC.L < rule.m_right < MOMENTS[-1] * SPEC.L  # not at the grid's edge
+    top = pivot_margin(SPEC, poses, PoseRule(rule.alpha, MOMENTS[-1] * SPEC.L), C)
+    assert top["margin"] > mg["margin"] and top["per_wrench"] < mg["per_wrench"]
+
+
+def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch):
+    """The raced refinement (pivot lattice, then cross-entropy) gives the same parameters and
+    history whatever the number of workers; small budgets keep it quick."""
+    from planner.feasibility.sim import oracle
+    from planner.spatial.corner_plan import build_corner_report, plan_corner
+
+    cp = plan_corner(SPEC, C)
+    acc = build_corner_report(SPEC, cp, C)["initial_condition"]["start_contacts_accepted"]
+    p, R, _ = cp.start.pose(SPEC)
+    for k, v in {"K_STARTS": 3, "POPULATION": 3, "ITERATIONS": 1, "STOP_FAILURES": -1,
+                 "LATTICE_ALPHA": (0.0, 0.2), "LATTICE_MOMENT": (1.0, 1.6)}.items():
+        monkeypatch.setattr(oracle, k, v)
+    one = oracle.refine(SPEC, (p, R), cp.params, acc, workers=1)
+    two = oracle.refine(SPEC, (p, R), cp.params, acc, workers=2)
+    assert one[0] == two[0]
+    assert [h["best"] for h in one[1]] == [h["best"] for h in two[1]]
+    assert [h["population"] for h in one[1]] == ["pivot lattice", "cross-entropy"]
 
 
 def test_corners_are_symmetric_and_landing_fraction_grows_with_offset():

@@ -12,7 +12,8 @@ when it begins):
    pivots in the hole corner (SE/C).  Certified by the mechanics
    (:func:`planner.spatial.starts.pivot_margin`, complementarity Coulomb mode) at
    the start family's poses and its orientation-uncertainty box; ends when either
-   sensed lean component is below ``switch_1``.
+   sensed lean component is below ``switch_1``, the tilt the pivot is certified down
+   to (:data:`planner.spatial.starts.PIVOT_END_TILT`).
 2. **re-aim** -- the same rule form, re-evaluated from the sensed pose at every
    sensing interval (continuous feedback): the upright-turning axis follows the
    remaining lean, and the moment, ``m_2`` at the switch lean ``switch_1``, falls in
@@ -39,7 +40,13 @@ from contacts import ids
 from contacts.spec import SpatialSpec
 from planner import __version__
 from planner.report_text import display
-from planner.spatial.starts import CORNERS, CornerStart, choose_start, thesis_angles
+from planner.spatial.starts import (
+    CORNERS,
+    PIVOT_END_TILT,
+    CornerStart,
+    choose_start,
+    thesis_angles,
+)
 
 PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
 
@@ -66,7 +73,7 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan |
         return None
     clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
-              "switch_1": 0.03, "alpha_2": float(ch.rule.alpha) / 3,
+              "switch_1": PIVOT_END_TILT, "alpha_2": float(ch.rule.alpha) / 3,
               "m_2": float(ch.rule.m_right) / 2, "switch_2": max(clear, 1e-3)}
     return CornerPlan(ch.start, params, ch.margin, ch.candidates)
 

@@ -31,8 +31,16 @@ pose must
 
 The margin of a pose is the smallest of: the normal force, the friction slack
 (or upward slide speed), the righting rate x the damping length; all per unit
-force.  A rule's margin is its worst pose's; a start's margin is the best
-rule's.  The family with the largest margin is chosen.
+force.  A rule's margin is its worst pose's.
+
+Rules are compared per unit *wrench*, ``margin / |W|`` with
+``|W| = sqrt(|F|^2 + |M|^2 / l^2)`` in the damping metric (``l`` the damping
+length): the damped Coulomb mode is positively homogeneous of degree one in the
+wrench, so per unit force a larger moment is simply a larger wrench, and the margin
+grows without bound with it (measured on thesis-3d: 0.25 at M = 1.5 L, 1.2 at 12 L,
+force angle 1 rad).  Per unit wrench it has a maximum (thesis-3d: near M = 2.8 L at
+1 rad).  A start's margin is its best rule's; the family with the largest margin per
+unit wrench is chosen.
 """
 
 from __future__ import annotations
@@ -54,9 +62,11 @@ CORNERS = {"C00": (-1, -1, "SE--"), "Cl0": (1, -1, "SE+-"), "C0w": (-1, 1, "SE-+
            "Clw": (1, 1, "SE++")}
 TILTS = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
 OFFSETS = (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0)  # x the position uncertainty (at least the clearance)
+# The pivot is certified down to this tilt (rad), where the strategy switches to the re-aim.
+PIVOT_END_TILT = 0.05
 KEEP = 4  # families with the best landing fraction whose pivot is certified
 ALPHAS = tuple(np.round(np.linspace(0.1, 1.3, 13), 3))
-MOMENTS = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0)  # x L
+MOMENTS = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0)  # x L
 
 
 def axis_rotation(axis, angle: float) -> np.ndarray:
@@ -116,7 +126,8 @@ def config_pose(spec: SpatialSpec, corner: str, R: np.ndarray, t: float):
     return solve_pose(cfg, independent=ind)
 
 
-def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float, switch_tilt: float = 0.05,
+def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float,
+                switch_tilt: float = PIVOT_END_TILT,
                 n: int = 3) -> list:
     """(R, kinematics pose) along the pivot: the tilt from the start's down to the switch
     tilt about the fixed contact point; at the start tilt nominal and at the four corners
@@ -141,13 +152,16 @@ def pivot_margin(spec: SpatialSpec, poses: list, rule: PoseRule, C: np.ndarray) 
     unit force."""
     sc = spec.scale
     ell = math.sqrt(C[3, 3])
-    worst = {"margin": math.inf, "normal": math.inf, "edge": math.inf, "righting": math.inf}
+    worst = {"margin": math.inf, "normal": math.inf, "edge": math.inf, "righting": math.inf,
+             "per_wrench": math.inf}
     for R, pose in poses:
         f, m = rule.wrench(R)
-        mode = pose_mode(pose, np.concatenate([f, m / sc]), C, sc)
+        W = np.concatenate([f, m / sc])
+        mode = pose_mode(pose, W, C, sc)
         c = mode.contacts[0]
         if c.state == "break":
-            return {**worst, "margin": -math.inf, "why": "the corner contact breaks"}
+            return {**worst, "margin": -math.inf, "per_wrench": -math.inf,
+                    "why": "the corner contact breaks"}
         g = float(c.normal_forces.sum())
         e = pose.config.contacts[0].peg.direction
         edge = (spec.mu * g - float(np.linalg.norm(c.friction))) if c.state == "stick" \
@@ -158,6 +172,8 @@ def pivot_margin(spec: SpatialSpec, poses: list, rule: PoseRule, C: np.ndarray) 
         worst["normal"] = min(worst["normal"], g)
         worst["edge"] = min(worst["edge"], edge)
         worst["righting"] = min(worst["righting"], right)
+        norm = math.sqrt(float(W[:3] @ W[:3]) + float(W[3:] @ W[3:]) / ell ** 2)
+        worst["per_wrench"] = min(worst["per_wrench"], min(g, edge, right) / norm)
     worst["margin"] = min(worst["normal"], worst["edge"], worst["righting"])
     return worst
 
@@ -187,14 +203,15 @@ def start_families(spec: SpatialSpec, eps: float) -> list[CornerStart]:
 
 
 def best_rule(spec: SpatialSpec, poses: list, C: np.ndarray) -> tuple[PoseRule, dict]:
-    """The pivot rule of largest margin on the (alpha, m_right) grid, then refined by
-    halving steps around the best point (a local maximum at 1/8 of the grid step)."""
+    """The pivot rule of largest margin per unit wrench (module docstring) on the
+    (alpha, m_right) grid, then refined by halving steps around the best point (a local
+    maximum at 1/8 of the grid step)."""
     L = spec.L
     best = None
     for a, mm in itertools.product(ALPHAS, MOMENTS):
         rule = PoseRule(float(a), mm * L)
         mg = pivot_margin(spec, poses, rule, C)
-        if best is None or mg["margin"] > best[1]["margin"]:
+        if best is None or mg["per_wrench"] > best[1]["per_wrench"]:
             best = (rule, mg)
     da, dm = ALPHAS[1] - ALPHAS[0], 0.25 * L
     for _ in range(3):
@@ -203,7 +220,7 @@ def best_rule(spec: SpatialSpec, poses: list, C: np.ndarray) -> tuple[PoseRule, 
         for sa, sm in itertools.product((-1, 0, 1), repeat=2):
             rule = PoseRule(r0.alpha + sa * da, max(r0.m_right + sm * dm, 0.0))
             mg = pivot_margin(spec, poses, rule, C)
-            if mg["margin"] > best[1]["margin"]:
+            if mg["per_wrench"] > best[1]["per_wrench"]:
                 best = (rule, mg)
     return best
 
@@ -236,12 +253,12 @@ def landing_fraction(spec: SpatialSpec, start: CornerStart, eps: float, unc: flo
 
 def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
                  corners: tuple[str, ...] | None = None, progress=None) -> StartChoice | None:
-    """The family and pivot rule of largest certified margin (None: no family valid).
+    """The family and pivot rule of largest certified margin per unit wrench (None: none).
 
     Families are ranked first by their landing fraction (:func:`landing_fraction`, to
     0.05), the ``KEEP`` best get their pivot rule searched, and among those the largest
-    certified margin wins.  The four corners are images of each other under the hole's
-    symmetries (the reflections x -> l' - x, y -> w' - y map the parts, their contacts and
+    certified margin per unit wrench wins.  The four corners are images of each other
+    under the hole's symmetries (the reflections x -> l' - x, y -> w' - y map the parts, their contacts and
     friction onto themselves), so the search runs at C00 and the chosen rule is then
     re-evaluated at every other corner (the same margin, a check of the symmetry); ties
     keep C00.  ``progress(done, total)`` follows the pivot-rule searches."""
@@ -263,7 +280,7 @@ def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
             cands.append((s, rule, {**mg, "landing_fraction": frac}))
     if not cands:
         return None
-    cands.sort(key=lambda c: (-round(c[2]["landing_fraction"] * 20) / 20, -c[2]["margin"]))
+    cands.sort(key=lambda c: (-round(c[2]["landing_fraction"] * 20) / 20, -c[2]["per_wrench"]))
     s, rule, mg = cands[0]
     others = {}
     for corner in (corners or tuple(CORNERS)):

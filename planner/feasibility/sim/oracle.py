@@ -5,13 +5,19 @@ when it fails, refine its parameters with the simulator as the oracle.
   planned start with the spec's perturbations, seed ``VERIFY_SEED`` -- not the seed
   of the later ``chamferless simulate --seed 0`` measurement, so that the measured
   rate is not the one the planner tuned on.
-* **Refinement** (cross-entropy method): a Gaussian over the step parameters
-  (:data:`planner.spatial.corner_plan.PARAMS`), centred on the planner's certified
-  values (the pivot rule of the start search and its seeds for the later steps),
-  ``POPULATION`` samples per iteration, each scored by its insertion rate on one
-  fixed set of ``K_STARTS`` perturbed starts (seed ``REFINE_SEED``); the ``ELITE``
-  best move the mean and the spread.  The best sample is then re-verified on the
-  verification trials.
+* **Refinement**, over the step parameters (:data:`planner.spatial.corner_plan.PARAMS`),
+  every candidate scored by its insertion rate on one fixed set of ``K_STARTS``
+  perturbed starts (seed ``REFINE_SEED``), raced (stopped once it can no longer reach
+  the elite), on the ``--workers`` processes:
+
+  1. the *pivot lattice* (:func:`lattice`): the planner's certified values (the pivot
+     rule of the start search and its seeds for the later steps) and the pivot rules
+     around them, larger moments first among the alternatives;
+  2. if no candidate is good enough yet, cross-entropy iterations: a Gaussian centred
+     on the ``ELITE`` best, ``POPULATION`` samples each.
+
+  It stops as soon as a candidate fails at most ``STOP_FAILURES`` refinement starts;
+  the best candidate is then re-verified on the verification trials.
 """
 
 from __future__ import annotations
@@ -65,13 +71,9 @@ def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1) -> 
             "success_rate_from_planned_starts": ins_pl / n_pl if n_pl else 0.0, "seed": seed}
 
 
-def raced_score(spec, start, params, n: int, seed: int, accepted, max_fail: int) -> int:
-    """Insertions on the refinement starts 0..n-1, stopped once more than ``max_fail`` have
-    failed: the candidate can then no longer reach the elite, so the rest is not simulated
-    (racing; complete scores are exact, stopped ones are upper-bounded below the elite)."""
+def _raced(plan: TrialPlan, n: int, max_fail: int) -> int:
     from planner.feasibility.sim.trials import run_trial
 
-    plan = _plan(spec, start, params, seed, accepted)
     ins = fails = 0
     for i in range(n):
         if run_trial(plan, i)["runs"]["planner strategy"]["outcome"] == "inserted":
@@ -83,35 +85,115 @@ def raced_score(spec, start, params, n: int, seed: int, accepted, max_fail: int)
     return ins
 
 
+def raced_score(spec, start, params, n: int, seed: int, accepted, max_fail: int) -> int:
+    """Insertions on the refinement starts 0..n-1, stopped once more than ``max_fail`` have
+    failed: the candidate can then no longer reach the elite, so the rest is not simulated
+    (racing; complete scores are exact, stopped ones are upper-bounded below the elite)."""
+    return _raced(_plan(spec, start, params, seed, accepted), n, max_fail)
+
+
+def _max_fail(full: list[int]) -> int:
+    """Failures after which a candidate cannot reach the elite of the complete scores
+    ``full`` seen so far: its complete score would be below the ELITE-th best."""
+    top = sorted(full, reverse=True)
+    return K_STARTS if len(top) < ELITE else K_STARTS - top[ELITE - 1]
+
+
+def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1) -> list[int]:
+    """Raced insertion counts of every candidate (in population order), on ``pool``'s
+    workers when one is given.
+
+    A candidate's race limit comes from the complete scores known when it starts.  A
+    raced (stopped) count is below the ELITE-th best complete score, so the elite and the
+    best are the same for any number of workers and any completion order; only the
+    stopped counts themselves may differ."""
+    plans = [_plan(spec, start, dict(zip(PARAMS, map(float, x), strict=True)), REFINE_SEED,
+                   accepted) for x in pop]
+    scores: list[int | None] = [None] * len(plans)
+    full: list[int] = []
+    if pool is None:
+        for k, plan in enumerate(plans):
+            mf = _max_fail(full)
+            scores[k] = _raced(plan, K_STARTS, mf)
+            if K_STARTS - scores[k] <= mf:
+                full.append(scores[k])
+        return scores
+    pending: dict[int, tuple] = {}
+    nxt = 0
+    while nxt < len(plans) or pending:
+        while nxt < len(plans) and len(pending) < workers:
+            mf = _max_fail(full)
+            pending[nxt] = (pool.apply_async(_raced, (plans[nxt], K_STARTS, mf)), mf)
+            nxt += 1
+        done = [k for k, (r, _) in pending.items() if r.ready()]
+        if not done:
+            next(iter(pending.values()))[0].wait(0.02)
+            continue
+        for k in done:
+            r, mf = pending.pop(k)
+            scores[k] = r.get()
+            if K_STARTS - scores[k] <= mf:
+                full.append(scores[k])
+    return scores
+
+
+LATTICE_ALPHA = (0.0, -0.2, 0.2)  # rad, added to the pivot's force angle
+LATTICE_MOMENT = (1.0, 1.25, 1.6)  # x the pivot's moment
+STOP_FAILURES = 1  # refinement stops once a candidate fails at most this many of K_STARTS
+
+
+def lattice(x0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The first population: the planner's own parameters and the pivot rules around them
+    (force angle +-0.2 rad, moment x1.25 and x1.6: the certified pivot set is wide in
+    both, and its margin grows with the moment, which the mechanics cannot bound), each
+    with the later steps seeded in the same proportion to the pivot as the planner's."""
+    out = []
+    for km in LATTICE_MOMENT:
+        for da in LATTICE_ALPHA:
+            x = x0.copy()
+            x[0] = float(np.clip(x0[0] + da, lo[0], hi[0]))
+            x[1] = x0[1] * km
+            x[3] = x0[3] * (x[0] / x0[0]) if x0[0] > 0 else x0[3]
+            x[4] = x0[4] * km
+            out.append(np.clip(x, lo, hi))
+    return np.array(out)
+
+
 def refine(spec, start, params: dict, accepted, workers: int = 1) -> tuple[dict, list]:
-    """Cross-entropy refinement (module docstring); returns the best parameters and the
-    history (mean score per iteration)."""
+    """Refinement (module docstring): the pivot-rule lattice first (:func:`lattice`), then
+    cross-entropy iterations from its elite, stopped as soon as a candidate fails at most
+    ``STOP_FAILURES`` of the refinement starts; returns the best parameters and the
+    history (best score per iteration)."""
+    import contextlib
+    import multiprocessing as mp
+
     rng = np.random.default_rng(REFINE_SEED)
     x0 = np.array([params[k] for k in PARAMS])
     lo = np.array([0.0, 0.0, 0.005, 0.0, 0.0, 1e-3])
     hi = np.array([1.4, 3 * max(params["m_1"], 1e-3), 0.15, 1.2, 3 * max(params["m_1"], 1e-3), 0.05])
-    sd = np.maximum(0.25 * np.abs(x0), 0.1 * (hi - lo))
-    mean = x0.copy()
-    best = (rate(spec, start, params, K_STARTS, REFINE_SEED, accepted, workers)["success_rate"],
-            x0.copy())
-    hist = [{"iteration": 0, "best": best[0]}]
-    for it in range(1, ITERATIONS + 1):
-        pop = np.clip(mean + sd * rng.standard_normal((POPULATION, len(x0))), lo, hi)
-        scores = []
-        for x in pop:
-            p = dict(zip(PARAMS, map(float, x), strict=True))
-            # Once ELITE candidates are scored, one that fails more often than the current
-            # ELITE-th best cannot enter the elite: stop simulating it there.
-            top = sorted(scores, reverse=True)
-            max_fail = K_STARTS if len(top) < ELITE else int(round(K_STARTS * (1 - top[ELITE - 1])))
-            scores.append(raced_score(spec, start, p, K_STARTS, REFINE_SEED, accepted, max_fail)
-                          / K_STARTS)
-        order = np.argsort(scores)[::-1]
-        elite = pop[order[:ELITE]]
-        mean, sd = elite.mean(0), np.maximum(elite.std(0), 0.02 * (hi - lo))
-        if scores[order[0]] > best[0]:
-            best = (scores[order[0]], pop[order[0]].copy())
-        hist.append({"iteration": it, "best": float(best[0]), "mean_score": float(np.mean(scores))})
-        if best[0] >= 1.0:
-            break
+    mean, sd = x0.copy(), np.maximum(0.25 * np.abs(x0), 0.1 * (hi - lo))
+    stop = (K_STARTS - STOP_FAILURES) / K_STARTS - 1e-12
+    best = (-1.0, x0.copy())
+    hist = []
+    pool_cm = (mp.get_context("spawn").Pool(workers) if workers > 1
+               else contextlib.nullcontext())
+    with pool_cm as pool:
+        for it in range(ITERATIONS + 1):
+            if it == 0:
+                pop = lattice(x0, lo, hi)
+            else:
+                pop = np.clip(mean + sd * rng.standard_normal((POPULATION, len(x0))), lo, hi)
+            scores = [c / K_STARTS for c in _score_population(spec, start, pop, accepted, pool,
+                                                                 workers)]
+            # stable: ties keep population order, whatever the raced counts below the elite
+            order = np.argsort(-np.asarray(scores), kind="stable")
+            elite = pop[order[:ELITE]]
+            mean, sd = elite.mean(0), np.maximum(elite.std(0), 0.02 * (hi - lo))
+            if scores[order[0]] > best[0]:
+                best = (scores[order[0]], pop[order[0]].copy())
+            hist.append({"iteration": it, "population": "pivot lattice" if it == 0
+                         else "cross-entropy", "best": float(best[0]),
+                         "elite_mean": float(np.mean([scores[k] for k in order[:ELITE]]))})
+            if best[0] >= stop:
+                break
     return dict(zip(PARAMS, map(float, best[1]), strict=True)), hist
