@@ -139,7 +139,9 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
             "margin_by_corner": m.get("by_corner"),
             "candidates": [{"corner": s.corner, "tilt": s.tilt, "offset": spec.to_display(s.offset),
                             "alpha": float(r.alpha), "m_right": r.m_right / sc,
-                            "margin": float(mg["margin"])} for s, r, mg in cp.candidates]},
+                            "margin": float(mg["margin"]),
+                            "margin_per_unit_wrench": float(mg["per_wrench"])}
+                           for s, r, mg in cp.candidates]},
         "strategy": {"exists": True, "kind": "pose feedback", "formulation": "exact (damped Coulomb "
                      "complementarity mode)", "parameters": {k: (v / sc if k.startswith("m_") else v)
                                                              for k, v in cp.params.items()},
@@ -231,8 +233,9 @@ def corner_markdown(r: dict) -> str:
               f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
               f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
               f"`{ic['configuration']}`. Chosen among {len(r['start_search']['candidates'])} "
-              f"families for the largest certified pivot margin "
-              f"({r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
+              f"families for the largest certified pivot margin per unit wrench "
+              f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
+              f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
               f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
               ""]
     if r.get("verification"):
