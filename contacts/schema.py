@@ -97,7 +97,7 @@ def _len(doc: str, **kw) -> Num:
 # Keys shared with the components that own the sections (checked there again).
 PLANAR_COSTS = ("corner crossing", "contact made", "depth reached", "contact broken",
                 "tilt through zero")
-SPATIAL_WEIGHTS = ("step", "dof", "corner", "move", "break")
+SPATIAL_WEIGHTS = ("step", "dof", "corner", "move", "break", "margin")
 SIM_KEYS = ("force", "speed", "dt", "timeout", "ramp", "tilt_uncertainty", "stall_time",
             "stall_speed", "lost_time")
 ANGLE_NAMES = ("tx", "ty", "tz")

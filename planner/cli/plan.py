@@ -22,7 +22,7 @@ def register(sub) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--weight", action="append", metavar="NAME=VALUE",
-                   help="3-D only: override a heuristic weight (step, dof, corner, move, break); "
+                   help="3-D only: override a heuristic weight (step, dof, corner, move, break, margin); "
                         "rejected for planar specs")
     p.add_argument("--formulation", choices=("exact", "thesis", "lp"),
                    help="planar: exact damped-Coulomb model (default) or the thesis's delta model "

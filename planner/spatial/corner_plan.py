@@ -104,7 +104,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
              "Clw": ("TExl", "TEyw")}[corner]
     unc = orientation_uncertainty(spec)
     m = cp.margin
-    return {
+    report = {
         "chamferless_version": __version__, "command": "plan", "kind": "spatial",
         "spec": spec.echo(),
         "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
@@ -138,6 +138,20 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                                                              for k, v in cp.params.items()},
                      "steps": strategy_steps(cp.params, spec)},
     }
+    report["path"] = corner_path(spec, cp, C, min(spec.l, spec.w) / 2)
+    return report
+
+
+def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: float) -> dict:
+    """The report's ``path``: the configuration-graph search from the chosen start under
+    the strategy's rules (:mod:`planner.spatial.corner_path`), at the planned
+    parameters (before any ``--verify`` refinement)."""
+    from planner.spatial.corner_path import search_corner_path
+    from planner.spatial.corner_path_report import path_section
+    from planner.spatial.heuristics import DEFAULT_WEIGHTS
+
+    graph, res, _start = search_corner_path(spec, cp.start, cp.params, C)
+    return path_section(spec, graph, res, goal_depth, DEFAULT_WEIGHTS)
 
 
 def _controller(spec: SpatialSpec, C: np.ndarray) -> dict:
@@ -231,6 +245,13 @@ def corner_markdown(r: dict) -> str:
     if r.get("verification"):
         v = r["verification"]
         lines += ["## Verification in simulation", "", f"{v['summary']}", ""]
+    lines += _path_lines(r)
     lines += [f"Units: lengths and M/F in {u}, angles in {au}; report.yaml keeps angles in rad, "
               "as its `units:` block says.", ""]
     return "\n".join(lines) + "\n"
+
+
+def _path_lines(r: dict) -> list[str]:
+    from planner.spatial.corner_path_report import path_markdown
+
+    return path_markdown(r.get("path"))

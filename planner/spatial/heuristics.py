@@ -24,6 +24,18 @@ the CLI option ``--weight NAME=VALUE`` overrides them.
 * :func:`break_cost` -- breaking a contact (``contact broken``) or releasing
   it when a bottom edge clears the rim (``rim cleared``) raises the degrees of
   freedom and the uncertainty (§3.2.5): 1 for those moves, else 0.
+* :func:`margin_cost` -- certified margin: ``1 / (1 + max(m, 0) / MARGIN_UNIT)``, ``m``
+  the exact-model margin of the transition's target state under the wrench of the
+  strategy step active there (damped Coulomb complementarity mode,
+  :func:`planner.spatial.corner_path.state_margin`: the smallest of the contacts'
+  normal forces, a corner edge's friction slack or upward slide speed and the
+  upright-turning rate times the damping length, per unit force).  It falls from 1
+  (not certified: ``m <= 0``, a contact breaks or the peg tips over) toward 0 as the
+  margin grows; a free peg (no contact to keep) costs 0.  Only a search that knows
+  the step's wrench computes ``m`` (the corner search,
+  :mod:`planner.spatial.corner_path`, stores it in ``Transition.extra["margin"]``);
+  the thesis's search chooses its wrenches after the path, so there the term is 0
+  and its ranking is unchanged.
 """
 
 from __future__ import annotations
@@ -33,7 +45,10 @@ from contacts.errors import InputError
 from contacts.spec import SpatialSpec
 from planner.spatial.graph import Transition, catalog, model
 
-DEFAULT_WEIGHTS = {"step": 1.0, "dof": 2.0, "corner": 1.0, "move": 1.0, "break": 3.0}
+DEFAULT_WEIGHTS = {"step": 1.0, "dof": 2.0, "corner": 1.0, "move": 1.0, "break": 3.0,
+                   "margin": 1.0}
+# margin (per unit force) at which margin_cost is halved
+MARGIN_UNIT = 0.25
 BREAKING_KINDS = ("contact broken", "rim cleared")
 
 
@@ -42,6 +57,8 @@ def step_cost(t: Transition, spec: SpatialSpec) -> float:
 
 
 def dof_cost(t: Transition, spec: SpatialSpec) -> float:
+    if not t.target:  # the free peg (the corner search's last configuration)
+        return 1.0
     info = catalog().get(frozenset(t.target))  # the enumerator's DOF (= the model's)
     dof = info.dof if info is not None else model(t.target, spec).dof
     return (2 * dof - 1) / 11.0
@@ -60,8 +77,15 @@ def break_cost(t: Transition, spec: SpatialSpec) -> float:
     return 1.0 if t.kind in BREAKING_KINDS else 0.0
 
 
+def margin_cost(t: Transition, spec: SpatialSpec) -> float:
+    m = t.extra.get("margin")
+    if m is None:  # no wrench known when the transition was found (the thesis search)
+        return 0.0
+    return 1.0 / (1.0 + max(float(m), 0.0) / MARGIN_UNIT)
+
+
 SCORES = {"step": step_cost, "dof": dof_cost, "corner": corner_cost, "move": move_cost,
-          "break": break_cost}
+          "break": break_cost, "margin": margin_cost}
 
 
 def validate_weights(raw, field: str = "planner.weights") -> dict[str, float]:
@@ -89,4 +113,4 @@ def score(t: Transition, spec: SpatialSpec, weights: dict[str, float]) -> dict[s
 
 
 __all__ = ["DEFAULT_WEIGHTS", "SCORES", "score", "validate_weights", "step_cost", "dof_cost",
-           "corner_cost", "move_cost", "break_cost"]
+           "corner_cost", "move_cost", "break_cost", "margin_cost", "MARGIN_UNIT"]

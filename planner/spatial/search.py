@@ -60,13 +60,24 @@ class SearchResult:
     # search without it (not guaranteed under the uncertainty)
     strict_failed: bool = False
     strict_expansions: int | None = None
+    # transitions not expanded because ``forbid`` refused their target: (transition, reason)
+    forbidden: tuple = ()
 
 
 def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k: int,
                  weights: dict, max_expansions: int = 400, max_depth: int = 10,
-                 max_breaks: int = 1, eps: float | None = None) -> SearchResult:
+                 max_breaks: int = 1, eps: float | None = None, goal=None,
+                 forbid=None, revisits: int = 0) -> SearchResult:
+    """``goal(contacts, spec, x)``: the goal test (default :func:`is_goal`);
+    ``forbid(transition)``: a reason not to expand the transition's target, or None
+    (default: none is forbidden) -- e.g. a wedging state
+    (:func:`planner.spatial.corner_path.wedge_reason`); ``revisits``: how many times a
+    path may re-enter a configuration it left (default 0: simple paths; a re-entry is
+    a new state, from another pose, and counts ``k`` pops of its own)."""
     spec: SpatialSpec = builder.spec
+    goal = is_goal if goal is None else goal
     rejected: dict[tuple, tuple] = {}
+    forbidden: dict[tuple, tuple] = {}
     builder.add_node(start, start_x)
     counter = 0
     # heap entries: (priority = cost + h, ids, counter, cost, contacts, x, trail,
@@ -81,10 +92,14 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
     def push(cost, ids, x, trail, t):
         nonlocal counter
         tid = node_id(t.target)
-        if tid in ids:
+        if ids.count(tid) > revisits:
             return
         if t.kind in BREAKING_KINDS and \
                 sum(1 for u in trail if u.kind in BREAKING_KINDS) >= max_breaks:
+            return
+        why = forbid(t) if forbid is not None else None
+        if why:
+            forbidden.setdefault((node_id(t.source), tid, t.kind), (t, why))
             return
         builder.add_edge(t)
         c = round(cost + score(t, spec, weights)["total"], 12)
@@ -102,7 +117,8 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
                 push(cost, ids, x, trail, t)
             continue
         cid = ids[-1]
-        if pops.get(cid, 0) >= k:
+        visit = (cid, ids.count(cid))
+        if pops.get(visit, 0) >= k:
             continue
         if eps is not None and trail:
             # the cone of the move into this label, checked when the label is popped
@@ -115,8 +131,8 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
             if v is not None and v["empty"]:
                 rejected.setdefault((node_id(t.source), cid, t.kind), (t, v["reason"], x_parent))
                 continue
-        pops[cid] = pops.get(cid, 0) + 1
-        if len(ids) > 1 and is_goal(cur, spec, x):
+        pops[visit] = pops.get(visit, 0) + 1
+        if len(ids) > 1 and goal(cur, spec, x):
             found.append(_path(ids, trail, start_x, spec, weights, cost))
             continue
         if len(ids) > max_depth:
@@ -133,7 +149,8 @@ def k_best_paths(builder: GraphBuilder, start: Contacts, start_x: np.ndarray, k:
             heapq.heappush(heap, (round(cost + lb, 12), ids, counter, cost, cur, x, trail,
                                   None, p))
     rej = tuple(rejected[k] for k in sorted(rejected))
-    return SearchResult(found, expansions, not heap, rej, eps)
+    return SearchResult(found, expansions, not heap, rej, eps,
+                        forbidden=tuple(forbidden[k] for k in sorted(forbidden)))
 
 
 def _h(contacts: Contacts, weights: dict) -> float:

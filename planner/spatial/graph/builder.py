@@ -137,6 +137,11 @@ class GraphBuilder(BoundEvents, Continuation, ContactsMade):
         key = (contacts, tuple(np.round(x, 12)))
         if key in self._cache:
             return self._cache[key]
+        moved = self.motion_events(contacts, x)
+        if moved is not None:
+            self._cache[key] = (sorted(moved, key=lambda t: (t.kind, node_id(t.target), t.event)),
+                                [])
+            return self._cache[key]
         cfg = model(contacts, self.spec)
         out: list[Transition] = []
         pending: list[Pending] = []
@@ -146,6 +151,13 @@ class GraphBuilder(BoundEvents, Continuation, ContactsMade):
         out.sort(key=lambda t: (t.kind, node_id(t.target), t.event))
         self._cache[key] = (out, pending)
         return out, pending
+
+    def motion_events(self, contacts: Contacts, x: np.ndarray) -> list[Transition] | None:
+        """The events of a prescribed motion of the state, or None: the sliding events
+        above (each event pose the contact-equation solution nearest the entry pose).
+        The hook of :class:`planner.spatial.corner_path.PivotGraph` (the corner pivot:
+        the peg turned upright about its side edge in a hole corner)."""
+        return None
 
     def resolve(self, p: Pending) -> list[Transition]:
         """The transitions of a pending bound event (continuation, then its options)."""
