@@ -18,9 +18,14 @@ drive the peg through is *found* by the k-best search of
   parameter at the end of its element (the graph's bound events and their options:
   ``peg corner crossed``, ``rim cleared``, ``corner reached``), or the peg meeting a
   hole element it did not touch (``contact made``: the nearest of the graph's
-  candidate pairs).  A turn that reaches upright with every bottom vertex below the
-  rim ends in ``released upright``: the peg is free in the hole (configuration
-  ``free``, the search's goal), where the free push takes it to the goal depth.
+  candidate pairs), or the mode lifting a contact off (``contact broken``: a touching
+  contact released, the peg back in a configuration it was in, from a new pose -- the
+  search allows ``REVISITS`` re-entries).  A turn that reaches the free push's tilt
+  with every bottom vertex below the rim ends in ``released upright``; a state in the
+  hole on its side edges (the graph's goal definition,
+  :data:`planner.spatial.graph.GOAL_DEFINITION`) also goes ``in the hole``.  Both lead
+  to the peg free in the hole (configuration ``free``, the search's goal), where the
+  free push takes it to the goal depth.
 * **the wrench** at a state is the strategy step active at its sensed pose (the
   steps' switch conditions: the pivot while both lean components are at least
   ``switch_1``, the re-aim while one is at least ``switch_2``, then the free push);

@@ -73,14 +73,16 @@ def path_section(spec: SpatialSpec, graph: PivotGraph, res: SearchResult, goal_d
     out.update(found=True, configurations=confs, cost=float(best.cost), transitions=rows,
                steps=steps,
                goal={"configuration": FREE, "free_push_depth": float(goal_depth / sc),
+                     "tilt_at_release": float(math.acos(min(1.0, world_rotation(last)[2, 2]))),
                      "fits_at_depth": bool(_fits_down(spec, last, goal_depth))},
                alternatives=[{"configurations": [cid(c) for c in p.configurations],
                               "cost": float(p.cost)} for p in res.paths[1:]])
     return out
 
 
-def path_markdown(sec: dict | None) -> list[str]:
-    """The report.md table "Path found by the search" (empty without a path)."""
+def path_markdown(sec: dict | None, ang=lambda v: f"{v:.3g} rad") -> list[str]:
+    """The report.md table "Path found by the search" (empty without a path); ``ang``
+    writes an angle (rad) in the report's angle unit."""
     if not sec or not sec.get("found"):
         return []
     lines = ["## Path found by the search", "",
@@ -100,9 +102,11 @@ def path_markdown(sec: dict | None) -> list[str]:
             mg = "free" if r["margin"] is None else f"{r['margin']:.3g}"
         lines.append(f"| {i} | `{c}` | {by} | {', '.join(along)} | {mg} | {sc} |")
     g = sec["goal"]
-    lines += ["", f"Then the free push to the goal depth {g['free_push_depth']:.4g}: the peg "
-              f"{'fits' if g['fits_at_depth'] else 'does not fit'} straight down from the last "
-              "pose.", ""]
+    lines += ["", f"Then the free push to the goal depth {g['free_push_depth']:.4g}: the peg, "
+              f"released at a tilt of {ang(g['tilt_at_release'])}, "
+              + ("fits straight down." if g["fits_at_depth"] else
+                 "does not fit straight down: the walls must straighten it further on the way "
+                 "(shown only by simulation)."), ""]
     return lines
 
 

@@ -254,4 +254,5 @@ def corner_markdown(r: dict) -> str:
 def _path_lines(r: dict) -> list[str]:
     from planner.spatial.corner_path_report import path_markdown
 
-    return path_markdown(r.get("path"))
+    disp = display(r)
+    return path_markdown(r.get("path"), lambda v: disp.ang(v, 3))

@@ -5,7 +5,8 @@ move cost depends on where the peg entered the configuration, so a
 configuration reached along two different paths is expanded from two
 different poses.  Labels are popped in order of path cost (all costs are
 non-negative, :mod:`planner.spatial.heuristics`); every configuration is
-expanded at most ``k`` times and a path never revisits a configuration, so
+expanded at most ``k`` times and a path never revisits a configuration (unless
+``revisits`` allows it: the corner search's touch-and-release contacts), so
 the first ``k`` labels that reach a goal configuration are the ``k`` cheapest
 simple paths found by this label-setting scheme.  Expansion stops at goal
 configurations and after ``max_expansions`` pops (reported); labels are popped by
