@@ -233,15 +233,16 @@ class PivotGraph(GraphBuilder):
             return []  # no side edge in a corner: nothing pivots
         ts, seen = self._walk(contacts, cfg, np.asarray(x, float))
         along = [STEP_NAMES[i] for i in sorted(seen)]
+        ts = [dataclasses.replace(t, extra={**t.extra, "steps_along": along}) for t in ts]
         if is_goal(contacts, self.spec, x):
             # in the hole on its side edges (the graph's goal definition, the thesis's
-            # Case 4): from here the free push slides the peg down
-            ts = ts + [Transition(contacts, (), "in the hole",
-                                  f"{node_id(contacts)} has every bottom vertex below the rim, "
-                                  "the peg on its side edges: the free push takes it down",
-                                  np.array(x, float), np.array(x, float), 0.0)]
-        return [self.annotate(dataclasses.replace(t, extra={**t.extra, "steps_along": along}))
-                for t in ts]
+            # Case 4): from here the free push slides the peg down (left at the entry pose)
+            ts.append(Transition(contacts, (), "in the hole",
+                                 f"{node_id(contacts)} has every bottom vertex below the rim, "
+                                 "the peg on its side edges: the free push takes it down",
+                                 np.array(x, float), np.array(x, float), 0.0,
+                                 extra={"steps_along": [STEP_NAMES[self.rule_at(x)[0]]]}))
+        return [self.annotate(t) for t in ts]
 
     def _twist(self, contacts, x):
         """The damped mode of the active step's rule at pose ``x``: (world angular
