@@ -281,12 +281,17 @@ class PivotGraph(GraphBuilder):
         ell = math.sqrt(self.C[3, 3]) * self.spec.scale  # damping length, m
         prev, move = x, 0.0
         seen: set[int] = set()
+        below = False
         for _ in range(MAX_STEPS):
             step, _rule = self.rule_at(prev)
             seen.add(step)
-            if step == 2:  # the free push's tilt: upright
+            below = all(z < 0 for z in bottom_vertex_heights(self.spec, prev).values())
+            if step == 2 and below:  # the free push's tilt, in the hole: upright
                 break
-            w, v, mode = self._twist(contacts, prev)
+            try:
+                w, v, mode = self._twist(contacts, prev)
+            except (ArithmeticError, MechanicsError, InputError, np.linalg.LinAlgError):
+                return [], seen  # no mode here: the motion is not followed
             broken = [i for i, c in enumerate(mode.contacts) if c.state == "break"]
             if broken:
                 return self._broken(contacts, cfg, prev, move, broken), seen
@@ -314,7 +319,7 @@ class PivotGraph(GraphBuilder):
             return self._event(contacts, cfg, x, xe, move, cause), seen
         else:
             return [], seen
-        if all(z < 0 for z in bottom_vertex_heights(self.spec, prev).values()):
+        if below:
             return [Transition(contacts, (), "released upright",
                                "the peg is upright with every bottom vertex below the rim: "
                                f"{node_id(contacts)} releases, the peg is free in the hole "

@@ -49,8 +49,12 @@ def path_section(spec: SpatialSpec, graph: PivotGraph, res: SearchResult, goal_d
            "weights": dict(weights), "expansions": res.expansions,
            "forbidden": [{"transition": f"{cid(node_id(t.source))} -> {cid(node_id(t.target))}",
                           "kind": t.kind, "reason": why} for t, why in res.forbidden]}
+    out["explored"] = [f"{cid(a)} -> {cid(b)} ({d['kind']})"
+                       for a, b, d in sorted(graph.graph.edges(data=True))]
     if not res.paths:
-        out.update(found=False, configurations=[], transitions=[], steps={})
+        out.update(found=False, configurations=[], transitions=[], steps={},
+                   why="no explored state reaches the free peg in the hole (the rule's motion "
+                       "ends held, on the rim, or at an event the graph cannot continue)")
         return out
     best = res.paths[0]
     rows = []
@@ -83,8 +87,12 @@ def path_section(spec: SpatialSpec, graph: PivotGraph, res: SearchResult, goal_d
 def path_markdown(sec: dict | None, ang=lambda v: f"{v:.3g} rad") -> list[str]:
     """The report.md table "Path found by the search" (empty without a path); ``ang``
     writes an angle (rad) in the report's angle unit."""
-    if not sec or not sec.get("found"):
+    if not sec:
         return []
+    if not sec.get("found"):
+        return ["## Path found by the search", "",
+                f"None: {sec.get('why', 'no path')}. Explored: "
+                + ("; ".join(f"`{e}`" for e in sec.get("explored", [])) or "nothing") + ".", ""]
     lines = ["## Path found by the search", "",
              f"{sec['found_by'][0].upper()}{sec['found_by'][1:]}; cost {sec['cost']:.3g} "
              f"({sec['expansions']} expansions; {len(sec['forbidden'])} wedging state(s) "

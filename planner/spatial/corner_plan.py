@@ -146,11 +146,16 @@ def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: fl
     """The report's ``path``: the configuration-graph search from the chosen start under
     the strategy's rules (:mod:`planner.spatial.corner_path`), at the planned
     parameters (before any ``--verify`` refinement)."""
+    from contacts.errors import InputError, MechanicsError
     from planner.spatial.corner_path import search_corner_path
     from planner.spatial.corner_path_report import path_section
     from planner.spatial.heuristics import DEFAULT_WEIGHTS
 
-    graph, res, _start = search_corner_path(spec, cp.start, cp.params, C)
+    try:
+        graph, res, _start = search_corner_path(spec, cp.start, cp.params, C)
+    except (MechanicsError, InputError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        return {"found": False, "why": f"the search failed ({type(exc).__name__}: {exc})",
+                "configurations": [], "transitions": [], "forbidden": [], "explored": []}
     return path_section(spec, graph, res, goal_depth, DEFAULT_WEIGHTS)
 
 
