@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from contacts import elements as E
 from contacts.spec import load_spec
 from planner.feasibility.check.spatial import damping_metric
 from planner.spatial.corner_path import (
@@ -47,7 +48,7 @@ def test_search_from_the_corner_start_finds_pivot_flush_free(found):
     # every state before the free peg keeps the side edge in the corner (the pivot)
     assert all((side, corner) in c for c in p.contacts[:-1])
     # some state has a second side edge flush on a near top edge of that corner
-    near = {"C00": ("TEx0", "TEy0")}[corner]
+    near = {te.name for te in E.top_edges_at(corner)}
     flush = [c for c in p.contacts if any(pe.startswith("SE") and pe != side and he in near
                                           for pe, he in c)]
     assert flush

@@ -150,6 +150,13 @@ def _verify_corner(spec, cp, report, args) -> int:
     report["strategy"]["parameters"] = {k: (v / sc if k.startswith("m_") else v)
                                         for k, v in params.items()}
     report["strategy"]["steps"] = strategy_steps(params, spec, cert)
+    if refined:  # the corner search again, under the refined rules
+        import dataclasses
+
+        from planner.spatial.corner_plan import corner_path
+
+        report["path"] = corner_path(spec, dataclasses.replace(cp, params=params),
+                                     damping_metric(spec), min(spec.l, spec.w) / 2)
     mech = [k + 1 for k, v in cert.items() if v == "mechanics"]
     sim = [k + 1 for k, v in cert.items() if v != "mechanics"]
     if ok:

@@ -144,8 +144,8 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
 
 def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: float) -> dict:
     """The report's ``path``: the configuration-graph search from the chosen start under
-    the strategy's rules (:mod:`planner.spatial.corner_path`), at the planned
-    parameters (before any ``--verify`` refinement)."""
+    the strategy's rules (:mod:`planner.spatial.corner_path`), at ``cp.params`` (``plan
+    --verify`` runs it again when the simulator refines them)."""
     from contacts.errors import InputError, MechanicsError
     from planner.spatial.corner_path import search_corner_path
     from planner.spatial.corner_path_report import path_section
