@@ -221,9 +221,9 @@ class PivotGraph(GraphBuilder):
             wedge = wedge_reason(self.spec, t.target, t.target_x, rule)
         except (ArithmeticError, MechanicsError, InputError, np.linalg.LinAlgError) as exc:
             mg, wedge = {"margin": -math.inf, "why": f"no mode ({exc})"}, None
-        return dataclasses.replace(t, extra={**t.extra, "motion": "pivot", "margin": mg["margin"],
-                                             "margin_terms": mg, "step": STEP_NAMES[step],
-                                             "wedge": wedge})
+        return dataclasses.replace(t, extra={**t.extra, "motion": "rule mode",
+                                             "margin": mg["margin"], "margin_terms": mg,
+                                             "step": STEP_NAMES[step], "wedge": wedge})
 
     def motion_events(self, contacts, x):
         if not contacts:
