@@ -132,3 +132,25 @@ def test_the_search_does_not_expand_a_forbidden_state(found, monkeypatch):
     _g2, res, _s2 = search_corner_path(SPEC, cp.start, cp.params, C)
     assert [w for _t, w in res.forbidden] == ["wedged (test)"]
     assert all(first not in p.contacts for p in res.paths)
+
+
+def test_corner_report_has_the_path_and_maps_the_steps(found):
+    from planner.spatial.corner_plan import build_corner_report, corner_markdown
+
+    cp, _ = found
+    r = build_corner_report(SPEC, cp, C)
+    assert {"initial_condition", "start_search", "strategy", "status"} <= set(r)  # kept
+    path = r["path"]
+    assert path["found"] and path["configurations"][0] == r["initial_condition"]["configuration"]
+    assert path["configurations"][-1] == FREE
+    assert len(path["transitions"]) == len(path["configurations"]) - 1
+    for row in path["transitions"]:
+        assert {"kind", "event", "scores", "margin", "step_at_target"} <= set(row)
+        assert set(row["scores"]) == set(DEFAULT_WEIGHTS) | {"total"}
+    steps = path["steps"]
+    assert steps["pivot"][0] == {"index": 0, "configuration": path["configurations"][0]}
+    assert steps["free push"][-1]["configuration"] == FREE
+    assert steps["re-aim"] and all(
+        a["index"] <= b["index"] for a, b in zip(steps["pivot"], steps["re-aim"], strict=False))
+    md = corner_markdown(r)
+    assert "## Path found by the search" in md and f"| `{FREE}` |" in md
