@@ -19,6 +19,7 @@ from planner.spatial.starts import (
     choose_start,
     config_pose,
     landing_fraction,
+    pivot_damping_range,
     pivot_margin,
     pivot_poses,
 )
@@ -70,6 +71,22 @@ def test_pivot_rules_are_compared_per_unit_wrench():
     assert MOMENTS[0] * SPEC.L < rule.m_right < MOMENTS[-1] * SPEC.L  # not at the grid's edge
     top = pivot_margin(SPEC, poses, PoseRule(rule.alpha, MOMENTS[-1] * SPEC.L), C)
     assert top["margin"] > mg["margin"] and top["per_wrench"] < mg["per_wrench"]
+
+
+def test_pivot_damping_range_brackets_the_spec_length():
+    import dataclasses
+
+    s = CornerStart("C00", 0.5, 0.05 * SPEC.scale)
+    rule = PoseRule(1.0, 2.7 * SPEC.L)
+    r = pivot_damping_range(SPEC, s, rule, 0.02, damping_metric)
+    ell = SPEC.to_display(SPEC.L + max(SPEC.l, SPEC.w))
+    assert r["certified_at_spec"] and r["low"] <= ell <= r["high"]
+    poses = pivot_poses(SPEC, s, 0.02)
+    for end in (r["low"], r["high"]):  # each end of the range is certified itself
+        s2 = dataclasses.replace(SPEC, extra={"controller": {"rotational_damping_length": end}})
+        assert pivot_margin(s2, poses, rule, damping_metric(s2))["margin"] > 0
+    bad = pivot_damping_range(SPEC, s, PoseRule(0.0, 0.0), 0.02, damping_metric)
+    assert not bad["certified_at_spec"] and bad["low"] is None
 
 
 def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch):

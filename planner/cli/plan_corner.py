@@ -80,6 +80,7 @@ def run_corner(spec, out: Path, args) -> int:
     if getattr(args, "verify", 0):
         rc = _verify_corner(spec, cp, report, args)
     report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C)
+    report["controller"]["certified_rotational_damping_length"] = _damping_range(spec, cp, report)
     report = plain(report)
     with staged_output(out) as stage:
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
@@ -115,6 +116,18 @@ def _side_by_side(spec, cp, report, C) -> dict:
                                  "verdict": "certified" if margin > 0 else "not certified"},
             "thesis": thesis_beside_pivot(spec, poses, rule, C),
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
+
+
+def _damping_range(spec, cp, report) -> dict:
+    """The damping lengths over which the final (possibly refined) pivot rule stays
+    certified (:func:`planner.spatial.starts.pivot_damping_range`)."""
+    from planner.spatial.rules import PoseRule
+    from planner.spatial.starts import pivot_damping_range
+
+    par = report["strategy"]["parameters"]
+    rule = PoseRule(par["alpha_1"], par["m_1"] * spec.scale)
+    return pivot_damping_range(spec, cp.start, rule, report["options"]["orientation_uncertainty"],
+                               damping_metric)
 
 
 def _verify_corner(spec, cp, report, args) -> int:

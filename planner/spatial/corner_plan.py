@@ -247,6 +247,13 @@ def corner_markdown(r: dict) -> str:
                   + (" (from the spec's `controller:` section)" if ctl["from_spec"] else
                      " (the default; set `controller:` in the spec for yours)")
                   + ": the pivot is certified, and the strategy simulated, under it."]
+        cr = ctl.get("certified_rotational_damping_length")
+        if cr and cr.get("certified_at_spec"):
+            lo = f"{cr['low']:.4g}" + (" (the sweep's end)" if cr["low_is_sweep_end"] else "")
+            hi = f"{cr['high']:.4g}" + (" (the sweep's end)" if cr["high_is_sweep_end"] else "")
+            lines += ["", f"The pivot stays certified for rotational damping lengths from {lo} to "
+                      f"{hi} {u} (sampled {cr['sweep']}, the compliance centre kept); steps 2 and "
+                      "3 were simulated at the spec's length only."]
     lines += ["", "## Start (the planner's choice)", "",
               f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
               f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "

@@ -290,3 +290,46 @@ def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
         except MechanicsError:
             others[corner] = None
     return StartChoice(s, rule, {**mg, "by_corner": others}, cands)
+
+
+DAMPING_FACTORS = tuple(float(x) for x in np.geomspace(0.2, 5.0, 17))
+
+
+def pivot_damping_range(spec: SpatialSpec, start: CornerStart, rule: PoseRule, unc: float,
+                        metric) -> dict:
+    """The rotational damping lengths (spec units) over which the pivot stays certified
+    under ``rule``: the spec's length times ``DAMPING_FACTORS`` (0.2 to 5, 17 geometric
+    samples), walked outward from the spec's own length to the first failure on each side.
+    ``metric(spec)`` is the damping matrix of a spec (its ``controller:`` section); the
+    sweep replaces the section's ``rotational_damping_length`` and keeps its compliance
+    centre.  The range is a sampled one: the pivot is certified at every sample inside it,
+    and fails at the first sample beyond each end unless that end is the sweep's."""
+    import dataclasses
+
+    from contacts.controller import controller_values
+
+    vals = controller_values(spec)
+    ell0 = vals.get("rotational_damping_length", spec.L + max(spec.l, spec.w))
+    poses = pivot_poses(spec, start, unc)
+    raw = dict(spec.extra.get("controller") or {})
+
+    def ok(j: int) -> bool:
+        ctl = {**raw, "rotational_damping_length": ell0 * DAMPING_FACTORS[j] / spec.scale}
+        s2 = dataclasses.replace(spec, extra={**spec.extra, "controller": ctl})
+        return pivot_margin(s2, poses, rule, metric(s2))["margin"] > 0
+
+    j0 = int(np.argmin(np.abs(np.log(DAMPING_FACTORS))))
+    if not ok(j0):
+        return {"certified_at_spec": False, "low": None, "high": None}
+    lo = j0
+    while lo > 0 and ok(lo - 1):
+        lo -= 1
+    hi = j0
+    while hi < len(DAMPING_FACTORS) - 1 and ok(hi + 1):
+        hi += 1
+    return {"certified_at_spec": True,
+            "low": spec.to_display(ell0 * DAMPING_FACTORS[lo]),
+            "high": spec.to_display(ell0 * DAMPING_FACTORS[hi]),
+            "low_is_sweep_end": lo == 0, "high_is_sweep_end": hi == len(DAMPING_FACTORS) - 1,
+            "sweep": "0.2x to 5x the spec's length, 17 geometric samples",
+            "applies_to": "step 1 (the pivot), the step certified by the mechanics"}
