@@ -282,43 +282,59 @@ class Step:
     switch_jams: bool | None
 
 
-def plan_strategy(regions: list[StateRegion], A, B, L_disp: float, formulation: str):
-    """(single-step wrench or None, steps, reasons why no single step)."""
-    w = best_wrench(regions, A, B, L_disp, formulation)
+def segment_greedy(n: int, best, keeping, jams, why_state, why_all):
+    """Greedy maximal segments (§3.5.4), whatever the sliding model.
+
+    ``best(i, j)``: the wrench for states ``i..j`` (inclusive) or None; ``keeping(i, j, k)``:
+    the same, keeping every contact of state ``k`` too (primary switch rule) or None;
+    ``jams(k, w)``: whether ``w`` stops sliding at state ``k``; ``why_state(i)``: why state
+    ``i`` alone has no wrench (the whole reason); ``why_all()``: why no single wrench covers all states.
+    Returns (single-step wrench or None, steps, reasons)."""
+    w = best(0, n - 1)
     if w is not None:
-        return w, [Step(w, 0, len(regions) - 1, None, True, None)], []
-    reasons = why_empty(regions)
+        return w, [Step(w, 0, n - 1, None, True, None)], []
+    reasons = list(why_all())
     steps: list[Step] = []
     i = 0
-    n = len(regions)
     while i < n:
         j = i
-        wj = best_wrench(regions[i:i + 1], A, B, L_disp, formulation)
+        wj = best(i, i)
         if wj is None:
-            note = regions[i].note
-            reasons.append(f"state {i} ({regions[i].state.config_id}, {regions[i].state.role}) "
-                           "has no wrench that slides it: no strategy, single- or multi-step, "
-                           "covers this path" + (f" ({note})" if note else ""))
+            reasons.append(why_state(i))
             return None, steps, reasons
         while j + 1 < n:
-            w2 = best_wrench(regions[i:j + 2], A, B, L_disp, formulation)
+            w2 = best(i, j + 1)
             if w2 is None:
                 break
             j, wj = j + 1, w2
         if j + 1 < n:
-            sw = regions[j + 1]
-            # primary: keep every contact at the switch state
-            w3 = best_wrench(regions[i:j + 1], A, B, L_disp, formulation, extra_mask=sw.mask)
+            w3 = keeping(i, j, j + 1)  # primary: keep every contact at the switch state
             keeps = w3 is not None
             if keeps:
                 wj = w3
-            jam = not check_state(sw, wj, formulation)["slides"]
-            steps.append(Step(wj, i, j, j + 1, keeps, jam))
+            steps.append(Step(wj, i, j, j + 1, keeps, jams(j + 1, wj)))
         else:
             steps.append(Step(wj, i, j, None, True, None))
         i = j + 1
     return None, steps, reasons
 
 
+def plan_strategy(regions: list[StateRegion], A, B, L_disp: float, formulation: str):
+    """(single-step wrench or None, steps, reasons why no single step), thesis or lp."""
+    def why_state(i):
+        note = regions[i].note
+        return (f"state {i} ({regions[i].state.config_id}, {regions[i].state.role}) "
+                "has no wrench that slides it: no strategy, single- or multi-step, covers "
+                "this path" + (f" ({note})" if note else ""))
+
+    return segment_greedy(
+        len(regions),
+        lambda i, j: best_wrench(regions[i:j + 1], A, B, L_disp, formulation),
+        lambda i, j, k: best_wrench(regions[i:j + 1], A, B, L_disp, formulation,
+                                    extra_mask=regions[k].mask),
+        lambda k, w: not check_state(regions[k], w, formulation)["slides"],
+        why_state, lambda: why_empty(regions))
+
+
 __all__ = ["StateRegion", "Wrench", "Step", "state_region", "plan_strategy", "check_state",
-           "why_empty", "intersect", "best_wrench", "_grid"]
+           "why_empty", "intersect", "best_wrench", "_grid", "segment_greedy"]
