@@ -11,7 +11,8 @@ def plan_shipped(tmp_path_factory, config: str, *extra: str) -> Path:
     """Plan ``configs/<config>`` (no figures, quiet) into a fresh folder and return it.
 
     Planar specs are planned with ``--formulation thesis`` and 3-D specs from the
-    thesis's Case 1 start (``--start thesis``): the tests using this fixture test the
+    thesis's Case 1 start (``--start thesis``, ``--formulation thesis``): the tests using
+    this fixture test the
     thesis pipeline; the exact planar formulation and the 3-D planner's own start
     choice (the defaults since issues 10 and 11) have their own tests."""
     out = tmp_path_factory.mktemp("plan") / "p"
@@ -20,5 +21,7 @@ def plan_shipped(tmp_path_factory, config: str, *extra: str) -> Path:
         args += ["--formulation", "thesis"]
     if "3d" in config or "square" in config:
         args += ["--start", "thesis"]
+        if "--formulation" not in extra:
+            args += ["--formulation", "thesis"]
     assert main(args + list(extra)) == 0
     return out

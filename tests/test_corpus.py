@@ -49,7 +49,7 @@ def sources(tmp_path_factory):
     base = tmp_path_factory.mktemp("corpus_src")
     for kind in ("planar", "spatial"):
         # the 3-D source follows a searched path (--start thesis), which check can follow
-        extra = ["--start", "thesis"] if kind == "spatial" else []
+        extra = ["--start", "thesis", "--formulation", "thesis"] if kind == "spatial" else []
         assert main(["plan", str(CORPUS / "specs" / f"{kind}_ok.yaml"), "--out",
                      str(base / kind), "--quiet", "--no-figures", *extra]) == 0
     big = base / "big50.yaml"

@@ -51,7 +51,7 @@ def test_every_schema_key_of_the_planner_sections_is_one_the_planner_reads():
     for k, v in valid.items():
         PlannerOptions.from_spec(spec_from_dict({**base, "planner": {k: v}}))
     base3 = load_spec(ROOT / "configs" / "thesis-3d.yaml").echo()
-    valid3 = {"k_paths": 2, "weights": {"step": 2.0}, "formulation": "lp", "grid": 31,
+    valid3 = {"k_paths": 2, "weights": {"step": 2.0}, "formulation": "lp", "grid": 31, "exact_grid": 11,
               "max_expansions": 100, "goal_depth": 0.02}
     assert set(valid3) == set(schema.SPATIAL.keys["planner"].keys)
     for k, v in valid3.items():

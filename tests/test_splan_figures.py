@@ -19,14 +19,14 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def planned():
     spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
-    opts = spatial_plan.Options.from_spec(spec)
+    opts = spatial_plan.Options.from_spec(spec, {"formulation": "thesis"})
     return spec, spatial_plan.plan(spec, opts)
 
 
 def _run(planned, out: Path, monkeypatch, no_figures: bool):
     spec, result = planned
     monkeypatch.setattr(spatial_plan, "plan", lambda s, o, progress=None: result)  # plan once per module
-    args = argparse.Namespace(no_figures=no_figures, weight=None, formulation=None, quiet=True)
+    args = argparse.Namespace(no_figures=no_figures, weight=None, formulation="thesis", quiet=True)
     assert spatial_plan.run(spec, out, args) == 0
     return yaml.safe_load((out / "report.yaml").read_text(encoding="utf-8"))
 

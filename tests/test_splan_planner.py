@@ -32,7 +32,7 @@ THESIS = {  # Appendix C contact sets of Cases 1-4
 @pytest.fixture(scope="module")
 def thesis_plan():
     spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
-    opts = Options.from_spec(spec)
+    opts = Options.from_spec(spec, {"formulation": "thesis"})  # the thesis pipeline
     builder, res, plans, start = plan(spec, opts)
     return spec, opts, builder, res, plans, start
 
@@ -166,7 +166,8 @@ def test_cli_plans_square_peg(tmp_path):
     for seed in ("1", "2"):
         out = tmp_path / f"sq{seed}"
         r = subprocess.run([exe, "plan", str(ROOT / "configs" / "square-peg.yaml"), "--out",
-                            str(out), "--quiet", "--no-figures", "--start", "thesis"],
+                            str(out), "--quiet", "--no-figures", "--start", "thesis",
+                            "--formulation", "thesis"],
                            capture_output=True,
                            text=True, env={**os.environ, "PYTHONHASHSEED": seed})
         assert r.returncode == 0, r.stderr

@@ -26,7 +26,9 @@ def register(sub) -> None:
                         "rejected for planar specs")
     p.add_argument("--formulation", choices=("exact", "thesis", "lp"),
                    help="planar: exact damped-Coulomb model (default) or the thesis's delta model "
-                        "(reproduces the thesis's figures); 3-D: thesis (default) or the stricter LP")
+                        "(reproduces the thesis's figures); 3-D graph pipeline (--start thesis): "
+                        "exact damped-Coulomb regions (default), the thesis's delta model, or it "
+                        "with the stricter LP")
     p.add_argument("--start", choices=("choose", "thesis"), default=None,
                    help="3-D only: 'choose' (default without a start: section) searches the "
                         "corner-first start families; 'thesis' plans from the thesis's Case 1")
@@ -86,8 +88,6 @@ def run(args) -> int:
 
             return plan_planar_exact(spec, out, args)
         return _plan_planar(spec, out, args, refinement)
-    if getattr(args, "formulation", None) == "exact":
-        raise InputError("--formulation", "exact", "spatial specs take thesis or lp")
     if getattr(args, "weight", None):
         from planner.spatial.heuristics import DEFAULT_WEIGHTS
 

@@ -3,15 +3,20 @@
 spec -> start state -> lazy configuration graph + k-best search
 (:mod:`planner.spatial.search`) -> states and error cones
 (:mod:`planner.spatial.states`) -> regions and wrench strategy
-(:mod:`planner.spatial.strategy`) -> report.yaml / report.md.
+(:mod:`planner.spatial.exact_regions` for the default ``formulation: exact``, the damped
+Coulomb model ``check`` tests with; :mod:`planner.spatial.strategy` for ``thesis`` and
+``lp``, the thesis's δ model) -> report.yaml / report.md.  The thesis δ regions are
+computed in every formulation: they place the states (bisection where they change fast),
+choose the corner normals phi, and give the thesis's verdict beside the exact one.
 
 Spec options (all optional)::
 
     planner:
       k_paths: 3            # candidate paths
       weights: {step: 1, dof: 2, corner: 1, move: 1, break: 3}
-      formulation: thesis   # thesis | lp
-      grid: 61              # (alpha, beta) grid points per axis
+      formulation: exact    # exact (default) | thesis | lp
+      grid: 61              # (alpha, beta) grid points per axis (thesis regions)
+      exact_grid: 21        # (alpha, beta) grid points per axis of the exact regions
       max_expansions: 400
       goal_depth: 0.02      # length: how far the goal state slides deeper
     start:
@@ -37,6 +42,7 @@ from contacts.spatial.kinematics import solve_pose
 from contacts.spec import SpatialSpec
 from planner.output import dump_yaml, staged_output
 from planner.progress import Progress
+from planner.spatial.exact_regions import exact_strategy
 from planner.spatial.graph import (
     GraphBuilder,
     canonical,
@@ -65,12 +71,16 @@ THESIS_START = "BEy-/TExl,SE--/TEy0,BEx-/TEx0"
 START_FRACTIONS = {"ap": 0.2666 / 1.005, "b": 0.2390 / 2.0, "cp": 0.1478 / 1.005}
 
 
+FORMULATIONS = ("exact", "thesis", "lp")
+
+
 @dataclass
 class Options:
     k_paths: int = 3
     weights: dict = None
-    formulation: str = "thesis"
+    formulation: str = "exact"
     grid: int = 61
+    exact_grid: int = 21
     max_expansions: int = 400
     goal_depth: float = 0.0
     tool: dict = None
@@ -78,18 +88,20 @@ class Options:
     @staticmethod
     def from_spec(spec: SpatialSpec, overrides: dict | None = None) -> Options:
         raw = dict(spec.extra.get("planner") or {})
-        allowed = ("k_paths", "weights", "formulation", "grid", "max_expansions", "goal_depth")
+        allowed = ("k_paths", "weights", "formulation", "grid", "exact_grid", "max_expansions",
+                   "goal_depth")
         for k in raw:
             if k not in allowed:
                 raise InputError(f"planner.{k}", raw[k], f"unknown key (allowed: {', '.join(allowed)})")
         o = Options()
         o.k_paths = _int(raw, "k_paths", 3, 1, 10)
         o.grid = _int(raw, "grid", 61, 11, 301)
+        o.exact_grid = _int(raw, "exact_grid", 21, 5, 101)
         o.max_expansions = _int(raw, "max_expansions", 400, 10, 100000)
         o.weights = validate_weights(raw.get("weights"))
-        o.formulation = raw.get("formulation", "thesis")
-        if o.formulation not in ("thesis", "lp"):
-            raise InputError("planner.formulation", o.formulation, "must be thesis or lp")
+        o.formulation = raw.get("formulation", "exact")
+        if o.formulation not in FORMULATIONS:
+            raise InputError("planner.formulation", o.formulation, "must be exact, thesis or lp")
         gd = raw.get("goal_depth", 0.02 * spec.l / spec.scale / 1.25)
         if isinstance(gd, bool) or not isinstance(gd, (int, float)) or not gd > 0:
             raise InputError("planner.goal_depth", gd, "must be a number > 0")
@@ -99,6 +111,8 @@ class Options:
                 o.weights = validate_weights({**{kk: vv for kk, vv in o.weights.items()
                                                  if kk in DEFAULT_WEIGHTS}, **v}, "--weight")
             elif k == "formulation":
+                if v not in FORMULATIONS:
+                    raise InputError("--formulation", v, "must be exact, thesis or lp")
                 o.formulation = v
             elif k == "k_paths":
                 o.k_paths = v
@@ -212,6 +226,8 @@ class PathPlan:
     steps: list
     reasons: list
     max_eps: float = 0.0  # largest uncertainty with every bound event's cone non-empty
+    exact: list | None = None  # formulation exact: the states' ExactState (linear maps)
+    thesis: tuple | None = None  # formulation exact: the thesis's (single, steps, reasons)
 
 
 def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
@@ -241,6 +257,7 @@ def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
     plans = []
     cache: dict = {}
+    xcache: dict = {}  # exact linear maps and margins, shared by the candidate paths
 
     def region(s):  # candidate paths share their first states: compute each region once
         key = state_key(s)
@@ -255,9 +272,16 @@ def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
         states, cones = states_for_path(p, spec, spec.uncertainty, opts.goal_depth)
         regions = [region(s) for s in states]
         states, regions = refine_states(states, regions, region)
-        single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
+        if opts.formulation == "exact":
+            # the thesis's own strategy on the same states, for its verdict beside the exact one
+            thesis = plan_strategy(regions, A, B, L_disp, "thesis")
+            single, steps, reasons, ex = exact_strategy(states, spec, cap, opts.exact_grid,
+                                                        cache=xcache)
+        else:
+            thesis, ex = None, None
+            single, steps, reasons = plan_strategy(regions, A, B, L_disp, opts.formulation)
         plans.append(PathPlan(rank, p, states, cones, regions, single, steps, reasons,
-                              max_eps(p, spec)))
+                              max_eps(p, spec), ex, thesis))
         bar.update("states, regions and wrenches of the paths", rank, len(res.paths), "paths")
     return builder, res, plans, (start, x0)
 
@@ -301,11 +325,16 @@ def run(spec: SpatialSpec, out_dir, args) -> int:
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     st = report["strategy"]
     print(f"chosen path: {' -> '.join(report['chosen_path']['configurations'])}")
+    if not st["complete"] and opts.formulation == "exact":
+        print("no exact strategy: the damped Coulomb model (the one `chamferless check` tests "
+              "with) certifies no wrench for the whole path; " + "; ".join(
+                  st["why_no_single_step"][-1:] or ["no reason recorded"]))
     print(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
           f"{len(st['steps'])} step(s), complete: {st['complete']}")
     print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml, "
           f"{len(figures)} figures)")
-    # 3: no complete strategy along the chosen path (the report says where it breaks)
+    # 3: no complete strategy along the chosen path (the report says where it breaks); in the
+    # exact formulation this is "nothing certified", as for the planar pipeline
     return 0 if st["complete"] else 3
 
 

@@ -16,6 +16,14 @@ from contacts.thesis_labels import thesis_label
 from contacts.units import Display
 from planner import __version__
 from planner.report_text import display, figure, force_note, measured
+from planner.spatial.exact_regions import passes
+from planner.spatial.exact_report import (
+    exact_checks,
+    exact_options,
+    exact_status,
+    side_by_side,
+    side_by_side_markdown,
+)
 from planner.spatial.graph import (
     GOAL_DEFINITION,
     contact_params,
@@ -180,9 +188,13 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
         steps.append(step)
         del k
     checks = []
+    exact = opts.formulation == "exact"
+    evs = exact_checks(st) if exact else None
     for i, reg in enumerate(st.regions):
         seg = next((s for s in st.steps if s.first <= i <= s.last), None)
-        checks.append(None if seg is None else check_state(reg, seg.wrench, opts.formulation)["ok"])
+        checks.append(None if seg is None else bool(passes(evs[i])) if exact else
+                      check_state(reg, seg.wrench, opts.formulation)["ok"])
+    complete = bool(st.steps) and st.steps[-1].last == len(st.states) - 1
     x0 = start[1]
     cfg0 = model(start[0], spec)
     report = {
@@ -208,11 +220,13 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
             "parameters": "contact parameters are named by contact position: contact k has "
                           "peg parameter letter k and hole parameter letter k + 'p'",
         },
-        "status": {"verdict": "certified by the thesis's sliding model only (necessary, not "
-                              "sufficient): check and simulate it", "why": THESIS_VERDICT},
+        "status": exact_status(complete, st.reasons) if exact else {
+            "verdict": "certified by the thesis's sliding model only (necessary, not "
+                       "sufficient): check and simulate it", "why": THESIS_VERDICT},
         "assumptions": ASSUMPTIONS,
         "options": {"k_paths": opts.k_paths, "weights": dict(opts.weights),
                     "formulation": opts.formulation, "grid": opts.grid,
+                    **(exact_options(opts.exact_grid) if exact else {}),
                     "max_expansions": opts.max_expansions,
                     "goal_depth": _r(to(opts.goal_depth))},
         "goal": GOAL_DEFINITION,
@@ -237,8 +251,9 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
         "strategy": {"formulation": opts.formulation,
                      "single_step_exists": st.single is not None,
                      "why_no_single_step": st.reasons or None,
-                     "complete": bool(st.steps) and st.steps[-1].last == len(st.states) - 1,
+                     "complete": complete,
                      "steps": steps},
+        **({"verdicts_side_by_side": side_by_side(st)} if exact else {}),
         "sensitivity": {
             "definition": "eq. 3.84: S_A = (1/d) sum over Mx/F, My/F, Mz/F of the integral, "
                           "over the (alpha, beta) points kept by both A and A+d, of the length "
@@ -366,7 +381,11 @@ def build_markdown(r: dict) -> str:
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
              f"chamferless {r['chamferless_version']} · sliding model: `{st['formulation']}` · "
              "the thesis's start (`--start thesis`)", ""]
-    lines += ["## Result", "", f"**Verdict:** {THESIS_VERDICT}  {measured(r)}", ""]
+    verdict = THESIS_VERDICT
+    if st["formulation"] == "exact":
+        why = r["status"].get("why")
+        verdict = r["status"]["verdict"] + (f": {why}" if why else "") + "."
+    lines += ["## Result", "", f"**Verdict:** {verdict}  {measured(r)}", ""]
     lines += ["## The wrench to command", ""]
     if st["single_step_exists"]:
         lines.append("**One wrench carries the peg along the whole chosen path.**")
@@ -375,7 +394,8 @@ def build_markdown(r: dict) -> str:
                      f"{st['formulation']} model; a {len(st['steps'])}-step strategy "
                      f"{'covers it' if st['complete'] else 'covers only part of it'}:")
     lines += ["", f"| step | states | α ({au}) | β ({au}) | Mx/F ({u}) | My/F ({u}) | "
-              f"Mz/F ({u}) | admissible range | margin ({u}) |",
+              f"Mz/F ({u}) | admissible range | margin "
+              f"({'per unit force' if st['formulation'] == 'exact' else u}) |",
               "|---|---|---|---|---|---|---|---|---|"]
     for k, s in enumerate(st["steps"], 1):
         w = s["wrench"]
@@ -408,6 +428,7 @@ def build_markdown(r: dict) -> str:
         lines.append("")
     if not st["complete"]:
         lines += ["The strategy does not cover the whole path (see above).", ""]
+    lines += side_by_side_markdown(r)
     lines += ["## The parts", "",
               f"- peg {pt['peg_length']:.6g} × {pt['peg_width']:.6g} {u}, hole "
               f"{pt['hole_length']:.6g} × {pt['hole_width']:.6g} {u} (clearances "

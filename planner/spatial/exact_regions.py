@@ -1,0 +1,405 @@
+"""Exact-model regions of 3-D states: the damped Coulomb mode of ``chamferless check``.
+
+Frames, units, signs.  Peg frame (Fig. 3.9).  The wrench is ``(alpha, beta, Mx/F, My/F,
+Mz/F)``: the force ``F (sin a cos b, sin a sin b, -cos a)`` (3.73) acts through the
+peg-frame origin and the moments are about it, per unit force, in the spec's display length
+unit.  The damping metric ``C`` is :func:`contacts.spatial.damped.damping_metric` (the one
+:mod:`planner.feasibility.check.spatial` uses); rates of the independent position
+parameters are in display length units per second per unit force and unit translational
+damping (angles rad/s), so speeds and forces are both per unit force and comparable.
+
+The linear map.  A planner state is a pose and planned rates ``r_int`` (unit vector) of the
+configuration's independent parameters.  ``T`` (6 x k) is the hole's twist relative to the
+peg per unit rate, so the peg's twist is ``V = -T r``; ``u_i`` is the unit velocity of the
+hole at contact ``i`` relative to the peg under ``r_int`` (the friction on the peg points
+along ``u_i``: it drags the peg with the hole).  With those friction directions fixed, the
+damped mode ``C V = W + sum_i J_i^T f_i`` with every contact kept (zero normal velocity,
+built into ``V = -T r``) is the square linear system
+
+    A x = -W,   x = (g, r),   A[:, q] = (n_q + mu u_i, p_i x (n_q + mu u_i)),  A[:, c:] = C T
+
+in the ``c`` normal-force components ``g`` (one per contact normal; an edge-corner contact
+has two) and the ``k = 6 - c`` rates.  So ``x = -K W`` with ``K = A^-1``: normal forces and
+rates are linear in the wrench (the same system :func:`contacts.spatial.damped.damped_sliding`
+iterates, here at its fixed point when the mode slides along ``r_int``).
+
+The region.  At each ``(alpha, beta)`` the constraints are linear in the moments ``m``:
+every ``g_q >= t``; progress ``s = r . r_int >= t``; the slip consistent with the assumed
+friction directions, ``|q_j . r| + t <= tan(SLIP_TOL) s`` for an orthonormal basis ``q_j``
+of the rates orthogonal to ``r_int`` (polyhedral).  The *margin* of a grid point for a set
+of states is the largest ``t`` (per unit force) for which some ``m`` with ``|m_j| <= cap``
+meets every constraint of every state: one LP in ``(m, t)`` (HiGHS), a Chebyshev-centre
+style margin.  The region is where the margin is > 0.  The hold LP (no holding forces) is
+not polyhedral in the wrench (its complement is), so it is not part of the region: each
+candidate wrench, best margin first, is confirmed by the full check tests
+(:func:`contacts.spatial.damped.evaluate_state`: complementarity mode with ``contact >= 0``
+and ``sliding > 0``, and ``hold == "no"``) at every state of the step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+from scipy.optimize import linprog
+
+from contacts.errors import InputError, MechanicsError
+from contacts.spatial.contact_frames import contact_frames
+from contacts.spatial.damped import _rate_basis, damping_metric, evaluate_state
+from contacts.spatial.statics import wrench_from
+
+EXACT_GRID = 21  # (alpha, beta) points per axis over [-pi/2, pi/2] (9 deg steps)
+SLIP_TOL = math.radians(30.0)  # rate direction within this of the planned one (the LCP confirms)
+T_CAP = 1.0  # the LP's margin is bounded above (forces and speeds per unit force)
+CANDIDATES = 40  # grid points confirmed by the full tests before giving up
+FAMILIES = ("normal force", "progress", "slip direction")
+
+
+@dataclass
+class ExactState:
+    """One state's linear map ``x = -K W`` and its constraints ``G m + a t <= h0 + H f``."""
+
+    state: object
+    K: np.ndarray | None  # (c + k) x 6
+    c: int
+    labels: list  # per constraint row: (family, text)
+    G: np.ndarray | None = None  # rows x 3 (moments)
+    H: np.ndarray | None = None  # rows x 3 (force direction)
+    a: np.ndarray | None = None  # rows (coefficient of t)
+    note: str = ""
+    margin: np.ndarray | None = field(default=None, repr=False)  # grid, alone
+
+
+def linear_map(pose, rates: dict, spec, C: np.ndarray | None = None):
+    """``(K, c, r_int, frames)``: ``(g, r) = -K W`` for the friction directions of ``rates``.
+    Raises MechanicsError when the system is not square or singular, or a contact does not
+    slide under the planned rates (the fixed-direction model does not apply)."""
+    ind = tuple(rates)
+    r_int = np.array([rates[n] for n in ind], float)
+    r_int /= np.linalg.norm(r_int)
+    frames = contact_frames(pose)
+    pts = np.array([fr.point for fr in frames]) / spec.scale
+    cols = [(i, np.asarray(n, float)) for i, fr in enumerate(frames)
+            for n in (fr.normals if fr.normals is not None else (fr.normal,))]
+    T, VEL = _rate_basis(pose, ind, spec)
+    c, k = len(cols), len(ind)
+    if c + k != 6:
+        raise MechanicsError(f"{c} normal components + {k} rates != 6")
+    C = damping_metric(spec) if C is None else C
+    vh = np.einsum("j,jnd->nd", r_int, VEL)
+    nv = np.linalg.norm(vh, axis=1)
+    if np.any(nv < 1e-9 * max(1.0, float(nv.max()))):
+        bad = int(np.argmin(nv))
+        raise MechanicsError(f"contact {bad + 1} does not slide under the planned rates")
+    u = vh / nv[:, None]
+    A = np.zeros((6, 6))
+    for q, (i, n) in enumerate(cols):
+        g = n + spec.mu * u[i]
+        A[:3, q] = g
+        A[3:, q] = np.cross(pts[i], g)
+    A[:, c:] = C @ T
+    if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1e12:
+        raise MechanicsError("the balance is singular")
+    return np.linalg.inv(A), c, r_int, (frames, cols)
+
+
+def exact_state(state, spec, C=None) -> ExactState:
+    """The state's constraint rows (module docstring), or an empty-region state with a note."""
+    try:
+        K, c, r_int, (frames, cols) = linear_map(state.pose, state.rates, spec, C)
+    except (MechanicsError, InputError, np.linalg.LinAlgError) as exc:
+        return ExactState(state, None, 0, [], note=str(exc))
+    k = 6 - c
+    # x = -K W = -K[:, :3] f - K[:, 3:] m.  Each row "expr(x) >= t" is written as
+    # -expr <= -t, i.e. (e K_m) m + t <= -(e K_f) f with expr = e . x.
+    E, labels = [], []
+    names = state.pose.config.contacts
+    for q, (i, _n) in enumerate(cols):
+        e = np.zeros(6)
+        e[q] = 1.0
+        E.append((e, 1.0))
+        labels.append(("normal force", f"contact {i + 1} ({names[i].peg.name}/"
+                                       f"{names[i].hole.name}) normal force >= margin"))
+    er = np.zeros(6)
+    er[c:] = r_int
+    E.append((er, 1.0))
+    labels.append(("progress", "progress along the planned rates >= margin"))
+    if k > 1:
+        Q = np.linalg.svd(r_int[None, :])[2][1:]  # orthonormal complement of r_int
+        tan = math.tan(SLIP_TOL)
+        for j, qv in enumerate(Q):
+            for sgn in (1.0, -1.0):
+                # tan s - sgn q.r >= t
+                e = np.zeros(6)
+                e[c:] = tan * r_int - sgn * qv
+                E.append((e, 1.0))
+                labels.append(("slip direction", f"rate direction within "
+                               f"{math.degrees(SLIP_TOL):.0f} deg of the planned one "
+                               f"(component {j + 1}, {'+' if sgn > 0 else '-'})"))
+    # expr = e . x = -(e K) W ; expr >= t  <=>  (e K_m) m + t <= -(e K_f) f
+    G = np.array([e @ K[:, 3:] for e, _ in E])
+    H = np.array([-(e @ K[:, :3]) for e, _ in E])
+    a = np.array([w for _, w in E])
+    return ExactState(state, K, c, labels, G, H, a)
+
+
+def force_dir(A, B) -> np.ndarray:
+    return np.stack([np.sin(A) * np.cos(B), np.sin(A) * np.sin(B), -np.cos(A)], axis=-1)
+
+
+def exact_grid(n: int = EXACT_GRID):
+    a = np.linspace(-math.pi / 2, math.pi / 2, n)
+    return np.meshgrid(a, a, indexing="ij")
+
+
+def _lp(G, h, a, cap: float):
+    """max t s.t. G m + a t <= h, |m_j| <= cap, t <= T_CAP: (t, m) or (-inf, None)."""
+    A_ub = np.hstack([G, a[:, None]])
+    res = linprog(np.array([0, 0, 0, -1.0]), A_ub=A_ub, b_ub=h,
+                  bounds=[(-cap, cap)] * 3 + [(-10.0, T_CAP)], method="highs")
+    if res.status != 0:
+        return -math.inf, None
+    return float(res.x[3]), res.x[:3].copy()
+
+
+def margins(states: list[ExactState], A, B, cap: float, where=None):
+    """Per grid point the common margin ``t`` and moments of ``states`` (-inf outside
+    ``where``; a state without a map has none anywhere)."""
+    T = np.full(A.shape, -math.inf)
+    M = np.full(A.shape + (3,), np.nan)
+    if any(s.K is None for s in states):
+        return T, M
+    G = np.vstack([s.G for s in states])
+    H = np.vstack([s.H for s in states])
+    a = np.concatenate([s.a for s in states])
+    F = force_dir(A, B)
+    h_all = np.einsum("rk,ijk->ijr", H, F)
+    idx = np.argwhere(np.ones(A.shape, bool) if where is None else where)
+    for i, j in idx:
+        T[i, j], m = _lp(G, h_all[i, j], a, cap)
+        if m is not None:
+            M[i, j] = m
+    return T, M
+
+
+def alone(st: ExactState, A, B, cap: float) -> np.ndarray:
+    if st.margin is None:
+        st.margin = margins([st], A, B, cap)[0]
+    return st.margin
+
+
+@dataclass
+class ExactWrench:
+    alpha: float
+    beta: float
+    moments: tuple[float, float, float]
+    margin: float  # LP margin t (per unit force)
+    angle_margin: float  # rad: grid distance to the nearest point outside the common region
+    moment_halfwidths: tuple[float, float, float]  # each moment's range, the others held
+    confirmed: list = field(default_factory=list)  # evaluate_state per state of the step
+
+    def as_dict(self, r) -> dict:
+        return {"alpha": r(self.alpha), "beta": r(self.beta), "mx_over_f": r(self.moments[0]),
+                "my_over_f": r(self.moments[1]), "mz_over_f": r(self.moments[2])}
+
+    @property
+    def W(self) -> np.ndarray:
+        return wrench_from(self.alpha, self.beta, self.moments)
+
+
+def passes(ev: dict) -> bool:
+    return ev["contact"] >= 0 and ev.get("hold") == "no" and ev["sliding"] > 0
+
+
+def confirm(st: ExactState, W, spec, C=None) -> dict:
+    s = st.state
+    return evaluate_state(s.pose, s.rates, s.phi or {}, spec, W, C)
+
+
+def _halfwidths(states, alpha, beta, m) -> tuple[float, float, float]:
+    G = np.vstack([s.G for s in states])
+    h = np.vstack([s.H for s in states]) @ force_dir(np.array(alpha), np.array(beta))
+    slack = h - G @ m
+    out = []
+    for k in range(3):
+        g = G[:, k]
+        up = np.min(np.where(g > 1e-15, slack / np.where(g > 1e-15, g, 1), np.inf))
+        dn = np.min(np.where(g < -1e-15, slack / np.where(g < -1e-15, -g, 1), np.inf))
+        out.append(float(min(up, dn)))
+    return tuple(out)
+
+
+def best_exact(states: list[ExactState], A, B, cap: float, spec, C=None, extra=None
+               ) -> ExactWrench | None:
+    """The confirmed wrench of largest margin for ``states`` (every one must slide), or
+    None.  ``extra``: further states whose contacts must only be kept (normal-force rows;
+    a switch state)."""
+    where = np.ones(A.shape, bool)
+    for s in states:
+        where &= alone(s, A, B, cap) > 0
+    if not where.any():
+        return None
+    group = list(states)
+    if extra is not None:
+        if extra.K is None:
+            return None
+        nf = [q for q, (fam, _) in enumerate(extra.labels) if fam == "normal force"]
+        group.append(ExactState(extra.state, extra.K, extra.c, [extra.labels[q] for q in nf],
+                                extra.G[nf], extra.H[nf], extra.a[nf]))
+    T, M = margins(group, A, B, cap, where)
+    ok = T > 0
+    if not ok.any():
+        return None
+    step = A[1, 0] - A[0, 0]
+    am = distance_transform_edt(np.pad(ok, 1))[1:-1, 1:-1] * step
+    order = np.argsort(-np.where(ok, T, -np.inf), axis=None, kind="stable")
+    for flat in order[:CANDIDATES]:
+        i, j = np.unravel_index(flat, A.shape)
+        if not ok[i, j]:
+            break
+        m = M[i, j]
+        w = ExactWrench(float(A[i, j]), float(B[i, j]), tuple(float(v) for v in m),
+                        float(T[i, j]), float(am[i, j]),
+                        _halfwidths(group, A[i, j], B[i, j], m))
+        evs = [confirm(s, w.W, spec, C) for s in states]
+        if all(passes(e) for e in evs):
+            w.confirmed = evs
+            return w
+    return None
+
+
+def why_not(st: ExactState, A, B, cap: float) -> str:
+    """Which constraint family first makes the state's region empty (cumulatively, in the
+    order normal forces, progress, slip direction), with its best margin on the grid."""
+    s = st.state
+    head = f"state ({s.config_id}, {s.role})"
+    if st.K is None:
+        return f"{head}: the exact model does not apply ({st.note})"
+    for n in range(1, len(FAMILIES) + 1):
+        keep = [q for q, (fam, _) in enumerate(st.labels) if fam in FAMILIES[:n]]
+        sub = ExactState(s, st.K, st.c, [st.labels[q] for q in keep], st.G[keep], st.H[keep],
+                         st.a[keep])
+        T = margins([sub], A, B, cap)[0]
+        if not (T > 0).any():
+            best = float(T.max())
+            if FAMILIES[n - 1] == "normal force":
+                # the contact whose force alone cannot be kept
+                worst = []
+                for q in keep:
+                    one = ExactState(s, st.K, st.c, [st.labels[q]], st.G[[q]], st.H[[q]],
+                                     st.a[[q]])
+                    if not (margins([one], A, B, cap)[0] > 0).any():
+                        worst.append(st.labels[q][1])
+                what = "; ".join(worst) or "the normal forces together"
+                return (f"{head}: no wrench keeps every contact ({what}; best margin "
+                        f"{best:.3g} per unit force)")
+            return (f"{head}: no wrench meets the {FAMILIES[n - 1]} constraint with every "
+                    f"contact kept (best margin {best:.3g} per unit force)")
+    return f"{head}: the region is not empty; the full check tests refuse every candidate"
+
+
+def blocks_of(states: list) -> list[tuple[int, int]]:
+    """Runs of consecutive states of one configuration, as (first, last) indices."""
+    out, i = [], 0
+    while i < len(states):
+        j = i
+        while j + 1 < len(states) and states[j + 1].config_id == states[i].config_id:
+            j += 1
+        out.append((i, j))
+        i = j + 1
+    return out
+
+
+def exact_strategy(states: list, spec, cap: float, n_grid: int = EXACT_GRID, C=None,
+                   cache: dict | None = None):
+    """(single wrench or None, steps, reasons, exact states) along ``states``.
+
+    The greedy segmentation of :func:`planner.spatial.strategy.segment_greedy` over
+    *configurations* (every state of a configuration in the same step): a switch is sensed
+    as a contact event, so it can only happen where the configuration changes.  ``cache``
+    (state key -> ExactState) is shared between candidate paths."""
+    from planner.spatial.states import state_key
+    from planner.spatial.strategy import Step, segment_greedy
+
+    A, B = exact_grid(n_grid)
+    C = damping_metric(spec) if C is None else C
+    cache = {} if cache is None else cache
+    ex = []
+    for s in states:
+        key = state_key(s)
+        if key not in cache:
+            cache[key] = exact_state(s, spec, C)
+        ex.append(dataclasses.replace(cache[key], state=s))
+    blocks = blocks_of(states)
+    memo: dict = {}
+
+    def span(i, j):
+        return ex[blocks[i][0]:blocks[j][1] + 1]
+
+    def best(i, j, k=None):
+        key = (i, j, k)
+        if key not in memo:
+            memo[key] = best_exact(span(i, j), A, B, cap, spec, C,
+                                   extra=None if k is None else ex[blocks[k][0]])
+        return memo[key]
+
+    def jams(k, w):
+        return not passes(confirm(ex[blocks[k][0]], w.W, spec, C))
+
+    def why_block(i):
+        f, last = blocks[i]
+        return diagnose(ex, f, last, A, B, cap, spec, C)
+
+    def why_all():
+        return [diagnose(ex, 0, len(ex) - 1, A, B, cap, spec, C)]
+
+    single, bsteps, reasons = segment_greedy(len(blocks), best, lambda i, j, k: best(i, j, k),
+                                             jams, why_block, why_all)
+    steps = [Step(st.wrench, blocks[st.first][0], blocks[st.last][1],
+                  None if st.switch_state is None else blocks[st.switch_state][0],
+                  st.switch_keeps_contacts, st.switch_jams) for st in bsteps]
+    return single, steps, reasons, ex
+
+
+def diagnose(ex: list[ExactState], first: int, last: int, A, B, cap, spec, C) -> str:
+    """Plainly, why states ``first..last`` have no common confirmed exact wrench: a state
+    alone (which constraint), two (alpha, beta) regions without common points, the moment
+    polytopes, or the full check tests refusing the best candidate (which test)."""
+    for i in range(first, last + 1):
+        if not (alone(ex[i], A, B, cap) > 0).any():
+            return f"state {i} " + why_not(ex[i], A, B, cap).removeprefix("state ")
+    run = np.ones(A.shape, bool)
+    for i in range(first, last + 1):
+        if not (run & (ex[i].margin > 0)).any():
+            s = ex[i].state
+            return (f"exact regions: states {first}..{i - 1} have no (alpha, beta) in common "
+                    f"with state {i} ({s.config_id}, {s.role})")
+        run &= ex[i].margin > 0
+    T, M = margins(ex[first:last + 1], A, B, cap, run)
+    if not (T > 0).any():
+        return (f"states {first}..{last}: every state's moment polytope is non-empty on "
+                f"common (alpha, beta), but never all of them at once (best common margin "
+                f"{float(T.max()):.3g} per unit force)")
+    i, j = np.unravel_index(int(np.argmax(T)), A.shape)
+    W = wrench_from(float(A[i, j]), float(B[i, j]), M[i, j])
+    for k in range(first, last + 1):
+        ev = confirm(ex[k], W, spec, C)
+        if not passes(ev):
+            bad = [t for t, f in (("contact", ev["contact"] < 0),
+                                  ("no_hold", ev.get("hold") != "no"),
+                                  ("sliding", ev["sliding"] <= 0)) if f]
+            s = ex[k].state
+            return (f"states {first}..{last}: the exact region is not empty (margin "
+                    f"{float(T[i, j]):.3g}), but the full check tests refuse its best wrench "
+                    f"at state {k} ({s.config_id}, {s.role}): {', '.join(bad)} fails "
+                    f"(contact {ev['contact']:.3g}, hold {ev.get('hold')}, sliding "
+                    f"{ev['sliding']:.3g}), and the next {CANDIDATES - 1} candidates too")
+    return f"states {first}..{last}: no candidate passes the full check tests"
+
+
+__all__ = ["exact_strategy", "blocks_of", "diagnose", "ExactState", "ExactWrench",
+           "linear_map", "exact_state", "margins", "best_exact", "why_not", "exact_grid",
+           "EXACT_GRID", "SLIP_TOL", "passes", "confirm"]
