@@ -38,7 +38,6 @@ and ``sliding > 0``, and ``hold == "no"``) at every state of the step.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -55,6 +54,7 @@ EXACT_GRID = 21  # (alpha, beta) points per axis over [-pi/2, pi/2] (9 deg steps
 SLIP_TOL = math.radians(30.0)  # rate direction within this of the planned one (the LCP confirms)
 T_CAP = 1.0  # the LP's margin is bounded above (forces and speeds per unit force)
 CANDIDATES = 40  # grid points confirmed by the full tests before giving up
+SAMPLES = 6  # poses between consecutive states of a configuration, as check follows them
 FAMILIES = ("normal force", "progress", "slip direction")
 
 
@@ -71,6 +71,7 @@ class ExactState:
     a: np.ndarray | None = None  # rows (coefficient of t)
     note: str = ""
     margin: np.ndarray | None = field(default=None, repr=False)  # grid, alone
+    sample: bool = False  # a pose between two planner states (constraint rows only)
 
 
 def linear_map(pose, rates: dict, spec, C: np.ndarray | None = None):
@@ -200,6 +201,8 @@ class ExactWrench:
     angle_margin: float  # rad: grid distance to the nearest point outside the common region
     moment_halfwidths: tuple[float, float, float]  # each moment's range, the others held
     confirmed: list = field(default_factory=list)  # evaluate_state per state of the step
+    samples_confirmed: int = 0  # poses between the states also passing the tests
+    gaps: list = field(default_factory=list)  # states a: no pose on the line from a to a + 1
 
     def as_dict(self, r) -> dict:
         return {"alpha": r(self.alpha), "beta": r(self.beta), "mx_over_f": r(self.moments[0]),
@@ -239,7 +242,8 @@ def best_exact(states: list[ExactState], A, B, cap: float, spec, C=None, extra=N
     a switch state)."""
     where = np.ones(A.shape, bool)
     for s in states:
-        where &= alone(s, A, B, cap) > 0
+        if not s.sample:
+            where &= alone(s, A, B, cap) > 0
     if not where.any():
         return None
     group = list(states)
@@ -266,140 +270,12 @@ def best_exact(states: list[ExactState], A, B, cap: float, spec, C=None, extra=N
                         _halfwidths(group, A[i, j], B[i, j], m))
         evs = [confirm(s, w.W, spec, C) for s in states]
         if all(passes(e) for e in evs):
-            w.confirmed = evs
+            w.confirmed = [e for s, e in zip(states, evs, strict=True) if not s.sample]
+            w.samples_confirmed = len(evs) - len(w.confirmed)
             return w
     return None
 
 
-def why_not(st: ExactState, A, B, cap: float) -> str:
-    """Which constraint family first makes the state's region empty (cumulatively, in the
-    order normal forces, progress, slip direction), with its best margin on the grid."""
-    s = st.state
-    head = f"state ({s.config_id}, {s.role})"
-    if st.K is None:
-        return f"{head}: the exact model does not apply ({st.note})"
-    for n in range(1, len(FAMILIES) + 1):
-        keep = [q for q, (fam, _) in enumerate(st.labels) if fam in FAMILIES[:n]]
-        sub = ExactState(s, st.K, st.c, [st.labels[q] for q in keep], st.G[keep], st.H[keep],
-                         st.a[keep])
-        T = margins([sub], A, B, cap)[0]
-        if not (T > 0).any():
-            best = float(T.max())
-            if FAMILIES[n - 1] == "normal force":
-                # the contact whose force alone cannot be kept
-                worst = []
-                for q in keep:
-                    one = ExactState(s, st.K, st.c, [st.labels[q]], st.G[[q]], st.H[[q]],
-                                     st.a[[q]])
-                    if not (margins([one], A, B, cap)[0] > 0).any():
-                        worst.append(st.labels[q][1])
-                what = "; ".join(worst) or "the normal forces together"
-                return (f"{head}: no wrench keeps every contact ({what}; best margin "
-                        f"{best:.3g} per unit force)")
-            return (f"{head}: no wrench meets the {FAMILIES[n - 1]} constraint with every "
-                    f"contact kept (best margin {best:.3g} per unit force)")
-    return f"{head}: the region is not empty; the full check tests refuse every candidate"
-
-
-def blocks_of(states: list) -> list[tuple[int, int]]:
-    """Runs of consecutive states of one configuration, as (first, last) indices."""
-    out, i = [], 0
-    while i < len(states):
-        j = i
-        while j + 1 < len(states) and states[j + 1].config_id == states[i].config_id:
-            j += 1
-        out.append((i, j))
-        i = j + 1
-    return out
-
-
-def exact_strategy(states: list, spec, cap: float, n_grid: int = EXACT_GRID, C=None,
-                   cache: dict | None = None):
-    """(single wrench or None, steps, reasons, exact states) along ``states``.
-
-    The greedy segmentation of :func:`planner.spatial.strategy.segment_greedy` over
-    *configurations* (every state of a configuration in the same step): a switch is sensed
-    as a contact event, so it can only happen where the configuration changes.  ``cache``
-    (state key -> ExactState) is shared between candidate paths."""
-    from planner.spatial.states import state_key
-    from planner.spatial.strategy import Step, segment_greedy
-
-    A, B = exact_grid(n_grid)
-    C = damping_metric(spec) if C is None else C
-    cache = {} if cache is None else cache
-    ex = []
-    for s in states:
-        key = state_key(s)
-        if key not in cache:
-            cache[key] = exact_state(s, spec, C)
-        ex.append(dataclasses.replace(cache[key], state=s))
-    blocks = blocks_of(states)
-    memo: dict = {}
-
-    def span(i, j):
-        return ex[blocks[i][0]:blocks[j][1] + 1]
-
-    def best(i, j, k=None):
-        key = (i, j, k)
-        if key not in memo:
-            memo[key] = best_exact(span(i, j), A, B, cap, spec, C,
-                                   extra=None if k is None else ex[blocks[k][0]])
-        return memo[key]
-
-    def jams(k, w):
-        return not passes(confirm(ex[blocks[k][0]], w.W, spec, C))
-
-    def why_block(i):
-        f, last = blocks[i]
-        return diagnose(ex, f, last, A, B, cap, spec, C)
-
-    def why_all():
-        return [diagnose(ex, 0, len(ex) - 1, A, B, cap, spec, C)]
-
-    single, bsteps, reasons = segment_greedy(len(blocks), best, lambda i, j, k: best(i, j, k),
-                                             jams, why_block, why_all)
-    steps = [Step(st.wrench, blocks[st.first][0], blocks[st.last][1],
-                  None if st.switch_state is None else blocks[st.switch_state][0],
-                  st.switch_keeps_contacts, st.switch_jams) for st in bsteps]
-    return single, steps, reasons, ex
-
-
-def diagnose(ex: list[ExactState], first: int, last: int, A, B, cap, spec, C) -> str:
-    """Plainly, why states ``first..last`` have no common confirmed exact wrench: a state
-    alone (which constraint), two (alpha, beta) regions without common points, the moment
-    polytopes, or the full check tests refusing the best candidate (which test)."""
-    for i in range(first, last + 1):
-        if not (alone(ex[i], A, B, cap) > 0).any():
-            return f"state {i} " + why_not(ex[i], A, B, cap).removeprefix("state ")
-    run = np.ones(A.shape, bool)
-    for i in range(first, last + 1):
-        if not (run & (ex[i].margin > 0)).any():
-            s = ex[i].state
-            return (f"exact regions: states {first}..{i - 1} have no (alpha, beta) in common "
-                    f"with state {i} ({s.config_id}, {s.role})")
-        run &= ex[i].margin > 0
-    T, M = margins(ex[first:last + 1], A, B, cap, run)
-    if not (T > 0).any():
-        return (f"states {first}..{last}: every state's moment polytope is non-empty on "
-                f"common (alpha, beta), but never all of them at once (best common margin "
-                f"{float(T.max()):.3g} per unit force)")
-    i, j = np.unravel_index(int(np.argmax(T)), A.shape)
-    W = wrench_from(float(A[i, j]), float(B[i, j]), M[i, j])
-    for k in range(first, last + 1):
-        ev = confirm(ex[k], W, spec, C)
-        if not passes(ev):
-            bad = [t for t, f in (("contact", ev["contact"] < 0),
-                                  ("no_hold", ev.get("hold") != "no"),
-                                  ("sliding", ev["sliding"] <= 0)) if f]
-            s = ex[k].state
-            return (f"states {first}..{last}: the exact region is not empty (margin "
-                    f"{float(T[i, j]):.3g}), but the full check tests refuse its best wrench "
-                    f"at state {k} ({s.config_id}, {s.role}): {', '.join(bad)} fails "
-                    f"(contact {ev['contact']:.3g}, hold {ev.get('hold')}, sliding "
-                    f"{ev['sliding']:.3g}), and the next {CANDIDATES - 1} candidates too")
-    return f"states {first}..{last}: no candidate passes the full check tests"
-
-
-__all__ = ["exact_strategy", "blocks_of", "diagnose", "ExactState", "ExactWrench",
-           "linear_map", "exact_state", "margins", "best_exact", "why_not", "exact_grid",
-           "EXACT_GRID", "SLIP_TOL", "passes", "confirm"]
+__all__ = ["ExactState", "ExactWrench", "linear_map", "exact_state", "margins", "alone",
+           "best_exact", "exact_grid", "force_dir", "EXACT_GRID", "SLIP_TOL", "SAMPLES",
+           "CANDIDATES", "FAMILIES", "passes", "confirm"]

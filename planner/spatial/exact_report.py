@@ -79,7 +79,14 @@ def side_by_side(plan) -> dict:
         deltas = [e.get("delta") for e in evk if e.get("delta") is not None]
         steps.append({
             "step": k + 1, "segment": [st.first, st.last],
-            "exact": {"certified": all(passes(e) for e in evk), "margin": _r(st.wrench.margin)},
+            "exact": {"certified": all(passes(e) for e in evk), "margin": _r(st.wrench.margin),
+                      "poses_between_confirmed": st.wrench.samples_confirmed},
+            "followable": not st.wrench.gaps,
+            **({"not_followable": [f"the straight line of the independent parameters from "
+                                   f"state {a} to state {a + 1} leaves the configuration (no "
+                                   "pose solves the contact equations on part of it): the "
+                                   "planner and check can test only the poses before it"
+                                   for a in st.wrench.gaps]} if st.wrench.gaps else {}),
             "thesis": {"verdict": ("undefined" if not deltas else
                                    "passes" if min(deltas) >= 0 else "fails"),
                        "delta_min": _r(min(deltas)) if deltas else None}})
@@ -96,7 +103,14 @@ def side_by_side(plan) -> dict:
             "steps": steps, "states": states}
 
 
-def exact_status(complete: bool, reasons: list) -> dict:
+def exact_status(complete: bool, reasons: list, steps=()) -> dict:
+    gaps = [a for st in steps for a in st.wrench.gaps]
+    if complete and gaps:
+        return {"verdict": "not certified: every state has a confirmed exact wrench, but the "
+                           "path between states " + ", ".join(f"{a} and {a + 1}" for a in gaps)
+                           + " leaves its configuration, so neither the planner nor check can "
+                           "test the poses there", "certified": False,
+                "why": "the path cannot be followed between the planner's states"}
     if complete:
         return {"verdict": "certified by the exact damped Coulomb model at every planner state "
                            "(the contact, no_hold and sliding tests of chamferless check); run "
@@ -126,6 +140,10 @@ def side_by_side_markdown(r: dict) -> list[str]:
         out += [f"The thesis formulation alone, on the same states, finds a {ta['steps']}-step "
                 f"strategy (complete: {ta['complete']}).", ""]
     if sb["steps"]:
+        for s in sb["steps"]:
+            for x in s.get("not_followable") or []:
+                out.append(f"Step {s['step']}: {x}.")
+        out += [""] if any(s.get("not_followable") for s in sb["steps"]) else []
         out += ["| step | states | exact | margin | thesis δ | min δ |", "|---|---|---|---|---|---|"]
         for s in sb["steps"]:
             out.append(f"| {s['step']} | {s['segment'][0]}–{s['segment'][1]} | "

@@ -42,7 +42,7 @@ from contacts.spatial.kinematics import solve_pose
 from contacts.spec import SpatialSpec
 from planner.output import dump_yaml, staged_output
 from planner.progress import Progress
-from planner.spatial.exact_regions import exact_strategy
+from planner.spatial.exact_strategy import exact_strategy
 from planner.spatial.graph import (
     GraphBuilder,
     canonical,
@@ -335,7 +335,7 @@ def run(spec: SpatialSpec, out_dir, args) -> int:
           f"{len(figures)} figures)")
     # 3: no complete strategy along the chosen path (the report says where it breaks); in the
     # exact formulation this is "nothing certified", as for the planar pipeline
-    return 0 if st["complete"] else 3
+    return 0 if report["status"].get("certified", st["complete"]) else 3
 
 
 __all__ = ["run", "plan", "Options", "start_state", "THESIS_START"]

@@ -220,7 +220,7 @@ def build_report(spec, opts, builder, res, plans, start, command="plan",
             "parameters": "contact parameters are named by contact position: contact k has "
                           "peg parameter letter k and hole parameter letter k + 'p'",
         },
-        "status": exact_status(complete, st.reasons) if exact else {
+        "status": exact_status(complete, st.reasons, st.steps) if exact else {
             "verdict": "certified by the thesis's sliding model only (necessary, not "
                        "sufficient): check and simulate it", "why": THESIS_VERDICT},
         "assumptions": ASSUMPTIONS,
