@@ -169,7 +169,8 @@ def test_report_shows_both_verdicts_side_by_side(exact_report):
     for s in sb["states"]:
         assert set(s) >= {"exact", "thesis"}
     for k, s in enumerate(sb["steps"]):
-        assert s["exact"]["certified"] is True  # a step is only written when confirmed
+        assert s["exact"]["confirmed_at_states"] is True  # a step is written when confirmed
+        assert s["exact"]["certified"] is s["followable"]
         assert s["thesis"]["verdict"] in ("passes", "fails", "undefined")
         assert s["segment"] == rep["strategy"]["steps"][k]["segment"]
     assert sb["thesis_formulation_alone"]["complete"] in (True, False)

@@ -93,6 +93,11 @@ def run(args) -> int:
 
         weights(args.weight, tuple(DEFAULT_WEIGHTS))  # refused here, before any planning
     if getattr(args, "start", None) != "thesis" and "start" not in spec.extra:
+        if getattr(args, "formulation", None):
+            raise InputError("--formulation", args.formulation,
+                             "applies to the 3-D graph pipeline (--start thesis or a start: "
+                             "section); the corner-first start is certified by its own pivot "
+                             "model")
         from planner.cli.plan_corner import run_corner
 
         return run_corner(spec, out, args)

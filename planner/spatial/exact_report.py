@@ -79,7 +79,9 @@ def side_by_side(plan) -> dict:
         deltas = [e.get("delta") for e in evk if e.get("delta") is not None]
         steps.append({
             "step": k + 1, "segment": [st.first, st.last],
-            "exact": {"certified": all(passes(e) for e in evk), "margin": _r(st.wrench.margin),
+            "exact": {"certified": all(passes(e) for e in evk) and not st.wrench.gaps,
+                      "confirmed_at_states": all(passes(e) for e in evk),
+                      "margin": _r(st.wrench.margin),
                       "poses_between_confirmed": st.wrench.samples_confirmed},
             "followable": not st.wrench.gaps,
             **({"not_followable": [f"the straight line of the independent parameters from "

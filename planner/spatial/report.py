@@ -336,7 +336,10 @@ def figure_caption(name: str, r: dict) -> str:
                 f"state; light grey: all of them, dark grey: and every M/F interval non-empty); "
                 f"right, the Mx/F, My/F, Mz/F intervals ({u}) against α at the chosen β "
                 f"(solid upper, dashed lower surfaces; dotted band: the common interval); red "
-                f"star: the chosen wrench.")
+                f"star: the chosen wrench." + (
+                    "  The regions drawn are the thesis's δ regions, for comparison only: the "
+                    "wrench (star) was chosen from the exact damped-Coulomb regions, which are "
+                    "not drawn." if r["strategy"]["formulation"] == "exact" else ""))
     if name.startswith("state_"):
         i = int(name[len("state_"):-len(".png")])
         states = r["chosen_path"]["states"]
