@@ -213,3 +213,22 @@ def test_thesis_formulation_keeps_its_report(tmp_path):
     assert "verdicts_side_by_side" not in rep
     assert rep["status"]["verdict"].startswith("certified by the thesis's sliding model only")
     assert math.isfinite(rep["strategy"]["steps"][0]["margin"])
+
+
+def test_why_not_names_the_state_and_the_constraint(states):
+    # a normal-force row made impossible (t <= 0): the reason says "keeps every contact" and
+    # names the contact; the progress family is named when only it is impossible
+    from planner.spatial.exact_strategy import why_not
+
+    A, B = X.exact_grid(7)
+    es = X.exact_state(states[0], SPEC)
+    nf = [q for q, (fam, _) in enumerate(es.labels) if fam == "normal force"]
+    bad = X.ExactState(es.state, es.K, es.c, es.labels, es.G.copy(), es.H.copy(), es.a)
+    bad.G[nf[0]] = 0.0
+    bad.H[nf[0]] = 0.0  # "t <= 0": contact 1 cannot keep a force >= a margin > 0
+    msg = why_not(bad, A, B, CAP)
+    assert "no wrench keeps every contact" in msg and "contact 1" in msg
+    pr = [q for q, (fam, _) in enumerate(es.labels) if fam == "progress"]
+    slow = X.ExactState(es.state, es.K, es.c, es.labels, es.G.copy(), es.H.copy(), es.a)
+    slow.G[pr], slow.H[pr] = 0.0, 0.0
+    assert "progress constraint" in why_not(slow, A, B, CAP)
