@@ -27,8 +27,8 @@ def timed(args) -> tuple[float, int]:
 if __name__ == "__main__":
     spec = str(ROOT / "configs/thesis-3d.yaml")
     with tempfile.TemporaryDirectory() as d:
-        base, _ = timed(["plan", spec, "--out", f"{d}/t", "--start", "thesis", "--no-figures",
-                         "--quiet"])
+        base, _ = timed(["plan", spec, "--out", f"{d}/t", "--start", "thesis", "--formulation",
+                         "thesis", "--no-figures", "--quiet"])
         plan, _ = timed(["plan", spec, "--out", f"{d}/c", "--quiet"])
         ver, rc = timed(["plan", spec, "--out", f"{d}/v", "--quiet", "--verify", "20",
                          "--workers", "2"])

@@ -1,11 +1,14 @@
 """Benchmark: the full 3-D plan (search, states, regions, strategy, report; no figures)
-for configs/thesis-3d.yaml against the 5 s target, as a ratio measured in this run.
+for configs/thesis-3d.yaml against the 5 s target, as a ratio measured in this run.  The
+target is the thesis formulation's (``--formulation thesis``); ``--exact`` also times the
+default exact formulation (no target; about 70 s on the shared 2-core machine).
 
 Wall time decides; the process CPU time is printed too, because on a shared machine the
 wall time also counts the time other processes hold the CPU."""
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -18,15 +21,23 @@ TARGET_S = 5.0
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def main() -> None:
-    spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
+def timed(spec, formulation: str) -> tuple[float, float]:
     t0, c0 = time.perf_counter(), time.process_time()
-    opts = Options.from_spec(spec)
+    opts = Options.from_spec(spec, {"formulation": formulation})
     builder, res, plans, start = plan(spec, opts)
     dump_yaml(build_report(spec, opts, builder, res, plans, start))
-    dt, dc = time.perf_counter() - t0, time.process_time() - c0
-    print(f"full 3-D plan: {dt:.3f} s (CPU {dc:.3f} s); target {TARGET_S:.1f} s; ratio "
-          f"{dt / TARGET_S:.3f} ({'meets' if dt <= TARGET_S else 'misses'} the target)")
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def main() -> None:
+    spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
+    dt, dc = timed(spec, "thesis")
+    print(f"full 3-D plan (thesis formulation): {dt:.3f} s (CPU {dc:.3f} s); target "
+          f"{TARGET_S:.1f} s; ratio {dt / TARGET_S:.3f} "
+          f"({'meets' if dt <= TARGET_S else 'misses'} the target)")
+    if "--exact" in sys.argv[1:]:
+        dt, dc = timed(spec, "exact")
+        print(f"full 3-D plan (exact formulation, the default): {dt:.3f} s (CPU {dc:.3f} s)")
 
 
 if __name__ == "__main__":
