@@ -75,11 +75,12 @@ def blocks_of(states: list) -> list[tuple[int, int]]:
     return out
 
 
-def samples_between(sa, sb, n: int = SAMPLES, substeps: int = 4) -> list:
+def samples_between(sa, sb, n: int = SAMPLES, substeps: int = 15) -> list:
     """``n`` poses strictly between planner states ``sa`` and ``sb`` of one configuration,
     as ``chamferless check`` follows them: ``sa``'s independent parameters moved on the
     straight line to their values at ``sb``, the pose re-solved continuously (``substeps``
-    projections per sample), ``sa``'s planned rates and phi.  Fewer if a pose fails."""
+    projections per sample: steps of about 1 % of the way, as check's 100 samples), ``sa``'s
+    planned rates and phi.  Fewer if a pose fails."""
     from planner.spatial.graph import project
     from planner.spatial.states import make_pose
 

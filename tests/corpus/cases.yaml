@@ -3488,6 +3488,8 @@
   - --no-figures
   - --weight
   - step=2
+  - --start
+  - thesis
   - --formulation
   - thesis
   expect: 0

@@ -272,7 +272,8 @@ def cli_cases() -> list[dict]:
          "files": ["report.yaml", "report.md"], "absent": ["simulation.yaml", "certification.yaml",
                                                           "old.png"]},
         {"id": "plan_spatial_ok", "argv": plan + [S, "--out", "{out}", "--quiet", "--no-figures",
-                                                  "--weight", "step=2", "--formulation", "thesis"],
+                                                  "--weight", "step=2", "--start", "thesis",
+                                                  "--formulation", "thesis"],
          "expect": 0, "files": ["report.yaml", "report.md"]},
     ]
     for w in ("step=nan", "step=inf", "step=1e308", "step=-1", "foo=1", "step", "step=abc",
