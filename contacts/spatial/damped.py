@@ -165,14 +165,15 @@ def lcp_sliding(pose, rates: dict, spec, wrench: np.ndarray, C: np.ndarray | Non
 
 
 def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
-                   C: np.ndarray | None = None) -> dict:
+                   C: np.ndarray | None = None, fixed_point: bool = True) -> dict:
     """Margins of the three tests (and δ, mode angle) at one pose.
 
     ``contact`` and ``sliding`` come from the complementarity mode
     (:func:`lcp_sliding`): contact = the smallest normal-force total when every
     contact is kept, else minus the largest separation speed; sliding = ``r · r_int``
     of the resulting rates.  The fixed-point solver :func:`damped_sliding` is run
-    beside it and reported (``fixed_point_converged``), not tested."""
+    beside it and reported (``fixed_point_converged``), not tested; ``fixed_point=False``
+    skips it (``fixed_point_converged`` is then None)."""
     try:
         mode = lcp_sliding(pose, rates, spec, wrench, C)
     except (MechanicsError, ArithmeticError, np.linalg.LinAlgError) as exc:
@@ -183,18 +184,20 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
         contact = -max(mode["separation"], 1e-12)
     sliding = mode["speed"]
     angle = mode["mode_angle"]
-    try:
-        fp = damped_sliding(pose, rates, spec, wrench)
-        fp_conv = bool(not fp["singular"] and fp["converged"])
-    except MechanicsError:
-        fp_conv = False
+    fp_conv = None
+    if fixed_point:
+        try:
+            fp = damped_sliding(pose, rates, spec, wrench)
+            fp_conv = bool(not fp["singular"] and fp["converged"])
+        except MechanicsError:
+            fp_conv = False
     corner = {i for i, c in enumerate(pose.config.contacts) if c.kind == "edge-corner"}
     ph = {i: min(max(phi.get(i, math.pi / 4), 0.0), math.pi / 2) for i in corner}
     try:
         st: StaticsState = statics_state(pose, rates, ph)
     except (MechanicsError, InputError) as exc:
         return _failed(str(exc))
-    lp = lp_check(st, wrench)
+    lp = lp_check(st, wrench, hold_only=True)  # (i) is not one of the tests
     no_hold = lp.hold_residual_outer if lp.hold == "no" else 0.0
     if lp.hold == "yes":
         no_hold = -lp.hold_residual_inner  # exactly 0: a hold exists; the test fails

@@ -337,21 +337,30 @@ def _cone_generators(n: np.ndarray, mu: float, k: int, outer: bool) -> np.ndarra
     return n[None, :] + r * (np.cos(th)[:, None] * t1 + np.sin(th)[:, None] * t2)
 
 
-def lp_check(state: StaticsState, wrench, *, facets: int = 16, tol: float = 1e-9) -> LPResult:
+def lp_check(state: StaticsState, wrench, *, facets: int = 16, tol: float = 1e-9,
+             hold_only: bool = False) -> LPResult:
     """Formulation (b) at one wrench ``(Fx, Fy, Fz, Mx, My, Mz)`` (peg frame).
 
     (i) uses the state's normals (edge-corner ``phi`` fixed) and velocities;
     (ii) lets every contact force lie anywhere in its friction cone, an
     edge-corner contact being the two edge contacts of its corner (the
     Minkowski sum of their cones, which contains the thesis's swept cone).
+
+    ``hold_only`` (the hold test of ``check``): (i) is skipped (``consistent`` False,
+    ``residual`` inf, no forces), and when the inscribed cones already hold the wrench the
+    circumscribed LP is skipped too (``hold_residual_outer`` is then the inner residual,
+    an upper bound on it: the outer cones contain the inner ones).
     """
     W = np.asarray(wrench, float).reshape(6)
     if not np.all(np.isfinite(W)):
         raise InputError("wrench", list(W), "must be finite")
-    A, d = state.matrices()
     scale = max(1.0, np.abs(W).max())
-    r1, y = _lp_min_residual(np.column_stack([A, d]), -W)
-    ok = r1 <= tol * scale
+    if hold_only:
+        r1, y, ok = math.inf, np.zeros(len(state.labels) + 1), False
+    else:
+        A, d = state.matrices()
+        r1, y = _lp_min_residual(np.column_stack([A, d]), -W)
+        ok = r1 <= tol * scale
     # (ii)
     R = np.asarray(state.points, float)
 
@@ -359,15 +368,18 @@ def lp_check(state: StaticsState, wrench, *, facets: int = 16, tol: float = 1e-9
         cols = []
         for i, nm in enumerate(state.normals):
             for n in (nm if isinstance(nm, tuple) else (nm,)):
-                for g in _cone_generators(np.asarray(n, float), state.mu, facets, outer):
-                    cols.append(np.concatenate([g, np.cross(R[i], g)]))
-        return np.array(cols).T
+                g = _cone_generators(np.asarray(n, float), state.mu, facets, outer)
+                cols.append(np.hstack([g, np.cross(R[i], g)]))
+        return np.vstack(cols).T
 
     ri, _ = _lp_min_residual(gens(False), -W)
-    ro, _ = _lp_min_residual(gens(True), -W)
+    if hold_only and ri <= tol * scale:
+        ro = ri
+    else:
+        ro, _ = _lp_min_residual(gens(True), -W)
     hold = "yes" if ri <= tol * scale else ("no" if ro > tol * scale else "uncertain")
-    return LPResult(bool(ok), r1, dict(zip(state.labels, map(float, y[:-1]), strict=False)), float(y[-1]),
-                    hold, ri, ro)
+    forces = {} if hold_only else dict(zip(state.labels, map(float, y[:-1]), strict=False))
+    return LPResult(bool(ok), r1, forces, float(y[-1]), hold, ri, ro)
 
 
 def wrench_from(alpha: float, beta: float, moments) -> np.ndarray:
