@@ -1,7 +1,8 @@
 """Benchmark: the full 3-D plan (search, states, regions, strategy, report; no figures)
 for configs/thesis-3d.yaml against the 5 s target, as a ratio measured in this run.  The
 target is the thesis formulation's (``--formulation thesis``); ``--exact`` also times the
-default exact formulation (no target; about 70 s on the shared 2-core machine).
+default exact formulation against its 10 s target (issue 11), with its ratio to the thesis
+formulation measured in the same run.
 
 Wall time decides; the process CPU time is printed too, because on a shared machine the
 wall time also counts the time other processes hold the CPU."""
@@ -18,6 +19,7 @@ from planner.spatial.plan import Options, plan
 from planner.spatial.report import build_report
 
 TARGET_S = 5.0
+EXACT_TARGET_S = 10.0  # the exact-region plan (issue 11)
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -36,8 +38,11 @@ def main() -> None:
           f"{TARGET_S:.1f} s; ratio {dt / TARGET_S:.3f} "
           f"({'meets' if dt <= TARGET_S else 'misses'} the target)")
     if "--exact" in sys.argv[1:]:
-        dt, dc = timed(spec, "exact")
-        print(f"full 3-D plan (exact formulation, the default): {dt:.3f} s (CPU {dc:.3f} s)")
+        de, dc = timed(spec, "exact")
+        print(f"full 3-D plan (exact formulation, the default): {de:.3f} s (CPU {dc:.3f} s); "
+              f"target {EXACT_TARGET_S:.0f} s (issue 11); ratio {de / EXACT_TARGET_S:.3f} "
+              f"({'meets' if de <= EXACT_TARGET_S else 'misses'} the target); "
+              f"{de / dt:.2f} x the thesis formulation in this run")
 
 
 if __name__ == "__main__":
