@@ -17,16 +17,46 @@ from contacts.errors import InputError
 from planner.output import write_file_atomically
 
 
+def corner_graph(path: dict) -> nx.DiGraph:
+    """The graph a corner-first plan's search explored (report ``path``): its ``explored``
+    edges (``"A -> B (kind)"``) and the found path's transitions, which carry their cost
+    (score total) and exact margin.  A path may re-enter a configuration, so the chosen
+    edges can form a cycle."""
+    G = nx.DiGraph()
+    for e in path.get("explored") or []:
+        a, _, rest = str(e).partition(" -> ")
+        b, _, kind = rest.rpartition(" (")
+        if a and b:
+            G.add_edge(a, b, kind=kind.rstrip(")"), chosen=False)
+    for t in path.get("transitions") or []:
+        a, b = str(t["from"]), str(t["to"])
+        attrs = {"kind": t.get("kind"), "chosen": True}
+        cost = (t.get("scores") or {}).get("total")
+        if cost is not None:
+            attrs["cost"] = float(cost)
+        if isinstance(t.get("margin"), (int, float)):
+            attrs["margin"] = float(t["margin"])
+        G.add_edge(a, b, **attrs)
+    on = {str(c) for c in path.get("configurations") or []}
+    for n in G.nodes:
+        G.nodes[n]["chosen"] = n in on
+    return G
+
+
 def report_graph(data: dict) -> nx.DiGraph:
     g = data.get("graph")
+    corner = data.get("path")
+    if (not isinstance(g, dict) and isinstance(corner, dict) and corner.get("found")
+            and isinstance(corner.get("transitions"), list)):
+        return corner_graph(corner)
     if not isinstance(g, dict) or not isinstance(g.get("edges"), list):
         kind = data.get("kind") or (data.get("spec") or {}).get("kind")
         if kind == "planar":
             why = ("a planar plan does not search the 3-D configuration graph; --graphml applies "
                    "to 3-D plans made with --start thesis or a start: section")
         elif kind == "spatial":
-            why = ("this strategy was not found by a graph search (the corner-first plan); "
-                   "plan with --start thesis for the searched graph")
+            why = ("its corner-first search found no path (report path.why); plan with "
+                   "--start thesis for the thesis's searched graph")
         else:
             why = "plan it again with this version of chamferless"
         raise InputError("graph", None, f"the report has no graph section: {why}")

@@ -63,3 +63,21 @@ def test_graphml_round_trips_with_the_chosen_path(planar, tmp_path):
 def test_export_needs_something_to_write(planar, capsys):
     assert main(["export", str(planar)]) == 2
     assert "--mjcf" in capsys.readouterr().err
+
+
+def test_graphml_of_a_corner_first_plan_is_its_search(tmp_path):
+    """A corner-first 3-D plan searched the configuration graph from its start: export
+    writes what that search explored, with the found path's transitions marked."""
+    import networkx as nx
+    import yaml
+
+    out = tmp_path / "c"
+    assert main(["plan", "thesis-3d", "--out", str(out), "--quiet", "--no-figures"]) == 0
+    assert main(["export", str(out), "--graphml", "--out", str(tmp_path / "g")]) == 0
+    g = nx.read_graphml(tmp_path / "g" / "graph.graphml")
+    path = yaml.safe_load((out / "report.yaml").read_text())["path"]
+    for t in path["transitions"]:
+        assert g.edges[t["from"], t["to"]]["chosen"]
+        assert g.edges[t["from"], t["to"]]["kind"] == t["kind"]
+    assert "free" in g.nodes and g.nodes["free"]["chosen"]
+    assert g.number_of_edges() >= len({(t["from"], t["to"]) for t in path["transitions"]})
