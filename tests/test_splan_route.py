@@ -33,7 +33,9 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def thesis():
     spec = load_spec(ROOT / "configs" / "thesis-3d.yaml")
-    opts = Options.from_spec(spec)
+    # the thesis's route and its delta-model strategy (the default exact formulation
+    # certifies no complete strategy from Case 1: tests/test_spatial_exact.py)
+    opts = Options.from_spec(spec, {"formulation": "thesis"})
     return spec, opts, plan(spec, opts)
 
 
