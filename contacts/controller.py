@@ -39,3 +39,20 @@ def controller_values(spec) -> dict[str, float]:
                 raise InputError(f"controller.{k}", v, "must be a finite number > 0")
             vals[k] = float(v) * spec.scale
     return vals
+
+
+def certified_run(ok, factors) -> tuple[int, int] | None:
+    """The run of sweep samples around the spec's own length over which a certificate
+    holds: ``ok(j)`` for sample ``j`` of ``factors`` (multiples of the spec's length,
+    increasing), walked outward from the sample nearest 1 to the first failure on each
+    side.  ``(lo, hi)`` sample indices, or None when it fails at the spec's length."""
+    j0 = min(range(len(factors)), key=lambda j: abs(math.log(factors[j])))
+    if not ok(j0):
+        return None
+    lo = j0
+    while lo > 0 and ok(lo - 1):
+        lo -= 1
+    hi = j0
+    while hi < len(factors) - 1 and ok(hi + 1):
+        hi += 1
+    return lo, hi

@@ -514,16 +514,12 @@ def damping_range(plan: ExactPlan, factors=None) -> dict:
     def ok(j: int) -> bool:
         return strategy_margin(plan, Admittance(ell0 * factors[j], plan.admittance.centre)) > 0
 
-    j0 = int(np.argmin(np.abs(np.log(factors))))
-    if not ok(j0):
+    from contacts.controller import certified_run
+
+    # the same run _run_around finds on the full sweep, without evaluating beyond it
+    run = certified_run(ok, factors)
+    if run is None:
         return {"certified_at_spec": False, "low": None, "high": None}
-    # Walk outward from the spec's length and stop at the first failure on each side: the
-    # same run _run_around finds on the full sweep, without evaluating beyond it.
-    lo = j0
-    while lo > 0 and ok(lo - 1):
-        lo -= 1
-    hi = j0
-    while hi < len(factors) - 1 and ok(hi + 1):
-        hi += 1
+    lo, hi = run
     return {"certified_at_spec": True, "low": float(ell0 * factors[lo]), "high": float(ell0 * factors[hi]),
             "low_is_sweep_end": lo == 0, "high_is_sweep_end": hi == len(factors) - 1}

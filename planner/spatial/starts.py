@@ -306,7 +306,7 @@ def pivot_damping_range(spec: SpatialSpec, start: CornerStart, rule: PoseRule, u
     and fails at the first sample beyond each end unless that end is the sweep's."""
     import dataclasses
 
-    from contacts.controller import controller_values
+    from contacts.controller import certified_run, controller_values
 
     vals = controller_values(spec)
     ell0 = vals.get("rotational_damping_length", spec.L + max(spec.l, spec.w))
@@ -318,15 +318,10 @@ def pivot_damping_range(spec: SpatialSpec, start: CornerStart, rule: PoseRule, u
         s2 = dataclasses.replace(spec, extra={**spec.extra, "controller": ctl})
         return pivot_margin(s2, poses, rule, metric(s2))["margin"] > 0
 
-    j0 = int(np.argmin(np.abs(np.log(DAMPING_FACTORS))))
-    if not ok(j0):
+    run = certified_run(ok, DAMPING_FACTORS)
+    if run is None:
         return {"certified_at_spec": False, "low": None, "high": None}
-    lo = j0
-    while lo > 0 and ok(lo - 1):
-        lo -= 1
-    hi = j0
-    while hi < len(DAMPING_FACTORS) - 1 and ok(hi + 1):
-        hi += 1
+    lo, hi = run
     return {"certified_at_spec": True,
             "low": spec.to_display(ell0 * DAMPING_FACTORS[lo]),
             "high": spec.to_display(ell0 * DAMPING_FACTORS[hi]),
