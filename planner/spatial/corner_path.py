@@ -8,13 +8,12 @@ drive the peg through is *found* by the k-best search of
 
 * **the motion** (:class:`PivotGraph`, the ``motion_events`` hook of
   :class:`planner.spatial.graph.GraphBuilder`): from a state whose contacts hold a
-  side edge in a hole corner, the peg turns toward upright about the corner point
-  -- about the horizontal axis ``unit(a x e_z)`` of the upright-turning moment of
-  every step's rule, the edge sticking in the corner (the pivot's certified mode:
-  the edge sticks or slides up) -- in ``PIVOT_STEPS`` equal steps of the tilt,
-  each pose the contact-equation solution nearest the turned pose (minimum-norm
-  Newton, the corner contact's edge parameter held).  The first pose that is
-  invalid ends the motion at an event, located by bisection of the turn: a contact
+  side edge in a hole corner, the peg follows the twist of the damped Coulomb
+  complementarity mode (:func:`contacts.spatial.coulomb.pose_mode`) of the rule of the
+  step active at its sensed pose, in steps that turn it (or move its bottom) by
+  ``TURN_STEP`` (rad, or bottom travel / damping length), each pose put back on the
+  configuration's contact equations (the nearest solution).  The first pose that is
+  invalid ends the motion at an event, located by bisection of the step: a contact
   parameter at the end of its element (the graph's bound events and their options:
   ``peg corner crossed``, ``rim cleared``, ``corner reached``), or the peg meeting a
   hole element it did not touch (``contact made``: the nearest of the graph's
