@@ -64,9 +64,16 @@ from planner.spatial.graph import (
 from planner.spatial.graph.nodes import bottom_vertex_heights
 from planner.spatial.graph.poses import _gap, move_distance, project, valid_pose
 from planner.spatial.heuristics import DEFAULT_WEIGHTS
-from planner.spatial.rules import UP, PoseRule, sensed
+from planner.spatial.rules import PoseRule, sensed
 from planner.spatial.search import SearchResult, k_best_paths
-from planner.spatial.starts import CORNERS, CornerStart, axis_rotation, config_pose, thesis_angles
+from planner.spatial.starts import (
+    CORNERS,
+    CornerStart,
+    axis_rotation,
+    config_pose,
+    pose_margin,
+    thesis_angles,
+)
 
 TURN_STEP = 0.0125  # rad per step of the motion (or bottom travel / damping length)
 MAX_STEPS = 400  # steps of one state's motion before it is given up
@@ -110,27 +117,9 @@ def state_margin(spec: SpatialSpec, contacts, x: np.ndarray, rule: PoseRule,
     for any contacts.  ``-inf`` if a contact breaks; ``inf`` for the free peg."""
     if not contacts:
         return {"margin": math.inf}
-    sc = spec.scale
-    pose = _pose(contacts, x, spec)
-    R = world_rotation(x)
-    f, m = rule.wrench(R)
-    mode = pose_mode(pose, np.concatenate([f, m / sc]), C, sc)
-    if any(c.state == "break" for c in mode.contacts):
-        return {"margin": -math.inf, "why": "a contact breaks"}
-    normal = min(float(c.normal_forces.sum()) for c in mode.contacts)
-    edge = math.inf
-    for mc, c in zip(mode.contacts, pose.config.contacts, strict=True):
-        if c.kind == "edge-corner":
-            e = c.peg.direction
-            edge = min(edge, spec.mu * float(mc.normal_forces.sum()) - float(
-                np.linalg.norm(mc.friction)) if mc.state == "stick" else float(mc.velocity @ e))
-    out = {"normal": normal, "edge": edge}
-    axis = np.cross(R[:, 2], UP)
-    if np.linalg.norm(axis) > 1e-9 and (rule.m_right or rule.k_lean):
-        axis /= np.linalg.norm(axis)
-        out["righting"] = float((R @ mode.twist[3:]) @ axis) * math.sqrt(C[3, 3])
-    out["margin"] = min(out.values())
-    return out
+    out = pose_margin(spec, _pose(contacts, x, spec), world_rotation(x), rule, C,
+                      righting=bool(rule.m_right or rule.k_lean))
+    return out if out is not None else {"margin": -math.inf, "why": "a contact breaks"}
 
 
 _WALLS = {"x0": ("Sx0", "TEx0", "C00", "C0w"), "xl": ("Sxl", "TExl", "Cl0", "Clw"),

@@ -146,34 +146,52 @@ def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float,
     return out
 
 
+def pose_margin(spec: SpatialSpec, pose, R: np.ndarray, rule: PoseRule, C: np.ndarray,
+                righting: bool = True) -> dict | None:
+    """The exact-model margin terms at one pose under ``rule`` (module docstring; per unit
+    force, the spec's display length), for any contacts: ``normal`` the smallest
+    normal-force total, ``edge`` each edge-corner contact's friction slack (sticking) or
+    upward slide speed (inf without one), ``righting`` the upright-turning rate x the
+    damping length (when asked and the peg is not upright), and ``margin`` the smallest.
+    None if a contact breaks."""
+    sc = spec.scale
+    f, m = rule.wrench(R)
+    mode = pose_mode(pose, np.concatenate([f, m / sc]), C, sc)
+    if any(c.state == "break" for c in mode.contacts):
+        return None
+    out = {"normal": min(float(c.normal_forces.sum()) for c in mode.contacts),
+           "edge": math.inf}
+    for mc, c in zip(mode.contacts, pose.config.contacts, strict=True):
+        if c.kind == "edge-corner":
+            out["edge"] = min(out["edge"], spec.mu * float(mc.normal_forces.sum())
+                              - float(np.linalg.norm(mc.friction)) if mc.state == "stick"
+                              else float(mc.velocity @ c.peg.direction))
+    axis = np.cross(R[:, 2], UP)
+    if righting and np.linalg.norm(axis) > 1e-9:
+        axis /= np.linalg.norm(axis)
+        out["righting"] = float((R @ mode.twist[3:]) @ axis) * math.sqrt(C[3, 3])
+    out["margin"] = min(out.values())
+    return out
+
+
 def pivot_margin(spec: SpatialSpec, poses: list, rule: PoseRule, C: np.ndarray) -> dict:
     """Worst-pose margin of the pivot under ``rule`` at ``poses`` (from
-    :func:`pivot_poses`; module docstring); lengths in the spec's display unit, per
-    unit force."""
+    :func:`pivot_poses`; :func:`pose_margin` at each), and the worst margin per unit
+    wrench; lengths in the spec's display unit, per unit force."""
     sc = spec.scale
     ell = math.sqrt(C[3, 3])
     worst = {"margin": math.inf, "normal": math.inf, "edge": math.inf, "righting": math.inf,
              "per_wrench": math.inf}
     for R, pose in poses:
-        f, m = rule.wrench(R)
-        W = np.concatenate([f, m / sc])
-        mode = pose_mode(pose, W, C, sc)
-        c = mode.contacts[0]
-        if c.state == "break":
+        pm = pose_margin(spec, pose, R, rule, C)
+        if pm is None:
             return {**worst, "margin": -math.inf, "per_wrench": -math.inf,
                     "why": "the corner contact breaks"}
-        g = float(c.normal_forces.sum())
-        e = pose.config.contacts[0].peg.direction
-        edge = (spec.mu * g - float(np.linalg.norm(c.friction))) if c.state == "stick" \
-            else float(c.velocity @ e)
-        axis = np.cross(R[:, 2], UP)
-        axis /= np.linalg.norm(axis)
-        right = float((R @ mode.twist[3:]) @ axis) * ell
-        worst["normal"] = min(worst["normal"], g)
-        worst["edge"] = min(worst["edge"], edge)
-        worst["righting"] = min(worst["righting"], right)
-        norm = math.sqrt(float(W[:3] @ W[:3]) + float(W[3:] @ W[3:]) / ell ** 2)
-        worst["per_wrench"] = min(worst["per_wrench"], min(g, edge, right) / norm)
+        for k in ("normal", "edge", "righting"):
+            worst[k] = min(worst[k], pm[k])
+        f, m = rule.wrench(R)
+        norm = math.sqrt(float(f @ f) + float(m @ m) / sc ** 2 / ell ** 2)
+        worst["per_wrench"] = min(worst["per_wrench"], pm["margin"] / norm)
     worst["margin"] = min(worst["normal"], worst["edge"], worst["righting"])
     return worst
 
