@@ -78,14 +78,14 @@ def test_pivot_damping_range_brackets_the_spec_length():
 
     s = CornerStart("C00", 0.5, 0.05 * SPEC.scale)
     rule = PoseRule(1.0, 2.7 * SPEC.L)
-    r = pivot_damping_range(SPEC, s, rule, 0.02, damping_metric)
+    poses = pivot_poses(SPEC, s, 0.02)
+    r = pivot_damping_range(SPEC, poses, rule, damping_metric)
     ell = SPEC.to_display(SPEC.L + max(SPEC.l, SPEC.w))
     assert r["certified_at_spec"] and r["low"] <= ell <= r["high"]
-    poses = pivot_poses(SPEC, s, 0.02)
     for end in (r["low"], r["high"]):  # each end of the range is certified itself
         s2 = dataclasses.replace(SPEC, extra={"controller": {"rotational_damping_length": end}})
         assert pivot_margin(s2, poses, rule, damping_metric(s2))["margin"] > 0
-    bad = pivot_damping_range(SPEC, s, PoseRule(0.0, 0.0), 0.02, damping_metric)
+    bad = pivot_damping_range(SPEC, poses, PoseRule(0.0, 0.0), damping_metric)
     assert not bad["certified_at_spec"] and bad["low"] is None
 
 

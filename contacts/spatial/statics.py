@@ -347,7 +347,7 @@ def lp_check(state: StaticsState, wrench, *, facets: int = 16, tol: float = 1e-9
     Minkowski sum of their cones, which contains the thesis's swept cone).
 
     ``hold_only`` (the hold test of ``check``): (i) is skipped (``consistent`` False,
-    ``residual`` inf, no forces), and when the inscribed cones already hold the wrench the
+    ``residual`` inf, no forces, ``delta`` 0), and when the inscribed cones already hold the wrench the
     circumscribed LP is skipped too (``hold_residual_outer`` is then the inner residual,
     an upper bound on it: the outer cones contain the inner ones).
     """

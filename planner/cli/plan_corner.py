@@ -15,6 +15,7 @@ from pathlib import Path
 from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
 from planner.output import dump_yaml, staged_output
+from planner.spatial.starts import pivot_damping_range
 
 NO_WORKING_STRATEGY = 3
 
@@ -79,8 +80,10 @@ def run_corner(spec, out: Path, args) -> int:
     rc = 0
     if getattr(args, "verify", 0):
         rc = _verify_corner(spec, cp, report, args)
-    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C)
-    report["controller"]["certified_rotational_damping_length"] = _damping_range(spec, cp, report)
+    rule, poses = _final_pivot(spec, cp, report)
+    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses)
+    report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
+        spec, poses, rule, damping_metric)
     report = plain(report)
     with staged_output(out) as stage:
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
@@ -97,16 +100,21 @@ def run_corner(spec, out: Path, args) -> int:
     return rc
 
 
-def _side_by_side(spec, cp, report, C) -> dict:
-    """The pivot's verdict under the exact model beside the thesis's δ test, at the final
-    (possibly refined) pivot rule."""
-    from planner.feasibility.check.beside import thesis_beside_pivot
+def _final_pivot(spec, cp, report):
+    """The final (possibly refined) pivot rule and the poses it is certified at."""
     from planner.spatial.rules import PoseRule
     from planner.spatial.starts import pivot_poses
 
     par = report["strategy"]["parameters"]
-    rule = PoseRule(par["alpha_1"], par["m_1"] * spec.scale)
-    poses = pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"])
+    return (PoseRule(par["alpha_1"], par["m_1"] * spec.scale),
+            pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]))
+
+
+def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
+    """The pivot's verdict under the exact model beside the thesis's δ test, at the final
+    pivot rule."""
+    from planner.feasibility.check.beside import thesis_beside_pivot
+
     # the pivot's exact margin is already known: the start search's, or the re-certified
     # one of a rule refined by --verify
     refined = (report.get("verification") or {}).get("refined")
@@ -116,18 +124,6 @@ def _side_by_side(spec, cp, report, C) -> dict:
                                  "verdict": "certified" if margin > 0 else "not certified"},
             "thesis": thesis_beside_pivot(spec, poses, rule, C),
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
-
-
-def _damping_range(spec, cp, report) -> dict:
-    """The damping lengths over which the final (possibly refined) pivot rule stays
-    certified (:func:`planner.spatial.starts.pivot_damping_range`)."""
-    from planner.spatial.rules import PoseRule
-    from planner.spatial.starts import pivot_damping_range
-
-    par = report["strategy"]["parameters"]
-    rule = PoseRule(par["alpha_1"], par["m_1"] * spec.scale)
-    return pivot_damping_range(spec, cp.start, rule, report["options"]["orientation_uncertainty"],
-                               damping_metric)
 
 
 def _verify_corner(spec, cp, report, args) -> int:

@@ -313,11 +313,11 @@ def choose_start(spec: SpatialSpec, C: np.ndarray, eps: float, unc: float,
 DAMPING_FACTORS = tuple(float(x) for x in np.geomspace(0.2, 5.0, 17))
 
 
-def pivot_damping_range(spec: SpatialSpec, start: CornerStart, rule: PoseRule, unc: float,
-                        metric) -> dict:
+def pivot_damping_range(spec: SpatialSpec, poses: list, rule: PoseRule, metric) -> dict:
     """The rotational damping lengths (spec units) over which the pivot stays certified
-    under ``rule``: the spec's length times ``DAMPING_FACTORS`` (0.2 to 5, 17 geometric
-    samples), walked outward from the spec's own length to the first failure on each side.
+    under ``rule`` at ``poses`` (:func:`pivot_poses`): the spec's length times
+    ``DAMPING_FACTORS`` (0.2 to 5, 17 geometric samples), walked outward from the spec's
+    own length to the first failure on each side.
     ``metric(spec)`` is the damping matrix of a spec (its ``controller:`` section); the
     sweep replaces the section's ``rotational_damping_length`` and keeps its compliance
     centre.  The range is a sampled one: the pivot is certified at every sample inside it,
@@ -328,7 +328,6 @@ def pivot_damping_range(spec: SpatialSpec, start: CornerStart, rule: PoseRule, u
 
     vals = controller_values(spec)
     ell0 = vals.get("rotational_damping_length", spec.L + max(spec.l, spec.w))
-    poses = pivot_poses(spec, start, unc)
     raw = dict(spec.extra.get("controller") or {})
 
     def ok(j: int) -> bool:

@@ -85,13 +85,6 @@ def _raced(plan: TrialPlan, n: int, max_fail: int) -> int:
     return ins
 
 
-def raced_score(spec, start, params, n: int, seed: int, accepted, max_fail: int) -> int:
-    """Insertions on the refinement starts 0..n-1, stopped once more than ``max_fail`` have
-    failed: the candidate can then no longer reach the elite, so the rest is not simulated
-    (racing; complete scores are exact, stopped ones are upper-bounded below the elite)."""
-    return _raced(_plan(spec, start, params, seed, accepted), n, max_fail)
-
-
 def _max_fail(full: list[int]) -> int:
     """Failures after which a candidate cannot reach the elite of the complete scores
     ``full`` seen so far: its complete score would be below the ELITE-th best."""
