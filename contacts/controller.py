@@ -10,7 +10,7 @@ centre**, a point on the peg axis.  Keys (lengths in the spec's unit):
 * ``compliance_centre``: the centre's height above the peg's tip (> 0).
   Default: L, the force point.
 * ``rotational_damping_length_range``: [low, high], planar only. The exact
-  planner certifies over the whole range (:class:`planner.planar.steps.ExactOptions`).
+  planner certifies over the whole range (:class:`planner.planar.exact.steps.ExactOptions`).
 """
 
 from __future__ import annotations

@@ -310,7 +310,7 @@ class SpatialSpec(_Lengths):
     uncertainty: float = 0.0
     name: str = ""
     extra: dict = field(default_factory=dict, compare=False)
-    # rad; None: uncertainty / min(l, w) (planner.spatial.corner_plan.orientation_uncertainty)
+    # rad; None: uncertainty / min(l, w) (planner.spatial.corner.strategy.orientation_uncertainty)
     orientation_uncertainty: float | None = None
     angle_units: str = "rad"  # the unit reports show angles in
     source: dict | None = field(default=None, compare=False, repr=False)
@@ -341,6 +341,53 @@ SPATIAL_KEYS = ("kind", "name", "units", "peg", "hole", "force_distance", "mu",
                 "uncertainty", "orientation_uncertainty", "angle_units") + EXTRA_SECTIONS
 
 
+def _spatial_hole_size(hole: dict, peg: dict, l: float, w: float, s: float) -> tuple[float, float]:
+    """The hole's length and width (metres), from its own or from the clearance over the peg."""
+    _only_keys(hole, ("length", "width", "clearance"), "hole")
+    if "clearance" in hole:
+        if "length" in hole or "width" in hole:
+            raise SpecError("hole", hole, "give length/width or clearance, not both")
+        c = hole["clearance"]
+        if isinstance(c, dict):
+            _only_keys(c, ("length", "width"), "hole.clearance")
+            cl = _number(c, "length", "hole.clearance", positive=True) * s
+            cw = _number(c, "width", "hole.clearance", positive=True) * s
+        else:
+            cl = cw = _number(hole, "clearance", "hole", positive=True) * s
+        return l + cl, w + cw
+    lp = _number(hole, "length", "hole", positive=True) * s
+    wp = _number(hole, "width", "hole", positive=True) * s
+    if lp <= l:
+        raise SpecError("hole.length", hole["length"],
+                        f"must be longer than peg.length ({peg['length']})")
+    if wp <= w:
+        raise SpecError("hole.width", hole["width"],
+                        f"must be wider than peg.width ({peg['width']})")
+    return lp, wp
+
+
+def _hole_size_fields(hole: dict) -> tuple[str, str, Any, Any]:
+    """The fields (and their values) the clearance rule names for the hole's length and width."""
+    if "clearance" in hole:
+        c = hole["clearance"]
+        fl, fw = ("hole.clearance.length", "hole.clearance.width") if isinstance(c, dict) \
+            else ("hole.clearance", "hole.clearance")
+        vl, vw = (c["length"], c["width"]) if isinstance(c, dict) else (c, c)
+        return fl, fw, vl, vw
+    return "hole.length", "hole.width", hole["length"], hole["width"]
+
+
+def _check_start_id(extra: dict) -> None:
+    """Refuse a bad ``start.configuration`` id when the spec is read."""
+    cid = (extra.get("start") or {}).get("configuration")
+    if cid is not None:
+        # one parser for every id (contacts.ids)
+        try:
+            ids.parse_id(cid, "start.configuration", dim=3)
+        except InputError as exc:
+            raise SpecError(exc.field, exc.value, exc.rule) from None
+
+
 def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     data = _mapping(data, "spec")
     schema.validate({"kind": "spatial", **data})
@@ -357,51 +404,19 @@ def spatial_from_dict(data: dict, name: str = "") -> SpatialSpec:
     if "hole" not in data:
         raise SpecError("hole", None, "is required")
     hole = _mapping(data["hole"], "hole")
-    _only_keys(hole, ("length", "width", "clearance"), "hole")
-    if "clearance" in hole:
-        if "length" in hole or "width" in hole:
-            raise SpecError("hole", hole, "give length/width or clearance, not both")
-        c = hole["clearance"]
-        if isinstance(c, dict):
-            _only_keys(c, ("length", "width"), "hole.clearance")
-            cl = _number(c, "length", "hole.clearance", positive=True) * s
-            cw = _number(c, "width", "hole.clearance", positive=True) * s
-        else:
-            cl = cw = _number(hole, "clearance", "hole", positive=True) * s
-        lp, wp = l + cl, w + cw
-    else:
-        lp = _number(hole, "length", "hole", positive=True) * s
-        wp = _number(hole, "width", "hole", positive=True) * s
-        if lp <= l:
-            raise SpecError("hole.length", hole["length"],
-                            f"must be longer than peg.length ({peg['length']})")
-        if wp <= w:
-            raise SpecError("hole.width", hole["width"],
-                            f"must be wider than peg.width ({peg['width']})")
+    lp, wp = _spatial_hole_size(hole, peg, l, w, s)
     L = _number(data, "force_distance", "", nonnegative=True) * s
     mu = _number(data, "mu", "", nonnegative=True)
     eps = _number(data, "uncertainty", "", nonnegative=True, required=False, default=0.0) * s
-    if "clearance" in hole:
-        c = hole["clearance"]
-        fl, fw = ("hole.clearance.length", "hole.clearance.width") if isinstance(c, dict) \
-            else ("hole.clearance", "hole.clearance")
-        vl, vw = (c["length"], c["width"]) if isinstance(c, dict) else (c, c)
-    else:
-        fl, fw, vl, vw = "hole.length", "hole.width", hole["length"], hole["width"]
+    fl, fw, vl, vw = _hole_size_fields(hole)
     _clearance_rule(l, lp, units, fl, vl, "peg.length")
     _clearance_rule(w, wp, units, fw, vw, "peg.width")
     ori = _number(data, "orientation_uncertainty", "", nonnegative=True, required=False,
                   default=None)
     spec_name, extra = _name_and_sections(data, name)
-    cid = (extra.get("start") or {}).get("configuration")
-    if cid is not None:
-        # one parser for every id (contacts.ids): a bad id is refused when the spec is read
-        try:
-            ids.parse_id(cid, "start.configuration", dim=3)
-        except InputError as exc:
-            raise SpecError(exc.field, exc.value, exc.rule) from None
+    _check_start_id(extra)
     # The plausibility of the thesis's Case 1 start (contacts.plausible) is checked where
-    # that start is used (planner.spatial.plan.start_state): the default start is the
+    # that start is used (planner.spatial.graph.route.start_state): the default start is the
     # planner's own choice since issue 11, which exists for pegs Case 1 cannot hold.
     return SpatialSpec(l=l, w=w, lp=lp, wp=wp, L=L, mu=mu, units=units,
                        uncertainty=eps, name=spec_name, extra=extra, orientation_uncertainty=ori,

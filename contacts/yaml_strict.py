@@ -138,6 +138,125 @@ def _child_path(frame: _Frame | None) -> str:
     return key if frame.path == "spec" else f"{frame.path}.{key}"
 
 
+class _Builder:
+    """The Python objects built, without recursion, from one document's parser events."""
+
+    def __init__(self, source: str, max_depth: int, max_nodes: int, aliases: bool) -> None:
+        self.source = source
+        self.max_depth = max_depth
+        self.max_nodes = max_nodes
+        self.aliases = aliases
+        self.stack: list[_Frame] = []
+        self.root: Any = None
+        self.nodes = 0
+        self.anchors: dict[str, tuple[Any, int]] = {}
+
+    def event(self, ev: Any) -> None:
+        """Take one parser event into the tree."""
+        if isinstance(ev, (yaml.StreamStartEvent, yaml.StreamEndEvent, yaml.DocumentEndEvent)):
+            return
+        if isinstance(ev, yaml.DocumentStartEvent):
+            if self.root is not None or self.nodes:
+                raise SpecError(self.source, "---", f"holds more than one YAML document "
+                                f"(line {_line(ev.start_mark)})")
+            return
+        line = _line(ev.start_mark)
+        top = self.stack[-1] if self.stack else None
+        if isinstance(ev, yaml.AliasEvent):
+            self._alias(ev, line, top)
+            return
+        if isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+            self._end()
+            return
+        anchor = getattr(ev, "anchor", None)
+        if anchor is not None and not self.aliases:
+            raise SpecError(_child_path(top), f"&{anchor[:20]}",
+                            f"YAML anchors are not accepted (line {line})")
+        self.nodes += 1
+        if self.nodes > self.max_nodes:
+            raise SpecError(self.source, f"{self.nodes} nodes",
+                            f"has more than {self.max_nodes} YAML nodes")
+        path = _child_path(top)
+        if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+            self._start(ev, line, top, anchor, path)
+        else:
+            self._scalar(ev, line, top, anchor, path)
+
+    def _alias(self, ev: Any, line: int, top: _Frame | None) -> None:
+        """An alias: the anchored object itself, its expanded size counted against the bound."""
+        if not self.aliases:
+            raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
+                            f"YAML aliases are not accepted (line {line})")
+        if ev.anchor not in self.anchors:
+            raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
+                            f"alias of an unknown or unfinished anchor (line {line})")
+        value, size = self.anchors[ev.anchor]
+        self.nodes += size
+        if self.nodes > self.max_nodes:
+            raise SpecError(self.source, f"*{ev.anchor[:20]}", f"aliases expand to more than "
+                            f"{self.max_nodes} YAML nodes (line {line})")
+        if top is None:
+            self.root = value
+        elif top.kind == "map" and top.key is _NO_KEY:
+            raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
+                            f"an alias cannot be a mapping key (line {line})")
+        else:
+            _attach(self.stack, value, size)
+
+    def _end(self) -> None:
+        """The end of a mapping or sequence: attach it to its parent (or make it the root)."""
+        done = self.stack.pop()
+        value = done.value
+        if done.anchor is not None:
+            self.anchors[done.anchor] = (value, done.size)
+        _attach(self.stack, value, done.size)
+        if not self.stack:
+            self.root = value
+
+    def _start(self, ev: Any, line: int, top: _Frame | None, anchor: str | None,
+               path: str) -> None:
+        """The start of a mapping or sequence: check its tag, place and depth, open its frame."""
+        tag = ev.tag
+        kind = "map" if isinstance(ev, yaml.MappingStartEvent) else "seq"
+        if tag not in (None, "!", f"{_STD}{kind}"):
+            raise SpecError(path, tag, f"tag is not accepted (line {line})")
+        if top is not None and top.kind == "map" and top.key is _NO_KEY:
+            raise SpecError(path, f"<{kind}>", f"a mapping key must be a scalar (line {line})")
+        if len(self.stack) >= self.max_depth:
+            raise SpecError(path, f"depth {len(self.stack) + 1}",
+                            f"nesting deeper than {self.max_depth} levels is not accepted "
+                            f"(line {line})")
+        frame = _Frame(kind, path, anchor)
+        frame.key_line = line
+        self.stack.append(frame)
+
+    def _scalar(self, ev: Any, line: int, top: _Frame | None, anchor: str | None,
+                path: str) -> None:
+        """A scalar: resolve it, then make it the root, a mapping key or a value."""
+        tag = ev.tag
+        if tag is None or tag == "!":
+            if tag is None and ev.implicit[0] and not ev.style:
+                value = resolve_plain(ev.value, path, line)
+            else:
+                value = ev.value
+        elif tag in _SCALAR_TAGS:
+            value = _tagged(tag, ev.value, path, line)
+        else:
+            raise SpecError(path, tag, f"tag is not accepted (line {line})")
+        if anchor is not None:
+            self.anchors[anchor] = (value, 1)
+        if top is None:
+            self.root = value
+        elif top.kind == "map" and top.key is _NO_KEY:
+            if value in top.lines:
+                raise SpecError(_key_path(top, value), value,
+                                f"duplicate key (lines {top.lines[value]} and {line})")
+            top.key, top.key_line = value, line
+            top.lines[value] = line
+        else:
+            _attach(self.stack, value, 1)
+
+
 def loads(text: str, *, source: str = "spec", max_depth: int = MAX_DEPTH,
           max_nodes: int = MAX_NODES, aliases: bool = False) -> Any:
     """Parse one YAML document strictly (see the module docstring).  ``source`` names
@@ -148,98 +267,13 @@ def loads(text: str, *, source: str = "spec", max_depth: int = MAX_DEPTH,
     with every alias expanded may hold at most ``max_nodes`` nodes (so an alias bomb is
     refused as soon as its expansion passes the bound)."""
     loader = Loader(text)
-    stack: list[_Frame] = []
-    root: Any = None
-    nodes = 0
-    anchors: dict[str, tuple[Any, int]] = {}
+    builder = _Builder(source, max_depth, max_nodes, aliases)
     try:
         while True:
             ev = loader.get_event()
             if ev is None:
                 break
-            if isinstance(ev, (yaml.StreamStartEvent, yaml.StreamEndEvent, yaml.DocumentEndEvent)):
-                continue
-            if isinstance(ev, yaml.DocumentStartEvent):
-                if root is not None or nodes:
-                    raise SpecError(source, "---", f"holds more than one YAML document "
-                                    f"(line {_line(ev.start_mark)})")
-                continue
-            line = _line(ev.start_mark)
-            top = stack[-1] if stack else None
-            if isinstance(ev, yaml.AliasEvent):
-                if not aliases:
-                    raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
-                                    f"YAML aliases are not accepted (line {line})")
-                if ev.anchor not in anchors:
-                    raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
-                                    f"alias of an unknown or unfinished anchor (line {line})")
-                value, size = anchors[ev.anchor]
-                nodes += size
-                if nodes > max_nodes:
-                    raise SpecError(source, f"*{ev.anchor[:20]}", f"aliases expand to more than "
-                                    f"{max_nodes} YAML nodes (line {line})")
-                if top is None:
-                    root = value
-                elif top.kind == "map" and top.key is _NO_KEY:
-                    raise SpecError(_child_path(top), f"*{ev.anchor[:20]}",
-                                    f"an alias cannot be a mapping key (line {line})")
-                else:
-                    _attach(stack, value, size)
-                continue
-            if isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
-                done = stack.pop()
-                value = done.value
-                if done.anchor is not None:
-                    anchors[done.anchor] = (value, done.size)
-                _attach(stack, value, done.size)
-                if not stack:
-                    root = value
-                continue
-            anchor = getattr(ev, "anchor", None)
-            if anchor is not None and not aliases:
-                raise SpecError(_child_path(top), f"&{anchor[:20]}",
-                                f"YAML anchors are not accepted (line {line})")
-            nodes += 1
-            if nodes > max_nodes:
-                raise SpecError(source, f"{nodes} nodes", f"has more than {max_nodes} YAML nodes")
-            tag = ev.tag
-            path = _child_path(top)
-            if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
-                kind = "map" if isinstance(ev, yaml.MappingStartEvent) else "seq"
-                if tag not in (None, "!", f"{_STD}{kind}"):
-                    raise SpecError(path, tag, f"tag is not accepted (line {line})")
-                if top is not None and top.kind == "map" and top.key is _NO_KEY:
-                    raise SpecError(path, f"<{kind}>", f"a mapping key must be a scalar (line {line})")
-                if len(stack) >= max_depth:
-                    raise SpecError(path, f"depth {len(stack) + 1}",
-                                    f"nesting deeper than {max_depth} levels is not accepted "
-                                    f"(line {line})")
-                frame = _Frame(kind, path, anchor)
-                frame.key_line = line
-                stack.append(frame)
-                continue
-            # scalar
-            if tag is None or tag == "!":
-                if tag is None and ev.implicit[0] and not ev.style:
-                    value = resolve_plain(ev.value, path, line)
-                else:
-                    value = ev.value
-            elif tag in _SCALAR_TAGS:
-                value = _tagged(tag, ev.value, path, line)
-            else:
-                raise SpecError(path, tag, f"tag is not accepted (line {line})")
-            if anchor is not None:
-                anchors[anchor] = (value, 1)
-            if top is None:
-                root = value
-            elif top.kind == "map" and top.key is _NO_KEY:
-                if value in top.lines:
-                    raise SpecError(_key_path(top, value), value,
-                                    f"duplicate key (lines {top.lines[value]} and {line})")
-                top.key, top.key_line = value, line
-                top.lines[value] = line
-            else:
-                _attach(stack, value, 1)
+            builder.event(ev)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "unknown line"
@@ -249,7 +283,7 @@ def loads(text: str, *, source: str = "spec", max_depth: int = MAX_DEPTH,
         raise SpecError(source, type(exc).__name__, "is not a plain YAML document") from None
     finally:
         loader.dispose()
-    return root
+    return builder.root
 
 
 def _key_path(frame: _Frame, key: Any) -> str:

@@ -56,10 +56,8 @@ def delta_coefficient_5(th, mu, d, D):
     return (D - d) * (1 + math.cos(th) - mu * math.sin(th)) / den
 
 
-def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float,
-                parameter: float | None = None) -> ClosedForm:
-    """Closed-form constraints of configuration ``label`` (``parameter``: s for 4/4′, l for 2/2′)."""
-    t = tilt
+def _two_point_form(label: str, t: float, mu: float, d: float, D: float, L: float) -> ClosedForm:
+    """Two-point configurations 3, 3′ (eqs 2.12, 2.14, 2.27) and 5, 5′ (2.17, 2.29)."""
     atan = math.atan
     sa = np.sin
     ca = np.cos
@@ -76,11 +74,18 @@ def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float
         return ClosedForm((atan((mu * math.sin(t) - math.cos(t)) / (mu * math.cos(t) + math.sin(t))),),
                           (atan(1 / mu) if mu > 0 else math.pi / 2,),
                           lambda a: A * sa(a) + B * ca(a), ">=", "2.17")
-    if label == "5'":
-        A, B = _c5(t, mu, d, D, L)
-        return ClosedForm((atan(-1 / mu) if mu > 0 else -math.pi / 2,),
-                          (atan((math.cos(t) - mu * math.sin(t)) / (mu * math.cos(t) + math.sin(t))),),
-                          lambda a: A * sa(a) - B * ca(a), "<=", "2.29")
+    # 5'
+    A, B = _c5(t, mu, d, D, L)
+    return ClosedForm((atan(-1 / mu) if mu > 0 else -math.pi / 2,),
+                      (atan((math.cos(t) - mu * math.sin(t)) / (mu * math.cos(t) + math.sin(t))),),
+                      lambda a: A * sa(a) - B * ca(a), "<=", "2.29")
+
+
+def _face_form(label: str, mu: float, d: float, L: float, parameter: float | None) -> ClosedForm:
+    """One-point configurations placed by their free parameter: 4, 4′ (s) and 2, 2′ (l)."""
+    atan = math.atan
+    sa = np.sin
+    ca = np.cos
     if label in ("4", "4'"):
         if parameter is None:
             raise MechanicsError("configuration 4 needs s")
@@ -90,6 +95,22 @@ def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float
                               lambda a: L * sa(a) + (d / 2 - s) * ca(a), "<=", "2.19, 2.20")
         return ClosedForm((), (atan(-mu),),
                           lambda a: L * sa(a) - (d / 2 - s) * ca(a), ">=", "2.28")
+    # 2 or 2'
+    if parameter is None:
+        raise MechanicsError("configuration 2 needs l")
+    l = parameter
+    if label == "2":
+        return ClosedForm((0.0,), (atan(1 / mu) if mu > 0 else math.pi / 2,),
+                          lambda a: (L - l) * sa(a) - d / 2 * ca(a), ">=", "2.22")
+    return ClosedForm((atan(-1 / mu) if mu > 0 else -math.pi / 2,), (0.0,),
+                      lambda a: (L - l) * sa(a) + d / 2 * ca(a), "<=", "2.26")
+
+
+def _corner_form(label: str, t: float, mu: float, d: float, L: float) -> ClosedForm:
+    """One-point configurations of the peg's bottom corner: 1, 6, 7 and their mirrors."""
+    atan = math.atan
+    sa = np.sin
+    ca = np.cos
     if label == "1":
         return ClosedForm((t - math.pi / 2,),
                           (atan((math.sin(t) - mu * math.cos(t)) / (math.cos(t) + mu * math.sin(t))),),
@@ -98,15 +119,6 @@ def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float
         return ClosedForm((atan((mu * math.cos(t) - math.sin(t)) / (math.cos(t) + mu * math.sin(t))),),
                           (math.pi / 2 - t,),
                           lambda a: L * sa(a) + d / 2 * ca(a), "<=", "2.25")
-    if label in ("2", "2'"):
-        if parameter is None:
-            raise MechanicsError("configuration 2 needs l")
-        l = parameter
-        if label == "2":
-            return ClosedForm((0.0,), (atan(1 / mu) if mu > 0 else math.pi / 2,),
-                              lambda a: (L - l) * sa(a) - d / 2 * ca(a), ">=", "2.22")
-        return ClosedForm((atan(-1 / mu) if mu > 0 else -math.pi / 2,), (0.0,),
-                          lambda a: (L - l) * sa(a) + d / 2 * ca(a), "<=", "2.26")
     if label == "6":
         return ClosedForm((atan((mu * math.sin(t) - math.cos(t)) / (mu * math.cos(t) + math.sin(t))),),
                           (t,), lambda a: L * sa(a) + d / 2 * ca(a), "<=", "2.23")
@@ -120,8 +132,20 @@ def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float
         return ClosedForm((t - math.pi / 2,
                            atan((math.sin(t) + mu * math.cos(t)) / (math.cos(t) - mu * math.sin(t)))),
                           (), lambda a: L * sa(a) - d / 2 * ca(a), ">=", "2.24 (corrected)")
-    if label == "7'":
-        return ClosedForm((), (math.pi / 2 - t,
-                               atan((math.sin(t) + mu * math.cos(t)) / (mu * math.sin(t) - math.cos(t)))),
-                          lambda a: L * sa(a) + d / 2 * ca(a), "<=", "2.31")
+    # 7'
+    return ClosedForm((), (math.pi / 2 - t,
+                           atan((math.sin(t) + mu * math.cos(t)) / (mu * math.sin(t) - math.cos(t)))),
+                      lambda a: L * sa(a) + d / 2 * ca(a), "<=", "2.31")
+
+
+def closed_form(label: str, tilt: float, mu: float, d: float, D: float, L: float,
+                parameter: float | None = None) -> ClosedForm:
+    """Closed-form constraints of configuration ``label`` (``parameter``: s for 4/4′, l for 2/2′)."""
+    t = tilt
+    if label in ("3", "3'", "5", "5'"):
+        return _two_point_form(label, t, mu, d, D, L)
+    if label in ("4", "4'", "2", "2'"):
+        return _face_form(label, mu, d, L, parameter)
+    if label in ("1", "1'", "6", "6'", "7", "7'"):
+        return _corner_form(label, t, mu, d, L)
     raise MechanicsError(f"no closed form for configuration {label!r}")

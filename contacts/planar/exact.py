@@ -352,21 +352,9 @@ def _rot(a: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admittance,
-                 W: np.ndarray, contact_margin: float, detail: bool = False,
-                 hold_bound: float = HOLD_BOUND):
-    """Smallest dimensionless margin of the three tests at every wrench of W (N, 3).
-
-    Returns an (N,) array (> 0: admissible); with ``detail`` also a dict of the
-    per-test margins (contact, progress, no_hold).
-    """
-    ell = spec.L + spec.d  # normalising length, fixed by the parts (not the controller)
-    res = solve_modes(state, spec.mu, adm.matrix(), W)
-    V = res.twist
-    contact = np.where(res.found, res.forces.min(axis=1) - contact_margin, -1.0)
-    Q = _rot(state.signed_tilt)
-    sgn = -1.0 if state.signed_tilt < 0 else 1.0
-    tilt_rate = sgn * V[:, 2] * ell  # d|tilt|/dt · ℓ
+def _progress_terms(state: ExactState, motion: Motion, res: ModeResult, V: np.ndarray,
+                    Q: np.ndarray, tilt_rate: np.ndarray, ell: float) -> list[np.ndarray]:
+    """The progress test's terms for ``motion`` (its margin is the smallest), per wrench."""
     progress_terms = []
     if motion.kind == "tilt-down":
         progress_terms.append(-tilt_rate)
@@ -407,6 +395,25 @@ def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admit
         progress_terms.append(np.where(res.kind == 1, res.sliding_speed, -1.0))
         if math.isfinite(motion.tilt_per_length):
             progress_terms.append(motion.tilt_per_length * ell * np.abs(l_dot) - np.abs(tilt_rate))
+    return progress_terms
+
+
+def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admittance,
+                 W: np.ndarray, contact_margin: float, detail: bool = False,
+                 hold_bound: float = HOLD_BOUND):
+    """Smallest dimensionless margin of the three tests at every wrench of W (N, 3).
+
+    Returns an (N,) array (> 0: admissible); with ``detail`` also a dict of the
+    per-test margins (contact, progress, no_hold).
+    """
+    ell = spec.L + spec.d  # normalising length, fixed by the parts (not the controller)
+    res = solve_modes(state, spec.mu, adm.matrix(), W)
+    V = res.twist
+    contact = np.where(res.found, res.forces.min(axis=1) - contact_margin, -1.0)
+    Q = _rot(state.signed_tilt)
+    sgn = -1.0 if state.signed_tilt < 0 else 1.0
+    tilt_rate = sgn * V[:, 2] * ell  # d|tilt|/dt · ℓ
+    progress_terms = _progress_terms(state, motion, res, V, Q, tilt_rate, ell)
     progress = np.minimum.reduce(progress_terms)
     progress = np.where(res.found, progress, -1.0)
     no_hold = hold_escape(state, spec.mu, W, ell, hold_bound)

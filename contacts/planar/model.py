@@ -193,6 +193,83 @@ def _rot(theta: float) -> np.ndarray:
     return np.array([[c, s], [-s, c]])
 
 
+_Contacts = tuple[PlanarContact, ...]
+
+
+def _peg_axes(th: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Hole axes x′, y′ and peg axes x, y in the peg frame, and the peg-to-hole rotation."""
+    c, s_ = math.cos(th), math.sin(th)
+    xh = np.array([c, s_])  # hole x′ in the peg frame
+    yh = np.array([-s_, c])  # hole y′ in the peg frame
+    ex, ey = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    return xh, yh, ex, ey, _rot(th)
+
+
+def _two_point_geometry(base: str, th: float, spec: PlanarSpec) -> tuple[_Contacts, np.ndarray, dict]:
+    """Contacts, peg origin (hole frame) and extras of the unprimed two-point state 3 or 5."""
+    d, D, L = spec.d, spec.D, spec.L
+    c, s_ = math.cos(th), math.sin(th)
+    xh, yh, ex, ey, R = _peg_axes(th)
+    if base == "3":
+        s, l = two_point_outside(th, d, D)
+        # Kinematic sliding sense from eq. 2.4 with dθ < 0: ds/dθ = D sin θ > 0 so the
+        # contact on FB moves left (peg slides right over CL); dl/dθ = D cos θ > 0 so the
+        # contact on FR moves down the face (peg slides up over CR).
+        ds, dl = D * s_, D * c
+        p1, p2 = np.array([-d / 2 + s, -L]), np.array([d / 2, -L + l])
+        # A hole corner on a peg face: the contact point moves along the face at
+        # dp/dθ·θ̇ with θ̇ < 0, the peg moves the other way past the corner, and friction
+        # on the peg points along +dp/dt, i.e. −sign(dp/dθ).
+        cts = (PlanarContact("FB/CL", p1, ey, -np.sign(ds) * ex),
+               PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
+        origin = np.zeros(2) - R @ p1
+        return cts, origin, {"s": s, "l": l}
+    l = two_point_inside(th, d, D)
+    # dl/dθ = (d − D cos θ)/sin²θ < 0 on the open range θ < θc (contact moves up FR
+    # as θ drops).  It vanishes at θc itself, where the sliding sense is the limit
+    # from inside the configuration, so evaluate the sign just inside.
+    th_in = min(th, (1 - 1e-9) * corner_crossing_tilt(spec))
+    dl = (d - D * math.cos(th_in)) / math.sin(th_in) ** 2
+    p1, p2 = np.array([-d / 2, -L]), np.array([d / 2, -L + l])
+    # VL sinks (its y′ = (d − D cos θ)/sin θ grows with θ): friction from the wall is up.
+    cts = (PlanarContact("VL/WL", p1, xh, yh),
+           PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
+    origin = np.array([D, 0.0]) - R @ p2
+    return cts, origin, {"l": l, "depth": -float((origin + R @ p1)[1])}
+
+
+def _one_point_geometry(label: str, th: float, spec: PlanarSpec,
+                        parameter: float | None) -> tuple[_Contacts, np.ndarray, float]:
+    """Contact, peg origin (hole frame) and free parameter of one-point state ``label`` unprimed."""
+    base = label.rstrip("'")
+    d, D, L = spec.d, spec.D, spec.L
+    xh, yh, ex, ey, R = _peg_axes(th)
+    if base == "2":
+        l = parameter if parameter is not None else (L + d) / 2
+        p = np.array([d / 2, -L + l])
+        cts = (PlanarContact("FR/CR", p, -ex, ey),)
+        return cts, np.array([D, 0.0]) - R @ p, l
+    if base == "4":
+        smax = d
+        s = parameter if parameter is not None else d / 2
+        if not 0 <= s <= smax:
+            raise MechanicsError(f"configuration {label}: s must lie in [0, {smax:.6g}], got {s}")
+        p = np.array([-d / 2 + s, -L])
+        cts = (PlanarContact("FB/CL", p, ey, -ex),)
+        return cts, np.zeros(2) - R @ p, s
+    if base == "6":
+        h = parameter if parameter is not None else d
+        p = np.array([-d / 2, -L])
+        cts = (PlanarContact("VL/WL", p, xh, yh),)
+        return cts, np.array([0.0, -h]) - R @ p, h
+    # 1 or 7: the lowest corner VR on a top surface
+    toward = -1.0 if base == "1" else 1.0  # 1 slides left (hole to its left)
+    x = parameter if parameter is not None else (D + d if base == "1" else -d)
+    p = np.array([d / 2, -L])
+    cts = (PlanarContact(f"VR-{'TR' if base == '1' else 'TL'}", p, yh, -toward * xh),)
+    return cts, np.array([x, 0.0]) - R @ p, x
+
+
 def planar_state(label: str, tilt: float, spec: PlanarSpec,
                  parameter: float | None = None) -> PlanarState:
     """Contacts (peg frame) and pose of configuration ``label`` at ``tilt``.
@@ -207,74 +284,17 @@ def planar_state(label: str, tilt: float, spec: PlanarSpec,
     if not (lo <= tilt <= hi) or tilt <= 0 or not math.isfinite(tilt):
         raise MechanicsError(f"configuration {label} exists for tilt in ({lo:.6g}, {hi:.6g}] "
                              f"rad; got {tilt!r}")
-    d, D, L, th = spec.d, spec.D, spec.L, tilt
-    c, s_ = math.cos(th), math.sin(th)
-    xh = np.array([c, s_])  # hole x′ in the peg frame
-    yh = np.array([-s_, c])  # hole y′ in the peg frame
-    ex, ey = np.array([1.0, 0.0]), np.array([0.0, 1.0])
-    R = _rot(th)
+    th = tilt
     base = info.base
     extras: dict = {}
-    if base == "3":
-        s, l = two_point_outside(th, d, D)
-        # Kinematic sliding sense from eq. 2.4 with dθ < 0: ds/dθ = D sin θ > 0 so the
-        # contact on FB moves left (peg slides right over CL); dl/dθ = D cos θ > 0 so the
-        # contact on FR moves down the face (peg slides up over CR).
-        ds, dl = D * s_, D * c
-        p1, p2 = np.array([-d / 2 + s, -L]), np.array([d / 2, -L + l])
-        # A hole corner on a peg face: the contact point moves along the face at
-        # dp/dθ·θ̇ with θ̇ < 0, the peg moves the other way past the corner, and friction
-        # on the peg points along +dp/dt, i.e. −sign(dp/dθ).
-        cts = (PlanarContact("FB/CL", p1, ey, -np.sign(ds) * ex),
-               PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
-        origin = np.zeros(2) - R @ p1
-        extras = {"s": s, "l": l}
-        param = None
-    elif base == "5":
-        l = two_point_inside(th, d, D)
-        # dl/dθ = (d − D cos θ)/sin²θ < 0 on the open range θ < θc (contact moves up FR
-        # as θ drops).  It vanishes at θc itself, where the sliding sense is the limit
-        # from inside the configuration, so evaluate the sign just inside.
-        th_in = min(th, (1 - 1e-9) * corner_crossing_tilt(spec))
-        dl = (d - D * math.cos(th_in)) / math.sin(th_in) ** 2
-        p1, p2 = np.array([-d / 2, -L]), np.array([d / 2, -L + l])
-        # VL sinks (its y′ = (d − D cos θ)/sin θ grows with θ): friction from the wall is up.
-        cts = (PlanarContact("VL/WL", p1, xh, yh),
-               PlanarContact("FR/CR", p2, -ex, -np.sign(dl) * ey))
-        origin = np.array([D, 0.0]) - R @ p2
-        extras = {"l": l, "depth": -float((origin + R @ p1)[1])}
-        param = None
-    elif base == "2":
-        l = parameter if parameter is not None else (L + d) / 2
-        p = np.array([d / 2, -L + l])
-        cts = (PlanarContact("FR/CR", p, -ex, ey),)
-        origin = np.array([D, 0.0]) - R @ p
-        param = l
-    elif base == "4":
-        smax = d
-        s = parameter if parameter is not None else d / 2
-        if not 0 <= s <= smax:
-            raise MechanicsError(f"configuration {label}: s must lie in [0, {smax:.6g}], got {s}")
-        p = np.array([-d / 2 + s, -L])
-        cts = (PlanarContact("FB/CL", p, ey, -ex),)
-        origin = np.zeros(2) - R @ p
-        param = s
-    elif base == "6":
-        h = parameter if parameter is not None else d
-        p = np.array([-d / 2, -L])
-        cts = (PlanarContact("VL/WL", p, xh, yh),)
-        origin = np.array([0.0, -h]) - R @ p
-        param = h
-    else:  # 1 or 7: the lowest corner VR on a top surface
-        toward = -1.0 if base == "1" else 1.0  # 1 slides left (hole to its left)
-        x = parameter if parameter is not None else (D + d if base == "1" else -d)
-        p = np.array([d / 2, -L])
-        cts = (PlanarContact(f"VR-{'TR' if base == '1' else 'TL'}", p, yh, -toward * xh),)
-        origin = np.array([x, 0.0]) - R @ p
-        param = x
+    param: float | None = None
+    if base in ("3", "5"):
+        cts, origin, extras = _two_point_geometry(base, th, spec)
+    else:
+        cts, origin, param = _one_point_geometry(label, th, spec, parameter)
     if info.primed:
         cts = tuple(ct.mirrored() for ct in cts)
-        origin = np.array([D - origin[0], origin[1]])  # reflect the hole about its centre
+        origin = np.array([spec.D - origin[0], origin[1]])  # reflect the hole about its centre
         pose = (float(origin[0]), float(origin[1]), float(th))
     else:
         pose = (float(origin[0]), float(origin[1]), float(-th))

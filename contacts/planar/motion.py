@@ -139,6 +139,36 @@ class TurnResult:
     samples: int
 
 
+def _turn_rate(lv: np.ndarray, Wv: np.ndarray, spec: PlanarSpec, adm: Admittance
+               ) -> tuple[Batch, np.ndarray, np.ndarray]:
+    """The FR/CR mode at heights ``lv`` under ``Wv``, its ω and dl/dθ (0 where ω ≤ 0)."""
+    b = fr_cr_modes(lv, Wv, spec, adm)
+    om = b.V[:, 2]
+    l_dot = -(b.V[:, 1] + om * spec.d / 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dl_dth = np.where(om > 0, l_dot / -om, 0.0)
+    return b, om, dl_dth
+
+
+def _sample_tests(b: Batch, om: np.ndarray, theta: float, li: np.ndarray, spec: PlanarSpec,
+                  contact_margin: float, ell: float, tol: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The tests at one integration sample: (margin, failed, first failing test's words)."""
+    m_here = np.minimum(b.f - contact_margin, om * ell)
+    bad_mode = ~b.found
+    vl_c, cl_c = clearances(np.full(li.size, theta), li, spec)
+    geom_bad = (vl_c < -tol) | (cl_c < -tol) | (li <= 0) | (li > spec.L + spec.d)
+    fail = bad_mode | (m_here <= 0) | geom_bad
+    w = np.full(li.size, "", dtype=object)
+    w[fail & bad_mode] = "no Coulomb mode keeps FR/CR"
+    w[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR/CR force below the margin"
+    w[fail & ~bad_mode & (om <= 0)] = "tilt does not fall"
+    w[fail & ~bad_mode & (vl_c < -tol)] = "far corner VL meets the wall or top surface"
+    w[fail & ~bad_mode & (cl_c < -tol)] = "bottom face comes down on CL (stays in 3)"
+    w[fail & (li <= 0)] = "the peg slides off the rim corner"
+    return m_here, fail, w
+
+
 def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: list[tuple[float, float]],
                    theta_end: float, min_end_depth: float, contact_margin: float,
                    steps: int = 120) -> TurnResult:
@@ -161,14 +191,6 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
         thetas = np.linspace(t0, theta_end, steps + 1)
         l = np.full(N, l0)
 
-        def rate(lv, Wv):
-            b = fr_cr_modes(lv, Wv, spec, adm)
-            om = b.V[:, 2]
-            l_dot = -(b.V[:, 1] + om * spec.d / 2)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                dl_dth = np.where(om > 0, l_dot / -om, 0.0)
-            return b, om, dl_dth
-
         for i in range(steps + 1):
             # Only the wrenches still certified are integrated on: a failed one stays failed
             # (its contact height is kept where it failed).
@@ -176,19 +198,8 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
             if idx.size == 0:
                 break
             Wi, li = W[idx], l[idx]
-            b, om, g1 = rate(li, Wi)
-            m_here = np.minimum(b.f - contact_margin, om * ell)
-            bad_mode = ~b.found
-            vl_c, cl_c = clearances(np.full(idx.size, thetas[i]), li, spec)
-            geom_bad = (vl_c < -tol) | (cl_c < -tol) | (li <= 0) | (li > spec.L + spec.d)
-            fail = bad_mode | (m_here <= 0) | geom_bad
-            w = np.full(idx.size, "", dtype=object)
-            w[fail & bad_mode] = "no Coulomb mode keeps FR/CR"
-            w[fail & ~bad_mode & (b.f - contact_margin <= 0)] = "FR/CR force below the margin"
-            w[fail & ~bad_mode & (om <= 0)] = "tilt does not fall"
-            w[fail & ~bad_mode & (vl_c < -tol)] = "far corner VL meets the wall or top surface"
-            w[fail & ~bad_mode & (cl_c < -tol)] = "bottom face comes down on CL (stays in 3)"
-            w[fail & (li <= 0)] = "the peg slides off the rim corner"
+            b, om, g1 = _turn_rate(li, Wi, spec, adm)
+            m_here, fail, w = _sample_tests(b, om, thetas[i], li, spec, contact_margin, ell, tol)
             why[idx[fail]] = w[fail]
             ok[idx[fail]] = False
             keep = ~fail
@@ -198,7 +209,7 @@ def integrate_turn(W: np.ndarray, spec: PlanarSpec, adm: Admittance, starts: lis
             h = thetas[i + 1] - thetas[i]
             idx, Wi, li, g1 = idx[keep], Wi[keep], li[keep], g1[keep]
             lp = li + h * g1
-            _, _, g2 = rate(np.clip(lp, 1e-9, None), Wi)
+            _, _, g2 = _turn_rate(np.clip(lp, 1e-9, None), Wi, spec, adm)
             l[idx] = li + 0.5 * h * (g1 + g2)
         dep = l * math.cos(theta_end) - spec.d * math.sin(theta_end)
         shallow = ok & (dep < min_end_depth)

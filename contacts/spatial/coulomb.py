@@ -136,21 +136,11 @@ def tangent_directions(normals: list[np.ndarray], edge: np.ndarray | None, facet
     return np.cos(ang)[:, None] * a + np.sin(ang)[:, None] * b
 
 
-def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
-                edges=None, facets: int = 16) -> DampedMode:
-    """Solve the damped Coulomb mode (module docstring).
-
-    ``points``: n x 3 contact points; ``normals``: per contact a list of one or two
-    unit normals (into the peg); ``edges``: per contact the peg edge direction of an
-    edge-corner contact (its only sliding direction) or None.
-    """
-    pts = np.asarray(points, float).reshape(-1, 3)
-    nc = len(pts)
-    edges = list(edges) if edges is not None else [None] * nc
-    Cinv = np.linalg.inv(np.asarray(C, float))
-    W = np.asarray(W, float)
+def _contact_rows(pts: np.ndarray, normals, edges: list, facets: int
+                  ) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+    """Per contact: its Jacobian J_i, unit normals N_i and polyhedral friction directions D_i."""
     Js, Ns, Ds = [], [], []
-    for i in range(nc):
+    for i in range(len(pts)):
         p = pts[i]
         J = np.hstack([np.eye(3), -_skew(p)])  # u_i = v + omega x p = v - [p]x omega
         nrm = [np.asarray(x, float) / np.linalg.norm(x) for x in normals[i]]
@@ -160,6 +150,14 @@ def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
         if edge is None and len(nrm) > 1:
             edge = np.cross(nrm[0], nrm[1])
         Ds.append(tangent_directions(nrm, edge, facets))
+    return Js, Ns, Ds
+
+
+def _lcp_matrix(Js: list[np.ndarray], Ns: list[np.ndarray], Ds: list[np.ndarray], mu: float,
+                Cinv: np.ndarray, W: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The LCP ``(M, q)`` of the module docstring, with the stacked normal and friction rows."""
+    nc = len(Js)
     kn = [len(x) for x in Ns]
     kd = [len(x) for x in Ds]
     Nrow = np.vstack([Ns[i] @ Js[i] for i in range(nc)])  # (sum kn) x 6
@@ -178,25 +176,33 @@ def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
                   [DA @ Nrow.T, DA @ Drow.T, E],
                   [mu * En.T, -E.T, np.zeros((nc, nc))]])
     q = np.concatenate([NA @ W, DA @ W, np.zeros(nc)])
+    return M, q, Nrow, Drow
+
+
+def _solve_lcp(M: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Lemke's solution of LCP(M, q), retried with a vanishing regularisation on a ray."""
     z = lemke(M, q)
     # A ray is excluded in exact arithmetic (Stewart-Trinkle); in floating point a
     # degenerate basis can end on one: retry with a vanishing diagonal regularisation
-    # (the residual below reports how far the answer is from complementary).
+    # (damped_mode's residual reports how far the answer is from complementary).
     for reg in (1e-12, 1e-9, 1e-6):
         if z is not None:
             break
         z = lemke(M + reg * max(1.0, float(np.abs(M).max())) * np.eye(len(q)), q)
     if z is None:
         raise ArithmeticError("Lemke's method ended on a ray")
-    g, beta = z[:gn], z[gn:gn + gd]
-    lam = Nrow.T @ g + Drow.T @ beta
-    V = Cinv @ (W + lam)
-    w = M @ z + q
-    res = float(max(0.0, -w.min(), -z.min(), np.abs(w * z).max()))
+    return z
+
+
+def _mode_contacts(g: np.ndarray, beta: np.ndarray, V: np.ndarray, Js: list[np.ndarray],
+                   Ns: list[np.ndarray], Ds: list[np.ndarray]) -> tuple[ModeContact, ...]:
+    """Each contact's forces, velocity and state (stick, slide or break) under twist ``V``."""
+    kn = [len(x) for x in Ns]
+    kd = [len(x) for x in Ds]
     out = []
     a = b = 0
     scale = max(1.0, float(np.abs(V).max()))
-    for i in range(nc):
+    for i in range(len(Js)):
         gi = g[a:a + kn[i]]
         ft = Ds[i].T @ beta[b:b + kd[i]]
         u = Js[i] @ V
@@ -212,7 +218,32 @@ def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
         out.append(ModeContact(gi.copy(), ft, u, sep, state))
         a += kn[i]
         b += kd[i]
-    return DampedMode(V, tuple(out), res)
+    return tuple(out)
+
+
+def damped_mode(points, normals, mu: float, C: np.ndarray, W: np.ndarray, *,
+                edges=None, facets: int = 16) -> DampedMode:
+    """Solve the damped Coulomb mode (module docstring).
+
+    ``points``: n x 3 contact points; ``normals``: per contact a list of one or two
+    unit normals (into the peg); ``edges``: per contact the peg edge direction of an
+    edge-corner contact (its only sliding direction) or None.
+    """
+    pts = np.asarray(points, float).reshape(-1, 3)
+    nc = len(pts)
+    edges = list(edges) if edges is not None else [None] * nc
+    Cinv = np.linalg.inv(np.asarray(C, float))
+    W = np.asarray(W, float)
+    Js, Ns, Ds = _contact_rows(pts, normals, edges, facets)
+    M, q, Nrow, Drow = _lcp_matrix(Js, Ns, Ds, mu, Cinv, W)
+    gn, gd = Nrow.shape[0], Drow.shape[0]
+    z = _solve_lcp(M, q)
+    g, beta = z[:gn], z[gn:gn + gd]
+    lam = Nrow.T @ g + Drow.T @ beta
+    V = Cinv @ (W + lam)
+    w = M @ z + q
+    res = float(max(0.0, -w.min(), -z.min(), np.abs(w * z).max()))
+    return DampedMode(V, _mode_contacts(g, beta, V, Js, Ns, Ds), res)
 
 
 def _skew(p) -> np.ndarray:

@@ -1,6 +1,6 @@
 """The damped Coulomb mode of a 3-D peg at a configuration pose, and the three tests of
 ``chamferless check`` at one pose (moved here from :mod:`planner.feasibility.check.spatial`
-so that the planner's exact regions, :mod:`planner.spatial.exact_regions`, and the check
+so that the planner's exact regions, :mod:`planner.spatial.exact.regions`, and the check
 share one implementation; the check re-exports every name).
 
 Frames and units: peg frame; a wrench is ``(Fx, Fy, Fz, Mx, My, Mz)`` per unit force, the
@@ -40,7 +40,7 @@ def damping_metric(spec) -> np.ndarray:
     return T.T @ C @ T
 
 
-def _rate_basis(pose, ind: tuple[str, ...], spec):
+def rate_basis(pose, ind: tuple[str, ...], spec):
     """Per unit rate of each independent parameter (display units per second):
     the hole's twist relative to the peg at the peg origin ``(u0, omega)`` and
     the velocities of the hole points at the contacts (n x 3)."""
@@ -65,6 +65,51 @@ def _rate_basis(pose, ind: tuple[str, ...], spec):
     return np.array(T).T, np.array(VEL)  # 6 x k, k x n x 3
 
 
+def _normal_columns(frames) -> list[tuple[int, np.ndarray]]:
+    """One (contact index, normal) per normal-force component: two for an edge-corner contact."""
+    cols: list[tuple[int, np.ndarray]] = []
+    for i, fr in enumerate(frames):
+        for n in (fr.normals if fr.normals is not None else (fr.normal,)):
+            cols.append((i, np.asarray(n, float)))
+    return cols
+
+
+def _friction_fixed_point(cols: list[tuple[int, np.ndarray]], pts: np.ndarray, u: np.ndarray,
+                          T: np.ndarray, VEL: np.ndarray, Cm: np.ndarray, W: np.ndarray, mu: float,
+                          k: int, iterations: int
+                          ) -> tuple[np.ndarray | None, np.ndarray, bool] | None:
+    """Solve the balance for forces and rates, friction directions iterated to the motion's:
+    ``(x, u, converged)``, or None when the balance is singular."""
+    c = len(cols)
+    converged = False
+    x = None
+    for _ in range(iterations):
+        A = np.zeros((6, c + k))
+        for q, (i, n) in enumerate(cols):
+            g = n + mu * u[i]
+            A[:3, q] = g
+            A[3:, q] = np.cross(pts[i], g)
+        A[:, c:] = Cm @ T  # W + A_f f + C T r = 0
+        if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1e12:
+            return None
+        x = np.linalg.solve(A, -W)
+        r = x[c:]
+        vh = np.einsum("j,jnd->nd", r, VEL)
+        nv = np.linalg.norm(vh, axis=1, keepdims=True)
+        if np.any(nv < 1e-12):
+            break
+        u_new = vh / nv
+        if np.max(np.abs(u_new - u)) < 1e-10:
+            converged = True
+            u = u_new
+            break
+        avg = 0.5 * (u + u_new)
+        na = np.linalg.norm(avg, axis=1, keepdims=True)
+        # a reversed direction averages to ~0: take the new one there
+        u = np.where(na > 1e-6, avg / np.maximum(na, 1e-300), u_new)
+    return x, u, converged
+
+
 def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int = 200) -> dict:
     """Damped quasi-static Coulomb motion in the configuration's tangent space.
 
@@ -86,11 +131,8 @@ def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int 
     frames = contact_frames(pose)
     sc = spec.scale
     pts = np.array([fr.point for fr in frames]) / sc
-    cols: list[tuple[int, np.ndarray]] = []
-    for i, fr in enumerate(frames):
-        for n in (fr.normals if fr.normals is not None else (fr.normal,)):
-            cols.append((i, np.asarray(n, float)))
-    T, VEL = _rate_basis(pose, ind, spec)
+    cols = _normal_columns(frames)
+    T, VEL = rate_basis(pose, ind, spec)
     k, c = len(ind), len(cols)
     if k + c != 6:
         return {"singular": True, "why": f"{c} normal components + {k} rates != 6"}
@@ -98,32 +140,10 @@ def damped_sliding(pose, rates: dict, spec, wrench: np.ndarray, iterations: int 
     vh = np.einsum("j,jnd->nd", r_int, VEL)
     u = vh / np.maximum(np.linalg.norm(vh, axis=1, keepdims=True), 1e-300)
     W = np.asarray(wrench, float)
-    converged = False
-    x = None
-    for _ in range(iterations):
-        A = np.zeros((6, c + k))
-        for q, (i, n) in enumerate(cols):
-            g = n + spec.mu * u[i]
-            A[:3, q] = g
-            A[3:, q] = np.cross(pts[i], g)
-        A[:, c:] = Cm @ T  # W + A_f f + C T r = 0
-        if not np.all(np.isfinite(A)) or np.linalg.cond(A) > 1e12:
-            return {"singular": True, "why": "the balance is singular"}
-        x = np.linalg.solve(A, -W)
-        r = x[c:]
-        vh = np.einsum("j,jnd->nd", r, VEL)
-        nv = np.linalg.norm(vh, axis=1, keepdims=True)
-        if np.any(nv < 1e-12):
-            break
-        u_new = vh / nv
-        if np.max(np.abs(u_new - u)) < 1e-10:
-            converged = True
-            u = u_new
-            break
-        avg = 0.5 * (u + u_new)
-        na = np.linalg.norm(avg, axis=1, keepdims=True)
-        # a reversed direction averages to ~0: take the new one there
-        u = np.where(na > 1e-6, avg / np.maximum(na, 1e-300), u_new)
+    solved = _friction_fixed_point(cols, pts, u, T, VEL, Cm, W, spec.mu, k, iterations)
+    if solved is None:
+        return {"singular": True, "why": "the balance is singular"}
+    x, u, converged = solved
     f, r = x[:c], x[c:]
     vh = np.einsum("j,jnd->nd", r, VEL)
     totals = [float(sum(f[q] for q, (i, _n) in enumerate(cols) if i == ii))
@@ -150,7 +170,7 @@ def lcp_sliding(pose, rates: dict, spec, wrench: np.ndarray, C: np.ndarray | Non
     r_int /= np.linalg.norm(r_int)
     C = damping_metric(spec) if C is None else C
     mode = pose_mode(pose, np.asarray(wrench, float), C, spec.scale)
-    T, _vel = _rate_basis(pose, ind, spec)
+    T, _vel = rate_basis(pose, ind, spec)
     V = mode.twist
     r, *_ = np.linalg.lstsq(-T, V, rcond=None)
     kept = all(c.state != "break" for c in mode.contacts)
@@ -177,7 +197,7 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
     try:
         mode = lcp_sliding(pose, rates, spec, wrench, C)
     except (MechanicsError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        return _failed(str(exc))
+        return failed_margins(str(exc))
     if mode["kept"]:
         contact = min(mode["normal_totals"])
     else:
@@ -196,14 +216,14 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
     try:
         st: StaticsState = statics_state(pose, rates, ph)
     except (MechanicsError, InputError) as exc:
-        return _failed(str(exc))
+        return failed_margins(str(exc))
     lp = lp_check(st, wrench, hold_only=True)  # (i) is not one of the tests
     no_hold = lp.hold_residual_outer if lp.hold == "no" else 0.0
     if lp.hold == "yes":
         no_hold = -lp.hold_residual_inner  # exactly 0: a hold exists; the test fails
     delta = None
     try:
-        tp = thesis_point(st, float(_alpha(wrench)), float(_beta(wrench)), wrench[3:])
+        tp = thesis_point(st, float(force_tilt(wrench)), float(force_azimuth(wrench)), wrench[3:])
         if tp["rows"]:
             delta = min(r["delta"] for r in tp["rows"].values())
     except (MechanicsError, InputError):
@@ -213,14 +233,17 @@ def evaluate_state(pose, rates: dict, phi: dict, spec, wrench: np.ndarray,
             "contact_states": mode["states"], "fixed_point_converged": fp_conv}
 
 
-def _alpha(w) -> float:
+def force_tilt(w) -> float:
+    """α of a wrench: the angle of its force from the downward peg axis (−z), rad."""
     return math.atan2(math.hypot(w[0], w[1]), -w[2])
 
 
-def _beta(w) -> float:
+def force_azimuth(w) -> float:
+    """β of a wrench: the azimuth of its force's horizontal part about the peg axis, rad (0 if none)."""
     return math.atan2(w[1], w[0]) if math.hypot(w[0], w[1]) > 0 else 0.0
 
 
-def _failed(msg: str) -> dict:
+def failed_margins(msg: str) -> dict:
+    """The margins of a sample that could not be evaluated: every test fails, ``error`` says why."""
     return {"contact": -math.inf, "no_hold": -math.inf, "sliding": -math.inf,
             "delta": None, "mode_angle": None, "hold": None, "error": msg}

@@ -183,13 +183,11 @@ def _group_pairs(opts: Options) -> list[tuple[int, int]]:
     return [(i, j) for i, a in enumerate(syms) for j, b in enumerate(syms) if a.det == b.det]
 
 
-def enumerate_spatial(opts: Options) -> ConfigurationSet:
-    pairs = _pairs(opts.kinds)
+def _compatibility(pairs: tuple[_Pair, ...], thesis: bool, columns: str) -> list[int]:
+    """Per pair, the later pairs it may join as a bitset."""
+    # Compatible: distinct elements, jointly realisable, and (for the thesis's
+    # columns) a same-kind pair that is a listed entry.
     n = len(pairs)
-    thesis = opts.rules == "thesis"
-    limits = ({k: max(v) for k, v in THESIS_COLUMNS.items()} if opts.columns == "thesis" else {})
-    # Pairwise compatibility as bitsets: distinct elements, jointly realisable,
-    # and (for the thesis's columns) a same-kind pair that is a listed entry.
     compat = [0] * n
     for i in range(n):
         a = pairs[i]
@@ -199,12 +197,21 @@ def enumerate_spatial(opts: Options) -> ConfigurationSet:
                 continue
             if thesis and (not a.imask & b.imask or not a.lmask & b.lmask):
                 continue
-            if a.peg.kind == b.peg.kind and not _group_ok(a.peg.kind, (a.peg, b.peg), opts.columns):
+            if a.peg.kind == b.peg.kind and not _group_ok(a.peg.kind, (a.peg, b.peg), columns):
                 continue
             if a.hole.kind == b.hole.kind and not _group_ok(a.hole.kind, (a.hole, b.hole),
-                                                             opts.columns):
+                                                             columns):
                 continue
             compat[i] |= 1 << j
+    return compat
+
+
+def enumerate_spatial(opts: Options) -> ConfigurationSet:
+    pairs = _pairs(opts.kinds)
+    n = len(pairs)
+    thesis = opts.rules == "thesis"
+    limits = ({k: max(v) for k, v in THESIS_COLUMNS.items()} if opts.columns == "thesis" else {})
+    compat = _compatibility(pairs, thesis, opts.columns)
     found: list[tuple[tuple[int, ...], int, str]] = []
     maxc = opts.max_contacts
     rel = _relation_table()
@@ -248,13 +255,10 @@ def enumerate_spatial(opts: Options) -> ConfigurationSet:
     return _finish_spatial(opts, pairs, found)
 
 
-def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
-                    found: list[tuple[tuple[int, ...], int, str]]) -> ConfigurationSet:
-    names = [(q.peg.name, q.hole.name) for q in pairs]
-    index = {key: k for k, (key, _, _) in enumerate(found)}
-    # the one id syntax (contacts.ids); the keys are in its canonical order already
-    ids = [format_id([names[j] for j in key], presorted=True) for key, _, _ in found]
-    pair_of = {(q.peg.name, q.hole.name, q.kind): j for j, q in enumerate(pairs)}
+def _orbits(opts: Options, pairs: tuple[_Pair, ...], found: list[tuple[tuple[int, ...], int, str]],
+            index: dict[tuple[int, ...], int], ids: list[str],
+            pair_of: dict[tuple[str, str, str], int]) -> tuple[dict[int, int], dict[int, int]]:
+    """Each found configuration's symmetry-orbit representative, and each orbit's size."""
     # Symmetry: permutations of pair indices, one per group element.
     syms = E.rectangle_symmetries(square=opts.shape == "square")
     perms = []
@@ -271,7 +275,13 @@ def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
         for m in members:
             orbit_rep[m] = rep
         orbit_size[rep] = len(members)
-    # Corner transitions: one peg edge swaps to the top edge across a corner.
+    return orbit_rep, orbit_size
+
+
+def _corner_swaps(pairs: tuple[_Pair, ...], pair_of: dict[tuple[str, str, str], int]
+                  ) -> list[tuple[int, ...]]:
+    """Per pair, the pairs its corner transitions lead to: one peg edge swaps to the top edge
+    across a corner (none unless edge-edge)."""
     swaps: list[tuple[int, ...]] = []
     for q in pairs:
         if q.kind != "edge-edge":
@@ -279,6 +289,18 @@ def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
             continue
         swaps.append(tuple(pair_of[(q.peg.name, u.name, "edge-edge")] for u in E.elements("TE")
                            if E.relation(q.hole, u) == "A"))
+    return swaps
+
+
+def _finish_spatial(opts: Options, pairs: tuple[_Pair, ...],
+                    found: list[tuple[tuple[int, ...], int, str]]) -> ConfigurationSet:
+    names = [(q.peg.name, q.hole.name) for q in pairs]
+    index = {key: k for k, (key, _, _) in enumerate(found)}
+    # the one id syntax (contacts.ids); the keys are in its canonical order already
+    ids = [format_id([names[j] for j in key], presorted=True) for key, _, _ in found]
+    pair_of = {(q.peg.name, q.hole.name, q.kind): j for j, q in enumerate(pairs)}
+    orbit_rep, orbit_size = _orbits(opts, pairs, found, index, ids, pair_of)
+    swaps = _corner_swaps(pairs, pair_of)
     states_of: dict[int, tuple[str, ...]] = {}
     cons_of = [q.constraints for q in pairs]
     kind_of = [q.kind for q in pairs]

@@ -39,8 +39,10 @@ import numpy as np
 
 from contacts import ids
 from contacts.errors import InputError, MechanicsError
+from contacts.spatial.rotation import rpy_matrix, rpy_partials  # noqa: F401 (poses are RPY)
 
 if TYPE_CHECKING:  # annotations only: the spec module itself uses kinematics (plausibility)
+    from contacts.elements import Element, Geom
     from contacts.spec import SpatialSpec
 
 ANGLE_NAMES = ("tx", "ty", "tz")
@@ -52,48 +54,6 @@ LETTERS = "abcdefghijk"
 
 
 # --------------------------------------------------------------------------- rotation
-def rpy_matrix(tx: float, ty: float, tz: float) -> np.ndarray:
-    """``[C] = ROT(z', tz) ROT(y', ty) ROT(x', tx)`` (3.39), elements as in (3.41)."""
-    return _rot_z(tz) @ _rot_y(ty) @ _rot_x(tx)
-
-
-def rpy_partials(tx: float, ty: float, tz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Exact partial derivatives ``dC/dtx, dC/dty, dC/dtz``."""
-    rx, ry, rz = _rot_x(tx), _rot_y(ty), _rot_z(tz)
-    return (rz @ ry @ _drot_x(tx), rz @ _drot_y(ty) @ rx, _drot_z(tz) @ ry @ rx)
-
-
-def _rot_x(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
-
-
-def _rot_y(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
-
-
-def _rot_z(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
-
-
-def _drot_x(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[0.0, 0, 0], [0, -s, -c], [0, c, -s]])
-
-
-def _drot_y(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[-s, 0, c], [0, 0.0, 0], [-c, 0, -s]])
-
-
-def _drot_z(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[-s, -c, 0], [c, -s, 0], [0, 0, 0.0]])
-
-
-# --------------------------------------------------------------------------- elements
 @dataclass(frozen=True)
 class ElementFrame:
     """An element as an affine set ``p0 + E s`` in its own body's frame.
@@ -132,6 +92,52 @@ class ElementFrame:
 _X, _Y, _Z = np.eye(3)
 
 
+def _peg_element_frame(name: str, e: Element, g: Geom) -> ElementFrame:
+    """The frame of a peg element: a bottom vertex, a bottom or side edge, or a face."""
+    sig = e.sig
+    if e.kind == "V":
+        mat = (sig[0] * _X, sig[1] * _Y, -_Z)
+        return ElementFrame(name, "peg", "vertex", g.p.copy(), np.zeros((3, 0)), (), (), mat)
+    if e.kind == "BE":
+        side = _X * sig[0] + _Y * sig[1]
+        p0 = g.at(g.s1)
+        return ElementFrame(name, "peg", "edge", p0, (-g.u).reshape(3, 1), (0.0,),
+                            (g.s1 - g.s0,), (side, -_Z))
+    if e.kind == "SE":
+        return ElementFrame(name, "peg", "edge", g.p.copy(), g.u.reshape(3, 1), (0.0,),
+                            (g.s1 - g.s0,), (sig[0] * _X, sig[1] * _Y))
+    # F or FB
+    p0 = g.p + g.u_ext[0] * g.u + g.v_ext[0] * g.v
+    return ElementFrame(name, "peg", "face", p0, np.column_stack([g.u, g.v]), (0.0, 0.0),
+                        (g.u_ext[1] - g.u_ext[0], g.v_ext[1] - g.v_ext[0]), (g.n,))
+
+
+def _hole_element_frame(name: str, e: Element, g: Geom, geom: dict[str, Geom]) -> ElementFrame:
+    """The frame of a hole element: a top corner, a top edge, a side face or the top surface."""
+    from contacts import elements as el
+
+    sig = e.sig
+    if e.kind == "C":
+        walls = (_X if sig[0] < 0 else -_X, _Y if sig[1] < 0 else -_Y)
+        return ElementFrame(name, "hole", "corner", g.p.copy(), np.zeros((3, 0)), (), (),
+                            (_Z,) + walls)
+    if e.kind in ("TE", "S"):
+        wall = geom[el.face_of(name).name if e.kind == "TE" else name].n
+        d = np.cross(wall, _Z)
+        length = g.s1 - g.s0 if e.kind == "TE" else g.u_ext[1] - g.u_ext[0]
+        a, b = (g.at(g.s0), g.at(g.s1)) if e.kind == "TE" else (
+            g.p + g.u_ext[0] * g.u, g.p + g.u_ext[1] * g.u)
+        p0 = a if float(d @ (b - a)) > 0 else b
+        if e.kind == "TE":
+            return ElementFrame(name, "hole", "edge", p0, d.reshape(3, 1), (0.0,), (length,),
+                                (_Z, wall))
+        return ElementFrame(name, "hole", "face", p0, np.column_stack([d, -_Z]), (0.0, 0.0),
+                            (length, math.inf), (wall,))
+    # T
+    return ElementFrame(name, "hole", "face", np.zeros(3), np.column_stack([_X, _Y]),
+                        (-math.inf, -math.inf), (math.inf, math.inf), (_Z,))
+
+
 def element_frame(name: str, spec: SpatialSpec) -> ElementFrame:
     """Geometry (from :func:`contacts.elements.spatial_geometry`) and parameter convention.
 
@@ -161,41 +167,10 @@ def element_frame(name: str, spec: SpatialSpec) -> ElementFrame:
                          f"({', '.join(sorted(geom))})")
     e = el.element(name)
     g = geom[name]
-    sig = e.sig
-    if e.kind == "V":
-        mat = (sig[0] * _X, sig[1] * _Y, -_Z)
-        return ElementFrame(name, "peg", "vertex", g.p.copy(), np.zeros((3, 0)), (), (), mat)
-    if e.kind == "C":
-        walls = (_X if sig[0] < 0 else -_X, _Y if sig[1] < 0 else -_Y)
-        return ElementFrame(name, "hole", "corner", g.p.copy(), np.zeros((3, 0)), (), (),
-                            (_Z,) + walls)
-    if e.kind == "BE":
-        side = _X * sig[0] + _Y * sig[1]
-        p0 = g.at(g.s1)
-        return ElementFrame(name, "peg", "edge", p0, (-g.u).reshape(3, 1), (0.0,),
-                            (g.s1 - g.s0,), (side, -_Z))
-    if e.kind == "SE":
-        return ElementFrame(name, "peg", "edge", g.p.copy(), g.u.reshape(3, 1), (0.0,),
-                            (g.s1 - g.s0,), (sig[0] * _X, sig[1] * _Y))
-    if e.kind in ("TE", "S"):
-        wall = geom[el.face_of(name).name if e.kind == "TE" else name].n
-        d = np.cross(wall, _Z)
-        length = g.s1 - g.s0 if e.kind == "TE" else g.u_ext[1] - g.u_ext[0]
-        a, b = (g.at(g.s0), g.at(g.s1)) if e.kind == "TE" else (
-            g.p + g.u_ext[0] * g.u, g.p + g.u_ext[1] * g.u)
-        p0 = a if float(d @ (b - a)) > 0 else b
-        if e.kind == "TE":
-            return ElementFrame(name, "hole", "edge", p0, d.reshape(3, 1), (0.0,), (length,),
-                                (_Z, wall))
-        return ElementFrame(name, "hole", "face", p0, np.column_stack([d, -_Z]), (0.0, 0.0),
-                            (length, math.inf), (wall,))
-    if e.kind in ("F", "FB"):
-        p0 = g.p + g.u_ext[0] * g.u + g.v_ext[0] * g.v
-        return ElementFrame(name, "peg", "face", p0, np.column_stack([g.u, g.v]), (0.0, 0.0),
-                            (g.u_ext[1] - g.u_ext[0], g.v_ext[1] - g.v_ext[0]), (g.n,))
-    if e.kind == "T":
-        return ElementFrame(name, "hole", "face", np.zeros(3), np.column_stack([_X, _Y]),
-                            (-math.inf, -math.inf), (math.inf, math.inf), (_Z,))
+    if e.kind in ("V", "BE", "SE", "F", "FB"):
+        return _peg_element_frame(name, e, g)
+    if e.kind in ("C", "TE", "S", "T"):
+        return _hole_element_frame(name, e, g, geom)
     raise InputError("contact element", name, f"kind {e.kind} has no kinematic model")
 
 
@@ -469,6 +444,35 @@ _SEED_ANGLES = (
 )
 
 
+def _check_independent(config: Configuration3D, independent: dict) -> None:
+    """Refuse independent unknowns that are not the configuration's, not finite, or too few or many."""
+    unknowns = config.unknowns
+    for k, v in independent.items():
+        if k not in unknowns:
+            raise InputError("independent", k, f"is not an unknown of this configuration "
+                             f"({', '.join(unknowns)})")
+        if not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"independent.{k}", v, "must be a finite number")
+    if len(independent) != config.dof:
+        raise InputError("independent", sorted(independent),
+                         f"need exactly {config.dof} independent unknowns (the configuration's "
+                         f"degrees of freedom) of {', '.join(unknowns)}")
+
+
+def _no_pose(config: Configuration3D, independent: dict, best_invalid: Pose | None,
+             singular: bool) -> MechanicsError:
+    """Why no start gave a pose: the first invalid one's violation, a singular Jacobian, or none."""
+    what = ", ".join(f"{k}={v:.6g}" for k, v in independent.items())
+    names_ = ids.format_id([(c.peg.name, c.hole.name) for c in config.contacts])
+    if best_invalid is not None:
+        return MechanicsError(f"{names_} at {what}: no valid pose "
+                              f"({best_invalid.violations[0]})")
+    if singular:
+        return MechanicsError(f"{names_} at {what}: the constraint Jacobian is singular; "
+                              "these unknowns cannot be chosen independently here")
+    return MechanicsError(f"{names_} at {what}: no pose satisfies the contact constraints")
+
+
 def solve_pose(config, spec: SpatialSpec | None = None, independent: dict | None = None, *,
                guess: dict | None = None, names=None, tol: float = 1e-13,
                max_iter: int = 50, require_valid: bool = True) -> Pose:
@@ -490,16 +494,7 @@ def solve_pose(config, spec: SpatialSpec | None = None, independent: dict | None
         config = build_configuration(config, spec, names)
     independent = dict(independent or {})
     unknowns = config.unknowns
-    for k, v in independent.items():
-        if k not in unknowns:
-            raise InputError("independent", k, f"is not an unknown of this configuration "
-                             f"({', '.join(unknowns)})")
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(f"independent.{k}", v, "must be a finite number")
-    if len(independent) != config.dof:
-        raise InputError("independent", sorted(independent),
-                         f"need exactly {config.dof} independent unknowns (the configuration's "
-                         f"degrees of freedom) of {', '.join(unknowns)}")
+    _check_independent(config, independent)
     fixed = np.array([unknowns.index(k) for k in independent], dtype=int)
     free = np.array([i for i in range(len(unknowns)) if i not in set(fixed)], dtype=int)
     seeds = []
@@ -528,15 +523,7 @@ def solve_pose(config, spec: SpatialSpec | None = None, independent: dict | None
             best_invalid = pose
     if best_invalid is not None and not require_valid:
         return best_invalid
-    what = ", ".join(f"{k}={v:.6g}" for k, v in independent.items())
-    names_ = ids.format_id([(c.peg.name, c.hole.name) for c in config.contacts])
-    if best_invalid is not None:
-        raise MechanicsError(f"{names_} at {what}: no valid pose "
-                             f"({best_invalid.violations[0]})")
-    if singular:
-        raise MechanicsError(f"{names_} at {what}: the constraint Jacobian is singular; "
-                             "these unknowns cannot be chosen independently here")
-    raise MechanicsError(f"{names_} at {what}: no pose satisfies the contact constraints")
+    raise _no_pose(config, independent, best_invalid, singular)
 
 
 def _initial(config: Configuration3D, seed: dict, independent: dict) -> np.ndarray:
