@@ -23,6 +23,7 @@ modes kept).  So:
 from __future__ import annotations
 
 import ctypes
+import enum
 import errno
 import math
 import os
@@ -71,6 +72,8 @@ def _float_repr(dumper: yaml.SafeDumper, value: float):
 
 
 _Dumper.add_representer(float, _float_repr)
+# statuses and kinds are StrEnums in the code and plain strings in every file
+_Dumper.add_multi_representer(enum.Enum, lambda dumper, v: dumper.represent_data(v.value))
 
 
 class _SpecFloat(float):

@@ -16,6 +16,16 @@ from contacts.units import Display
 _STATE_TAG = re.compile(r"^(?P<config>[^@\s]+)@(?P<tilt>[-+0-9.eE]+)$")
 
 
+def report_preamble(spec, command: str = "plan") -> dict:
+    """The first keys of every plan report, in the order the files write them: the
+    version, the command, the kind, the spec as read and its units."""
+    from planner import __version__
+
+    return {"chamferless_version": __version__, "command": command, "kind": spec.kind,
+            "spec": spec.echo(),
+            "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units}}
+
+
 def display(report: dict) -> Display:
     """The display units of a report: those of the spec the user wrote."""
     return Display.of_spec_echo(report.get("spec") or {})

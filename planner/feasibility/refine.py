@@ -10,7 +10,7 @@ into constraints for a new plan:
   configuration becomes an extra state ``{configuration, tilt}`` (the final
   tilt clipped to the configuration's tilt range, duplicates within
   ``TILT_TOL`` merged, at most ``MAX_STATES`` spread over the sorted tilts)
-  that :func:`planner.planar.plan.plan_planar` (keyword ``refinement``) adds
+  that :func:`planner.planar.thesis.single_wrench.plan_planar` (keyword ``refinement``) adds
   to the discretisation of every candidate path containing that
   configuration, so the region of the new plan must contain the state where
   the simulation failed.  The new report says so under ``refined_from``.

@@ -98,32 +98,7 @@ def validate(data: dict) -> None:
     keys = ("alpha", "m_over_f") if kind == "planar" else \
         ("alpha", "beta", "mx_over_f", "my_over_f", "mz_over_f")
     for i, st in enumerate(steps):
-        where = f"strategy.steps[{i}]"
-        st = _mapping(st, where)
-        if kind == "spatial" and "rule" in st:
-            # a pose-feedback step (planner.spatial.rules): its wrench is computed from the
-            # pose sensed when the step begins
-            rule = _mapping(st.get("rule"), f"{where}.rule")
-            for k in ("alpha", "m_right"):
-                _number(rule, k, f"{where}.rule")
-            for k in ("k_yaw", "k_lean"):
-                if k in rule:
-                    _number(rule, k, f"{where}.rule")
-            if "continuous" in rule and not isinstance(rule["continuous"], bool):
-                raise InputError(f"{where}.rule.continuous", rule["continuous"], "must be true or false")
-        else:
-            w = _mapping(st.get("wrench"), f"{where}.wrench")
-            for k in keys:
-                _number(w, k, f"{where}.wrench")
-        sw = st.get("switch_condition")
-        if sw is not None:
-            _mapping(sw, f"{where}.switch_condition")
-        if "branch" in st and not isinstance(st["branch"], bool):
-            raise InputError(f"{where}.branch", st["branch"], "must be true or false")
-        seg = st.get("segment")
-        if kind == "spatial" and seg is not None and (not isinstance(seg, list) or len(seg) != 2 or not all(
-                isinstance(x, int) and not isinstance(x, bool) for x in seg)):
-            raise InputError(f"{where}.segment", seg, "must be [first, last] state indices")
+        _validate_step(st, f"strategy.steps[{i}]", kind, keys)
     ic = _mapping(_at(data, "initial_condition"), "initial_condition")
     options = data.get("options", {})
     if options is not None:
@@ -132,28 +107,71 @@ def validate(data: dict) -> None:
         return  # a plan that found no strategy: valid, and the commands that need one say so
     path = _mapping(data.get("chosen_path", {}), "chosen_path")
     if kind == "planar":
-        _string(ic, "configuration", "initial_condition")
-        _number(ic, "tilt", "initial_condition")
-        _number(_mapping(_at(data, "options"), "options"), "goal_depth", "options")
-        if "configurations" in path:
-            for i, c in enumerate(_list(path["configurations"], "chosen_path.configurations")):
-                if not isinstance(c, str):
-                    raise InputError(f"chosen_path.configurations[{i}]", c, "must be a string")
-        for i, st in enumerate(_list(path.get("state_list", []), "chosen_path.state_list")):
-            st = _mapping(st, f"chosen_path.state_list[{i}]")
-            _string(st, "configuration", f"chosen_path.state_list[{i}]")
-            _number(st, "tilt", f"chosen_path.state_list[{i}]")
+        _validate_planar_path(data, ic, path)
     else:
-        pose = _mapping(ic.get("pose"), "initial_condition.pose")
-        for k in ("tx", "ty", "tz", "Rx", "Ry", "Rz"):
-            _number(pose, k, "initial_condition.pose")
-        for i, st in enumerate(_list(path.get("states", []), "chosen_path.states")):
-            where = f"chosen_path.states[{i}]"
-            st = _mapping(st, where)
-            _string(st, "configuration", where)
-            _numbers(st.get("position"), f"{where}.position")
-            if "unit_velocity" in st:
-                _numbers(st["unit_velocity"], f"{where}.unit_velocity")
-            for opt in ("phi", "angles"):
-                if st.get(opt) is not None:
-                    _numbers(st[opt], f"{where}.{opt}")
+        _validate_spatial_path(ic, path)
+
+
+def _validate_step(st: Any, where: str, kind: str, keys: tuple[str, ...]) -> None:
+    """One step of ``strategy.steps``: its wrench (``keys``) or pose rule, switch, branch, segment."""
+    st = _mapping(st, where)
+    if kind == "spatial" and "rule" in st:
+        _validate_rule(st, where)
+    else:
+        w = _mapping(st.get("wrench"), f"{where}.wrench")
+        for k in keys:
+            _number(w, k, f"{where}.wrench")
+    sw = st.get("switch_condition")
+    if sw is not None:
+        _mapping(sw, f"{where}.switch_condition")
+    if "branch" in st and not isinstance(st["branch"], bool):
+        raise InputError(f"{where}.branch", st["branch"], "must be true or false")
+    seg = st.get("segment")
+    if kind == "spatial" and seg is not None and (not isinstance(seg, list) or len(seg) != 2 or not all(
+            isinstance(x, int) and not isinstance(x, bool) for x in seg)):
+        raise InputError(f"{where}.segment", seg, "must be [first, last] state indices")
+
+
+def _validate_rule(st: dict, where: str) -> None:
+    """The rule of a pose-feedback step (a 3-D step whose wrench is computed from the pose
+    sensed when the step begins, :mod:`planner.spatial.corner.rules`)."""
+    rule = _mapping(st.get("rule"), f"{where}.rule")
+    for k in ("alpha", "m_right"):
+        _number(rule, k, f"{where}.rule")
+    for k in ("k_yaw", "k_lean"):
+        if k in rule:
+            _number(rule, k, f"{where}.rule")
+    if "continuous" in rule and not isinstance(rule["continuous"], bool):
+        raise InputError(f"{where}.rule.continuous", rule["continuous"], "must be true or false")
+
+
+def _validate_planar_path(data: dict, ic: dict, path: dict) -> None:
+    """The planar start (configuration, tilt), goal depth and chosen path's states."""
+    _string(ic, "configuration", "initial_condition")
+    _number(ic, "tilt", "initial_condition")
+    _number(_mapping(_at(data, "options"), "options"), "goal_depth", "options")
+    if "configurations" in path:
+        for i, c in enumerate(_list(path["configurations"], "chosen_path.configurations")):
+            if not isinstance(c, str):
+                raise InputError(f"chosen_path.configurations[{i}]", c, "must be a string")
+    for i, st in enumerate(_list(path.get("state_list", []), "chosen_path.state_list")):
+        st = _mapping(st, f"chosen_path.state_list[{i}]")
+        _string(st, "configuration", f"chosen_path.state_list[{i}]")
+        _number(st, "tilt", f"chosen_path.state_list[{i}]")
+
+
+def _validate_spatial_path(ic: dict, path: dict) -> None:
+    """The 3-D start pose and the chosen path's states (position, rates, phi, angles)."""
+    pose = _mapping(ic.get("pose"), "initial_condition.pose")
+    for k in ("tx", "ty", "tz", "Rx", "Ry", "Rz"):
+        _number(pose, k, "initial_condition.pose")
+    for i, st in enumerate(_list(path.get("states", []), "chosen_path.states")):
+        where = f"chosen_path.states[{i}]"
+        st = _mapping(st, where)
+        _string(st, "configuration", where)
+        _numbers(st.get("position"), f"{where}.position")
+        if "unit_velocity" in st:
+            _numbers(st["unit_velocity"], f"{where}.unit_velocity")
+        for opt in ("phi", "angles"):
+            if st.get(opt) is not None:
+                _numbers(st[opt], f"{where}.{opt}")

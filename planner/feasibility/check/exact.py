@@ -24,18 +24,18 @@ import numpy as np
 from contacts.planar.exact import Motion, admittance_from_spec, state_from_planar, state_margin, wrench_rows
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
-from planner.feasibility.check.common import yaml_number
-from planner.planar.segments import (
+from planner.feasibility.check.criteria import yaml_number
+from planner.planar.exact.segments import (
     BRANCH,
     PUSH_CONFIGURATIONS,
-    _states_1,
-    _states_drop,
-    _states_push,
+    branch_drop_states,
     branch_motion,
+    branch_slide_states,
     evaluate_segment,
+    push_states,
     slide_top,
 )
-from planner.planar.steps import ExactOptions
+from planner.planar.exact.steps import ExactOptions
 
 
 def _seg(name, cfg, n, ok, first, mins, wrench, spec):
@@ -62,7 +62,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                 if cfg == "3":
                     tilts = np.linspace(slide_top(opts), tc, samples)
                 else:
-                    from planner.planar.strategy import goal_tilt
+                    from planner.planar.thesis.strategy import goal_tilt
                     tilts = np.linspace(tc * (1 - 1e-6), goal_tilt(spec, opts.goal_depth), samples)
                 items = [(state_from_planar(planar_state(cfg, float(t), spec), spec), Motion("tilt-down"))
                          for t in tilts]
@@ -71,7 +71,8 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
             elif name in BRANCH:
                 # denser than the planner's 5 x 3 (slide) and 5 x 5 (drop) states
                 k = max(5, int(round(math.sqrt(samples))))
-                sts = _states_1(spec, opts, k, k) if name == "1 slide" else _states_drop(spec, opts, k, k)
+                sts = (branch_slide_states(spec, opts, k, k) if name == "1 slide"
+                       else branch_drop_states(spec, opts, k, k))
                 ev = evaluate_segment(name, spec, opts, adm, W)  # the planner's motion and bounds
                 mot = branch_motion(name, spec, opts)
                 first, mins = _check_states([(es, mot) for es in sts], spec, adm, W, opts.contact_margin)
@@ -90,7 +91,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                                  "no_hold": math.inf}, w, spec))
             else:  # upright push, denser than the planner's
                 k = max(4, int(round(math.sqrt(samples / 2))))
-                sts = _states_push(spec, opts, opts.min_push_depth, k, k)
+                sts = push_states(spec, opts, opts.min_push_depth, k, k)
                 first, mins = _check_states(sts, spec, adm, W, opts.contact_margin)
                 out.append(_seg(name, PUSH_CONFIGURATIONS, len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"

@@ -45,8 +45,8 @@ from contacts.errors import InputError, MechanicsError
 from contacts.planar.model import CONFIGS, PlanarState, corner_crossing_tilt, planar_state, tilt_range
 from contacts.planar.statics import state_constraints, static_hold
 from contacts.spec import PlanarSpec
-from planner.feasibility.check import common
-from planner.feasibility.check.common import TESTS
+from planner.feasibility.check import criteria
+from planner.feasibility.check.criteria import TESTS
 
 
 def _cross(p, v) -> float:
@@ -55,7 +55,7 @@ def _cross(p, v) -> float:
 
 def damping_metric(spec: PlanarSpec) -> np.ndarray:
     """(vx, vy, omega) metric in SI units: rotational damping length L + d."""
-    return common.damping_metric(2, 1, spec.L + spec.d)
+    return criteria.damping_metric(2, 1, spec.L + spec.d)
 
 
 def damped_sliding(state: PlanarState, spec: PlanarSpec, alpha: float, m: float,
@@ -124,7 +124,7 @@ def evaluate_state(state: PlanarState, spec: PlanarSpec, alpha: float, m: float)
 
 
 def failed_tests(margins: dict) -> list[str]:
-    return common.failed_tests(margins["contact"], margins["no_hold"] < 0, margins["sliding"])
+    return criteria.failed_tests(margins["contact"], margins["no_hold"] < 0, margins["sliding"])
 
 
 @dataclass(frozen=True)
@@ -214,7 +214,7 @@ def _state_name(st: PlanarState) -> str:
     return f"{st.label}@{st.tilt:.6g}" + ("" if st.parameter is None else f",{st.parameter:.6g}")
 
 
-_num = common.yaml_number
+_num = criteria.yaml_number
 
 
 def _round(d: dict) -> dict:

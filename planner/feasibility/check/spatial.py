@@ -1,6 +1,6 @@
 """Dense quasi-static certification of a 3-D strategy (``chamferless check`` on spatial reports).
 
-The 3-D planner (:mod:`planner.spatial.states`) checks its wrenches at the
+The 3-D planner (:mod:`planner.spatial.graph.states`) checks its wrenches at the
 transition states of the chosen path only (entry and event pose of every
 configuration, the goal's entry and one deeper state).  Here every wrench is
 re-evaluated at states sampled densely between consecutive planner states of
@@ -13,7 +13,9 @@ independent position parameters (the report's ``position`` and
 independent parameters along the straight line from one state to the next;
 every sample's pose is re-solved from the contact equations with those
 parameters held (:func:`planner.spatial.graph.project`, continued from the
-previous sample, the first one seeded with the report's angles).  The
+previous sample, the first one seeded with the report's angles), by the
+follower the exact 3-D strategy's samples use too
+(:class:`contacts.spatial.follow.PathFollower`).  The
 friction directions are those of the state's unit velocity at the sample's
 own pose (:func:`contacts.spatial.contact_frames.motion`).
 
@@ -53,29 +55,32 @@ unit velocity, fails every test (``error`` says why).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial.damped import (  # noqa: F401  (re-exported: the check's names)
-    _alpha,
-    _beta,
-    _failed,
-    _rate_basis,
     damped_sliding,
     damping_metric,
     evaluate_state,
+    failed_margins,
+    force_azimuth,
+    force_tilt,
     lcp_sliding,
+    rate_basis,
 )
+from contacts.spatial.follow import PathFollower
 from contacts.spatial.statics import wrench_from
-from planner.feasibility.check import common
-from planner.feasibility.check.common import TESTS
+from contacts.spec import SpatialSpec
+from planner.feasibility.check import criteria
+from planner.feasibility.check.criteria import TESTS
 
 INFO = ("delta", "mode_angle")
 
 
 def failed_tests(m: dict) -> list[str]:
-    return common.failed_tests(m["contact"], m["hold"] != "no", m["sliding"])
+    return criteria.failed_tests(m["contact"], m["hold"] != "no", m["sliding"])
 
 
 def _independent_si(pos: dict, spec) -> dict[str, float]:
@@ -90,7 +95,7 @@ def _phi(raw: dict) -> dict[int, float]:
 def state_pose(st: dict, spec, x_guess=None):
     """The pose of a report state: its independent parameters held, the rest solved."""
     from planner.spatial.graph import model, parse_id, project
-    from planner.spatial.states import make_pose
+    from planner.spatial.graph.states import make_pose
 
     cfg = model(parse_id(str(st["configuration"])), spec)
     ind = _independent_si(st["position"], spec)
@@ -136,7 +141,7 @@ def segment_pairs(states: list[dict]) -> list[tuple[int, int]]:
     return out
 
 
-def certify_spatial(spec, data: dict, samples: int = 100, progress=None) -> dict:
+def certify_spatial(spec: SpatialSpec, data: dict, samples: int = 100, progress=None) -> dict:
     """Dense certification of a 3-D report's strategy (``data`` = report.yaml);
     ``progress(done, total)`` is called after each segment."""
     states = data.get("chosen_path", {}).get("states") or []
@@ -145,87 +150,16 @@ def certify_spatial(spec, data: dict, samples: int = 100, progress=None) -> dict
         raise InputError("chosen_path.states", [], "the report lists no states to follow")
     if not steps:
         raise InputError("strategy.steps", [], "the report has no wrench to check")
-    wrenches = []
-    for k, s in enumerate(steps):
-        w = s.get("wrench") or {}
-        try:
-            wrenches.append(wrench_from(float(w["alpha"]), float(w["beta"]),
-                                        [float(w[m]) for m in ("mx_over_f", "my_over_f",
-                                                                "mz_over_f")]))
-        except (KeyError, TypeError, ValueError):
-            raise InputError(f"strategy.steps[{k}].wrench", w,
-                             "must give alpha, beta, mx_over_f, my_over_f, mz_over_f") from None
+    wrenches = _wrenches(steps)
     seg_out = []
     all_ok = True
     pairs = segment_pairs(states)
     for done, (a, b) in enumerate(pairs):
         if progress is not None:
             progress(done, len(pairs))
-        sa, sb = states[a], states[b]
         k = step_of(steps, a)
-        W = wrenches[k]
-        rates = {n: float(v) for n, v in sa["unit_velocity"].items()}
-        phi = _phi(sa.get("phi"))
-        worst = {t: (math.inf, None) for t in (*TESTS, "delta")}
-        worst_angle = (0.0, None)
-        first = None
-        first_thesis = None
-        n_checked = 0
-        try:
-            pa = state_pose(sa, spec)
-            ind = tuple(sa["position"])
-            pb = state_pose(sb, spec) if b != a else pa
-            names = pa.config.unknowns
-            va = np.array([pa.x[names.index(n)] for n in ind])
-            vb = np.array([pb.x[names.index(n)] for n in ind]) if b != a else va
-        except (MechanicsError, InputError) as exc:
-            seg_out.append(_seg_record(sa, sb, a, b, k, steps, 0, False,
-                                       {"state": f"{a}", "failed": list(TESTS),
-                                        "error": str(exc)}, worst, worst_angle))
-            all_ok = False
-            continue
-        ss = np.linspace(0.0, 1.0, samples) if b != a else np.array([0.0])
-        x_prev = pa.x
-        for s in ss:
-            label = f"{a}+{s:.4f}" if b != a else f"{a}"
-            vals = (1 - s) * va + s * vb
-            try:
-                from planner.spatial.graph import project
-                from planner.spatial.states import make_pose
-
-                fixed = {names.index(n): float(v) for n, v in zip(ind, vals, strict=True)}
-                x = project(pa.config, x_prev, fixed)
-                if x is None:
-                    raise MechanicsError("the contact equations have no solution here")
-                pose = make_pose(pa.config, x, ind)
-                x_prev = x
-                mg = evaluate_state(pose, rates, phi, spec, W)
-            except (MechanicsError, InputError, np.linalg.LinAlgError) as exc:
-                mg = _failed(str(exc))
-            n_checked += 1
-            for t in (*TESTS, "delta"):
-                v = mg[t]
-                if v is not None and v < worst[t][0]:
-                    worst[t] = (v, label)
-            if mg["mode_angle"] is not None and mg["mode_angle"] > worst_angle[0]:
-                worst_angle = (mg["mode_angle"], label)
-            if first_thesis is None and mg["delta"] is not None and mg["delta"] < 0:
-                first_thesis = {"state": label, "delta": _num(mg["delta"])}
-            bad = failed_tests(mg)
-            if bad and first is None:
-                first = {"state": label, "position": {n: _num(spec.to_display(v) if n not in
-                                                              ("tx", "ty", "tz") else v)
-                                                      for n, v in zip(ind, vals, strict=True)},
-                         "failed": bad, "hold": mg["hold"],
-                         "margins": {t: _num(mg[t]) for t in (*TESTS, *INFO)}}
-                if "error" in mg:
-                    first["error"] = mg["error"]
-        ok = first is None
-        all_ok &= ok
-        rec = _seg_record(sa, sb, a, b, k, steps, n_checked, ok, first, worst, worst_angle)
-        # The thesis's own sliding test (delta >= 0) failing between the planner's states
-        # is the discrete-state assumption of §3.2.1.5 at work.
-        rec["first_thesis_delta_failure"] = first_thesis
+        rec = _certify_segment(spec, states, steps, a, b, k, wrenches[k], samples)
+        all_ok &= rec["certified"]
         seg_out.append(rec)
     if progress is not None:
         progress(len(pairs), len(pairs))
@@ -236,6 +170,104 @@ def certify_spatial(spec, data: dict, samples: int = 100, progress=None) -> dict
                        "(damped sliding normal forces >= 0), no_hold (friction-cone LP finds no "
                        "holding forces), sliding (damped quasi-static sliding along the intended "
                        "unit velocity at every contact); margins per unit force")}
+
+
+def _wrenches(steps: list[dict]) -> list[np.ndarray]:
+    """The unit-force wrench of every step of ``strategy.steps``."""
+    wrenches = []
+    for k, s in enumerate(steps):
+        w = s.get("wrench") or {}
+        try:
+            wrenches.append(wrench_from(float(w["alpha"]), float(w["beta"]),
+                                        [float(w[m]) for m in ("mx_over_f", "my_over_f",
+                                                                "mz_over_f")]))
+        except (KeyError, TypeError, ValueError):
+            raise InputError(f"strategy.steps[{k}].wrench", w,
+                             "must give alpha, beta, mx_over_f, my_over_f, mz_over_f") from None
+    return wrenches
+
+
+@dataclass
+class _Tally:
+    """One segment's samples so far: the worst margin of every test (and where), the largest
+    mode angle, the first failure and the first negative thesis delta."""
+
+    worst: dict = field(default_factory=lambda: {t: (math.inf, None) for t in (*TESTS, "delta")})
+    worst_angle: tuple = (0.0, None)
+    first: dict | None = None
+    first_thesis: dict | None = None
+    n_checked: int = 0
+
+    def add(self, mg: dict, label: str, ind: tuple[str, ...], vals: np.ndarray,
+            spec: SpatialSpec) -> None:
+        """Count the sample ``label`` (independent parameters ``ind`` at ``vals``) with margins ``mg``."""
+        self.n_checked += 1
+        for t in (*TESTS, "delta"):
+            v = mg[t]
+            if v is not None and v < self.worst[t][0]:
+                self.worst[t] = (v, label)
+        if mg["mode_angle"] is not None and mg["mode_angle"] > self.worst_angle[0]:
+            self.worst_angle = (mg["mode_angle"], label)
+        if self.first_thesis is None and mg["delta"] is not None and mg["delta"] < 0:
+            self.first_thesis = {"state": label, "delta": _num(mg["delta"])}
+        bad = failed_tests(mg)
+        if bad and self.first is None:
+            self.first = {"state": label, "position": {n: _num(spec.to_display(v) if n not in
+                                                               ("tx", "ty", "tz") else v)
+                                                       for n, v in zip(ind, vals, strict=True)},
+                          "failed": bad, "hold": mg["hold"],
+                          "margins": {t: _num(mg[t]) for t in (*TESTS, *INFO)}}
+            if "error" in mg:
+                self.first["error"] = mg["error"]
+
+
+def _certify_segment(spec: SpatialSpec, states: list[dict], steps: list[dict], a: int, b: int, k: int,
+                     W: np.ndarray, samples: int) -> dict:
+    """The record of segment (a, b) (step ``k``, wrench ``W``), ``samples`` states checked
+    on the way (one when a == b)."""
+    from planner.spatial.graph import project
+
+    sa, sb = states[a], states[b]
+    rates = {n: float(v) for n, v in sa["unit_velocity"].items()}
+    phi = _phi(sa.get("phi"))
+    tally = _Tally()
+    try:
+        pa = state_pose(sa, spec)
+        ind = tuple(sa["position"])
+        pb = state_pose(sb, spec) if b != a else pa
+        path = PathFollower(pa.config, pa.x, pb.x, ind, project)
+    except (MechanicsError, InputError) as exc:
+        return _seg_record(sa, sb, a, b, k, steps, 0, False,
+                           {"state": f"{a}", "failed": list(TESTS), "error": str(exc)},
+                           tally.worst, tally.worst_angle)
+    ss = np.linspace(0.0, 1.0, samples) if b != a else np.array([0.0])
+    for s in ss:
+        label = f"{a}+{s:.4f}" if b != a else f"{a}"
+        vals = path.values(s)
+        tally.add(_sample_margins(path, vals, rates, phi, spec, W), label, ind, vals, spec)
+    ok = tally.first is None
+    rec = _seg_record(sa, sb, a, b, k, steps, tally.n_checked, ok, tally.first, tally.worst,
+                      tally.worst_angle)
+    # The thesis's own sliding test (delta >= 0) failing between the planner's states
+    # is the discrete-state assumption of §3.2.1.5 at work.
+    rec["first_thesis_delta_failure"] = tally.first_thesis
+    return rec
+
+
+def _sample_margins(path: PathFollower, vals: np.ndarray, rates: dict, phi: dict, spec: SpatialSpec,
+                    W: np.ndarray) -> dict:
+    """The tests' margins at the pose the path reaches with its independent parameters at
+    ``vals`` (every test failed, with the error, when that pose cannot be solved)."""
+    from planner.spatial.graph.states import make_pose
+
+    try:
+        x = path.advance(vals)
+        if x is None:
+            raise MechanicsError("the contact equations have no solution here")
+        pose = make_pose(path.cfg, x, path.independent)
+        return evaluate_state(pose, rates, phi, spec, W)
+    except (MechanicsError, InputError, np.linalg.LinAlgError) as exc:
+        return failed_margins(str(exc))
 
 
 def _seg_record(sa, sb, a, b, k, steps, n, ok, first, worst, worst_angle) -> dict:
@@ -250,4 +282,4 @@ def _seg_record(sa, sb, a, b, k, steps, n, ok, first, worst, worst_angle) -> dic
 
 
 def _num(v):
-    return common.yaml_number(v, 6)
+    return criteria.yaml_number(v, 6)

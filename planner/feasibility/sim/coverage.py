@@ -23,7 +23,7 @@ def start_coverage(spec, opts, n: int = 400, covered: tuple[str, ...] = ("3",)) 
     from contacts.planar.model import planar_state
     from planner.feasibility.sim.geometry import lift_to_contact, planar_state_world, start_configuration
     from planner.feasibility.sim.model import geometry
-    from planner.feasibility.sim.trials import _rot
+    from planner.feasibility.sim.trials import rotation_about
 
     geom = geometry(spec, opts.goal_depth)
     p, R = planar_state_world(planar_state("3", opts.initial_tilt, spec))
@@ -32,7 +32,7 @@ def start_coverage(spec, opts, n: int = 400, covered: tuple[str, ...] = ("3",)) 
     for _ in range(n):
         dx = rng.uniform(-spec.uncertainty, spec.uncertainty)
         dq = rng.uniform(-opts.eps_tilt, opts.eps_tilt)
-        R1 = _rot(1, dq) @ R
+        R1 = rotation_about(1, dq) @ R
         p1 = lift_to_contact(geom, p + np.array([dx, 0.0, 0.0]), R1, iterations=30)
         c = start_configuration(geom, p1, R1)
         counts[c] = counts.get(c, 0) + 1

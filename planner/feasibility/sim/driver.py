@@ -32,7 +32,9 @@ of contacts present).
 
 from __future__ import annotations
 
+import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,6 +47,25 @@ from planner.feasibility.sim.settings import SimSettings
 PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
 
 
+class SwitchKind(enum.StrEnum):
+    """What ends a step: a depth, the low corner's depth, named contacts, or the tilt."""
+
+    DEPTH = "depth"
+    LOW_DEPTH = "low_depth"
+    CONTACTS = "contacts"
+    TILT = "tilt"
+
+
+class TrialStatus(enum.StrEnum):
+    """How a simulated run ended (``stalled`` is reported as ``timeout``)."""
+
+    INSERTED = "inserted"
+    JAMMED = "jammed"
+    STALLED = "stalled"
+    CONTACT_LOST = "contact lost"
+    TIMEOUT = "timeout"
+
+
 @dataclass(frozen=True)
 class SwitchCondition:
     """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim),
@@ -54,13 +75,16 @@ class SwitchCondition:
     |θ|).  The tilt is what a robot's joint encoders give it directly, so a
     tilt switch needs no contact sensing."""
 
-    kind: str  # "depth" | "low_depth" | "contacts" | "tilt"
+    kind: SwitchKind
     depth: float | None = None
     contacts: tuple[str, ...] = ()
     tilt_below: float | None = None
     # "contacts" only: also met when the sensed tilt is at most this (the planar drop ends
     # at FB/CL, which cannot be made below the corner-crossing tilt)
     or_tilt_below: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", SwitchKind(self.kind))  # a misspelt kind fails here
 
     def met(self, d_now: float, names: set[str], tilt_now: float = math.inf) -> bool:
         if self.kind in ("depth", "low_depth"):
@@ -138,7 +162,7 @@ class Trace:
 
 @dataclass
 class RunResult:
-    status: str  # "inserted" | "jammed" | "stalled" | "contact lost" | "timeout"
+    status: TrialStatus
     time: float
     depth: float
     step_index: int
@@ -293,138 +317,209 @@ class Driver:
         is tested every ``switch_every`` records, the stop (over the last
         ``stall_time``) every ``stall_every`` records.
         """
-        mj, m, d, s, g = self.mj, self.model, self.data, self.settings, self.geom
-        body = self.body
-        F = s.force
-        every = max(1, round(record_dt / s.dt))
-        nmax = int(round(s.timeout / s.dt))
-        nramp = int(math.ceil(s.ramp / s.dt))
-        nstall = max(1, round(s.stall_time / record_dt))
-        nlost = max(1, round(s.lost_time / record_dt))
-        still = s.stall_speed * s.stall_time
-        trigger = -PENETRATION_TRIGGER * g.clearance
-        trace = Trace()
-        steps = list(steps)
-        loc = bottom_corners(g)
-        k_step = self._first_step(steps, loc)
-        gear = m.actuator_gear[self.act]
-
-        def begin(step: WrenchStep, R: np.ndarray):
-            """A step begins at sensed rotation R: its wrench resolved, and its rule kept when
-            the rule is continuous (re-evaluated at every record, PoseRule.continuous)."""
-            rule = step.rule if getattr(step.rule, "continuous", False) else None
-            step = step.resolved(R)
-            # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
-            if not per_step:
-                gear[:] = np.concatenate([step.force, step.moment]) * F
-            return step, rule, np.column_stack([step.force, step.moment]) * F
-
-        if per_step:
-            gear[:] = 0.0
-        steps[k_step], rule_now, Wp = begin(steps[k_step], d.xmat[body].reshape(3, 3).copy())
-        ctrl = d.ctrl
-        ctrl[self.act] = 0.0
-        hist_p: list[np.ndarray] = []
-        hist_R: list[np.ndarray] = []
-        no_contact = 0
-        max_pen = 0.0
-        status = "timeout"
-        xfrc = d.xfrc_applied
-        xmat = d.xmat
-        xpos = d.xpos
-        n = 0
-        nrec = 0
-        ls = g.length_scale
-        while n < nmax:
-            if per_step:
-                mj.mj_step1(m, d)
-                ramp = d.time / s.ramp
-                w = xmat[body].reshape(3, 3) @ (Wp * ramp if ramp < 1.0 else Wp)
-                xfrc[body] = w.T.ravel()
-                mj.mj_step2(m, d)
-                n += 1
-            elif n < nramp:
-                ctrl[self.act] = min(1.0, d.time / s.ramp)
-                mj.mj_step(m, d)
-                n += 1
-            else:
-                ctrl[self.act] = 1.0
-                k = min(every - n % every, nmax - n)
-                mj.mj_step(m, d, k)
-                n += k
-            if n % every:
-                continue
-            nrec += 1
-            p = xpos[body].copy()
-            R = xmat[body].reshape(3, 3).copy()
-            dep = float(-(p[2] + loc @ R[2]).max())
-            if rule_now is not None:
-                f_now, m_now = rule_now.wrench(R)
-                Wp = np.column_stack([f_now, m_now]) * F
-                if not per_step:
-                    gear[:] = np.concatenate([f_now, m_now]) * F
-            trace.t.append(float(d.time))
-            trace.depth.append(dep)
-            trace.step.append(k_step)
-            if check_penetration and (nrec % penetration_every == 0 or (
-                    d.ncon and d.contact.dist[:d.ncon].min() < trigger)):
-                max_pen = max(max_pen, penetration(g, p, R))
-            # Inserted only when the goal depth is reached with every bottom corner below the
-            # rim inside the opening: depth alone would count a peg that slipped off the block.
-            if dep >= goal_depth and corners_inside_opening(g, p, R, loc):
-                status = "inserted"
-                break
-            cond = steps[k_step].until
-            kind = getattr(cond, "kind", "")
-            # A tilt switch is tested at every record: the turn it ends is fast, and the
-            # latency (one record) is what the planner's push states allow for.
-            if cond is not None and k_step + 1 < len(steps) and (
-                    nrec % switch_every == 0 or kind == "tilt"):
-                if kind == "pose":
-                    # pose switches (feedback.PoseSwitch) read the sensed rotation, and the
-                    # contacts only when they name some
-                    names = ({c.name for c in peg_contacts(m, d, g, body, self.peg_geom)}
-                             if cond.needs_contacts else set())
-                    ok = cond.met(dep, names, R)
-                else:
-                    cts = peg_contacts(m, d, g, body, self.peg_geom) if kind == "contacts" else ()
-                    ok = _sensed(cond, p, R, loc, {c.name for c in cts})
-                if ok:
-                    k_step += 1
-                    steps[k_step], rule_now, Wp = begin(steps[k_step], R)
-                    hist_p.clear()
-                    hist_R.clear()
-            if d.time > s.ramp:
-                # Contact is lost only when the peg has left the hole region: no contact and
-                # no bottom corner below the rim inside the opening.  A peg free inside the
-                # clearance, or dropping into the hole past a rim corner, is moving on, not
-                # lost.  (The hole's geoms are all static: every contact is the peg's.)
-                has = d.ncon > 0 or dep >= 0.0 or corner_in_opening(g, p, R, loc)
-                no_contact = 0 if has else no_contact + 1
-                if no_contact >= nlost:
-                    status = "contact lost"
-                    break
-                hist_p.append(p)
-                hist_R.append(R)
-                if len(hist_p) > nstall:
-                    hist_p.pop(0)
-                    hist_R.pop(0)
-                if len(hist_p) == nstall and nrec % stall_every == 0:
-                    moved = np.linalg.norm(hist_p[-1] - hist_p[0])
-                    turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * ls
-                    if max(moved, turned) < still:
-                        if certify is None:
-                            status = "stalled"
-                            break
-                        cts = peg_contacts(m, d, g, body, self.peg_geom)
-                        if certify(cts, steps[k_step]):
-                            status = "jammed"
-                            break
-                        hist_p.clear()
-                        hist_R.clear()
+        loop = _RunLoop(self, list(steps), goal_depth, record_dt, check_penetration=check_penetration,
+                        certify=certify, per_step=per_step, penetration_every=penetration_every,
+                        switch_every=switch_every, stall_every=stall_every)
+        status = loop.integrate()
+        m, d, g, body = self.model, self.data, self.geom, self.body
         p, R = peg_pose(m, d, body)
-        return RunResult(status, float(d.time), depth(g, p, R), k_step, p, R,
-                         peg_contacts(m, d, g, body, self.peg_geom), trace, max_pen, n)
+        return RunResult(status, float(d.time), depth(g, p, R), loop.k_step, p, R,
+                         peg_contacts(m, d, g, body, self.peg_geom), loop.trace, loop.max_pen, loop.n)
+
+
+@dataclass(frozen=True)
+class _Cadence:
+    """A run's step counts (of ``settings.dt``) and thresholds: steps per record, the
+    timeout and the ramp; records per stall window and per contact-loss window; the
+    stall distance and the penetration trigger (a contact distance, m)."""
+
+    every: int
+    nmax: int
+    nramp: int
+    nstall: int
+    nlost: int
+    still: float
+    trigger: float
+
+    @staticmethod
+    def of(s: SimSettings, g: Geometry, record_dt: float) -> _Cadence:
+        """The cadence of settings ``s`` on geometry ``g`` with records every ``record_dt``."""
+        return _Cadence(every=max(1, round(record_dt / s.dt)), nmax=int(round(s.timeout / s.dt)),
+                        nramp=int(math.ceil(s.ramp / s.dt)),
+                        nstall=max(1, round(s.stall_time / record_dt)),
+                        nlost=max(1, round(s.lost_time / record_dt)),
+                        still=s.stall_speed * s.stall_time,
+                        trigger=-PENETRATION_TRIGGER * g.clearance)
+
+
+class _RunLoop:
+    """One :meth:`Driver.run` under way: the step being applied and its wrench, the stall
+    window, the trace, and the step and record counts."""
+
+    def __init__(self, dr: Driver, steps: list[WrenchStep], goal_depth: float, record_dt: float, *,
+                 check_penetration: bool, certify: Callable[[list[SimContact], WrenchStep], bool] | None,
+                 per_step: bool, penetration_every: int, switch_every: int, stall_every: int):
+        self.dr, self.mj, self.m, self.d = dr, dr.mj, dr.model, dr.data
+        self.s, self.g, self.body, self.act = dr.settings, dr.geom, dr.body, dr.act
+        self.F = self.s.force
+        self.cad = _Cadence.of(self.s, self.g, record_dt)
+        self.goal_depth = goal_depth
+        self.check_penetration, self.certify, self.per_step = check_penetration, certify, per_step
+        self.penetration_every, self.switch_every = penetration_every, switch_every
+        self.stall_every = stall_every
+        self.trace = Trace()
+        self.steps = steps
+        self.loc = bottom_corners(self.g)
+        self.k_step = dr._first_step(steps, self.loc)
+        self.gear = self.m.actuator_gear[self.act]
+        if per_step:
+            self.gear[:] = 0.0
+        self._begin(self.d.xmat[self.body].reshape(3, 3).copy())
+        self.ctrl = self.d.ctrl
+        self.ctrl[self.act] = 0.0
+        self.hist_p: list[np.ndarray] = []
+        self.hist_R: list[np.ndarray] = []
+        self.no_contact = 0
+        self.max_pen = 0.0
+        self.xfrc, self.xmat, self.xpos = self.d.xfrc_applied, self.d.xmat, self.d.xpos
+        self.n = 0
+        self.nrec = 0
+        self.ls = self.g.length_scale
+
+    def _begin(self, R: np.ndarray) -> None:
+        """The current step begins at sensed rotation R: its wrench resolved, and its rule kept
+        when the rule is continuous (re-evaluated at every record, PoseRule.continuous)."""
+        step = self.steps[self.k_step]
+        rule = step.rule if getattr(step.rule, "continuous", False) else None
+        step = step.resolved(R)
+        # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
+        if not self.per_step:
+            self.gear[:] = np.concatenate([step.force, step.moment]) * self.F
+        self.steps[self.k_step], self.rule_now, self.Wp = (
+            step, rule, np.column_stack([step.force, step.moment]) * self.F)
+
+    def integrate(self) -> str:
+        """Step and record until an outcome is reached; the outcome ("timeout" if none)."""
+        c = self.cad
+        while self.n < c.nmax:
+            self._advance()
+            if self.n % c.every:
+                continue
+            status = self._record()
+            if status is not None:
+                return status
+        return TrialStatus.TIMEOUT
+
+    def _advance(self) -> None:
+        """One step (per-step wrench, or during the ramp), else the steps up to the next record."""
+        mj, m, d, s, c, body = self.mj, self.m, self.d, self.s, self.cad, self.body
+        if self.per_step:
+            mj.mj_step1(m, d)
+            ramp = d.time / s.ramp
+            w = self.xmat[body].reshape(3, 3) @ (self.Wp * ramp if ramp < 1.0 else self.Wp)
+            self.xfrc[body] = w.T.ravel()
+            mj.mj_step2(m, d)
+            self.n += 1
+        elif self.n < c.nramp:
+            self.ctrl[self.act] = min(1.0, d.time / s.ramp)
+            mj.mj_step(m, d)
+            self.n += 1
+        else:
+            self.ctrl[self.act] = 1.0
+            k = min(c.every - self.n % c.every, c.nmax - self.n)
+            mj.mj_step(m, d, k)
+            self.n += k
+
+    def _record(self) -> str | None:
+        """A record: the trace, the penetration check and the outcome tests; the outcome
+        reached, if any."""
+        self.nrec += 1
+        d, g, body, F = self.d, self.g, self.body, self.F
+        p = self.xpos[body].copy()
+        R = self.xmat[body].reshape(3, 3).copy()
+        dep = float(-(p[2] + self.loc @ R[2]).max())
+        if self.rule_now is not None:
+            f_now, m_now = self.rule_now.wrench(R)
+            self.Wp = np.column_stack([f_now, m_now]) * F
+            if not self.per_step:
+                self.gear[:] = np.concatenate([f_now, m_now]) * F
+        self.trace.t.append(float(d.time))
+        self.trace.depth.append(dep)
+        self.trace.step.append(self.k_step)
+        if self.check_penetration and (self.nrec % self.penetration_every == 0 or (
+                d.ncon and d.contact.dist[:d.ncon].min() < self.cad.trigger)):
+            self.max_pen = max(self.max_pen, penetration(g, p, R))
+        # Inserted only when the goal depth is reached with every bottom corner below the
+        # rim inside the opening: depth alone would count a peg that slipped off the block.
+        if dep >= self.goal_depth and corners_inside_opening(g, p, R, self.loc):
+            return TrialStatus.INSERTED
+        self._switch(p, R, dep)
+        if d.time > self.s.ramp:
+            return self._lost_or_stopped(p, R, dep)
+        return None
+
+    def _contacts(self) -> list[SimContact]:
+        """The peg's contacts now."""
+        return peg_contacts(self.m, self.d, self.g, self.body, self.dr.peg_geom)
+
+    def _switch(self, p: np.ndarray, R: np.ndarray, dep: float) -> None:
+        """The next step begins when the current step's switch condition holds."""
+        cond = self.steps[self.k_step].until
+        kind = getattr(cond, "kind", "")
+        # A tilt switch is tested at every record: the turn it ends is fast, and the
+        # latency (one record) is what the planner's push states allow for.
+        if cond is not None and self.k_step + 1 < len(self.steps) and (
+                self.nrec % self.switch_every == 0 or kind == "tilt"):
+            if kind == "pose":
+                # pose switches (feedback.PoseSwitch) read the sensed rotation, and the
+                # contacts only when they name some
+                names = ({c.name for c in self._contacts()} if cond.needs_contacts else set())
+                ok = cond.met(dep, names, R)
+            else:
+                cts = self._contacts() if kind == "contacts" else ()
+                ok = _sensed(cond, p, R, self.loc, {c.name for c in cts})
+            if ok:
+                self.k_step += 1
+                self._begin(R)
+                self.hist_p.clear()
+                self.hist_R.clear()
+
+    def _lost_or_stopped(self, p: np.ndarray, R: np.ndarray, dep: float) -> str | None:
+        """After the ramp: "contact lost", or the outcome of a stop over the stall window."""
+        c = self.cad
+        # Contact is lost only when the peg has left the hole region: no contact and
+        # no bottom corner below the rim inside the opening.  A peg free inside the
+        # clearance, or dropping into the hole past a rim corner, is moving on, not
+        # lost.  (The hole's geoms are all static: every contact is the peg's.)
+        has = self.d.ncon > 0 or dep >= 0.0 or corner_in_opening(self.g, p, R, self.loc)
+        self.no_contact = 0 if has else self.no_contact + 1
+        if self.no_contact >= c.nlost:
+            return TrialStatus.CONTACT_LOST
+        hist_p, hist_R = self.hist_p, self.hist_R
+        hist_p.append(p)
+        hist_R.append(R)
+        if len(hist_p) > c.nstall:
+            hist_p.pop(0)
+            hist_R.pop(0)
+        if len(hist_p) == c.nstall and self.nrec % self.stall_every == 0:
+            return self._stopped()
+        return None
+
+    def _stopped(self) -> str | None:
+        """Over a full stall window: "stalled" (no certifier) or "jammed" (certified) when
+        the peg has not moved; a stop the certifier refuses starts a new window."""
+        hist_p, hist_R = self.hist_p, self.hist_R
+        moved = np.linalg.norm(hist_p[-1] - hist_p[0])
+        turned = np.linalg.norm(hist_R[-1] - hist_R[0]) * self.ls
+        if max(moved, turned) < self.cad.still:
+            if self.certify is None:
+                return TrialStatus.STALLED
+            cts = self._contacts()
+            if self.certify(cts, self.steps[self.k_step]):
+                return TrialStatus.JAMMED
+            hist_p.clear()
+            hist_R.clear()
+        return None
 
 
 def _sensed(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:

@@ -15,7 +15,7 @@ from planner.feasibility.sim.model import geometry, model_xml
 from planner.feasibility.sim.settings import settings_from_spec
 
 
-def _quat(R: np.ndarray) -> np.ndarray:
+def quaternion_of(R: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
     t = np.trace(R)
     if t > 0:
@@ -38,7 +38,7 @@ def start_qpos(kind: str, p: np.ndarray, R: np.ndarray) -> list[float]:
     """The joint positions of a peg pose, in the model's joint order (as the driver sets them)."""
     if kind == "planar":
         return [float(p[0]), float(p[2]), math.atan2(R[0, 2], R[0, 0])]
-    return [*map(float, p), *map(float, _quat(np.asarray(R)))]
+    return [*map(float, p), *map(float, quaternion_of(np.asarray(R)))]
 
 
 def mjcf(rep) -> str:

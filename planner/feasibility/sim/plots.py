@@ -1,6 +1,6 @@
 """Depth-versus-time plot of the simulated trials (matplotlib, Agg): depth in the
 spec's length unit, time in seconds; its report.md caption is
-:data:`planner.cli.simulate.DEPTH_CAPTION`."""
+:data:`planner.pipelines.simulate.DEPTH_CAPTION`."""
 
 from __future__ import annotations
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from contacts.errors import InputError, SpecError
 from contacts.spec import PlanarSpec, SpatialSpec, spec_from_dict
-from planner.feasibility.sim.driver import SwitchCondition, WrenchStep
+from planner.feasibility.sim.driver import SwitchCondition, SwitchKind, WrenchStep
 from planner.output import dump_yaml
 
 
@@ -83,33 +83,42 @@ def load_report(arg: str) -> PlanReport:
     if not strategy.get("exists", bool(strategy.get("steps"))):
         raise InputError("strategy.exists", strategy.get("exists"),
                          "the report has no strategy to test (the planner found none)")
-    steps = []
-    for i, st in enumerate(_get(data, "strategy.steps")):
-        w = st.get("wrench") if isinstance(st, dict) else None
-        where = f"strategy.steps[{i}].wrench"
-        until = _switch(st.get("switch_condition"), spec, f"strategy.steps[{i}].switch_condition")
-        if kind == "spatial" and isinstance(st, dict) and isinstance(st.get("rule"), dict):
-            from planner.feasibility.sim.feedback import rule_from_report
-
-            for k in ("alpha", "m_right"):
-                _num(st["rule"], k, f"strategy.steps[{i}].rule")
-            steps.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(st["rule"]),
-                                    rule=rule_from_report(st["rule"], spec.scale)))
-            continue
-        if kind == "planar":
-            branch = isinstance(st, dict) and st.get("branch") is True
-            if branch and until is None:
-                raise InputError(f"strategy.steps[{i}].switch_condition", None,
-                                 "a branch step must have a switch condition")
-            steps.append(WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
-                                           until, dict(w), skip_at_start=branch))
-        else:
-            mom = [_num(w, k, where) * spec.scale for k in ("mx_over_f", "my_over_f", "mz_over_f")]
-            steps.append(WrenchStep.spatial(_num(w, "alpha", where), _num(w, "beta", where), mom,
-                                            until, dict(w)))
+    steps = [_wrench_step(st, i, spec) for i, st in enumerate(_get(data, "strategy.steps"))]
     if not steps:
         raise InputError("strategy.steps", [], "must list at least one wrench")
+    start, goal, info = _start_and_goal(data, spec)
+    return PlanReport(path, data, spec, kind, steps, start, goal, info)
+
+
+def _wrench_step(st: dict, i: int, spec: PlanarSpec | SpatialSpec) -> WrenchStep:
+    """Step ``i`` of ``strategy.steps`` as the driver applies it (SI units)."""
+    kind = spec.kind
+    w = st.get("wrench") if isinstance(st, dict) else None
+    where = f"strategy.steps[{i}].wrench"
+    until = _switch(st.get("switch_condition"), spec, f"strategy.steps[{i}].switch_condition")
+    if kind == "spatial" and isinstance(st, dict) and isinstance(st.get("rule"), dict):
+        from planner.feasibility.sim.feedback import rule_from_report
+
+        for k in ("alpha", "m_right"):
+            _num(st["rule"], k, f"strategy.steps[{i}].rule")
+        return WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(st["rule"]),
+                          rule=rule_from_report(st["rule"], spec.scale))
     if kind == "planar":
+        branch = isinstance(st, dict) and st.get("branch") is True
+        if branch and until is None:
+            raise InputError(f"strategy.steps[{i}].switch_condition", None,
+                             "a branch step must have a switch condition")
+        return WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
+                                 until, dict(w), skip_at_start=branch)
+    mom = [_num(w, k, where) * spec.scale for k in ("mx_over_f", "my_over_f", "mz_over_f")]
+    return WrenchStep.spatial(_num(w, "alpha", where), _num(w, "beta", where), mom,
+                              until, dict(w))
+
+
+def _start_and_goal(data: dict, spec: PlanarSpec | SpatialSpec
+                    ) -> tuple[tuple[np.ndarray, np.ndarray], float, dict]:
+    """The nominal start pose (world p, R), the goal depth (m) and the start's summary."""
+    if spec.kind == "planar":
         from contacts.planar.model import planar_state
         from planner.feasibility.sim.geometry import planar_state_world
 
@@ -128,7 +137,7 @@ def load_report(arg: str) -> PlanReport:
         # A 3-D insertion counts only at least half the peg's width deep (issue 10): a shallower
         # goal would score a peg whose corners have only just passed the rim.
         goal = max(goal, 0.5 * min(spec.l, spec.w))
-    return PlanReport(path, data, spec, kind, steps, start, goal, info)
+    return start, goal, info
 
 
 def _switch(raw, spec, where: str) -> SwitchCondition | None:
@@ -136,24 +145,24 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
         return None
     if isinstance(raw, dict):
         if "depth" in raw:
-            return SwitchCondition("depth", depth=_num(raw, "depth", where) * spec.scale)
+            return SwitchCondition(SwitchKind.DEPTH, depth=_num(raw, "depth", where) * spec.scale)
         if "low_corner_depth" in raw:
             h = _num(raw, "low_corner_depth", where)
             if h <= 0:
                 raise InputError(f"{where}.low_corner_depth", h, "must be a depth > 0 (spec units)")
-            return SwitchCondition("low_depth", depth=h * spec.scale)
+            return SwitchCondition(SwitchKind.LOW_DEPTH, depth=h * spec.scale)
         if "tilt_below" in raw:
             t = _num(raw, "tilt_below", where)
             if t <= 0:
                 raise InputError(f"{where}.tilt_below", t, "must be a tilt > 0 (radians)")
-            return SwitchCondition("tilt", tilt_below=t)
+            return SwitchCondition(SwitchKind.TILT, tilt_below=t)
         if "contacts" in raw and isinstance(raw["contacts"], list):
             alt = None
             if "or_tilt_below" in raw:
                 alt = _num(raw, "or_tilt_below", where)
                 if alt <= 0:
                     raise InputError(f"{where}.or_tilt_below", alt, "must be a tilt > 0 (radians)")
-            return SwitchCondition("contacts", contacts=tuple(str(c) for c in raw["contacts"]),
+            return SwitchCondition(SwitchKind.CONTACTS, contacts=tuple(str(c) for c in raw["contacts"]),
                                    or_tilt_below=alt)
         if any(k in raw for k in ("lean_below", "any_lean_below", "yaw_below")):
             from planner.feasibility.sim.feedback import switch_from_report

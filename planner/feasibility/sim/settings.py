@@ -28,8 +28,9 @@ from dataclasses import dataclass, replace
 
 from contacts.errors import InputError
 
-_KEYS = ("force", "speed", "dt", "timeout", "ramp", "tilt_uncertainty",
-         "stall_time", "stall_speed", "lost_time")
+# the keys a spec's ``simulation:`` section may set (the rest is the fixed contact model)
+USER_KEYS = ("force", "speed", "dt", "timeout", "ramp", "tilt_uncertainty",
+             "stall_time", "stall_speed", "lost_time")
 
 
 @dataclass(frozen=True)
@@ -79,8 +80,8 @@ def settings_from_spec(spec) -> SimSettings:
     if not isinstance(raw, dict):
         raise InputError("simulation", raw, "must be a mapping")
     for k in raw:
-        if k not in _KEYS:
-            raise InputError(f"simulation.{k}", raw[k], f"unknown key (allowed: {', '.join(_KEYS)})")
+        if k not in USER_KEYS:
+            raise InputError(f"simulation.{k}", raw[k], f"unknown key (allowed: {', '.join(USER_KEYS)})")
     out = {}
     for k, v in raw.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:

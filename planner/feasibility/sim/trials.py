@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.feasibility.sim.driver import Driver, WrenchStep, peg_contacts
+from planner.feasibility.sim.driver import Driver, TrialStatus, WrenchStep, peg_contacts
 from planner.feasibility.sim.geometry import lift_to_contact, planar_from_world, start_configuration
-from planner.feasibility.sim.honest import start_matches
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.outcome import certifier
+from planner.feasibility.sim.plan_starts import start_matches
 from planner.feasibility.sim.settings import SimSettings
 from planner.progress import Progress
 
@@ -47,7 +47,8 @@ class TrialPlan:
     start_configuration: str | None = None  # planned start contacts (honest.start_matches)
 
 
-def _rot(axis: int, a: float) -> np.ndarray:
+def rotation_about(axis: int, a: float) -> np.ndarray:
+    """The rotation by ``a`` (rad) about world axis ``axis`` (0: x, 1: y, 2: z)."""
     c, s = math.cos(a), math.sin(a)
     R = np.eye(3)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
@@ -62,13 +63,13 @@ def perturbed_start(plan: TrialPlan, index: int) -> tuple[np.ndarray, np.ndarray
         dx = rng.uniform(-plan.eps, plan.eps)
         dq = rng.uniform(-plan.eps_tilt, plan.eps_tilt)
         shift = np.array([dx, 0.0, 0.0])
-        rot = _rot(1, dq)
+        rot = rotation_about(1, dq)
         pert = {"dx": dx, "dtilt": dq}
     else:
         dx, dy = rng.uniform(-plan.eps, plan.eps, size=2)
         angs = rng.uniform(-plan.eps_tilt, plan.eps_tilt, size=3)
         shift = np.array([dx, dy, 0.0])
-        rot = _rot(2, angs[2]) @ _rot(1, angs[1]) @ _rot(0, angs[0])
+        rot = rotation_about(2, angs[2]) @ rotation_about(1, angs[1]) @ rotation_about(0, angs[0])
         pert = {"dx": dx, "dy": dy, "rx": angs[0], "ry": angs[1], "rz": angs[2]}
     p1, R1 = p + shift, rot @ R
     p1 = lift_to_contact(plan.geom, p1, R1)
@@ -78,7 +79,8 @@ def perturbed_start(plan: TrialPlan, index: int) -> tuple[np.ndarray, np.ndarray
 _DRIVERS: dict = {}
 
 
-def _driver(plan: TrialPlan) -> Driver:
+def trial_driver(plan: TrialPlan) -> Driver:
+    """The driver of the plan's model, built once per process and reused across trials."""
     key = (plan.geom, plan.settings)
     if key not in _DRIVERS:
         _DRIVERS[key] = Driver(plan.geom, plan.settings)
@@ -97,7 +99,7 @@ def pose_summary(geom: Geometry, p: np.ndarray, R: np.ndarray) -> dict:
 def run_trial(plan: TrialPlan, index: int) -> dict:
     """All strategies from the same perturbed start; one record per strategy."""
     p0, R0, pert = perturbed_start(plan, index)
-    dr = _driver(plan)
+    dr = trial_driver(plan)
     out = {"index": index, "perturbation": pert, "start": pose_summary(plan.geom, p0, R0),
            "start_configuration": start_configuration(plan.geom, p0, R0), "runs": {}}
     dr.set_pose(p0, R0)
@@ -109,7 +111,7 @@ def run_trial(plan: TrialPlan, index: int) -> dict:
         dr.set_pose(p0, R0)
         log: list = []
         res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log))
-        status = res.status if res.status != "stalled" else "timeout"
+        status = TrialStatus.TIMEOUT if res.status == TrialStatus.STALLED else res.status
         every = max(1, round(plan.trace_dt / 1e-3))
         out["runs"][name] = {
             "outcome": status,

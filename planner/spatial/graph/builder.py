@@ -155,7 +155,7 @@ class GraphBuilder(BoundEvents, Continuation, ContactsMade):
     def motion_events(self, contacts: Contacts, x: np.ndarray) -> list[Transition] | None:
         """The events of a prescribed motion of the state, or None: the sliding events
         above (each event pose the contact-equation solution nearest the entry pose).
-        The hook of :class:`planner.spatial.corner_path.PivotGraph` (the corner pivot:
+        The hook of :class:`planner.spatial.corner.path.PivotGraph` (the corner pivot:
         the peg turned upright about its side edge in a hole corner)."""
         return None
 

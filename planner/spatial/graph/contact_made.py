@@ -12,7 +12,7 @@ import numpy as np
 from contacts import elements as E
 from contacts.errors import InputError, MechanicsError
 from planner.spatial.graph.nodes import canonical, model, param_index
-from planner.spatial.graph.poses import _at_bound, _gap, map_pose, move_distance, project, valid_pose
+from planner.spatial.graph.poses import at_bound, element_gap, map_pose, move_distance, project, valid_pose
 from planner.spatial.graph.transition import Pending, Transition
 
 
@@ -37,7 +37,7 @@ class ContactsMade:
             tgt = canonical(contacts + (pair,))
             if not self.allowed(tgt):
                 continue
-            if _gap(self.spec, x, pair) > self.max_gap:
+            if element_gap(self.spec, x, pair) > self.max_gap:
                 continue
             if pending is not None:  # buildability is checked when it is resolved
                 pending.append(Pending(contacts, x, -1, "made", -1, -1, math.nan, 0.0,
@@ -91,11 +91,11 @@ class ContactsMade:
             if n_c == 1 and best is not None:
                 break  # the plain projection is non-degenerate: it is the nearest
             y = project(tcfg, y0, y)
-            if y is None or valid_pose(tcfg, y) or _at_bound(tcfg, y, tol):
+            if y is None or valid_pose(tcfg, y) or at_bound(tcfg, y, tol):
                 continue
             # the event pose as a pose of the source configuration
             xe = project(cfg, map_pose(tcfg, y, cfg))
-            if xe is None or valid_pose(cfg, xe) or _at_bound(cfg, xe, tol):
+            if xe is None or valid_pose(cfg, xe) or at_bound(cfg, xe, tol):
                 continue
             move = move_distance(cfg, x, xe)
             if best is None or move < best[0] - 1e-15:

@@ -10,7 +10,7 @@ import numpy as np
 
 from contacts.spatial.kinematics import Configuration3D
 from planner.spatial.graph.nodes import param_index
-from planner.spatial.graph.poses import _at_bound, move_distance, project, valid_pose
+from planner.spatial.graph.poses import at_bound, move_distance, project, valid_pose
 
 # steps of the continuation that follows a configuration to a bound event when the
 # direct minimum-norm jump gives no valid pose (GraphBuilder._continue_to)
@@ -43,7 +43,7 @@ def _path_to(cfg: Configuration3D, x: np.ndarray, ks: list[int], targets: list[f
 
 
 def _drop(x: np.ndarray, k: int) -> np.ndarray:
-    """``x`` with unknown ``k`` marked as not at a bound (NaN), for :func:`_at_bound`."""
+    """``x`` with unknown ``k`` marked as not at a bound (NaN), for :func:`at_bound`."""
     y = np.array(x, float)
     y[k] = np.nan
     return y
@@ -141,7 +141,7 @@ class Continuation:
                     if y is None:
                         break
                     prev = y
-                    if not valid_pose(cfg, y) and not _at_bound(cfg, _drop(y, k), tol):
+                    if not valid_pose(cfg, y) and not at_bound(cfg, _drop(y, k), tol):
                         out.append((j, y))
                         break  # the nearest valid sample in this direction
         return out

@@ -217,7 +217,7 @@ def valid_pose(cfg: Configuration3D, x: np.ndarray) -> tuple[str, ...]:
     return tuple(viol)
 
 
-def _at_bound(cfg: Configuration3D, x: np.ndarray, tol: float) -> bool:
+def at_bound(cfg: Configuration3D, x: np.ndarray, tol: float) -> bool:
     """Some contact parameter within ``tol`` of a finite end of its element."""
     for i, side, j, k in param_index(cfg):
         c = cfg.contacts[i]
@@ -243,7 +243,7 @@ def element_frame(name: str, spec: SpatialSpec):
     return ef(name, spec)
 
 
-def _gap(spec: SpatialSpec, x: np.ndarray, pair: tuple[str, str]) -> float:
+def element_gap(spec: SpatialSpec, x: np.ndarray, pair: tuple[str, str]) -> float:
     """Distance between two elements at a pose (segments/points/face planes), metres."""
     C, r0 = rpy_matrix(*x[:3]), x[3:6]
     pe, he = element_frame(pair[0], spec), element_frame(pair[1], spec)

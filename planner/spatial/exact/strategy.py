@@ -1,10 +1,10 @@
 """The exact formulation's strategy along a 3-D path: steps, and why not.
 
-The states' regions and wrenches are :mod:`planner.spatial.exact_regions` (frames, units and
+The states' regions and wrenches are :mod:`planner.spatial.exact.regions` (frames, units and
 signs as stated there).  Here: the poses between consecutive planner states that
 ``chamferless check`` follows (:func:`samples_between`, rows of every step's LP and
 confirmed by the full tests too), the greedy segmentation of
-:func:`planner.spatial.strategy.segment_greedy` over configurations
+:func:`planner.spatial.thesis.strategy.segment_greedy` over configurations
 (:func:`exact_strategy`), and plain reasons when no wrench exists (:func:`diagnose`,
 :func:`why_not`: which state, which constraint or test).
 """
@@ -16,8 +16,10 @@ import dataclasses
 import numpy as np
 
 from contacts.spatial.damped import damping_metric
+from contacts.spatial.follow import PathFollower
 from contacts.spatial.statics import wrench_from
-from planner.spatial.exact_regions import (
+from contacts.spec import SpatialSpec
+from planner.spatial.exact.regions import (
     CANDIDATES,
     EXACT_GRID,
     FAMILIES,
@@ -82,17 +84,14 @@ def samples_between(sa, sb, n: int = SAMPLES, substeps: int = 15) -> list:
     projections per sample: steps of about 1 % of the way, as check's 100 samples), ``sa``'s
     planned rates and phi.  Fewer if a pose fails."""
     from planner.spatial.graph import project
-    from planner.spatial.states import make_pose
+    from planner.spatial.graph.states import make_pose
 
     cfg, ind = sa.pose.config, sa.independent
-    names = cfg.unknowns
-    va = np.array([sa.pose.x[names.index(k)] for k in ind])
-    vb = np.array([sb.pose.x[names.index(k)] for k in ind])
-    x, out = sa.pose.x, []
+    path = PathFollower(cfg, sa.pose.x, sb.pose.x, ind, project)
+    out = []
     ts = np.linspace(0.0, 1.0, (n + 1) * substeps + 1)[1:-1]
     for q, t in enumerate(ts, 1):
-        x = project(cfg, x, {names.index(k): float(v) for k, v in
-                             zip(ind, (1 - t) * va + t * vb, strict=True)})
+        x = path.advance(path.values(t))
         if x is None:
             break
         if q % substeps == 0:
@@ -100,32 +99,61 @@ def samples_between(sa, sb, n: int = SAMPLES, substeps: int = 15) -> list:
     return out
 
 
-def exact_strategy(states: list, spec, cap: float, n_grid: int = EXACT_GRID, C=None,
-                   cache: dict | None = None):
-    """(single wrench or None, steps, reasons, exact states) along ``states``.
+def _exact_states(states: list, spec: SpatialSpec, C: np.ndarray, cache: dict) -> list:
+    """The exact state of every planner state (computed once per state key into ``cache``)."""
+    from planner.spatial.graph.states import state_key
 
-    The greedy segmentation of :func:`planner.spatial.strategy.segment_greedy` over
-    *configurations* (every state of a configuration in the same step): a switch is sensed
-    as a contact event, so it can only happen where the configuration changes.  ``cache``
-    (state key -> ExactState) is shared between candidate paths."""
-    from planner.spatial.states import state_key
-    from planner.spatial.strategy import Step, segment_greedy
-
-    A, B = exact_grid(n_grid)
-    C = damping_metric(spec) if C is None else C
-    cache = {} if cache is None else cache
     ex = []
     for s in states:
         key = state_key(s)
         if key not in cache:
             cache[key] = exact_state(s, spec, C)
         ex.append(dataclasses.replace(cache[key], state=s))
-    blocks = blocks_of(states)
-    between = {}  # state index a -> sample ExactStates between a and a + 1 (same block)
+    return ex
+
+
+def _between_states(states: list, blocks: list[tuple[int, int]], spec: SpatialSpec, C: np.ndarray
+                    ) -> dict[int, list]:
+    """State index a -> the sample exact states between states a and a + 1 (same block)."""
+    between = {}
     for f, last in blocks:
         for a in range(f, last):
             between[a] = [dataclasses.replace(exact_state(m, spec, C), sample=True)
                           for m in samples_between(states[a], states[a + 1])]
+    return between
+
+
+def _state_steps(bsteps: list, blocks: list[tuple[int, int]], between: dict[int, list]) -> list:
+    """Steps over configuration blocks as steps over states, with each wrench's gaps."""
+    from planner.spatial.thesis.strategy import Step
+
+    steps = [Step(st.wrench, blocks[st.first][0], blocks[st.last][1],
+                  None if st.switch_state is None else blocks[st.switch_state][0],
+                  st.switch_keeps_contacts, st.switch_jams) for st in bsteps]
+    for st in steps:
+        # where the straight line between two states leaves the configuration, check cannot
+        # follow the path either ("the contact equations have no solution here")
+        st.wrench.gaps = [a for a in range(st.first, st.last) if a in between
+                          and len(between[a]) < SAMPLES]
+    return steps
+
+
+def exact_strategy(states: list, spec, cap: float, n_grid: int = EXACT_GRID, C=None,
+                   cache: dict | None = None):
+    """(single wrench or None, steps, reasons, exact states) along ``states``.
+
+    The greedy segmentation of :func:`planner.spatial.thesis.strategy.segment_greedy` over
+    *configurations* (every state of a configuration in the same step): a switch is sensed
+    as a contact event, so it can only happen where the configuration changes.  ``cache``
+    (state key -> ExactState) is shared between candidate paths."""
+    from planner.spatial.thesis.strategy import segment_greedy
+
+    A, B = exact_grid(n_grid)
+    C = damping_metric(spec) if C is None else C
+    cache = {} if cache is None else cache
+    ex = _exact_states(states, spec, C, cache)
+    blocks = blocks_of(states)
+    between = _between_states(states, blocks, spec, C)
     memo: dict = {}
 
     def labelled(i, j):
@@ -158,15 +186,7 @@ def exact_strategy(states: list, spec, cap: float, n_grid: int = EXACT_GRID, C=N
 
     single, bsteps, reasons = segment_greedy(len(blocks), best, lambda i, j, k: best(i, j, k),
                                              jams, why_block, why_all)
-    steps = [Step(st.wrench, blocks[st.first][0], blocks[st.last][1],
-                  None if st.switch_state is None else blocks[st.switch_state][0],
-                  st.switch_keeps_contacts, st.switch_jams) for st in bsteps]
-    for st in steps:
-        # where the straight line between two states leaves the configuration, check cannot
-        # follow the path either ("the contact equations have no solution here")
-        st.wrench.gaps = [a for a in range(st.first, st.last) if a in between
-                          and len(between[a]) < SAMPLES]
-    return single, steps, reasons, ex
+    return single, _state_steps(bsteps, blocks, between), reasons, ex
 
 
 def diagnose(items: list, A, B, cap, spec, C) -> str:

@@ -1,6 +1,6 @@
 """Path segments of the exact planar formulation: the motions a peg really makes.
 
-A *segment* is one motion in one configuration (see :mod:`planner.planar.steps`
+A *segment* is one motion in one configuration (see :mod:`planner.planar.exact.steps`
 for the list); its admissible wrench set is computed on the (α, M/F) grid
 with the exact model (:mod:`contacts.planar.exact`).  :data:`MOTION_EDGES` is
 the motion graph the search walks, with the sensed event between segments.
@@ -19,7 +19,7 @@ from contacts.planar.exact import Admittance, Motion, state_from_planar, state_m
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from contacts.spec import PlanarSpec
-from planner.planar.strategy import goal_tilt
+from planner.planar.thesis.strategy import goal_tilt
 
 PUSH_TILT_FRACTION = 0.5
 # Fraction of the boundary's closing rate the tilt must fall at; 0 keeps only "the tilt
@@ -70,7 +70,7 @@ def drop_switch_depth(spec, opts) -> float:
 
 
 @lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
-def _states_1(spec, opts, n_tilt: int = 5, n_x: int = 3):
+def branch_slide_states(spec, opts, n_tilt: int = 5, n_x: int = 3):
     """1 (VR on TR) at x′ from just right of CR to 2ε right of it (a start lifted onto the
     top surface is at most ε right of the planned one) and tilts of the start box."""
     out = []
@@ -81,7 +81,7 @@ def _states_1(spec, opts, n_tilt: int = 5, n_x: int = 3):
 
 
 @lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
-def _states_drop(spec, opts, n_tilt: int = 5, n_l: int = 5):
+def branch_drop_states(spec, opts, n_tilt: int = 5, n_l: int = 5):
     """2 (FR on CR) at the branch's tilts with the contact from near the corner VR up to where
     FB meets CL (l = D sin θ): the peg sliding down FR into configuration 3."""
     out = []
@@ -123,7 +123,7 @@ PUSH_CONFIGURATIONS = "2 or 6'"
 
 
 @lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
-def _states_push(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
+def push_states(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
     """2 (leaning right) and 6' (leaning left) at depths from ``depth_from`` to the goal and
     tilts from near zero up to PUSH_TILT_FRACTION of the tilt at which the peg would touch
     both walls at that depth (configuration 5 / 5'): the push must bring back any tilt the
@@ -167,7 +167,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
                            f"of the start box ({slide_top(opts):.6g} rad) to θc",
                            margin, [s.name for s in sts])
     if name in BRANCH:
-        sts = _states_1(spec, opts) if name == "1 slide" else _states_drop(spec, opts)
+        sts = branch_slide_states(spec, opts) if name == "1 slide" else branch_drop_states(spec, opts)
         mot = branch_motion(name, spec, opts)
         margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
         what = ("branch for starts on the top surface: VR slides left on TR toward the hole, the "
@@ -197,7 +197,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
                            "(model trajectory)", margin,
                            [f"2 trajectory from θc, {r.samples} samples"], extra)
     if name == "upright push":
-        sts = _states_push(spec, opts, opts.min_push_depth)
+        sts = push_states(spec, opts, opts.min_push_depth)
         margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
         return SegmentEval(name, PUSH_CONFIGURATIONS, "push", "nearly upright against the right "
                            "wall (2 leaning right, 6' leaning left, tilt up to the switch "

@@ -2,8 +2,8 @@
 
 spec → configuration graph → candidate paths → states → regions →
 intersection → wrench.  The result is a plain dataclass; reports and figures
-are written from it by :mod:`planner.planar.report` and
-:mod:`planner.planar.figures`.
+are written from it by :mod:`planner.planar.thesis.report` and
+:mod:`planner.planar.thesis.figures`.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from contacts.planar.model import CONFIGS, corner_crossing_tilt, planar_state
 from contacts.planar.statics import Region, state_constraints
 from contacts.spec import PlanarSpec
 from contacts.thesis_labels import thesis_label
-from planner.planar.graph import GOAL, build_graph, candidate_paths, path_cost
-from planner.planar.strategy import (
+from planner.planar.thesis.graph import GOAL, build_graph, candidate_paths, path_cost
+from planner.planar.thesis.strategy import (
     EvaluatedState,
     PlannerOptions,
     Wrench,

@@ -1,10 +1,10 @@
 """The corner path: the configuration-graph search run from the corner-first start.
 
-The corner-first plan (:mod:`planner.spatial.corner_plan`) starts the peg leaning
+The corner-first plan (:mod:`planner.spatial.corner.strategy`) starts the peg leaning
 toward a hole corner with a side edge in it (``SE/C``) and applies the strategy's
 rules: the pivot, the re-aim, the free push.  Here the contact sequence those rules
 drive the peg through is *found* by the k-best search of
-:mod:`planner.spatial.search` on the lazy configuration graph, not written in:
+:mod:`planner.spatial.graph.search` on the lazy configuration graph, not written in:
 
 * **the motion** (:class:`PivotGraph`, the ``motion_events`` hook of
   :class:`planner.spatial.graph.GraphBuilder`): from a state whose contacts hold a
@@ -30,7 +30,7 @@ drive the peg through is *found* by the k-best search of
   ``switch_1``, the re-aim while one is at least ``switch_2``, then the free push);
 * **the margin** (:func:`state_margin`) of every target state under that wrench,
   from the exact damped-Coulomb mode, enters the heuristic ``margin`` score
-  (:mod:`planner.spatial.heuristics`): certified states cost less;
+  (:mod:`planner.spatial.graph.heuristics`): certified states cost less;
 * **the wedge filter** (:func:`wedge_reason`): a transition into an in-hole
   two-point state with its contacts on opposite hole walls whose contacts can hold
   the step's wrench (friction-cone hold LP, :func:`contacts.spatial.statics.lp_check`)
@@ -52,6 +52,15 @@ from contacts.spatial.coulomb import pose_mode
 from contacts.spatial.kinematics import Pose, rpy_matrix
 from contacts.spatial.statics import StaticsState, lp_check
 from contacts.spec import SpatialSpec
+from planner.spatial.corner.rules import PoseRule, sensed
+from planner.spatial.corner.starts import (
+    CORNERS,
+    CornerStart,
+    axis_rotation,
+    config_pose,
+    pose_margin,
+    thesis_angles,
+)
 from planner.spatial.graph import (
     GraphBuilder,
     Transition,
@@ -61,19 +70,10 @@ from planner.spatial.graph import (
     node_id,
     param_index,
 )
+from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
 from planner.spatial.graph.nodes import bottom_vertex_heights
-from planner.spatial.graph.poses import _gap, move_distance, project, valid_pose
-from planner.spatial.heuristics import DEFAULT_WEIGHTS
-from planner.spatial.rules import PoseRule, sensed
-from planner.spatial.search import SearchResult, k_best_paths
-from planner.spatial.starts import (
-    CORNERS,
-    CornerStart,
-    axis_rotation,
-    config_pose,
-    pose_margin,
-    thesis_angles,
-)
+from planner.spatial.graph.poses import element_gap, move_distance, project, valid_pose
+from planner.spatial.graph.search import SearchResult, k_best_paths
 
 TURN_STEP = 0.0125  # rad per step of the motion (or bottom travel / damping length)
 MAX_STEPS = 400  # steps of one state's motion before it is given up
@@ -92,7 +92,7 @@ def world_rotation(x: np.ndarray) -> np.ndarray:
 
 def active_step(R: np.ndarray, params: dict) -> tuple[int, PoseRule]:
     """The strategy step active at sensed rotation ``R`` (its switch conditions, in
-    order) and its rule (``params``: :data:`planner.spatial.corner_plan.PARAMS`, m)."""
+    order) and its rule (``params``: :data:`planner.spatial.corner.strategy.PARAMS`, m)."""
     s = sensed(R)
     lx, ly = abs(s["lean_x"]), abs(s["lean_y"])
     if min(lx, ly) >= params["switch_1"]:
@@ -113,7 +113,7 @@ def state_margin(spec: SpatialSpec, contacts, x: np.ndarray, rule: PoseRule,
     """Exact-model margin of a state under ``rule`` (per unit force, the spec's display
     length): the smallest of every contact's normal-force total, each corner edge's
     friction slack (sticking) or upward slide speed, and the upright-turning rate
-    times the damping length -- :func:`planner.spatial.starts.pivot_margin` at one pose,
+    times the damping length -- :func:`planner.spatial.corner.starts.pivot_margin` at one pose,
     for any contacts.  ``-inf`` if a contact breaks; ``inf`` for the free peg."""
     if not contacts:
         return {"margin": math.inf}
@@ -184,7 +184,7 @@ def _out_of_element(cfg, y: np.ndarray, tol: float):
 
 class PivotGraph(GraphBuilder):
     """The configuration graph whose states move by the corner pivot (module docstring);
-    ``params`` the strategy's (:data:`planner.spatial.corner_plan.PARAMS`, m), ``C`` the
+    ``params`` the strategy's (:data:`planner.spatial.corner.strategy.PARAMS`, m), ``C`` the
     damping metric the margins are computed with."""
 
     def __init__(self, spec: SpatialSpec, params: dict, C: np.ndarray):
@@ -345,7 +345,7 @@ class PivotGraph(GraphBuilder):
                 if (pe.kind in ("SE", "BE") and he.kind == "TE") or (pe.kind == "V" and he.kind == "S"):
                     tgt = canonical(contacts + ((pe.name, he.name),))
                     if self.allowed(tgt):
-                        pairs.append((_gap(self.spec, xe, (pe.name, he.name)), (pe.name, he.name)))
+                        pairs.append((element_gap(self.spec, xe, (pe.name, he.name)), (pe.name, he.name)))
         pairs.sort()
         out = []
         near = 1e-6 * min(self.spec.lp - self.spec.l, self.spec.wp - self.spec.w)

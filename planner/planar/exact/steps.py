@@ -3,7 +3,7 @@
 The default planar formulation (``chamferless plan --formulation exact``).
 
 The search runs over the planar configurations (:mod:`contacts.planar`,
-graph of :mod:`planner.planar.graph`) with the motions a peg really makes
+graph of :mod:`planner.planar.thesis.graph`) with the motions a peg really makes
 there, each a *segment* whose admissible wrench set is computed on the
 (α, M/F) grid with the exact model (:mod:`contacts.planar.exact`):
 
@@ -35,7 +35,7 @@ Switch tilt θs (derived, spec units: radians).  The push must never let the
 far bottom corner reach the far wall while the peg is less than μ·d deep
 (configuration 5 there is the wedging zone), nor before the goal; in
 configuration 5 the tilt at which the far corner is at depth h is
-θ5(h) (from eqs 2.5–2.6, :func:`planner.planar.strategy.goal_tilt`), so
+θ5(h) (from eqs 2.5–2.6, :func:`planner.planar.thesis.strategy.goal_tilt`), so
 θg = θ5(max(μ d, goal depth)): at tilts below it the peg cannot touch both
 walls above that depth; the turn is certified down to θg (``opts.switch_tilt``).
 The sensed switch leads it by the turn's run-on after the wrench changes
@@ -49,6 +49,7 @@ spans |M/F| up to it.  Frames and signs as in :mod:`contacts.planar`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -58,7 +59,7 @@ from contacts.planar.exact import Admittance, Grid, admittance_from_spec, wrench
 from contacts.planar.model import corner_crossing_tilt
 from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.spec import PlanarSpec
-from planner.planar.segments import (
+from planner.planar.exact.segments import (
     BRANCH,
     PUSH_TILT_FRACTION,
     SENSED,
@@ -67,7 +68,7 @@ from planner.planar.segments import (
     evaluate_segment,
     motion_paths,
 )
-from planner.planar.strategy import goal_tilt
+from planner.planar.thesis.strategy import goal_tilt
 
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
@@ -203,7 +204,7 @@ class ExactOptions:
                     or lim <= 0:
                 raise InputError("robot.max_moment_over_force", lim, "must be a finite number > 0")
             m_limit = float(lim) * spec.scale
-        from planner.planar.strategy import PlannerOptions
+        from planner.planar.thesis.strategy import PlannerOptions
 
         popts = PlannerOptions.from_spec(spec)
         raw = spec.extra.get("planner", {}) or {}
@@ -263,7 +264,8 @@ def _robust(W_margin: np.ndarray, grid: Grid) -> tuple[float, float, float]:
     return float(grid.alpha[i]), float(grid.m[j]), float(W_margin[k])
 
 
-def _step_margin_fn(segs: list[str], spec, opts, adm):
+def step_margin_fn(segs: list[str], spec, opts, adm) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """The step's margin per unit load at wrenches (alpha, M/F): the least over its segments."""
     ell = spec.L + spec.d
 
     def f(alpha, m):
@@ -275,7 +277,7 @@ def _step_margin_fn(segs: list[str], spec, opts, adm):
 
 def _refine(segs, spec, opts, adm, alpha, m, grid: Grid):
     """A finer grid (a 7 × 7 patch at a third of the spacing, twice) around the best point."""
-    f = _step_margin_fn(segs, spec, opts, adm)
+    f = step_margin_fn(segs, spec, opts, adm)
     da = grid.alpha[1] - grid.alpha[0]
     dm = grid.m[1] - grid.m[0]
     best = (float(f(alpha, m)[0]), alpha, m)
@@ -304,7 +306,7 @@ def _run_around(ok, j: int) -> tuple[int, int]:
 
 def _interval(segs, spec, opts, adm, alpha, m) -> tuple[float, float] | None:
     """The admissible M/F interval at α that contains m (801 samples, then bisection)."""
-    f = _step_margin_fn(segs, spec, opts, adm)
+    f = step_margin_fn(segs, spec, opts, adm)
     ms = np.linspace(-opts.m_limit, opts.m_limit, 801)
     ok = f(np.full(ms.shape, alpha), ms) > 0
     j = int(np.argmin(np.abs(ms - m)))
@@ -348,6 +350,184 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
 AVOID_ALPHA = 0.15  # rad: a next candidate's step force differs at least this much in α
 
 
+def _min_over_lengths(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
+                      lengths: tuple[float, ...], pre: np.ndarray | None = None) -> SegmentEval:
+    """The segment at the wrench rows W, its margin the least over the damping ``lengths``."""
+    vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), W, pre) for ell in lengths]
+    out = vals[0]
+    out.margin = np.minimum.reduce([v.margin for v in vals])
+    return out
+
+
+def _evaluate_branch(spec: PlanarSpec, ob: ExactOptions, adm: Admittance, W: np.ndarray,
+                     lengths: tuple[float, ...], segs: dict[str, SegmentEval]) -> bool:
+    """The branch's segments evaluated into ``segs``; whether every one of them certifies."""
+    # Without position uncertainty (ε = 0) no start lands on the top surface: no branch.
+    for name in BRANCH if spec.uncertainty > 0 else ():
+        segs[name] = _min_over_lengths(name, spec, ob, adm, W, lengths)
+    return spec.uncertainty > 0 and all(segs[name].certifiable for name in BRANCH)
+
+
+def _path_steps(path: list[str], segs: dict[str, SegmentEval], seg_eval: Callable, grids: dict[str, Grid],
+                progress: Callable | None, total: int) -> tuple[list[list[str]], str | None]:
+    """One motion path cut into steps one wrench each certifies, and why not (None: certified)."""
+    steps: list[list[str]] = []
+    running = None
+    for name in path:
+        prev = path[path.index(name) - 1] if path.index(name) > 0 else None
+        if name not in segs:
+            # Across an unsensed boundary the same wrench must carry on: evaluate only there.
+            pre_mask = (running > 0) if (running is not None and (prev, name) not in SENSED) else None
+            segs[name] = seg_eval(name, pre_mask)
+            if progress is not None:
+                progress(len(segs), total)
+        ev = segs[name]
+        if not ev.certifiable:
+            return steps, f"no wrench certifies segment '{name}' ({ev.description})"
+        if running is not None and name not in grids and np.any(np.minimum(running, ev.margin) > 0):
+            running = np.minimum(running, ev.margin)
+            steps[-1].append(name)
+        else:
+            prev = steps[-1][-1] if steps else None
+            if prev is not None and (prev, name) not in SENSED:
+                return steps, (f"no single wrench certifies '{prev}' and '{name}' and the "
+                               "boundary between them is not sensed")
+            steps.append([name])
+            running = ev.margin.copy()
+    return steps, None
+
+
+def _search_paths(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
+                  grids: dict[str, Grid], lengths: tuple[float, ...], segs: dict[str, SegmentEval],
+                  progress: Callable | None) -> tuple[list[dict], tuple[list[str], list[list[str]]] | None]:
+    """Every motion path with its steps or why not; the certified one with the fewest steps."""
+    def seg_eval(name: str, pre: np.ndarray | None = None) -> SegmentEval:
+        Wn = grids[name].wrenches() if name in grids else W
+        return _min_over_lengths(name, spec, opts, adm, Wn, lengths, pre)
+
+    paths_out = []
+    best = None
+    names = list(BRANCH) + list(dict.fromkeys(n for p in motion_paths() for n in p))
+    if progress is not None:  # progress(done, total) in segments evaluated
+        progress(len(segs), len(names))
+    for path in motion_paths():
+        steps, why = _path_steps(path, segs, seg_eval, grids, progress, len(names))
+        ok_path = why is None
+        paths_out.append({"segments": path, "certified": ok_path, "why_not": why,
+                          "steps": [list(s) for s in steps] if ok_path else None})
+        if ok_path and (best is None or len(steps) < len(best[1])):
+            best = (path, steps)
+    return paths_out, best
+
+
+def _no_path_why(paths_out: list[dict], segs: dict[str, SegmentEval], spec: PlanarSpec) -> str:
+    """Why no motion path is certified, from each path's reason."""
+    reasons = "; ".join(dict.fromkeys(p["why_not"] for p in paths_out))
+    if not segs["3 slide"].certifiable:
+        reasons += (f"; so no certified strategy reaches the corner crossing (at μ = {spec.mu:g} "
+                    "each test alone admits wrenches at every state of configuration 3, but no "
+                    "wrench keeps both contacts, lowers the tilt and escapes the hold LP at once)")
+    return f"no certified path from the start: {reasons}"
+
+
+def _branch_steps(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, segs: dict[str, SegmentEval],
+                  W: np.ndarray, grid: Grid) -> list[Step]:
+    """The branch's steps, for starts in configuration 1, each with its switch condition."""
+    out = []
+    for name in BRANCH:
+        a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
+        val, a, m = _refine([name], spec, opts, adm, a, m, grid)
+        # FB meets CL only above the corner-crossing tilt: a peg already past it (a start
+        # of the ε box beyond θc) ends the drop at once instead of sinking into 5.
+        switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
+                  else {"contacts": ["FB/CL"], "or_tilt_below": corner_crossing_tilt(spec)})
+        out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
+                        switch, branch=True))
+    return out
+
+
+def _switch_fits(margin: np.ndarray, g: Grid, grid: Grid, last: SegmentEval, spec: PlanarSpec,
+                 opts: ExactOptions, adm: Admittance, lat: Latency) -> np.ndarray:
+    """The margin, -1 at wrenches whose residual band after the switch the push cannot bring back."""
+    ok = np.where(margin > 0)[0]
+    ends = last.extra.get("end_l")
+    reuse = ends is not None and not opts.damping_lengths and g is grid
+    fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat,
+                       ends[ok] if reuse else None)["slack"] > 0
+    margin = margin.copy()
+    margin[ok[~fits]] = -1.0
+    return margin
+
+
+def _away_from(margin: np.ndarray, g: Grid, avoided: tuple[float, ...]) -> np.ndarray:
+    """The margin with the wrenches within AVOID_ALPHA in α of an avoided force set to -1."""
+    rows_alpha = np.repeat(g.alpha, len(g.m))
+    near = np.zeros(len(rows_alpha), bool)
+    for a_prev in avoided:
+        near |= np.abs(rows_alpha - a_prev) < AVOID_ALPHA
+    return np.where(near, -1.0, margin)
+
+
+def _step_wrench(segnames: list[str], margin: np.ndarray, g: Grid, tilt_switch: bool,
+                 avoided: tuple[float, ...], spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+                 lat: Latency) -> tuple[float, float, float]:
+    """A step's (α, M/F, margin): the most robust grid point, refined if that keeps the rules."""
+    a, m, _ = _robust(margin, g)
+    val, a2, m2 = _refine(segnames, spec, opts, adm, a, m, g)
+    if any(abs(a2 - a_prev) < AVOID_ALPHA for a_prev in avoided):
+        # the refinement may not step back next to an avoided force
+        a2, m2 = a, m
+        val = float(step_margin_fn(segnames, spec, opts, adm)(a, m)[0])
+    if not tilt_switch or switch_rule(wrench_rows(a2, m2), spec, opts, adm, lat)["slack"][0] > 0:
+        a, m = a2, m2
+    else:
+        val = float(margin.max())
+    return a, m, val
+
+
+def _tilt_switch(a: float, m: float, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+                 lat: Latency) -> dict:
+    """The sensed tilt switch at the end of a step with wrench (α, M/F), and its prediction."""
+    sw = switch_rule(wrench_rows(a, m), spec, opts, adm, lat)
+    return {"tilt_below": float(sw["tilt_below"][0]),
+            "residual_band": [float(sw["band"][0][0]), float(sw["band"][1][0])],
+            "residual_bound": float(sw["bound"]), "tilt_rate": float(sw["rate"][0]),
+            "run_on": float(sw["over"][0])}
+
+
+def _main_step(i: int, step_segs: list[list[str]], spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+               lat: Latency, segs: dict[str, SegmentEval], grid: Grid, grids: dict[str, Grid],
+               avoid: tuple[tuple[float, ...], ...]) -> tuple[Step | None, str | None]:
+    """Main step ``i`` of the chosen path, or why it has no wrench (None, the reason)."""
+    segnames = step_segs[i]
+    g = grids.get(segnames[0], grid)
+    margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],
+                       spec.L + spec.d)
+    tilt_switch = i + 1 < len(step_segs) and SENSED[(segnames[-1], step_segs[i + 1][0])] == "tilt"
+    if tilt_switch:
+        # Only wrenches whose residual band after the switch the push can bring back.
+        margin = _switch_fits(margin, g, grid, segs[segnames[-1]], spec, opts, adm, lat)
+        if not np.any(margin > 0):
+            return None, ("no certified path from the start: no turn wrench leaves a residual "
+                          "tilt after the switch (run-on and sensing interval) that the push "
+                          "is certified to bring back")
+    if i < len(avoid) and avoid[i]:
+        margin = _away_from(margin, g, avoid[i])
+        if not np.any(margin > 0):
+            return None, (f"no further candidate: every certified wrench of step "
+                          f"{', '.join(segnames)} is within {AVOID_ALPHA} rad in α of one "
+                          "already measured not to work")
+    a, m, val = _step_wrench(segnames, margin, g, tilt_switch, avoid[i] if i < len(avoid) else (),
+                             spec, opts, adm, lat)
+    iv = _interval(segnames, spec, opts, adm, a, m)
+    switch = None
+    if i + 1 < len(step_segs):
+        kind = SENSED[(segnames[-1], step_segs[i + 1][0])]
+        if kind == "tilt":
+            switch = _tilt_switch(a, m, spec, opts, adm, lat)
+    return Step(segnames, a, m, val, iv, switch), None
+
+
 def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True,
                progress=None, avoid: tuple[tuple[float, ...], ...] = ()) -> ExactPlan:
     """The exact-formulation plan.  ``avoid[i]``: force angles α (rad) that main step i
@@ -360,135 +540,26 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}
     lengths = opts.damping_lengths or (adm.length,)
-
-    def seg_eval(name, pre=None):
-        Wn = grids[name].wrenches() if name in grids else W
-        vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), Wn, pre)
-                for ell in lengths]
-        out = vals[0]
-        out.margin = np.minimum.reduce([v.margin for v in vals])
-        return out
-
     # The branch for starts in configuration 1 first: when it certifies, the 3 slide must
     # also take the tilts it may land at (ExactOptions.branch widens its top).
     ob = replace(opts, branch=True)
-    # Without position uncertainty (ε = 0) no start lands on the top surface: no branch.
-    for name in BRANCH if spec.uncertainty > 0 else ():
-        vals = [evaluate_segment(name, spec, ob, Admittance(ell, adm.centre), W) for ell in lengths]
-        vals[0].margin = np.minimum.reduce([v.margin for v in vals])
-        segs[name] = vals[0]
-    branch_ok = spec.uncertainty > 0 and all(segs[name].certifiable for name in BRANCH)
+    branch_ok = _evaluate_branch(spec, ob, adm, W, lengths, segs)
     if branch_ok:
         opts = ob
-    paths_out = []
-    best = None
-    names = list(BRANCH) + list(dict.fromkeys(n for p in motion_paths() for n in p))
-    if progress is not None:  # progress(done, total) in segments evaluated
-        progress(len(segs), len(names))
-    for path in motion_paths():
-        steps: list[list[str]] = []
-        ok_path = True
-        why = None
-        running = None
-        for name in path:
-            prev = path[path.index(name) - 1] if path.index(name) > 0 else None
-            if name not in segs:
-                # Across an unsensed boundary the same wrench must carry on: evaluate only there.
-                pre_mask = (running > 0) if (running is not None and (prev, name) not in SENSED) else None
-                segs[name] = seg_eval(name, pre_mask)
-                if progress is not None:
-                    progress(len(segs), len(names))
-            ev = segs[name]
-            if not ev.certifiable:
-                ok_path, why = False, f"no wrench certifies segment '{name}' ({ev.description})"
-                break
-            if running is not None and name not in grids and np.any(np.minimum(running, ev.margin) > 0):
-                running = np.minimum(running, ev.margin)
-                steps[-1].append(name)
-            else:
-                prev = steps[-1][-1] if steps else None
-                if prev is not None and (prev, name) not in SENSED:
-                    ok_path, why = False, (f"no single wrench certifies '{prev}' and '{name}' and the "
-                                           "boundary between them is not sensed")
-                    break
-                steps.append([name])
-                running = ev.margin.copy()
-        paths_out.append({"segments": path, "certified": ok_path, "why_not": why,
-                          "steps": [list(s) for s in steps] if ok_path else None})
-        if ok_path and (best is None or len(steps) < len(best[1])):
-            best = (path, steps)
+    paths_out, best = _search_paths(spec, opts, adm, W, grids, lengths, segs, progress)
     if best is None:
-        reasons = "; ".join(dict.fromkeys(p["why_not"] for p in paths_out))
-        if not segs["3 slide"].certifiable:
-            reasons += (f"; so no certified strategy reaches the corner crossing (at μ = {spec.mu:g} "
-                        "each test alone admits wrenches at every state of configuration 3, but no "
-                        "wrench keeps both contacts, lowers the tilt and escapes the hold LP at once)")
         return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
-                         f"no certified path from the start: {reasons}")
+                         _no_path_why(paths_out, segs, spec))
     path, step_segs = best
     steps_out: list[Step] = []
     if branch_ok:
-        for name in BRANCH:
-            a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
-            val, a, m = _refine([name], spec, opts, adm, a, m, grid)
-            # FB meets CL only above the corner-crossing tilt: a peg already past it (a start
-            # of the ε box beyond θc) ends the drop at once instead of sinking into 5.
-            switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
-                      else {"contacts": ["FB/CL"], "or_tilt_below": corner_crossing_tilt(spec)})
-            steps_out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
-                                  switch, branch=True))
+        steps_out += _branch_steps(spec, opts, adm, segs, W, grid)
         path = list(BRANCH) + list(path)
-    for i, segnames in enumerate(step_segs):
-        g = grids.get(segnames[0], grid)
-        margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],
-                           spec.L + spec.d)
-        tilt_switch = i + 1 < len(step_segs) and SENSED[(segnames[-1], step_segs[i + 1][0])] == "tilt"
-        if tilt_switch:
-            # Only wrenches whose residual band after the switch the push can bring back.
-            ok = np.where(margin > 0)[0]
-            ends = segs[segnames[-1]].extra.get("end_l")
-            reuse = ends is not None and not opts.damping_lengths and g is grid
-            fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat,
-                               ends[ok] if reuse else None)["slack"] > 0
-            margin = margin.copy()
-            margin[ok[~fits]] = -1.0
-            if not np.any(margin > 0):
-                return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
-                                 "no certified path from the start: no turn wrench leaves a residual "
-                                 "tilt after the switch (run-on and sensing interval) that the push "
-                                 "is certified to bring back")
-        if i < len(avoid) and avoid[i]:
-            rows_alpha = np.repeat(g.alpha, len(g.m))
-            near = np.zeros(len(rows_alpha), bool)
-            for a_prev in avoid[i]:
-                near |= np.abs(rows_alpha - a_prev) < AVOID_ALPHA
-            margin = np.where(near, -1.0, margin)
-            if not np.any(margin > 0):
-                return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
-                                 f"no further candidate: every certified wrench of step "
-                                 f"{', '.join(segnames)} is within {AVOID_ALPHA} rad in α of one "
-                                 "already measured not to work")
-        a, m, _ = _robust(margin, g)
-        val, a2, m2 = _refine(segnames, spec, opts, adm, a, m, g)
-        if i < len(avoid) and any(abs(a2 - a_prev) < AVOID_ALPHA for a_prev in avoid[i]):
-            # the refinement may not step back next to an avoided force
-            a2, m2 = a, m
-            val = float(_step_margin_fn(segnames, spec, opts, adm)(a, m)[0])
-        if not tilt_switch or switch_rule(wrench_rows(a2, m2), spec, opts, adm, lat)["slack"][0] > 0:
-            a, m = a2, m2
-        else:
-            val = float(margin.max())
-        iv = _interval(segnames, spec, opts, adm, a, m)
-        switch = None
-        if i + 1 < len(step_segs):
-            kind = SENSED[(segnames[-1], step_segs[i + 1][0])]
-            if kind == "tilt":
-                sw = switch_rule(wrench_rows(a, m), spec, opts, adm, lat)
-                switch = {"tilt_below": float(sw["tilt_below"][0]),
-                          "residual_band": [float(sw["band"][0][0]), float(sw["band"][1][0])],
-                          "residual_bound": float(sw["bound"]), "tilt_rate": float(sw["rate"][0]),
-                          "run_on": float(sw["over"][0])}
-        steps_out.append(Step(segnames, a, m, val, iv, switch))
+    for i in range(len(step_segs)):
+        step, why = _main_step(i, step_segs, spec, opts, adm, lat, segs, grid, grids, avoid)
+        if step is None:
+            return ExactPlan(spec, opts, adm, segs, paths_out, None, None, why)
+        steps_out.append(step)
     plan = ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)
     if with_range:
         plan.damping_range = damping_range(plan)

@@ -5,7 +5,7 @@ when it fails, refine its parameters with the simulator as the oracle.
   planned start with the spec's perturbations, seed ``VERIFY_SEED`` -- not the seed
   of the later ``chamferless simulate --seed 0`` measurement, so that the measured
   rate is not the one the planner tuned on.
-* **Refinement**, over the step parameters (:data:`planner.spatial.corner_plan.PARAMS`),
+* **Refinement**, over the step parameters (:data:`planner.spatial.corner.strategy.PARAMS`),
   every candidate scored by its insertion rate on one fixed set of ``K_STARTS``
   perturbed starts (seed ``REFINE_SEED``), raced (stopped once it can no longer reach
   the elite), on the ``--workers`` processes:
@@ -29,7 +29,7 @@ from planner.feasibility.sim.feedback import rule_from_report, switch_from_repor
 from planner.feasibility.sim.model import geometry
 from planner.feasibility.sim.settings import settings_from_spec
 from planner.feasibility.sim.trials import TrialPlan, run_trials
-from planner.spatial.corner_plan import PARAMS, orientation_uncertainty, strategy_steps
+from planner.spatial.corner.strategy import PARAMS, orientation_uncertainty, strategy_steps
 
 VERIFY_SEED = 1
 REFINE_SEED = 7

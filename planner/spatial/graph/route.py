@@ -1,11 +1,12 @@
-"""The 3-D planning job: ``chamferless plan SPEC --out DIR`` for ``kind: spatial``.
+"""The 3-D configuration-graph plan (the pipeline :mod:`planner.pipelines.spatial_graph`
+runs it and writes the report).
 
 spec -> start state -> lazy configuration graph + k-best search
-(:mod:`planner.spatial.search`) -> states and error cones
-(:mod:`planner.spatial.states`) -> regions and wrench strategy
-(:mod:`planner.spatial.exact_regions` for the default ``formulation: exact``, the damped
-Coulomb model ``check`` tests with; :mod:`planner.spatial.strategy` for ``thesis`` and
-``lp``, the thesis's δ model) -> report.yaml / report.md.  The thesis δ regions are
+(:mod:`planner.spatial.graph.search`) -> states and error cones
+(:mod:`planner.spatial.graph.states`) -> regions and wrench strategy
+(:mod:`planner.spatial.exact.regions` for the default ``formulation: exact``, the damped
+Coulomb model ``check`` tests with; :mod:`planner.spatial.thesis.strategy` for ``thesis`` and
+``lp``, the thesis's δ model) -> a list of path plans.  The thesis δ regions are
 computed in every formulation: they place the states (bisection where they change fast),
 choose the corner normals phi, and give the thesis's verdict beside the exact one.
 
@@ -33,16 +34,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial.kinematics import solve_pose
 from contacts.spec import SpatialSpec
-from planner.output import dump_yaml, staged_output
 from planner.progress import Progress
-from planner.spatial.exact_strategy import exact_strategy
+from planner.spatial.exact.strategy import exact_strategy
 from planner.spatial.graph import (
     GraphBuilder,
     canonical,
@@ -52,16 +51,15 @@ from planner.spatial.graph import (
     parse_id,
     project,
 )
-from planner.spatial.heuristics import DEFAULT_WEIGHTS, validate_weights
-from planner.spatial.report import _chosen, build_markdown, build_report
-from planner.spatial.search import SearchResult, k_best_paths
-from planner.spatial.states import (
+from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS, validate_weights
+from planner.spatial.graph.search import SearchResult, k_best_paths
+from planner.spatial.graph.states import (
     max_eps,
     refine_states,
     state_key,
     states_for_path,
 )
-from planner.spatial.strategy import _grid, plan_strategy, state_region
+from planner.spatial.thesis.strategy import alpha_beta_grid, plan_strategy, state_region
 
 # Written in the thesis's contact order (Fig. 3.10), so that the parameters are
 # the thesis's: a, a' on BEy-/TExl, b, b' on SE--/TEy0, c, c' on BEx-/TEx0.
@@ -252,7 +250,7 @@ def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
     if not res.paths:
         raise MechanicsError(f"no path from {node_id(start)} to the goal found within "
                              f"{opts.max_expansions} expansions")
-    A, B = _grid(opts.grid)
+    A, B = alpha_beta_grid(opts.grid)
     L_disp = spec.to_display(spec.L)
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
     plans = []
@@ -286,57 +284,4 @@ def plan(spec: SpatialSpec, opts: Options, progress: Progress | None = None):
     return builder, res, plans, (start, x0)
 
 
-# --------------------------------------------------------------------------- report
-
-
-def run(spec: SpatialSpec, out_dir, args) -> int:
-    overrides = {}
-    weights = getattr(args, "weight", None) or []
-    if weights:
-        wd = {}
-        for item in weights:
-            if "=" not in item:
-                raise InputError("--weight", item, "must be NAME=VALUE")
-            k, v = item.split("=", 1)
-            try:
-                wd[k] = float(v)
-            except ValueError:
-                raise InputError(f"--weight {k}", v, "must be a number") from None
-        overrides["weights"] = wd
-    if getattr(args, "formulation", None):
-        overrides["formulation"] = args.formulation
-    opts = Options.from_spec(spec, overrides)
-    bar = Progress(not getattr(args, "quiet", False))
-    try:
-        builder, res, plans, start = plan(spec, opts, bar)
-    finally:
-        bar.close()
-    with staged_output(Path(out_dir)) as stage:
-        figures = []
-        if not getattr(args, "no_figures", False):
-            bar.phase("drawing the figures")
-            from planner.spatial.figures import all_figures
-
-            A, B = _grid(opts.grid)
-            figures = all_figures(plans, _chosen(plans), spec, A, B, stage)
-        bar.phase("writing the report (with the sensitivities of every path)")
-        report = build_report(spec, opts, builder, res, plans, start, figures=figures)
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
-        (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
-    st = report["strategy"]
-    print(f"chosen path: {' -> '.join(report['chosen_path']['configurations'])}")
-    if not st["complete"] and opts.formulation == "exact":
-        print("no exact strategy: the damped Coulomb model (the one `chamferless check` tests "
-              "with) certifies no wrench for the whole path; " + "; ".join(
-                  st["why_no_single_step"][-1:] or ["no reason recorded"]))
-    print(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
-          f"{len(st['steps'])} step(s), complete: {st['complete']}")
-    print(f"report written to {Path(out_dir) / 'report.md'} (and report.yaml, "
-          f"{len(figures)} figures)")
-    # 3: no complete strategy along the chosen path (the report says where it breaks); in the
-    # exact formulation this is "nothing certified", as for the planar pipeline
-    return 0 if report["status"].get("certified", st["complete"]) else 3
-
-
-__all__ = ["run", "plan", "Options", "start_state", "THESIS_START"]
-
+__all__ = ["plan", "Options", "start_state", "THESIS_START"]

@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from contacts.units import Display  # noqa: E402
-from planner.planar.steps import ExactPlan, step_region  # noqa: E402
+from planner.planar.exact.steps import ExactPlan, step_region  # noqa: E402
 
 
 def step_figure(plan: ExactPlan, i: int, path: Path) -> str:

@@ -27,13 +27,13 @@ the CLI option ``--weight NAME=VALUE`` overrides them.
 * :func:`margin_cost` -- certified margin: ``1 / (1 + max(m, 0) / MARGIN_UNIT)``, ``m``
   the exact-model margin of the transition's target state under the wrench of the
   strategy step active there (damped Coulomb complementarity mode,
-  :func:`planner.spatial.corner_path.state_margin`: the smallest of the contacts'
+  :func:`planner.spatial.corner.path.state_margin`: the smallest of the contacts'
   normal forces, a corner edge's friction slack or upward slide speed and the
   upright-turning rate times the damping length, per unit force).  It falls from 1
   (not certified: ``m <= 0``, a contact breaks or the peg tips over) toward 0 as the
   margin grows; a free peg (no contact to keep) costs 0.  Only a search that knows
   the step's wrench computes ``m`` (the corner search,
-  :mod:`planner.spatial.corner_path`, stores it in ``Transition.extra["margin"]``);
+  :mod:`planner.spatial.corner.path`, stores it in ``Transition.extra["margin"]``);
   the thesis's search chooses its wrenches after the path, so there the term is 0
   and its ranking is unchanged.
 """

@@ -8,7 +8,7 @@ region (no contact breaks, and the force rows of states with fewer than three
 contacts slide: the thesis's "bounding surfaces that vary in two or less
 dimensions", ``alpha_bound``) and ``M_i/F`` on the sliding side of its
 surface(s) (an interval ``[lower_i, upper_i]``, one side capped at ``+-cap``
-when only one surface bounds it, exactly as :mod:`planner.spatial.strategy`
+when only one surface bounds it, exactly as :mod:`planner.spatial.thesis.strategy`
 builds it).  Eq. 3.84 integrates, over the ``(alpha, beta)`` points that lie
 in *both* state ``A``'s and the perturbed state ``A+eps``'s 2-D regions
 (``alpha_bound = [∩ alpha^A] ∩ [∩ alpha^{A+eps}]``), the length
@@ -58,15 +58,17 @@ average sensitivity factors").
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial.statics import statics_state
+from contacts.spec import SpatialSpec
 from planner.spatial.graph import model, project
-from planner.spatial.states import State, make_pose
-from planner.spatial.strategy import StateRegion, _region_for
+from planner.spatial.graph.states import State, make_pose
+from planner.spatial.thesis.strategy import StateRegion, region_arrays
 
 D_MU = 0.05
 CLEARANCE_FRACTION = 0.2
@@ -123,7 +125,7 @@ def volume_change(ra: tuple, rb: tuple, W: np.ndarray) -> tuple[float, float]:
 
 
 def _arrays(statics, A, B, cap):
-    mask, lo, hi = _region_for(statics, A, B, cap)
+    mask, lo, hi = region_arrays(statics, A, B, cap)
     return mask, lo, hi
 
 
@@ -147,6 +149,67 @@ def _statics(pose, state: State, phi: dict):
     return statics_state(pose, state.rates, phi)
 
 
+def _central(make: Callable, step_disp: float, base: tuple, A: np.ndarray, B: np.ndarray, cap: float,
+             W: np.ndarray) -> tuple[float | None, float | None, str]:
+    """Eq. 3.84's central difference over +-d per unit parameter: (S, area change, why none)."""
+    vals, areas, why = [], [], ""
+    for sgn in (1.0, -1.0):
+        try:
+            st = make(sgn)
+            if st is None:
+                why = "no pose at the perturbed parameter"
+                continue
+            r = _arrays(st, A, B, cap)
+        except (MechanicsError, InputError) as exc:
+            why = str(exc)
+            continue
+        v, a = volume_change(base, r, W)
+        vals.append(v / step_disp)
+        areas.append(a / step_disp)
+    if not vals:
+        return None, None, why
+    return float(np.mean(vals)), float(np.mean(areas)), ""
+
+
+def _position_factors(out: StateSensitivity, state: State, spec: SpatialSpec, eps: float, phi: dict,
+                      central: Callable) -> list[str]:
+    """Set each independent position parameter's factor and their norm in ``out``; notes of none."""
+    notes = []
+    eps_disp = spec.to_display(eps)
+    for n in state.independent:
+        delta = eps / spec.L if n in ANGLES else eps
+
+        def make(sgn, n=n, delta=delta):
+            pose = perturbed_pose(state, n, sgn * delta)
+            return None if pose is None else _statics(pose, state, phi)
+
+        s, a, why = central(make, eps_disp)
+        if s is None:
+            notes.append(f"position {n}: {why}")
+            continue
+        out.by_parameter[n] = s
+        out.area_change[n] = a
+    if out.by_parameter and len(out.by_parameter) == len(state.independent):
+        out.position = float(math.sqrt(sum(v * v for v in out.by_parameter.values())))
+    return notes
+
+
+def _clearance_factor(out: StateSensitivity, state: State, spec: SpatialSpec, d_clearance: float, phi: dict,
+                      central: Callable) -> list[str]:
+    """Set the clearance factor in ``out`` (hole length and width by +-d); its note if none."""
+    def make_c(sgn):
+        sp = spec.replace(lp=spec.lp + sgn * d_clearance, wp=spec.wp + sgn * d_clearance)
+        pose = perturbed_pose(state, "", 0.0, sp)
+        return None if pose is None else _statics(pose, state, phi)
+
+    s, a, why = central(make_c, spec.to_display(d_clearance))
+    out.clearance = s
+    if s is None:
+        return [f"clearance: {why}"]
+    out.area_change["clearance"] = a
+    return []
+
+
 def state_sensitivity(state: State, region: StateRegion, spec, A, B, cap: float,
                       eps: float | None = None, d_mu: float = D_MU,
                       d_clearance: float | None = None, W: np.ndarray | None = None
@@ -167,42 +230,11 @@ def state_sensitivity(state: State, region: StateRegion, spec, A, B, cap: float,
     phi = dict(region.phi)
 
     def central(make, step_disp: float) -> tuple[float | None, float | None, str]:
-        vals, areas, why = [], [], ""
-        for sgn in (1.0, -1.0):
-            try:
-                st = make(sgn)
-                if st is None:
-                    why = "no pose at the perturbed parameter"
-                    continue
-                r = _arrays(st, A, B, cap)
-            except (MechanicsError, InputError) as exc:
-                why = str(exc)
-                continue
-            v, a = volume_change(base, r, W)
-            vals.append(v / step_disp)
-            areas.append(a / step_disp)
-        if not vals:
-            return None, None, why
-        return float(np.mean(vals)), float(np.mean(areas)), ""
+        return _central(make, step_disp, base, A, B, cap, W)
 
     notes = []
-    eps_disp = spec.to_display(eps)
     if eps > 0:
-        for n in state.independent:
-            delta = eps / spec.L if n in ANGLES else eps
-
-            def make(sgn, n=n, delta=delta):
-                pose = perturbed_pose(state, n, sgn * delta)
-                return None if pose is None else _statics(pose, state, phi)
-
-            s, a, why = central(make, eps_disp)
-            if s is None:
-                notes.append(f"position {n}: {why}")
-                continue
-            out.by_parameter[n] = s
-            out.area_change[n] = a
-        if out.by_parameter and len(out.by_parameter) == len(state.independent):
-            out.position = float(math.sqrt(sum(v * v for v in out.by_parameter.values())))
+        notes += _position_factors(out, state, spec, eps, phi, central)
     else:
         notes.append("position: the spec's uncertainty is 0")
 
@@ -216,17 +248,7 @@ def state_sensitivity(state: State, region: StateRegion, spec, A, B, cap: float,
     else:
         out.area_change["mu"] = a
     if d_clearance > 0:
-        def make_c(sgn):
-            sp = spec.replace(lp=spec.lp + sgn * d_clearance, wp=spec.wp + sgn * d_clearance)
-            pose = perturbed_pose(state, "", 0.0, sp)
-            return None if pose is None else _statics(pose, state, phi)
-
-        s, a, why = central(make_c, spec.to_display(d_clearance))
-        out.clearance = s
-        if s is None:
-            notes.append(f"clearance: {why}")
-        else:
-            out.area_change["clearance"] = a
+        notes += _clearance_factor(out, state, spec, d_clearance, phi, central)
     out.note = "; ".join(notes)
     return out
 
@@ -235,8 +257,8 @@ def path_sensitivity(states, regions, spec, A, B, cap: float, cache: dict | None
                      ) -> tuple[list[StateSensitivity], dict[str, float | None]]:
     """Per-state factors and the trajectory's mean per parameter (over the states that
     have one; None if none has).  ``cache`` (optional, keyed by
-    :func:`planner.spatial.states.state_key` and phi) shares factors between paths."""
-    from planner.spatial.states import state_key
+    :func:`planner.spatial.graph.states.state_key` and phi) shares factors between paths."""
+    from planner.spatial.graph.states import state_key
 
     W = trapezoid_weights(A, B)
     per = []

@@ -2,18 +2,18 @@
 
 Used by ``chamferless plan`` for a spatial spec without a ``start:`` section (give
 ``start:`` or ``--start thesis`` for the thesis's Case 1 pipeline of
-:mod:`planner.spatial.plan`).
+:mod:`planner.spatial.graph.route`).
 
-Steps (rules of :mod:`planner.spatial.rules`, each evaluated from the pose sensed
+Steps (rules of :mod:`planner.spatial.corner.rules`, each evaluated from the pose sensed
 when it begins):
 
-1. **pivot** -- the rule of :func:`planner.spatial.starts.choose_start`: a force into
+1. **pivot** -- the rule of :func:`planner.spatial.corner.starts.choose_start`: a force into
    the corner the peg leans over and an upright-turning moment; the side edge
    pivots in the hole corner (SE/C).  Certified by the mechanics
-   (:func:`planner.spatial.starts.pivot_margin`, complementarity Coulomb mode) at
+   (:func:`planner.spatial.corner.starts.pivot_margin`, complementarity Coulomb mode) at
    the start family's poses and its orientation-uncertainty box; ends when either
    sensed lean component is below ``switch_1``, the tilt the pivot is certified down
-   to (:data:`planner.spatial.starts.PIVOT_END_TILT`).
+   to (:data:`planner.spatial.corner.starts.PIVOT_END_TILT`).
 2. **re-aim** -- the same rule form, re-evaluated from the sensed pose at every
    sensing interval (continuous feedback): the upright-turning axis follows the
    remaining lean, and the moment, ``m_2`` at the switch lean ``switch_1``, falls in
@@ -27,7 +27,7 @@ when it begins):
 
 The parameters ``(alpha_1, m_1, switch_1, alpha_2, m_2, switch_2)`` are what
 ``plan --verify`` refines with the simulator as an oracle when the verification
-fails (:mod:`planner.feasibility.sim.oracle`).
+fails (:mod:`planner.feasibility.sim.refinement`).
 """
 
 from __future__ import annotations
@@ -38,9 +38,10 @@ import numpy as np
 
 from contacts import ids
 from contacts.spec import SpatialSpec
+from contacts.units import Display
 from planner import __version__
 from planner.report_text import display
-from planner.spatial.starts import (
+from planner.spatial.corner.starts import (
     CORNERS,
     PIVOT_END_TILT,
     CornerStart,
@@ -153,12 +154,12 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
 
 def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: float) -> dict:
     """The report's ``path``: the configuration-graph search from the chosen start under
-    the strategy's rules (:mod:`planner.spatial.corner_path`), at ``cp.params`` (``plan
+    the strategy's rules (:mod:`planner.spatial.corner.path`), at ``cp.params`` (``plan
     --verify`` runs it again when the simulator refines them)."""
     from contacts.errors import InputError, MechanicsError
-    from planner.spatial.corner_path import search_corner_path
-    from planner.spatial.corner_path_report import path_section
-    from planner.spatial.heuristics import DEFAULT_WEIGHTS
+    from planner.spatial.corner.path import search_corner_path
+    from planner.spatial.corner.path_report import path_section
+    from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
 
     try:
         graph, res, _start = search_corner_path(spec, cp.start, cp.params, C)
@@ -185,29 +186,36 @@ _SWITCH_WORDS = {"any_lean_below": "either lean component falls below",
                  "lean_below": "the lean falls below"}
 
 
-def corner_markdown(r: dict) -> str:
-    """report.md of a pose-feedback plan: the status (and measured rate) first, then the
-    steps, what to sense, the start; angles in the spec's ``angle_units``."""
-    disp = display(r)
-    au = disp.angle_label
-    st, ic, u = r["status"], r["initial_condition"], r["units"]["length"]
+def _switch_text(sc: dict, disp: Display) -> str:
+    """A step's switch condition in words (lean angles in the display's unit)."""
+    return ", ".join(
+        f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
+        for a, b in sc.items())
+
+
+def _measured(r: dict) -> str:
+    """The measured success rate after the status (the verification's, else simulate's)."""
+    st = r["status"]
     simulated = (r.get("simulation") or {}).get("summary", {}).get("planner strategy")
-    measured = (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
-                "simulated trials from starts in the planned configuration."
-                if st.get("success_rate") is not None else
-                f" `chamferless simulate`: {100 * simulated['success_rate']:.1f} % of "
-                f"{simulated['trials']} trials inserted." if simulated else "")
+    return (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
+            "simulated trials from starts in the planned configuration."
+            if st.get("success_rate") is not None else
+            f" `chamferless simulate`: {100 * simulated['success_rate']:.1f} % of "
+            f"{simulated['trials']} trials inserted." if simulated else "")
+
+
+def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
+    """The status, the steps table, the controller's rule and what to sense."""
+    au = disp.angle_label
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
-             f"**Status: {st['verdict']}.**" + measured, "",
+             f"**Status: {r['status']['verdict']}.**" + _measured(r), "",
              "## Steps (each wrench computed from the sensed pose)", "",
              f"| step | α ({au}) | m_right ({u}) | k_lean ({u}/rad) | wrench evaluated | ends when | "
              "certified by |",
              "|---|---|---|---|---|---|---|"]
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
-        when = "inserted" if not sc else ", ".join(
-            f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
-            for a, b in sc.items())
+        when = "inserted" if not sc else _switch_text(sc, disp)
         ru = s["rule"]
         lines.append(f"| {k} {s['name']} | {disp.ang_num(ru['alpha'])} | "
                      f"{ru['m_right']:.4g} | {ru.get('k_lean', 0.0):.4g} | "
@@ -224,11 +232,57 @@ def corner_markdown(r: dict) -> str:
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
         if sc:
-            lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when " + ", ".join(
-                f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float)
-                else f"{a} {b}" for a, b in sc.items()) + ".")
+            lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when " + _switch_text(sc, disp)
+                         + ".")
         else:
             lines.append(f"- step {k} ({s['name']}): hold until inserted.")
+    return lines
+
+
+def _controller_lines(ctl: dict | None, u: str) -> list[str]:
+    """The damper controller the pivot is certified under, and its certified range."""
+    if not ctl:
+        return []
+    lines = ["", "## What the robot's controller must be", "",
+             f"A damper (admittance) controller with rotational damping length "
+             f"{ctl['rotational_damping_length']:.4g} {u} (rotational damping = translational "
+             f"damping × length²) about a compliance centre "
+             f"{ctl['compliance_centre_above_force_point']:.4g} {u} above the force point"
+             + (" (from the spec's `controller:` section)" if ctl["from_spec"] else
+                " (the default; set `controller:` in the spec for yours)")
+             + ": the pivot is certified, and the strategy simulated, under it."]
+    cr = ctl.get("certified_rotational_damping_length")
+    if cr and cr.get("certified_at_spec"):
+        lo = f"{cr['low']:.4g}" + (" (the sweep's end)" if cr["low_is_sweep_end"] else "")
+        hi = f"{cr['high']:.4g}" + (" (the sweep's end)" if cr["high_is_sweep_end"] else "")
+        lines += ["", f"The pivot stays certified for rotational damping lengths from {lo} to "
+                  f"{hi} {u} (sampled {cr['sweep']}, the compliance centre kept); steps 2 and "
+                  "3 were simulated at the spec's length only."]
+    return lines
+
+
+def _start_lines(r: dict, disp: Display, u: str) -> list[str]:
+    """The start the planner chose, and why."""
+    ic = r["initial_condition"]
+    return ["", "## Start (the planner's choice)", "",
+            f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
+            f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
+            f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
+            f"`{ic['configuration']}`. Chosen among {len(r['start_search']['candidates'])} "
+            f"families for the largest certified pivot margin per unit wrench "
+            f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
+            f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
+            f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
+            ""]
+
+
+def corner_markdown(r: dict) -> str:
+    """report.md of a pose-feedback plan: the status (and measured rate) first, then the
+    steps, what to sense, the start; angles in the spec's ``angle_units``."""
+    disp = display(r)
+    au = disp.angle_label
+    u = r["units"]["length"]
+    lines = _steps_lines(r, disp, u)
     sbs = r.get("verdicts_side_by_side")
     if sbs:
         lines += ["", "## Verdicts side by side (step 1, the pivot)", "",
@@ -237,33 +291,8 @@ def corner_markdown(r: dict) -> str:
                   f"margin {sbs['exact']['margin_per_unit_force']:.3g} per unit force |",
                   f"| the thesis's δ test (eq. 3.66) | {sbs['thesis']['verdict']} |", "",
                   f"Steps 2 and 3: {sbs['steps_2_3']}."]
-    ctl = r.get("controller")
-    if ctl:
-        lines += ["", "## What the robot's controller must be", "",
-                  f"A damper (admittance) controller with rotational damping length "
-                  f"{ctl['rotational_damping_length']:.4g} {u} (rotational damping = translational "
-                  f"damping × length²) about a compliance centre "
-                  f"{ctl['compliance_centre_above_force_point']:.4g} {u} above the force point"
-                  + (" (from the spec's `controller:` section)" if ctl["from_spec"] else
-                     " (the default; set `controller:` in the spec for yours)")
-                  + ": the pivot is certified, and the strategy simulated, under it."]
-        cr = ctl.get("certified_rotational_damping_length")
-        if cr and cr.get("certified_at_spec"):
-            lo = f"{cr['low']:.4g}" + (" (the sweep's end)" if cr["low_is_sweep_end"] else "")
-            hi = f"{cr['high']:.4g}" + (" (the sweep's end)" if cr["high_is_sweep_end"] else "")
-            lines += ["", f"The pivot stays certified for rotational damping lengths from {lo} to "
-                      f"{hi} {u} (sampled {cr['sweep']}, the compliance centre kept); steps 2 and "
-                      "3 were simulated at the spec's length only."]
-    lines += ["", "## Start (the planner's choice)", "",
-              f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
-              f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
-              f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
-              f"`{ic['configuration']}`. Chosen among {len(r['start_search']['candidates'])} "
-              f"families for the largest certified pivot margin per unit wrench "
-              f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
-              f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
-              f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
-              ""]
+    lines += _controller_lines(r.get("controller"), u)
+    lines += _start_lines(r, disp, u)
     if r.get("verification"):
         v = r["verification"]
         lines += ["## Verification in simulation", "", f"{v['summary']}", ""]
@@ -274,7 +303,7 @@ def corner_markdown(r: dict) -> str:
 
 
 def _path_lines(r: dict) -> list[str]:
-    from planner.spatial.corner_path_report import path_markdown
+    from planner.spatial.corner.path_report import path_markdown
 
     disp = display(r)
     return path_markdown(r.get("path"), lambda v: disp.ang(v, 3))

@@ -1,5 +1,5 @@
 """The report's ``path`` section of the corner-first plan: what the corner search of
-:mod:`planner.spatial.corner_path` found (configurations, transitions with their
+:mod:`planner.spatial.corner.path` found (configurations, transitions with their
 kinds, events, strategy steps, exact margins and score terms), the strategy steps
 mapped onto it, the alternatives and the forbidden (wedging) states; and its
 report.md table."""
@@ -11,9 +11,9 @@ import math
 import numpy as np
 
 from contacts.spec import SpatialSpec
-from planner.spatial.corner_path import FREE, STEP_NAMES, PivotGraph, world_rotation
+from planner.spatial.corner.path import FREE, STEP_NAMES, PivotGraph, world_rotation
 from planner.spatial.graph import node_id
-from planner.spatial.search import SearchResult
+from planner.spatial.graph.search import SearchResult
 
 
 def _fits_down(spec: SpatialSpec, x: np.ndarray, depth: float) -> bool:
@@ -43,6 +43,8 @@ def path_section(spec: SpatialSpec, graph: PivotGraph, res: SearchResult, goal_d
     def cid(c):
         return c or FREE
 
+    # The module is now planner.spatial.corner.path; the report keeps the name it was first
+    # written with, so that reports stay byte-identical across the rooms' renaming (issue 19).
     out = {"found_by": "k-best search of the configuration graph from the corner-first start "
                        "(planner.spatial.corner_path): each state moved by the damped Coulomb "
                        "mode of the strategy step active at its sensed pose, to the first event",

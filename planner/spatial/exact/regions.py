@@ -48,7 +48,7 @@ from scipy.optimize import linprog
 
 from contacts.errors import InputError, MechanicsError
 from contacts.spatial.contact_frames import contact_frames
-from contacts.spatial.damped import _rate_basis, damping_metric, evaluate_state
+from contacts.spatial.damped import damping_metric, evaluate_state, rate_basis
 from contacts.spatial.statics import wrench_from
 
 EXACT_GRID = 21  # (alpha, beta) points per axis over [-pi/2, pi/2] (9 deg steps)
@@ -86,7 +86,7 @@ def linear_map(pose, rates: dict, spec, C: np.ndarray | None = None):
     pts = np.array([fr.point for fr in frames]) / spec.scale
     cols = [(i, np.asarray(n, float)) for i, fr in enumerate(frames)
             for n in (fr.normals if fr.normals is not None else (fr.normal,))]
-    T, VEL = _rate_basis(pose, ind, spec)
+    T, VEL = rate_basis(pose, ind, spec)
     c, k = len(cols), len(ind)
     if c + k != 6:
         raise MechanicsError(f"{c} normal components + {k} rates != 6")

@@ -13,7 +13,7 @@ the peg axes as columns; thesis angles and ``R0`` follow from ``C = R^T``,
 ``R0 = -C p`` (:mod:`contacts.spatial.kinematics`).
 
 **The pivot** (first step).  The wrench is the rule of
-:class:`planner.spatial.rules.PoseRule`: a force tilted ``alpha`` from straight
+:class:`planner.spatial.corner.rules.PoseRule`: a force tilted ``alpha`` from straight
 down toward the lean direction (into the corner) and an upright-turning moment
 ``m_right``.  Its mechanics are certified with the complementarity damped
 Coulomb mode (:func:`contacts.spatial.coulomb.pose_mode`) at poses along the
@@ -55,7 +55,7 @@ from contacts.errors import MechanicsError
 from contacts.spatial.coulomb import pose_mode
 from contacts.spatial.kinematics import build_configuration, solve_pose
 from contacts.spec import SpatialSpec
-from planner.spatial.rules import UP, PoseRule
+from planner.spatial.corner.rules import UP, PoseRule
 
 # hole corner -> (x side, y side, peg side edge through the low corner)
 CORNERS = {"C00": (-1, -1, "SE--"), "Cl0": (1, -1, "SE+-"), "C0w": (-1, 1, "SE-+"),

@@ -33,7 +33,7 @@ from contacts.planar.model import (
 )
 from contacts.planar.statics import LinearConstraint, Region, state_constraints
 from contacts.spec import PlanarSpec
-from planner.planar.graph import GOAL
+from planner.planar.thesis.graph import GOAL
 
 ALPHA_PROBE = np.linspace(-1.55, 1.55, 63)
 
@@ -55,7 +55,7 @@ class PlannerOptions:
     def from_spec(spec: PlanarSpec) -> PlannerOptions:
         opts = dict(spec.extra.get("planner", {}))
         allowed = ("mf_cap", "mf_scale", "goal_depth", "tol_m", "tol_alpha", "k_paths", "costs",
-                   "contact_margin")  # the last is the exact formulation's (planner.planar.steps)
+                   "contact_margin")  # the last is the exact formulation's (planner.planar.exact.steps)
         for k in opts:
             if k not in allowed:
                 raise InputError(f"planner.{k}", opts[k],
@@ -83,7 +83,7 @@ class PlannerOptions:
         costs = opts.get("costs", {})
         if not isinstance(costs, dict):
             raise InputError("planner.costs", costs, "must be a mapping")
-        from planner.planar.graph import DEFAULT_COSTS
+        from planner.planar.thesis.graph import DEFAULT_COSTS
 
         for key, v in costs.items():
             if key not in DEFAULT_COSTS:

@@ -26,13 +26,14 @@
 Regions that a legend names are opaque (grey levels, or a hatched patch with an
 opaque edge) and error boxes are outlines: translucent fills blend where they
 overlap into colours no legend entry has.  The report.md captions are in
-:func:`planner.spatial.report.figure_caption`.
+:func:`planner.spatial.graph.report_markdown.figure_caption`.
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -43,9 +44,15 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from contacts.errors import InputError, MechanicsError  # noqa: E402
 from contacts.spatial.kinematics import rpy_matrix  # noqa: E402
+from contacts.spec import SpatialSpec  # noqa: E402
 from contacts.units import Display  # noqa: E402
-from planner.spatial.states import rate_jacobian  # noqa: E402
-from planner.spatial.strategy import MOMENTS, intersect  # noqa: E402
+from planner.spatial.graph.states import rate_jacobian  # noqa: E402
+from planner.spatial.thesis.strategy import MOMENTS, Step, intersect  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from planner.spatial.graph.route import PathPlan
 
 COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 ANGLES = ("tx", "ty", "tz")
@@ -85,13 +92,9 @@ def error_box(state, spec) -> np.ndarray | None:
 
 
 # --------------------------------------------------------------------------- paths
-def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
-    disp = Display.of_spec(spec)
-    au = disp.angle_label
-    fig, axes = plt.subplots(2, 3, figsize=(14, 8))
-    panels = [(axes[0, 0], f"tx, roll ({au})"), (axes[0, 1], f"ty, pitch ({au})"),
-              (axes[0, 2], f"tz, yaw ({au})"),
-              (axes[1, 0], f"bottom-centre depth z' ({spec.units})")]
+def _path_panels(panels: list, plans: list[PathPlan], chosen_rank: int, spec: SpatialSpec,
+                 disp: Display) -> None:
+    """Angles and depth against the state index, one line per path (the chosen one thick, on top)."""
     for p in sorted(plans, key=lambda q: q.rank == chosen_rank):  # the chosen one on top
         chosen = p.rank == chosen_rank
         c = COLORS[(p.rank - 1) % len(COLORS)]
@@ -117,8 +120,11 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
     panels[0][0].legend(fontsize=8)
     panels[3][0].axhline(0, color="k", lw=0.8)
     panels[3][0].text(0, 0, " rim", va="bottom", fontsize=8)
-    ch = next(p for p in plans if p.rank == chosen_rank)
-    ax = axes[1, 1]
+
+
+def _error_box_panel(ax: Axes, ch: PathPlan, chosen_rank: int, spec: SpatialSpec, disp: Display) -> None:
+    """The chosen path's states on (tx, ty) with their linearized ±ε error boxes."""
+    au = disp.angle_label
     txs = disp.angle_value(np.array([s.pose.x[0] for s in ch.states]))
     tys = disp.angle_value(np.array([s.pose.x[1] for s in ch.states]))
     # Near a kinematic singularity the linearized box is meaningless (it can span
@@ -149,7 +155,10 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
     ax.set_xlim(txs.min() - pad, txs.max() + pad)
     ax.set_ylim(tys.min() - pad, tys.max() + pad)
     ax.grid(alpha=0.3)
-    ax = axes[1, 2]
+
+
+def _entries_panel(ax: Axes, ch: PathPlan) -> None:
+    """The state at which the chosen path enters each configuration, as text."""
     ax.axis("off")
     lines = []
     prev = None
@@ -159,6 +168,20 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
             prev = s.config_id
     ax.text(0, 1, "chosen path, configuration entered at state:\n" + "\n".join(lines),
             va="top", family="monospace", fontsize=7.5, transform=ax.transAxes)
+
+
+def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
+    """``config_space_paths.png``: every candidate path in configuration space."""
+    disp = Display.of_spec(spec)
+    au = disp.angle_label
+    fig, axes = plt.subplots(2, 3, figsize=(14, 8))
+    panels = [(axes[0, 0], f"tx, roll ({au})"), (axes[0, 1], f"ty, pitch ({au})"),
+              (axes[0, 2], f"tz, yaw ({au})"),
+              (axes[1, 0], f"bottom-centre depth z' ({spec.units})")]
+    _path_panels(panels, plans, chosen_rank, spec, disp)
+    ch = next(p for p in plans if p.rank == chosen_rank)
+    _error_box_panel(axes[1, 1], ch, chosen_rank, spec, disp)
+    _entries_panel(axes[1, 2], ch)
     fig.suptitle("Candidate paths in configuration space (cf. Figs 3.31–3.32); "
                  "filled = entry state, open = event state, dotted = configuration change",
                  fontsize=10)
@@ -167,18 +190,9 @@ def paths_figure(plans, chosen_rank: int, spec, out: Path) -> str:
 
 
 # --------------------------------------------------------------------------- strategy
-def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
-    step = p.steps[k]
-    regs = p.regions[step.first:step.last + 1]
-    w = step.wrench
-    mask, lo, hi, ok = intersect(regs)
-    disp = Display.of_spec(spec)
-    au = disp.angle_label
-    A, B = disp.angle_value(A), disp.angle_value(B)
-    lim = disp.angle_value(math.pi / 2)
-    wa, wb = disp.angle_value(w.alpha), disp.angle_value(w.beta)
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4.6))
-    ax = axes[0]
+def _regions_panel(ax: Axes, regs: list, step: Step, k: int, A: np.ndarray, B: np.ndarray,
+                   mask: np.ndarray, ok: np.ndarray, wa: float, wb: float, lim: float, au: str) -> None:
+    """Step ``k``'s breaking-contact regions in (α, β), their intersection and the chosen (α, β)."""
     if mask.any():
         ax.contourf(A, B, mask.astype(float), levels=[0.5, 1.5], colors=["0.85"])
     if ok.any():
@@ -203,6 +217,14 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
     ax.set_ylabel(f"β, force azimuth ({au})")
     ax.set_title(f"step {k + 1}: breaking-contact regions (cf. Fig. 3.28)", fontsize=9)
     ax.legend(handles=handles, fontsize=6, loc="best", framealpha=0.5)
+
+
+def _moment_panels(axes: np.ndarray, regs: list, step: Step, A: np.ndarray, B: np.ndarray,
+                   lo: np.ndarray, hi: np.ndarray, ok: np.ndarray, wa: float, lim: float, disp: Display,
+                   spec: SpatialSpec) -> None:
+    """Mx/F, My/F, Mz/F against α at the chosen β: each state's surfaces and the common interval."""
+    w = step.wrench
+    au = disp.angle_label
     j = int(np.argmin(np.abs(B[0, :] - w.beta)))
     a = A[:, j]
     for m, name in enumerate(MOMENTS):
@@ -231,6 +253,22 @@ def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
         ax.set_title(f"{name}/F vs α at β = {disp.ang(float(B[0, j]), 4)} (cf. Fig. 3.29)",
                      fontsize=9)
         ax.grid(alpha=0.3)
+
+
+def strategy_figure(p, k: int, A, B, spec, out: Path) -> str:
+    """``strategy_step<k>.png``: step ``k``'s regions in (α, β) and its M/F intervals."""
+    step = p.steps[k]
+    regs = p.regions[step.first:step.last + 1]
+    w = step.wrench
+    mask, lo, hi, ok = intersect(regs)
+    disp = Display.of_spec(spec)
+    au = disp.angle_label
+    A, B = disp.angle_value(A), disp.angle_value(B)
+    lim = disp.angle_value(math.pi / 2)
+    wa, wb = disp.angle_value(w.alpha), disp.angle_value(w.beta)
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4.6))
+    _regions_panel(axes[0], regs, step, k, A, B, mask, ok, wa, wb, lim, au)
+    _moment_panels(axes, regs, step, A, B, lo, hi, ok, wa, lim, disp, spec)
     axes[1].legend(fontsize=6.5, loc="lower left")
     fig.suptitle(f"Strategy step {k + 1}, states {step.first}..{step.last}: α = "
                  f"{disp.ang(w.alpha, 4)}, β = {disp.ang(w.beta, 4)}, M/F = ({w.moments[0]:.3f}, "
@@ -252,15 +290,9 @@ def _box_faces(spec, H: float) -> list[np.ndarray]:
     return [v[list(q)] for q in quads]
 
 
-def state_figure(p, i: int, spec, out: Path) -> str:
-    s = p.states[i]
-    x = s.pose.x
+def _draw_hole(ax: Axes, spec: SpatialSpec, D: float) -> tuple[np.ndarray, np.ndarray]:
+    """The hole's rim, the surface around it and its walls ``D`` deep; (rim, outer) in metres."""
     to = spec.to_display
-    disp = Display.of_spec(spec)
-    H = spec.L
-    fig = plt.figure(figsize=(6.4, 6.0))
-    ax = fig.add_subplot(projection="3d")
-    D = 0.5 * spec.L
     lp, wp = spec.lp, spec.wp
     m = 0.35 * max(lp, wp)
     rim = np.array([[0, 0, 0], [lp, 0, 0], [lp, wp, 0], [0, wp, 0], [0, 0, 0]])
@@ -273,6 +305,38 @@ def state_figure(p, i: int, spec, out: Path) -> str:
         walls.append(np.array([rim[a], rim[b], rim[b] - [0, 0, D], rim[a] - [0, 0, D]]))
     ax.add_collection3d(Poly3DCollection([to(wl) for wl in walls], facecolor="0.75",
                                          edgecolor="0.45", alpha=0.25, lw=0.6))
+    return rim, outer
+
+
+def _draw_force(ax: Axes, p: PathPlan, i: int, x: np.ndarray, spec: SpatialSpec, disp: Display,
+                origin: np.ndarray) -> tuple[np.ndarray | None, str]:
+    """The covering step's force as an arrow to the peg-frame origin: (its tail or None, title words)."""
+    to = spec.to_display
+    step = next((st for st in p.steps if st.first <= i <= st.last), None)
+    if step is None:
+        return None, "no strategy step covers this state"
+    w = step.wrench
+    F = np.array([math.sin(w.alpha) * math.cos(w.beta), math.sin(w.alpha) * math.sin(w.beta),
+                  -math.cos(w.alpha)])
+    Fh = rpy_matrix(*x[:3]).T @ F
+    Lf = 0.6 * to(spec.L)
+    tail = origin - Fh * Lf
+    ax.quiver(*tail, *(Fh * Lf), color="darkred", lw=2, arrow_length_ratio=0.2)
+    return tail, (f"force α = {disp.ang(w.alpha, 4)}, β = {disp.ang(w.beta, 4)} "
+                  f"(step {p.steps.index(step) + 1})")
+
+
+def state_figure(p, i: int, spec, out: Path) -> str:
+    """``state_<ii>.png``: state ``i`` of the chosen path drawn in the hole frame."""
+    s = p.states[i]
+    x = s.pose.x
+    to = spec.to_display
+    disp = Display.of_spec(spec)
+    H = spec.L
+    fig = plt.figure(figsize=(6.4, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    D = 0.5 * spec.L
+    rim, outer = _draw_hole(ax, spec, D)
     faces = [to(_to_hole(x, f)) for f in _box_faces(spec, H)]
     ax.add_collection3d(Poly3DCollection(faces, facecolor="tab:blue", edgecolor="navy",
                                          alpha=0.35, lw=0.9))
@@ -282,23 +346,11 @@ def state_figure(p, i: int, spec, out: Path) -> str:
                    label="contact points")
     except (MechanicsError, InputError, ValueError):
         pass
-    step = next((st for st in p.steps if st.first <= i <= st.last), None)
     origin = to(_to_hole(x, np.zeros((1, 3)))[0])
-    if step is not None:
-        w = step.wrench
-        F = np.array([math.sin(w.alpha) * math.cos(w.beta), math.sin(w.alpha) * math.sin(w.beta),
-                      -math.cos(w.alpha)])
-        Fh = rpy_matrix(*x[:3]).T @ F
-        Lf = 0.6 * to(spec.L)
-        tail = origin - Fh * Lf
-        ax.quiver(*tail, *(Fh * Lf), color="darkred", lw=2, arrow_length_ratio=0.2)
-        force = (f"force α = {disp.ang(w.alpha, 4)}, β = {disp.ang(w.beta, 4)} "
-                 f"(step {p.steps.index(step) + 1})")
-    else:
-        force = "no strategy step covers this state"
+    tail, force = _draw_force(ax, p, i, x, spec, disp, origin)
     ax.scatter(*origin, color="k", s=12)
     pts = np.vstack([np.vstack(faces), to(outer), to(rim) - [0, 0, to(D)]]
-                    + ([tail[None, :]] if step is not None else []))
+                    + ([tail[None, :]] if tail is not None else []))
     lo_, hi_ = pts.min(axis=0), pts.max(axis=0)
     c = (lo_ + hi_) / 2
     r = 0.5 * float(np.max(hi_ - lo_))

@@ -112,30 +112,10 @@ def rate_jacobian(pose: Pose, independent: tuple[str, ...]) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: float,
-               rate_bounds: bool = True) -> dict:
-    """Linearized velocity error cone (3.76-3.81) for reaching ``event`` first.
-
-    Returns a dict with ``independent`` names, ``event_parameter``, ``sense``,
-    ``distance`` (metres), ``bounds`` per free rate (or None), ``center``
-    (rates of all independent parameters, event one = sense), ``empty`` and
-    ``reason``, and ``propagated`` half-widths (metres) at the event.
-    ``rate_bounds=False`` skips the per-rate bound LPs (the search only needs emptiness).
-    """
+def _start_box(cfg: Configuration3D, x: np.ndarray, ind: tuple[str, ...], eps: float
+               ) -> tuple[dict[int, tuple[float, float]], dict[str, float]]:
+    """Element ends per contact parameter (by unknown index), start-box half-width per independent."""
     names = cfg.unknowns
-    k, bound, _ = event.bound
-    ev = names[k]
-    ind = choose_independent(cfg, x, must=ev)
-    pose = make_pose(cfg, x, ind)
-    G = rate_jacobian(pose, ind)  # unknowns x dof
-    d = abs(x[k] - bound)
-    sense = -1.0 if bound < x[k] else 1.0
-    free = [n for n in ind if n != ev]
-    f_cols = [ind.index(n) for n in free]
-    A_ub, b_ub, labels = [], [], []
-    # Travel to the event (3.78: dt = c'_0 for the unit event rate): d from the nominal
-    # start, d -+ eps from a start offset along the event parameter (clipped: a start past
-    # the bound is not before the event, one past the element's other end is not in it).
     # Half-widths of the start box (Fig. 3.32): eps on each independent parameter, except
     # one that the event ending the previous configuration put at an element end (the
     # entry pose is the graph's interior step past it): the peg is there by construction,
@@ -150,12 +130,16 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
         kk = names.index(n)
         lo_, hi_ = ends.get(kk, (-math.inf, math.inf))
         hw[n] = 0.0 if min(abs(x[kk] - lo_), abs(hi_ - x[kk])) < fix_tol else eps
-    other = ends[k][1] if sense < 0 else ends[k][0]
-    room = abs(other - x[k]) if math.isfinite(other) else hw[ev]
-    dts = (max(d - hw[ev], 0.0), d + min(hw[ev], room))
-    xe = event.event_x
-    z0 = np.array([(xe[names.index(n)] - x[names.index(n)]) / d if d > 0 else 0.0
-                   for n in free])
+    return ends, hw
+
+
+def _bound_rows(cfg: Configuration3D, x: np.ndarray, k: int, ind: tuple[str, ...], free: list[str],
+                G: np.ndarray, hw: dict[str, float], dts: tuple[float, float], xe: np.ndarray,
+                z0: np.ndarray, d: float) -> tuple[list, list, list[str]]:
+    """The cone's rows A_ub z <= b_ub (with labels): the other parameters stay on their elements."""
+    names = cfg.unknowns
+    f_cols = [ind.index(n) for n in free]
+    A_ub, b_ub, labels = [], [], []
     for i, side, j, kk in param_index(cfg):
         if kk == k:
             continue
@@ -193,6 +177,79 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
                 b_ub.append(hi - x[kk] - eq_hi - base)
                 labels.append(f"{c.peg.name}/{c.hole.name}:{names[kk]} <= "
                               f"{cfg.spec.to_display(hi):.4g}")
+    return A_ub, b_ub, labels
+
+
+def _rate_lp(cfg: Configuration3D, free: list[str], A_ub: list, b_ub: list, labels: list[str],
+             z0: np.ndarray, ev: str, sense: float, rate_bounds: bool) -> dict:
+    """The cone's LPs: ``bounds``, ``center`` (Chebyshev), ``empty``, ``reason``, ``chebyshev_radius``."""
+    nf = len(free)
+    A = np.array(A_ub).reshape(-1, nf)
+    b = np.array(b_ub)
+    # Work in u = z sc (sc = L for an angle's rate: every u per unit event rate is
+    # dimensionless), inside the box |u - u0| <= RATE_BOX about the chord rates u0;
+    # the box's faces bound the Chebyshev radius too (else it is unbounded where no
+    # element bound constrains a rate).
+    sc = np.array([cfg.spec.L if n in ("tx", "ty", "tz") else 1.0 for n in free])
+    Au = A / sc
+    u0 = z0 * sc
+    box = [(float(v) - RATE_BOX, float(v) + RATE_BOX) for v in u0]
+    Ab = np.r_[Au, np.eye(nf), -np.eye(nf)]
+    bb = np.r_[b, u0 + RATE_BOX, RATE_BOX - u0]
+    norms = np.linalg.norm(Ab, axis=1)
+    # Chebyshev centre: max r s.t. A u + |A_i| r <= b
+    res = linprog(np.r_[np.zeros(nf), -1.0], A_ub=np.c_[Ab, norms], b_ub=bb,
+                  bounds=[(None, None)] * nf + [(0, None)], method="highs")
+    if res.status != 0:
+        worst = int(np.argmin(b - A @ z0))
+        return dict(bounds={n: None for n in free}, center=None, empty=True,
+                    reason=f"no rate satisfies every bound; tightest: {labels[worst]}")
+    z = res.x[:nf] / sc
+    bounds = {}
+    for m, n in enumerate(free if rate_bounds else ()):
+        lo_hi = []
+        for s in (1.0, -1.0):
+            cvec = np.zeros(nf)
+            cvec[m] = s
+            r2 = linprog(cvec, A_ub=Au, b_ub=b, bounds=box, method="highs")
+            lo_hi.append(s * r2.fun / sc[m] if r2.status == 0 else None)
+        bounds[n] = lo_hi
+    center = {ev: sense}
+    center.update({n: float(z[m]) for m, n in enumerate(free)})
+    return dict(bounds=bounds, center=center, empty=False, reason=None,
+                chebyshev_radius=float(res.x[-1]))
+
+
+def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: float,
+               rate_bounds: bool = True) -> dict:
+    """Linearized velocity error cone (3.76-3.81) for reaching ``event`` first.
+
+    Returns a dict with ``independent`` names, ``event_parameter``, ``sense``,
+    ``distance`` (metres), ``bounds`` per free rate (or None), ``center``
+    (rates of all independent parameters, event one = sense), ``empty`` and
+    ``reason``, and ``propagated`` half-widths (metres) at the event.
+    ``rate_bounds=False`` skips the per-rate bound LPs (the search only needs emptiness).
+    """
+    names = cfg.unknowns
+    k, bound, _ = event.bound
+    ev = names[k]
+    ind = choose_independent(cfg, x, must=ev)
+    pose = make_pose(cfg, x, ind)
+    G = rate_jacobian(pose, ind)  # unknowns x dof
+    d = abs(x[k] - bound)
+    sense = -1.0 if bound < x[k] else 1.0
+    free = [n for n in ind if n != ev]
+    # Travel to the event (3.78: dt = c'_0 for the unit event rate): d from the nominal
+    # start, d -+ eps from a start offset along the event parameter (clipped: a start past
+    # the bound is not before the event, one past the element's other end is not in it).
+    ends, hw = _start_box(cfg, x, ind, eps)
+    other = ends[k][1] if sense < 0 else ends[k][0]
+    room = abs(other - x[k]) if math.isfinite(other) else hw[ev]
+    dts = (max(d - hw[ev], 0.0), d + min(hw[ev], room))
+    xe = event.event_x
+    z0 = np.array([(xe[names.index(n)] - x[names.index(n)]) / d if d > 0 else 0.0
+                   for n in free])
+    A_ub, b_ub, labels = _bound_rows(cfg, x, k, ind, free, G, hw, dts, xe, z0, d)
     nf = len(free)
     out = {"independent": list(ind), "event_parameter": ev, "sense": sense, "distance": d,
            "eps": eps, "free": free, "halfwidths": hw}
@@ -201,41 +258,7 @@ def error_cone(cfg: Configuration3D, x: np.ndarray, event: Transition, eps: floa
         out.update(bounds={}, center={ev: sense}, empty=bool(viol),
                    reason=("; ".join(viol[:3]) if viol else None))
     else:
-        A = np.array(A_ub).reshape(-1, nf)
-        b = np.array(b_ub)
-        # Work in u = z sc (sc = L for an angle's rate: every u per unit event rate is
-        # dimensionless), inside the box |u - u0| <= RATE_BOX about the chord rates u0;
-        # the box's faces bound the Chebyshev radius too (else it is unbounded where no
-        # element bound constrains a rate).
-        sc = np.array([cfg.spec.L if n in ("tx", "ty", "tz") else 1.0 for n in free])
-        Au = A / sc
-        u0 = z0 * sc
-        box = [(float(v) - RATE_BOX, float(v) + RATE_BOX) for v in u0]
-        Ab = np.r_[Au, np.eye(nf), -np.eye(nf)]
-        bb = np.r_[b, u0 + RATE_BOX, RATE_BOX - u0]
-        norms = np.linalg.norm(Ab, axis=1)
-        # Chebyshev centre: max r s.t. A u + |A_i| r <= b
-        res = linprog(np.r_[np.zeros(nf), -1.0], A_ub=np.c_[Ab, norms], b_ub=bb,
-                      bounds=[(None, None)] * nf + [(0, None)], method="highs")
-        if res.status != 0:
-            worst = int(np.argmin(b - A @ z0))
-            out.update(bounds={n: None for n in free}, center=None, empty=True,
-                       reason=f"no rate satisfies every bound; tightest: {labels[worst]}")
-        else:
-            z = res.x[:nf] / sc
-            bounds = {}
-            for m, n in enumerate(free if rate_bounds else ()):
-                lo_hi = []
-                for s in (1.0, -1.0):
-                    cvec = np.zeros(nf)
-                    cvec[m] = s
-                    r2 = linprog(cvec, A_ub=Au, b_ub=b, bounds=box, method="highs")
-                    lo_hi.append(s * r2.fun / sc[m] if r2.status == 0 else None)
-                bounds[n] = lo_hi
-            center = {ev: sense}
-            center.update({n: float(z[m]) for m, n in enumerate(free)})
-            out.update(bounds=bounds, center=center, empty=False, reason=None,
-                       chebyshev_radius=float(res.x[-1]))
+        out.update(_rate_lp(cfg, free, A_ub, b_ub, labels, z0, ev, sense, rate_bounds))
     if not out["empty"]:
         rvec = np.array([out["center"][n] for n in ind])
         qdot = G @ rvec

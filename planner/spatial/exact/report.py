@@ -1,8 +1,8 @@
 """The exact formulation's part of a 3-D report: its verdict, and the thesis's beside it.
 
 Vocabulary as in the corner pipeline's side-by-side verdict
-(:mod:`planner.feasibility.check.beside`): the *exact* verdict is the damped Coulomb mode's
-(:mod:`planner.spatial.exact_regions`; the contact, no_hold and sliding tests of
+(:mod:`planner.feasibility.check.thesis_beside`): the *exact* verdict is the damped Coulomb mode's
+(:mod:`planner.spatial.exact.regions`; the contact, no_hold and sliding tests of
 ``chamferless check`` at the planner's states), the *thesis* verdict is the δ test of
 formulation (a), eq. 3.66 (smallest per-row δ at the state's phi cross-section, under the
 same wrench).  δ ≥ 0 is necessary for impending sliding in the thesis's model, not
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from planner.spatial.exact_regions import EXACT_GRID, SLIP_TOL, passes
+from planner.spatial.exact.regions import EXACT_GRID, SLIP_TOL, passes
 
 NECESSARY = ("the thesis presents its delta test (delta >= 0, formulation (a), eq. 3.66) as a "
              "necessary condition for the wrench to slide the peg, not a sufficient one: "

@@ -35,6 +35,7 @@ contact there (primary), and may jam there (secondary).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -50,7 +51,7 @@ from contacts.spatial.statics import (
     thesis_regions,
     wrench_from,
 )
-from planner.spatial.states import State
+from planner.spatial.graph.states import State
 
 PHIS = tuple(k * math.pi / 8 for k in range(5))
 PHI_REFINE = (math.pi / 16, math.pi / 32)  # hill-climb steps after the PHIS grid
@@ -75,13 +76,16 @@ class StateRegion:
         return float(self.mask.mean())
 
 
-def _grid(n: int):
+def alpha_beta_grid(n: int) -> list[np.ndarray]:
+    """The (alpha, beta) force-direction grid: ``n`` points per axis on [-pi/2, pi/2] (``ij``)."""
     a = np.linspace(-math.pi / 2, math.pi / 2, n)
     b = np.linspace(-math.pi / 2, math.pi / 2, n)
     return np.meshgrid(a, b, indexing="ij")
 
 
-def _region_for(st: StaticsState, A, B, cap: float):
+def region_arrays(st: StaticsState, A: np.ndarray, B: np.ndarray, cap: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The thesis region of a statics state on the grid: (contact-kept mask, M/F lower, upper)."""
     reg = thesis_regions(st, A, B)
     mask = reg.contact_kept.copy()
     lo = np.full((3,) + A.shape, -cap)
@@ -100,6 +104,39 @@ def _region_for(st: StaticsState, A, B, cap: float):
     return mask, lo, hi
 
 
+def _evaluate_phi(state: State, phi: dict, A: np.ndarray, B: np.ndarray, cap: float
+                  ) -> tuple[object, str | None]:
+    """((area, statics, mask, lo, hi, phi), ("section", statics), "stop" or None; error) at ``phi``."""
+    try:
+        st = statics_state(state.pose, state.rates, phi)
+    except MechanicsError as exc:
+        return "stop", str(exc)
+    try:
+        mask, lo, hi = region_arrays(st, A, B, cap)
+    except InputError:  # needs a moment cross-section
+        return ("section", st), None
+    except MechanicsError as exc:
+        # e.g. a row from which delta drops out: sliding needs W_j = G_j exactly
+        return None, str(exc)
+    return (float(mask.mean()), st, mask, lo, hi, phi), None
+
+
+def _hill_climb_phi(state: State, best: tuple, corner: list[int], A: np.ndarray, B: np.ndarray,
+                    cap: float) -> tuple:
+    """``best`` after a coordinate hill-climb of the corner normals in steps PHI_REFINE."""
+    for step in PHI_REFINE:
+        for c in corner:
+            for sgn in (-1.0, 1.0):
+                phi = dict(best[5])
+                phi[c] = min(max(phi[c] + sgn * step, 0.0), math.pi / 2)
+                if phi[c] == best[5][c]:
+                    continue
+                r, _ = _evaluate_phi(state, phi, A, B, cap)
+                if isinstance(r, tuple) and r[0] != "section" and r[0] > best[0] + 1e-12:
+                    best = r
+    return best
+
+
 def state_region(state: State, A, B, cap: float) -> StateRegion:
     """The state's region; edge-corner normals by the margin-maximising cross-section.
 
@@ -114,28 +151,11 @@ def state_region(state: State, A, B, cap: float) -> StateRegion:
     corner = [i for i, c in enumerate(pose.config.contacts) if c.kind == "edge-corner"]
     best = None
     last_error = ""
-    import itertools
-
-    def evaluate(phi):
-        nonlocal last_error
-        try:
-            st = statics_state(pose, state.rates, phi)
-        except MechanicsError as exc:
-            last_error = str(exc)
-            return "stop"
-        try:
-            mask, lo, hi = _region_for(st, A, B, cap)
-        except InputError:  # needs a moment cross-section
-            return ("section", st)
-        except MechanicsError as exc:
-            # e.g. a row from which delta drops out: sliding needs W_j = G_j exactly
-            last_error = str(exc)
-            return None
-        return (float(mask.mean()), st, mask, lo, hi, phi)
-
     for combo in itertools.product(PHIS, repeat=len(corner)):
         phi = dict(zip(corner, combo, strict=True))
-        r = evaluate(phi)
+        r, err = _evaluate_phi(state, phi, A, B, cap)
+        if err is not None:
+            last_error = err
         if r == "stop":
             break
         if isinstance(r, tuple) and r[0] == "section":
@@ -147,16 +167,7 @@ def state_region(state: State, A, B, cap: float) -> StateRegion:
         if best is None or r[0] > best[0] + 1e-12:
             best = r
     if best is not None and corner:
-        for step in PHI_REFINE:
-            for c in corner:
-                for sgn in (-1.0, 1.0):
-                    phi = dict(best[5])
-                    phi[c] = min(max(phi[c] + sgn * step, 0.0), math.pi / 2)
-                    if phi[c] == best[5][c]:
-                        continue
-                    r = evaluate(phi)
-                    if isinstance(r, tuple) and r[0] != "section" and r[0] > best[0] + 1e-12:
-                        best = r
+        best = _hill_climb_phi(state, best, corner, A, B, cap)
     if best is None:
         st = None
         empty = np.zeros(A.shape, bool)
@@ -337,4 +348,4 @@ def plan_strategy(regions: list[StateRegion], A, B, L_disp: float, formulation: 
 
 
 __all__ = ["StateRegion", "Wrench", "Step", "state_region", "plan_strategy", "check_state",
-           "why_empty", "intersect", "best_wrench", "_grid", "segment_greedy"]
+           "why_empty", "intersect", "best_wrench", "alpha_beta_grid", "region_arrays", "segment_greedy"]

@@ -7,7 +7,7 @@ opaque outline and a hatch of its own direction, never a translucent fill: two
 translucent fills blend into a colour no legend entry has, so the legend could
 not be matched.  A region that is needed in grey (an overlap, a common region)
 is an opaque grey patch under the hatches.  The report.md caption of each
-figure is in :func:`planner.planar.report.figure_caption`.
+figure is in :func:`planner.planar.thesis.report.figure_caption`.
 """
 
 from __future__ import annotations
@@ -198,7 +198,7 @@ def opposite_tilts_figure(res, out: Path) -> str:
 
 def passive_figure(res, out: Path) -> str:
     from contacts.linkage import linkage_envelope
-    from planner.planar.passive import passive_params
+    from planner.planar.thesis.passive import passive_params
 
     sp = res.spec
     to = sp.to_display

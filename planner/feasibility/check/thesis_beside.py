@@ -1,7 +1,7 @@
 """The thesis's verdict beside the exact one, on the corner-first pivot (issue 11).
 
 The corner-first 3-D strategy's pivot is certified by the exact damped Coulomb mode
-(:func:`planner.spatial.starts.pivot_margin`).  This module asks the thesis's own
+(:func:`planner.spatial.corner.starts.pivot_margin`).  This module asks the thesis's own
 question at the same poses and the same wrench: the δ test of formulation (a), eq. 3.66
 (:func:`planner.feasibility.check.spatial.evaluate_state`, smallest per-row δ), for the
 motion the exact mode says the peg makes (its parameter rates, from
@@ -18,8 +18,8 @@ from planner.feasibility.check.spatial import evaluate_state, lcp_sliding
 
 
 def thesis_beside_pivot(spec, poses: list, rule, C: np.ndarray) -> dict:
-    """δ at each pivot pose ((R, pose) of :func:`planner.spatial.starts.pivot_poses`) under
-    ``rule`` (a :class:`planner.spatial.rules.PoseRule`, metres); moments in the spec's
+    """δ at each pivot pose ((R, pose) of :func:`planner.spatial.corner.starts.pivot_poses`) under
+    ``rule`` (a :class:`planner.spatial.corner.rules.PoseRule`, metres); moments in the spec's
     display unit as everywhere in the 3-D check."""
     deltas: list[float | None] = []
     sticking = 0

@@ -9,11 +9,21 @@ byte-identical reports.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from contacts.planar.statics import LinearConstraint, Region, hold_cone
+from contacts.spec import PlanarSpec
 from contacts.thesis_labels import FIG_2_8, thesis_label
-from planner import __version__
-from planner.planar.plan import PathResult, PlanResult, describe_configuration, goal_tilt_of, path_margins
-from planner.report_text import display, figure, measured, state_tag
+from contacts.units import Display
+from planner.planar.thesis.single_wrench import (
+    PathResult,
+    PlanResult,
+    describe_configuration,
+    goal_tilt_of,
+    path_margins,
+)
+from planner.planar.thesis.strategy import PlannerOptions
+from planner.report_text import display, figure, measured, report_preamble, state_tag
 
 ASSUMPTIONS = [
     "quasi-static: inertia and damping negligible, the peg is massless (thesis §2.4.1)",
@@ -106,84 +116,111 @@ def _reasons(p: PathResult, res: PlanResult) -> dict:
     return out
 
 
+def _options(sp: PlanarSpec, opts: PlannerOptions) -> dict:
+    """The planner options the report was made with (spec units, rad)."""
+    to = sp.to_display
+    return {
+        "m_over_f_cap": _r(to(opts.mf_cap)),
+        "margin_scale": f"1 rad of alpha weighs as {to(opts.mf_scale):.6g} {sp.units} of M/F",
+        "goal_depth": _r(to(opts.goal_depth)),
+        "initial_tilt": _r(opts.initial_tilt),
+        "goal_tilt": _r(goal_tilt_of(sp, opts)),
+        "tol_m": _r(to(opts.tol_m)),
+        "tol_alpha": _r(opts.tol_alpha),
+    }
+
+
+def _initial_condition(sp: PlanarSpec, opts: PlannerOptions) -> dict:
+    """The start (configuration 3 at the initial tilt) and when it is robust."""
+    to = sp.to_display
+    return {
+        "configuration": "3", "thesis": thesis_label("3"),
+        "tilt": _r(opts.initial_tilt),
+        "robust_if": f"the peg's lowest corner lands inside the opening: position error "
+                     f"epsilon = {to(sp.uncertainty):.6g} <= D/2 = {to(sp.D) / 2:.6g}",
+        "epsilon_ok": sp.uncertainty <= sp.D / 2,
+    }
+
+
+def _corner_crossing(cc: dict, to: Callable[[float], float]) -> dict:
+    """The corner crossing's tilt and the regions of configurations 3 and 5 there."""
+    return {
+        "theta_c": _r(cc["theta_c"]),
+        "equation": "theta_c = arccos(d/D) (2.32)",
+        "alpha_limits": None if cc["alpha_limits"] is None else [_r(a) for a in cc["alpha_limits"]],
+        "area": _r(to(cc["area"])),
+        "region_3": region_dict(cc["region_3"], to),
+        "region_5": region_dict(cc["region_5"], to),
+        "overlap": region_dict(cc["overlap"], to),
+    }
+
+
+def _single_step_strategy(chosen: PathResult, res: PlanResult) -> dict:
+    """The single-step strategy of the chosen path: its wrench, margin and checks."""
+    sp, opts = res.spec, res.options
+    to = sp.to_display
+    w = chosen.wrench
+    return {
+        "exists": True,
+        "kind": "single-step",
+        "formulation": "thesis (delta >= 0 sliding, f >= 0 on the impending-motion boundary)",
+        "steps": [{
+            "wrench": {"alpha": _r(w.alpha), "m_over_f": _r(to(w.m))},
+            "segment": {"from": f"{chosen.states[0].state.label}@{chosen.states[0].state.tilt:.6g}",
+                        "to": "inserted"},
+            "switch_condition": None,
+        }],
+        "margin": {
+            "inscribed_radius_scaled": _r(w.radius),
+            "as_alpha": _r(w.radius),
+            "as_m_over_f": _r(to(w.radius * opts.mf_scale)),
+            "cap_binding": w.cap_binding,
+            "per_state": [{**m, "margin": _r(m["margin"])} for m in path_margins(chosen, sp)],
+        },
+        "inside_every_state": bool(all(bool(es.region.contains(w.alpha, w.m))
+                                       for es in chosen.states)),
+        "static_hold_check": hold_summary(chosen, res.spec),
+    }
+
+
+def _chosen_sections(res: PlanResult) -> dict:
+    """``chosen_path``, ``intersection`` (when a wrench exists) and ``strategy``."""
+    chosen = res.chosen
+    if chosen is None:
+        return {"chosen_path": None,
+                "strategy": {"exists": False, "kind": None,
+                             "why": "no candidate path has a single wrench valid in all its states",
+                             "steps": []}}
+    to = res.spec.to_display
+    out = {"chosen_path": _path_dict(chosen, res, full=True),
+           "intersection": region_dict(chosen.region, to, per_segment=24)}
+    out["strategy"] = _single_step_strategy(chosen, res)
+    return out
+
+
 def build_report(res: PlanResult, figures: list[str]) -> dict:
+    """report.yaml of a thesis-formulation planar plan."""
     sp, opts = res.spec, res.options
     to = sp.to_display
     cc = res.corner_crossing
-    chosen = res.chosen
     report: dict = {
-        "chamferless_version": __version__,
-        "command": "plan",
-        "kind": "planar",
-        "spec": sp.echo(),
-        "units": {"length": sp.units, "angle": "rad", "m_over_f": sp.units},
+        **report_preamble(sp),
         "parts": {"peg_width": _r(to(sp.d)), "hole_width": _r(to(sp.D)),
                   "clearance": _r(to(sp.clearance)), "force_distance": _r(to(sp.L)),
                   "mu": _r(sp.mu), "uncertainty": _r(to(sp.uncertainty))},
         "conventions": CONVENTIONS,
         "assumptions": ASSUMPTIONS,
-        "options": {
-            "m_over_f_cap": _r(to(opts.mf_cap)),
-            "margin_scale": f"1 rad of alpha weighs as {to(opts.mf_scale):.6g} {sp.units} of M/F",
-            "goal_depth": _r(to(opts.goal_depth)),
-            "initial_tilt": _r(opts.initial_tilt),
-            "goal_tilt": _r(goal_tilt_of(sp, opts)),
-            "tol_m": _r(to(opts.tol_m)),
-            "tol_alpha": _r(opts.tol_alpha),
-        },
-        "initial_condition": {
-            "configuration": "3", "thesis": thesis_label("3"),
-            "tilt": _r(opts.initial_tilt),
-            "robust_if": f"the peg's lowest corner lands inside the opening: position error "
-                         f"epsilon = {to(sp.uncertainty):.6g} <= D/2 = {to(sp.D) / 2:.6g}",
-            "epsilon_ok": sp.uncertainty <= sp.D / 2,
-        },
+        "options": _options(sp, opts),
+        "initial_condition": _initial_condition(sp, opts),
         "configurations": {lab: describe_configuration(lab) for lab in
                            [str(i) for i in range(1, 8)] + [f"{i}'" for i in range(1, 8)]},
         "graph": {"nodes": 15, "edges": res.graph_edges},
-        "corner_crossing": {
-            "theta_c": _r(cc["theta_c"]),
-            "equation": "theta_c = arccos(d/D) (2.32)",
-            "alpha_limits": None if cc["alpha_limits"] is None else [_r(a) for a in cc["alpha_limits"]],
-            "area": _r(to(cc["area"])),
-            "region_3": region_dict(cc["region_3"], to),
-            "region_5": region_dict(cc["region_5"], to),
-            "overlap": region_dict(cc["overlap"], to),
-        },
+        "corner_crossing": _corner_crossing(cc, to),
         "candidate_paths": [_path_dict(p, res, full=False) for p in res.paths],
     }
-    if chosen is None:
-        report["chosen_path"] = None
-        report["strategy"] = {"exists": False, "kind": None,
-                              "why": "no candidate path has a single wrench valid in all its states",
-                              "steps": []}
-    else:
-        w = chosen.wrench
-        report["chosen_path"] = _path_dict(chosen, res, full=True)
-        report["intersection"] = region_dict(chosen.region, to, per_segment=24)
-        report["strategy"] = {
-            "exists": True,
-            "kind": "single-step",
-            "formulation": "thesis (delta >= 0 sliding, f >= 0 on the impending-motion boundary)",
-            "steps": [{
-                "wrench": {"alpha": _r(w.alpha), "m_over_f": _r(to(w.m))},
-                "segment": {"from": f"{chosen.states[0].state.label}@{chosen.states[0].state.tilt:.6g}",
-                            "to": "inserted"},
-                "switch_condition": None,
-            }],
-            "margin": {
-                "inscribed_radius_scaled": _r(w.radius),
-                "as_alpha": _r(w.radius),
-                "as_m_over_f": _r(to(w.radius * opts.mf_scale)),
-                "cap_binding": w.cap_binding,
-                "per_state": [{**m, "margin": _r(m["margin"])} for m in path_margins(chosen, sp)],
-            },
-            "inside_every_state": bool(all(bool(es.region.contains(w.alpha, w.m))
-                                           for es in chosen.states)),
-            "static_hold_check": hold_summary(chosen, res.spec),
-        }
+    report.update(_chosen_sections(res))
     if "passive" in sp.extra:
-        from planner.planar.passive import passive_summary
+        from planner.planar.thesis.passive import passive_summary
 
         report["passive_mechanism"] = passive_summary(sp, cc)
     if res.refinement:
@@ -264,22 +301,10 @@ def figure_caption(name: str, report: dict) -> str:
     return name
 
 
-def build_markdown(report: dict) -> str:
-    disp = display(report)
-    pt = report["parts"]
-    u = report["units"]["length"]
+def _md_wrench(report: dict, disp: Display, u: str) -> list[str]:
+    """The one wrench and what to sense, or why no single wrench exists."""
     st = report["strategy"]
     L = []
-    L.append(f"# Insertion strategy: {report['spec'].get('name', '') or 'planar peg'}\n")
-    L.append(f"chamferless {report['chamferless_version']} · planar (tab-and-slot) peg and hole · "
-             "thesis formulation (`--formulation thesis`)\n")
-    L.append("## Result\n")
-    L.append("**Verdict:** not certified to insert.  This wrench passes the thesis's sliding "
-             "test (δ ≥ 0, the only model this formulation uses), which is necessary but not "
-             "sufficient.  On the thesis's peg `chamferless check` refuses it and it inserts in "
-             "0 % of simulated trials; run `chamferless check` and `chamferless simulate` on "
-             "this report to measure it on yours.  The default exact formulation plans "
-             "strategies that insert (README).  " + measured(report) + "\n")
     if st["exists"]:
         w = st["steps"][0]["wrench"]
         path = report["chosen_path"]["configurations"]
@@ -311,7 +336,13 @@ def build_markdown(report: dict) -> str:
                          f"{at}; {why.get('earlier_states_disjoint_from_it', 0)} earlier states "
                          "are disjoint from it")
         L.append("")
-    L.append("## The parts\n")
+    return L
+
+
+def _md_parts(report: dict, disp: Display, u: str) -> list[str]:
+    """The peg, the hole, the force point, friction and the start."""
+    pt = report["parts"]
+    L = ["## The parts\n"]
     L.append(f"- peg width d = {pt['peg_width']:.6g} {u}, hole width D = {pt['hole_width']:.6g} {u} "
              f"(clearance {pt['clearance']:.6g} {u})")
     L.append(f"- the force acts on the peg axis L = {pt['force_distance']:.6g} {u} above the tip; "
@@ -321,7 +352,13 @@ def build_markdown(report: dict) -> str:
              f"{disp.ang(ic['tilt'])}; the peg's lowest corner lands inside the opening if the "
              f"position error ε = {pt['uncertainty']:.6g} {u} ≤ D/2 = {pt['hole_width'] / 2:.6g} "
              f"{u} ({'yes' if ic['epsilon_ok'] else 'no'})\n")
-    L.append("## Evidence\n")
+    return L
+
+
+def _md_hold_and_crossing(report: dict, disp: Display, u: str) -> list[str]:
+    """The stricter hold check (with a wrench) and the corner crossing's overlap."""
+    st = report["strategy"]
+    L = []
     if st["exists"]:
         hs = st["static_hold_check"]
         L.append(f"**Stricter check (reported, not used to choose):** with any contact forces "
@@ -341,7 +378,13 @@ def build_markdown(report: dict) -> str:
              f"{_fmt_interval(cc['alpha_limits'], disp)}, area {disp.angle_value(cc['area']):.6g} "
              f"{disp.angle_label}·{u} (under the "
              f"cap |M/F| ≤ {report['options']['m_over_f_cap']} {u}).\n")
-    L.append("### Candidate paths\n")
+    return L
+
+
+def _md_paths(report: dict, disp: Display, u: str) -> list[str]:
+    """The candidate paths, the chosen one's costs and its tightest constraints."""
+    st = report["strategy"]
+    L = ["### Candidate paths\n"]
     L.append("| rank | path | cost (score points) | states | single wrench |")
     L.append(f"Configurations are numbered as in {FIG_2_8} (a prime: the mirror image).\n")
     L.append("|---|---|---|---|---|")
@@ -367,6 +410,45 @@ def build_markdown(report: dict) -> str:
             L.append(f"| {state_tag(m['state'], disp)} | {m['tightest'].split(': ', 1)[1]} | "
                      f"{margin} |")
         L.append("")
+    return L
+
+
+def _md_how_to_read(report: dict, disp: Display, u: str) -> list[str]:
+    """How to read α and M/F, the constraints, the units and the assumptions."""
+    return [
+        "## How to read this\n",
+        "- α is the angle of the applied force from the peg axis; M/F is the applied moment "
+        "divided by the force magnitude. Only their ratio matters for rigid parts, so the force "
+        "magnitude is free (keep it small enough to avoid elastic wedging).",
+        "- 'keep X (f ≥ 0)' constraints stop contact X from lifting off; 'slide (δ ≥ 0)' "
+        "constraints stop the peg from jamming (sticking with friction forces inside their cones).",
+        f"- Units: lengths and M/F in {u}, angles in {disp.angle_label} (report.yaml keeps "
+        "angles in rad, as its `units:` block says).",
+        "- Assumptions: " + "; ".join(report["assumptions"]) + ".",
+        "",
+    ]
+
+
+def build_markdown(report: dict) -> str:
+    """report.md of a thesis-formulation planar plan: the verdict first, then the evidence."""
+    disp = display(report)
+    u = report["units"]["length"]
+    L = []
+    L.append(f"# Insertion strategy: {report['spec'].get('name', '') or 'planar peg'}\n")
+    L.append(f"chamferless {report['chamferless_version']} · planar (tab-and-slot) peg and hole · "
+             "thesis formulation (`--formulation thesis`)\n")
+    L.append("## Result\n")
+    L.append("**Verdict:** not certified to insert.  This wrench passes the thesis's sliding "
+             "test (δ ≥ 0, the only model this formulation uses), which is necessary but not "
+             "sufficient.  On the thesis's peg `chamferless check` refuses it and it inserts in "
+             "0 % of simulated trials; run `chamferless check` and `chamferless simulate` on "
+             "this report to measure it on yours.  The default exact formulation plans "
+             "strategies that insert (README).  " + measured(report) + "\n")
+    L += _md_wrench(report, disp, u)
+    L += _md_parts(report, disp, u)
+    L.append("## Evidence\n")
+    L += _md_hold_and_crossing(report, disp, u)
+    L += _md_paths(report, disp, u)
     if "passive_mechanism" in report:
         pm = report["passive_mechanism"]
         L.append("### The passive linkage (§4.1)\n")
@@ -375,14 +457,5 @@ def build_markdown(report: dict) -> str:
         L.append("### Figures\n")
         for f in report["figures"]:
             L += figure(f, figure_caption(f, report))
-    L.append("## How to read this\n")
-    L.append("- α is the angle of the applied force from the peg axis; M/F is the applied moment "
-             "divided by the force magnitude. Only their ratio matters for rigid parts, so the force "
-             "magnitude is free (keep it small enough to avoid elastic wedging).")
-    L.append("- 'keep X (f ≥ 0)' constraints stop contact X from lifting off; 'slide (δ ≥ 0)' "
-             "constraints stop the peg from jamming (sticking with friction forces inside their cones).")
-    L.append(f"- Units: lengths and M/F in {u}, angles in {disp.angle_label} (report.yaml keeps "
-             "angles in rad, as its `units:` block says).")
-    L.append("- Assumptions: " + "; ".join(report["assumptions"]) + ".")
-    L.append("")
+    L += _md_how_to_read(report, disp, u)
     return "\n".join(L)
