@@ -1,5 +1,5 @@
-"""The Python API: the same jobs as the command line, as calls that return typed
-results.
+"""The Python API: the command line's jobs as typed calls on the library's pipelines
+(:mod:`planner.pipelines`), with results you can read.
 
 >>> from planner.api import load_spec, plan, check, simulate
 >>> spec = load_spec("planar-thesis")          # a path, or a shipped spec by name
@@ -9,55 +9,67 @@ results.
 
 Every result has ``.to_dict()``: the content of the file the command line writes
 for it (``report.yaml``, ``certification.yaml``, the ``simulation`` section).
-Each call runs exactly the code path of the corresponding command, into the
-plan's folder (a private temporary one unless ``out`` is given), so a result
-obtained here and one obtained with ``chamferless`` are the same.  Bad input
-raises :class:`contacts.errors.InputError` (or its subclass ``SpecError``) with
-the same one-line message the command line prints.  Units are the spec's:
+The calls run the same library pipelines as the command line, so a result obtained
+here and one obtained with ``chamferless`` are the same.  Every argument is checked
+before any work: bad input raises :class:`contacts.errors.InputError` (or its
+subclass ``SpecError``) with a one-line message that names the argument, the value
+and the rule; nothing here ever raises ``SystemExit``.  Units are the spec's:
 lengths in its ``units``, angles in radians, M/F in its length unit.
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
-import io
+import math
 import shutil
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import yaml
 
 from contacts import ids
 from contacts.catalogue import ConfigurationSet
 from contacts.configurations import enumerate_configurations as _enumerate
-from contacts.errors import InputError
+from contacts.errors import InputError, MechanicsError, SpecError
 from contacts.shipped import resolve
 from contacts.spec import PlanarSpec, SpatialSpec
 from contacts.spec import load_spec as _load_spec
 from contacts.thesis_labels import thesis_label
+from planner.pipelines.types import (
+    CheckRequest,
+    ExitCode,
+    Formulation,
+    PlanRequest,
+    SimulateRequest,
+    StartMode,
+    enum_value,
+    fraction,
+    strategy_exists,
+    whole,
+)
 
 Spec = PlanarSpec | SpatialSpec
-WORKING, NO_STRATEGY = 0, 3
+WORKING, NO_STRATEGY = int(ExitCode.OK), int(ExitCode.NO_STRATEGY)
+MAX_WORKERS = 4096
 
 
 def load_spec(path_or_name: str | Path) -> Spec:
-    """A spec from a YAML file, or a shipped spec by name (``chamferless configs``)."""
-    return _load_spec(resolve(path_or_name))
+    """A spec from a YAML file, or a shipped spec by name (``chamferless configs``).
 
-
-def _run(argv: list[str]) -> int:
-    """One command in-process, its output swallowed; InputError raised, never printed."""
-    from planner.cli.entry import build_parser
-
-    args = build_parser().parse_args(argv)
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
-        return int(args.func(args) or 0)
+    Raises:
+        SpecError: the file cannot be read, or the spec is malformed or impossible.
+    """
+    if not isinstance(path_or_name, str | Path):
+        raise SpecError("spec", path_or_name, "must be a path or a shipped spec's name")
+    try:
+        return _load_spec(resolve(path_or_name))
+    except OSError as exc:
+        raise SpecError("spec", str(path_or_name), f"cannot be read ({exc.strerror or exc})") from None
 
 
 def _load(path: Path) -> dict:
+    import yaml
+
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     return yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
 
@@ -71,6 +83,7 @@ class Plan:
     exit_code: int  # as ``chamferless plan``: 0 a working strategy, 3 none
     _report: dict = field(repr=False)
     _tmp: tempfile.TemporaryDirectory | None = field(default=None, repr=False)
+    lines: tuple[str, ...] = ()  # the summary ``chamferless plan`` prints
 
     @property
     def kind(self) -> str:
@@ -78,8 +91,7 @@ class Plan:
 
     @property
     def has_strategy(self) -> bool:
-        st = self._report.get("strategy") or {}
-        return bool(st.get("exists", st.get("complete", False)))
+        return strategy_exists(self._report)
 
     @property
     def steps(self) -> list[dict]:
@@ -135,7 +147,7 @@ class Simulation:
     def success_rate(self, strategy: str = "planner strategy") -> float:
         try:
             return float(self.summary[strategy]["success_rate"])
-        except KeyError:
+        except (KeyError, TypeError):
             raise InputError("strategy", strategy, f"must be one of {', '.join(self.summary)}") from None
 
     def to_dict(self) -> dict:
@@ -143,39 +155,171 @@ class Simulation:
         return copy.deepcopy(self._data)
 
 
+def _spec(spec: object) -> Spec:
+    return spec if isinstance(spec, PlanarSpec | SpatialSpec) else load_spec(spec)  # type: ignore
+
+
+def _weights(weights: object) -> tuple[tuple[str, float], ...]:
+    if weights is None:
+        return ()
+    if not isinstance(weights, Mapping):
+        raise InputError("weights", weights, "must be a mapping of weight names to numbers")
+    for k, v in weights.items():
+        if not isinstance(k, str):
+            raise InputError("weights", k, "names must be strings")
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InputError(f"weights.{k}", v, "must be a finite number")
+    return tuple((k, float(v)) for k, v in weights.items())
+
+
+def _optional_int(value: object, name: str, lo: int, hi: int) -> int | None:
+    return None if value is None else whole(value, name, lo, hi)
+
+
 def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: bool = False,
-         formulation: str | None = None) -> Plan:
-    """Plan a strategy (``chamferless plan``).  ``spec``: a loaded spec, a path or a
-    shipped name.  ``out``: keep the report there (default: a temporary folder that
-    lives as long as the returned :class:`Plan`)."""
-    if not isinstance(spec, PlanarSpec | SpatialSpec):
-        spec = load_spec(spec)
-    tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")
-    spec_file = Path(tmp.name) / f"{spec.name or 'spec'}.yaml"
-    spec_file.write_text(yaml.safe_dump(spec.echo(), sort_keys=False), encoding="utf-8")
-    folder = Path(out) if out is not None else Path(tmp.name) / "plan"
-    argv = ["plan", str(spec_file), "--out", str(folder), "--quiet"]
-    argv += [] if figures else ["--no-figures"]
-    argv += ["--formulation", formulation] if formulation else []
-    rc = _run(argv)
-    return Plan(spec, folder, rc, _load(folder / "report.yaml"), tmp)
+         formulation: Formulation | str | None = None, start: StartMode | str | None = None,
+         verify: int | None = None, verify_rate: float = 0.8,
+         weights: Mapping[str, float] | None = None, workers: int = 1,
+         refine_from: str | Path | None = None, progress: bool = False) -> Plan:
+    """Plan a strategy (``chamferless plan``).
+
+    Args:
+        spec: a loaded spec, a path or a shipped spec's name.
+        out: keep the report there (replaced whole); default a temporary folder that lives
+            as long as the returned :class:`Plan`.
+        figures: draw the PNG figures.
+        formulation: ``"exact"`` (default), ``"thesis"`` or ``"lp"`` (3-D graph pipeline).
+        start: 3-D only: ``"choose"`` (the corner-first start search, default) or
+            ``"thesis"`` (the thesis's Case 1, the configuration-graph pipeline).
+        verify: simulate the strategy this many times (3-D: refine it when it falls short).
+        verify_rate: planar, with ``verify``: the success rate the strategy must reach.
+        weights: 3-D only: heuristic weights by name (step, dof, corner, move, break, margin).
+        workers: worker processes for ``verify``.
+        refine_from: a simulated report whose failed trials become constraints.
+        progress: show progress on stderr.
+
+    Returns:
+        The :class:`Plan`; ``exit_code`` 0 for a working strategy, 3 for none.
+
+    Raises:
+        InputError: a bad argument or spec, or an option the spec's pipeline does not take.
+        MechanicsError: the start has no valid pose or no path exists.
+    """
+    from planner.pipelines.plan import plan as run_plan
+
+    request = _plan_request(spec, out, figures, formulation, start, verify, verify_rate,
+                            weights, workers, refine_from, progress)
+    tmp = None
+    if request.out == "":
+        tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")
+        request = _with_out(request, Path(tmp.name) / "plan")
+    result = run_plan(request)
+    return Plan(request.spec or _load_spec_of(result.report), result.folder, int(result.exit_code),
+                result.report, tmp, result.lines)
 
 
-def check(p: Plan, samples: int | None = None) -> Certification:
-    """Certify the plan's strategy densely along its path (``chamferless check``)."""
-    if not p.has_strategy:
-        raise InputError("plan", p.spec.name, "has no strategy to check (the planner found none)")
-    _run(["check", str(p.folder)] + ([] if samples is None else ["--samples", str(samples)]))
-    data = _load(p.folder / "certification.yaml")
-    p.refresh()
+def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, weights, workers,
+                  refine_from, progress) -> PlanRequest:
+    """The arguments of :func:`plan`, checked, as a request ("" for a temporary out)."""
+    if out is not None and (not isinstance(out, str | Path) or out == ""):
+        raise InputError("out", out, "must be a folder path")
+    if refine_from is not None and not isinstance(refine_from, str | Path):
+        raise InputError("refine_from", refine_from, "must be a report folder")
+    loaded = None if spec is None and refine_from is not None else _spec(spec)
+    return PlanRequest(
+        loaded, "" if out is None else out, figures=bool(figures), progress=bool(progress),
+        weights=_weights(weights), formulation=enum_value(Formulation, formulation, "formulation"),
+        start=enum_value(StartMode, start, "start"),
+        verify=_optional_int(verify, "verify", 1, 10000),
+        verify_rate=fraction(verify_rate, "verify_rate"),
+        workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from)
+
+
+def _with_out(request: PlanRequest, out: Path) -> PlanRequest:
+    import dataclasses
+
+    return dataclasses.replace(request, out=out)
+
+
+def _load_spec_of(report: dict) -> Spec:
+    from contacts.spec import spec_from_dict
+
+    return spec_from_dict(report["spec"], (report["spec"] or {}).get("name", ""))
+
+
+def _report_folder(p: object, what: str) -> tuple[Path, Plan | None]:
+    """The folder of a :class:`Plan` or of a report path."""
+    if isinstance(p, Plan):
+        return p.folder, p
+    if isinstance(p, str | Path) and str(p):
+        from planner.feasibility.sim.report_io import report_file
+
+        return report_file(str(p)).parent, None
+    raise InputError(what, p, "must be a Plan from planner.api.plan or a report folder")
+
+
+def check(p: Plan | str | Path, samples: int | None = None) -> Certification:
+    """Certify the plan's strategy densely along its path (``chamferless check``).
+
+    Args:
+        p: a :class:`Plan`, or a report folder (or its report.yaml).
+        samples: states per path segment (default 400 planar, 100 3-D), 10..100000.
+
+    Returns:
+        The :class:`Certification`; the plan's report has its ``certification`` section.
+
+    Raises:
+        InputError: not a plan or report, a plan without a strategy, a pose-feedback
+            strategy (certified at plan time), a bad ``samples`` or a damaged report.
+    """
+    from planner.pipelines.check import check as run_check
+
+    folder, plan_ = _report_folder(p, "plan")
+    samples = _optional_int(samples, "samples", 10, 100000)
+    if plan_ is not None and not plan_.has_strategy:
+        raise InputError("plan", plan_.spec.name, "has no strategy to check (the planner found none)")
+    run_check(CheckRequest(str(folder), samples, progress=False, verbose=False))
+    data = _load(folder / "certification.yaml")
+    if plan_ is not None:
+        plan_.refresh()
     return Certification(data["verdict"], data["segments"], data)
 
 
-def simulate(p: Plan, trials: int = 20, seed: int = 0, workers: int = 1) -> Simulation:
-    """MuJoCo trials of the strategy and both baselines (``chamferless simulate``)."""
-    _run(["simulate", str(p.folder), "--trials", str(trials), "--seed", str(seed),
-          "--workers", str(workers), "--quiet"])
-    section = p.refresh().to_dict()["simulation"]
+def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int = 1, *,
+             scheduler: str | None = None, batch: int | None = None,
+             progress: bool = False) -> Simulation:
+    """MuJoCo trials of the strategy and both baselines (``chamferless simulate``).
+
+    Args:
+        p: a :class:`Plan`, or a report folder (or its report.yaml).
+        trials: perturbed starts, 1..100000.
+        seed: the random seed (trial i uses [seed, i]), >= 0.
+        workers: worker processes (or the local Dask cluster's size).
+        scheduler: run on Dask: ``"local"`` or ``tcp://HOST:PORT``.
+        batch: with ``scheduler``: trials per Dask task.
+        progress: show progress on stderr.
+
+    Returns:
+        The :class:`Simulation`; the report has its ``simulation`` section.
+
+    Raises:
+        InputError: a bad argument, a damaged report, or the 'sim' extra not installed.
+    """
+    from planner.pipelines.simulate import simulate as run_simulate
+
+    folder, plan_ = _report_folder(p, "plan")
+    whole(trials, "trials", 1, 100000)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError("seed", seed, "must be an integer >= 0")
+    whole(workers, "workers", 1, MAX_WORKERS)
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise InputError("scheduler", scheduler, "must be 'local' or tcp://HOST:PORT")
+    _optional_int(batch, "batch", 1, 100000)
+    result = run_simulate(SimulateRequest(str(folder), trials, seed, workers, progress=bool(progress),
+                                          scheduler=scheduler, batch=batch))
+    if plan_ is not None:
+        plan_.refresh()
+    section = result.report["simulation"]
     return Simulation(section["summary"], section)
 
 
@@ -207,8 +351,8 @@ def realizable(spec: Spec | str | Path, catalogue: str = "thesis", workers: int 
     "realizable_ids"}``.  A lower bound: a set counts when a pose is found."""
     from planner.spatial.graph.witness import realizable_counts
 
-    if not isinstance(spec, (PlanarSpec, SpatialSpec)):
-        spec = load_spec(spec)
+    whole(workers, "workers", 1, MAX_WORKERS)
+    spec = _spec(spec)
     if not isinstance(spec, SpatialSpec):
         raise InputError("spec", spec.name, "must be a spatial spec (kind: spatial)")
     return realizable_counts(enumerate_configurations(3, catalogue, **options), spec,
@@ -222,4 +366,5 @@ def parse_id(text: str):
 
 
 __all__ = ["load_spec", "plan", "check", "simulate", "enumerate_configurations", "realizable",
-           "parse_id", "thesis_label", "Plan", "Certification", "Simulation", "InputError"]
+           "parse_id", "thesis_label", "Plan", "Certification", "Simulation", "InputError", "SpecError",
+           "MechanicsError", "Formulation", "StartMode"]

@@ -3,15 +3,16 @@ reports byte-identical; candidate listing follows rank_key."""
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import pytest
 import yaml
 
 from contacts.spec import load_spec
-from planner.spatial import plan as spatial_plan
-from planner.spatial.sensitivity import rank_key
+from planner.pipelines.spatial_graph import plan_spatial_graph
+from planner.pipelines.types import PlanRequest, Transcript
+from planner.spatial.graph import route as spatial_plan
+from planner.spatial.thesis.sensitivity import rank_key
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -26,8 +27,8 @@ def planned():
 def _run(planned, out: Path, monkeypatch, no_figures: bool):
     spec, result = planned
     monkeypatch.setattr(spatial_plan, "plan", lambda s, o, progress=None: result)  # plan once per module
-    args = argparse.Namespace(no_figures=no_figures, weight=None, formulation="thesis", quiet=True)
-    assert spatial_plan.run(spec, out, args) == 0
+    request = PlanRequest(spec, out, figures=not no_figures, progress=False, formulation="thesis")
+    assert plan_spatial_graph(spec, request, Transcript()) == 0
     return yaml.safe_load((out / "report.yaml").read_text(encoding="utf-8"))
 
 

@@ -12,8 +12,6 @@ import math
 
 from contacts.errors import InputError, short
 
-MAX_WEIGHT = 1e9  # as contacts.schema.MAX_NUMBER: a weight this large already dominates
-
 
 def number(text: str, field: str, lo: float | None = None, hi: float | None = None) -> float:
     """``text`` as a finite float in [lo, hi] (InputError naming ``field`` otherwise)."""
@@ -45,14 +43,13 @@ def finite_float(lo: float | None = None, hi: float | None = None):
     return parse
 
 
-def weights(items: list[str] | None, names: tuple[str, ...]) -> dict[str, float]:
-    """``--weight NAME=VALUE`` items: known names, finite values in [0, MAX_WEIGHT]."""
-    out: dict[str, float] = {}
+def weight_pairs(items: list[str] | None) -> tuple[tuple[str, float], ...]:
+    """``--weight NAME=VALUE`` items as (name, finite value) pairs; the planner checks the
+    names and the range (:func:`planner.pipelines.plan.validate_weights`)."""
+    out = []
     for item in items or ():
         if "=" not in item:
             raise InputError("--weight", item, "must be NAME=VALUE")
         k, v = item.split("=", 1)
-        if k not in names:
-            raise InputError("--weight", k, f"unknown weight (allowed: {', '.join(names)})")
-        out[k] = number(v, f"--weight {k}", 0.0, MAX_WEIGHT)
-    return out
+        out.append((k, number(v, f"--weight {k}")))
+    return tuple(out)

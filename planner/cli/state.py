@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 
@@ -11,15 +12,17 @@ from contacts import ids
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spatial import thesis_cases as tc
-from contacts.spatial.contact_frames import contact_frames, motion
+from contacts.spatial.contact_frames import ContactFrame, Motion, contact_frames, motion
 from contacts.spatial.kinematics import (
     ANGLE_NAMES,
     POSE_NAMES,
+    Configuration3D,
+    Pose,
     build_configuration,
     qualified_names,
     solve_pose,
 )
-from contacts.spatial.statics import statics_state, thesis_point, thesis_regions
+from contacts.spatial.statics import StaticsState, statics_state, thesis_point, thesis_regions
 from contacts.spec import SpatialSpec, load_spec
 from contacts.thesis_labels import thesis_label
 from planner.cli.options import finite_float, number
@@ -112,10 +115,40 @@ def _witness_independent(cfg, spec) -> dict[str, float]:
     return {cfg.unknowns[k]: float(x[k]) for k in free}
 
 
-def build(args) -> dict:
+def build(args: argparse.Namespace) -> dict:
+    """The state the command line names: its report (plain values), statics and spec."""
+    spec = _spatial_spec(args)
+    cfg, ind, rates, phi, labels = _case_or_config(args, spec)
+    ind, rates, phi = _line_values(args, cfg, spec.scale, ind, rates, phi)
+    note = None
+    if not ind and not args.thesis_case:
+        ind = _witness_independent(cfg, spec)
+        note = ("a witness pose of the configuration (enumerate --realizable's search); "
+                "give --params or --angles to choose the pose")
+    pose = solve_pose(cfg, independent=ind)
+    out = _pose_report(cfg, pose, spec, labels, note)
+    frames = contact_frames(pose)
+    mot = motion(pose, rates) if rates else None
+    for i, fr in enumerate(frames):
+        out["contacts"].append(_contact_record(cfg.contacts[i], fr, mot, i, spec.scale))
+    state = None
+    if mot is not None:
+        out["theta_dot"] = list(mot.theta_dot)
+        state = _statics(args, pose, rates, phi, labels, out)
+    return {"report": _plain(out), "state": state, "spec": spec}
+
+
+def _spatial_spec(args: argparse.Namespace) -> SpatialSpec:
+    """The spec on the line (default: the thesis's), which must be a spatial one."""
     spec = load_spec(resolve(args.spec)) if args.spec else tc.thesis_spec()
     if not isinstance(spec, SpatialSpec):
         raise InputError("spec", args.spec, "must be a spatial spec (kind: spatial)")
+    return spec
+
+
+def _case_or_config(args: argparse.Namespace, spec: SpatialSpec) -> tuple:
+    """(configuration, independent values, rates, phi, thesis labels) of ``--thesis-case``
+    (SI), or the ``--config`` configuration with nothing given yet."""
     s = spec.scale
     if args.thesis_case:
         key = f"case{args.thesis_case}"
@@ -130,6 +163,13 @@ def build(args) -> dict:
             raise InputError("--config", None, "is required without --thesis-case")
         cfg = build_configuration(_contacts(args.config), spec)
         ind, rates, phi, labels = {}, {}, {}, None
+    return cfg, ind, rates, phi, labels
+
+
+def _line_values(args: argparse.Namespace, cfg: Configuration3D, s: float, ind: dict, rates: dict,
+                 phi: dict) -> tuple[dict, dict, dict]:
+    """``ind``, ``rates`` and ``phi`` with what ``--angles``/``--params``, ``--rates`` and
+    ``--phi`` give in their place (lengths scaled to SI by ``s``)."""
     given = _angles(args.angles) if args.angles else _named(_pairs(args.params, "--params"),
                                                             cfg, "--params")
     if given:
@@ -143,12 +183,13 @@ def build(args) -> dict:
             if not k.isdigit() or not 1 <= int(k) <= len(cfg.contacts):
                 raise InputError("--phi", k, f"contact number must be 1..{len(cfg.contacts)}")
             phi[int(k) - 1] = v
-    note = None
-    if not ind and not args.thesis_case:
-        ind = _witness_independent(cfg, spec)
-        note = ("a witness pose of the configuration (enumerate --realizable's search); "
-                "give --params or --angles to choose the pose")
-    pose = solve_pose(cfg, independent=ind)
+    return ind, rates, phi
+
+
+def _pose_report(cfg: Configuration3D, pose: Pose, spec: SpatialSpec, labels: tuple[str, ...] | None,
+                 note: str | None) -> dict:
+    """The report's configuration, pose and contact parameters (display units), its
+    contacts still to list."""
     shown = pose.display()
     qual = qualified_names(cfg)
     cid = ids.format_id([(c.peg.name, c.hole.name) for c in cfg.contacts])
@@ -161,30 +202,34 @@ def build(args) -> dict:
         out["thesis_parameters"] = {n: qual[n] for n in cfg.param_names}
     if note:
         out["pose_note"] = note
-    frames = contact_frames(pose)
-    mot = motion(pose, rates) if rates else None
-    for i, fr in enumerate(frames):
-        c = cfg.contacts[i]
-        d = {"contact": ids.format_contact(c.peg.name, c.hole.name), "kind": fr.kind,
-             "point_peg": list(fr.point / s), "point_hole": list(fr.point_hole / s)}
-        if fr.normals is not None:
-            d["normals"] = [list(fr.normals[0]), list(fr.normals[1])]
-        else:
-            d["normal"] = list(fr.normal)
-        if mot is not None:
-            d["unit_velocity"] = list(mot.unit_velocities[i])
-        out["contacts"].append(d)
-    state = None
+    return out
+
+
+def _contact_record(c, fr: ContactFrame, mot: Motion | None, i: int, s: float) -> dict:
+    """Contact ``i`` of the report: its points (spec units), normal(s) and unit velocity."""
+    d = {"contact": ids.format_contact(c.peg.name, c.hole.name), "kind": fr.kind,
+         "point_peg": list(fr.point / s), "point_hole": list(fr.point_hole / s)}
+    if fr.normals is not None:
+        d["normals"] = [list(fr.normals[0]), list(fr.normals[1])]
+    else:
+        d["normal"] = list(fr.normal)
     if mot is not None:
-        out["theta_dot"] = list(mot.theta_dot)
-        state = statics_state(pose, rates, phi)
-        if labels:
-            state = type(state)(state.points, state.normals, state.velocities, state.mu,
-                                state.phi, labels)
-        pt = thesis_point(state, args.alpha, args.beta, (0.0, 0.0, 0.0)) if state.n <= 3 else None
-        if pt is not None:
-            out["normal_forces"] = {"alpha": args.alpha, "beta": args.beta, **pt["forces"]}
-    return {"report": _plain(out), "state": state, "spec": spec}
+        d["unit_velocity"] = list(mot.unit_velocities[i])
+    return d
+
+
+def _statics(args: argparse.Namespace, pose: Pose, rates: dict, phi: dict,
+             labels: tuple[str, ...] | None, out: dict) -> StaticsState:
+    """The state's statics (thesis labels when given); its normal forces under the force
+    direction (alpha, beta) go into ``out`` when the thesis's point solution exists."""
+    state = statics_state(pose, rates, phi)
+    if labels:
+        state = type(state)(state.points, state.normals, state.velocities, state.mu,
+                            state.phi, labels)
+    pt = thesis_point(state, args.alpha, args.beta, (0.0, 0.0, 0.0)) if state.n <= 3 else None
+    if pt is not None:
+        out["normal_forces"] = {"alpha": args.alpha, "beta": args.beta, **pt["forces"]}
+    return state
 
 
 def _plain(x):

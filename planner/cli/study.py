@@ -80,9 +80,9 @@ def _varied(spec, name: str, v: float):
 
 
 def run(args) -> int:
-    from planner.planar.plan import corner_crossing_analysis
-    from planner.planar.report import region_dict
-    from planner.planar.strategy import PlannerOptions
+    from planner.planar.thesis.report import region_dict
+    from planner.planar.thesis.single_wrench import corner_crossing_analysis
+    from planner.planar.thesis.strategy import PlannerOptions
 
     spec = load_spec(resolve(args.spec))
     if spec.kind != "planar":

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import yaml
 
+from planner.pipelines.types import strategy_exists
+
 FORMATS = ("text", "json")
 
 
@@ -45,7 +47,7 @@ def summary(command: str, args, rc: int) -> dict:
         if "status" in rep:
             out["status"] = rep["status"]
         out["strategy"] = {
-            "exists": bool(st.get("exists", st.get("complete", False))),
+            "exists": strategy_exists(rep),
             "steps": [{"wrench": s.get("wrench"), "switch_condition": s.get("switch_condition")}
                       for s in st.get("steps") or [] if isinstance(s, dict)],
         }

@@ -1,7 +1,7 @@
 """One point of a sweep, run where a Dask worker runs it: write the point's
-spec, then ``plan``, ``check`` and ``simulate`` exactly as the command line
-runs them (in this process, into a private temporary folder), and return one
-row of the table.
+spec, then run the library's ``plan``, ``check`` and ``simulate`` pipelines
+(:mod:`planner.pipelines`, the ones the command line runs) in this process, into a
+private temporary folder, and return one row of the table.
 
 Everything a point needs travels with it (the spec as a mapping, the options),
 so a worker on another machine needs the package but none of the files.
@@ -9,8 +9,6 @@ so a worker on another machine needs the package but none of the files.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import tempfile
 import time
 from dataclasses import dataclass
@@ -32,15 +30,14 @@ class PointTask:
     seed: int  # this point's simulation seed (grid.point_seed)
 
 
-def _cli(argv: list[str]) -> tuple[int, str]:
-    """Run one ``chamferless`` command in-process; (exit code, last stderr line)."""
-    from planner.cli.entry import main
+def _call(job, request) -> tuple[int, str]:
+    """Run one library pipeline; (exit code, the one-line error the command would print)."""
+    from contacts.errors import InputError, MechanicsError
 
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(argv)
-    lines = [ln for ln in err.getvalue().splitlines() if ln.strip()]
-    return rc, (lines[-1] if lines else "")
+    try:
+        return int(job(request).exit_code), ""
+    except (InputError, MechanicsError) as exc:
+        return 2, f"chamferless: error: {exc}"
 
 
 def _load(path: Path) -> dict:
@@ -51,8 +48,10 @@ def _load(path: Path) -> dict:
 
 def _strategy(report: dict) -> dict:
     """Found / step count / the strategy's smallest margin, for either dimension."""
+    from planner.pipelines.types import strategy_exists
+
     st = report.get("strategy") or {}
-    found = bool(st.get("exists", st.get("complete", False)))
+    found = strategy_exists(report)
     steps = st.get("steps") or []
     margins = []
     m = st.get("margin")
@@ -89,12 +88,23 @@ def run_point(task: PointTask) -> dict:
 
 
 def _run(task: PointTask, row: dict) -> None:
+    from contacts.errors import InputError
+    from contacts.spec import load_spec
+    from planner.pipelines.plan import plan
+    from planner.pipelines.types import PlanRequest
+
     with tempfile.TemporaryDirectory(prefix="chamferless-sweep-") as tmp:
         spec_path = Path(tmp) / "spec.yaml"
         spec_path.write_text(yaml.safe_dump(task.spec, sort_keys=False), encoding="utf-8")
         out = Path(tmp) / "out"
         t0 = time.perf_counter()
-        rc, msg = _cli(["plan", str(spec_path), "--out", str(out), "--no-figures", "--quiet"])
+        try:
+            spec = load_spec(spec_path)
+        except InputError as exc:
+            row["plan_s"] = time.perf_counter() - t0
+            row["status"], row["message"] = "invalid", f"chamferless: error: {exc}"
+            return
+        rc, msg = _call(plan, PlanRequest(spec, str(out), figures=False, progress=False))
         row["plan_s"] = time.perf_counter() - t0
         if rc == 2:
             row["status"], row["message"] = "invalid", msg
@@ -111,27 +121,42 @@ def _run(task: PointTask, row: dict) -> None:
             # follows searched paths only, so it has no verdict to give here
             row["message"] = "3-D corner-first plan: pivot certified at plan time, check n/a"
         if row["strategy_found"] and not pose_feedback:
-            t0 = time.perf_counter()
-            argv = ["check", str(out)] + ([] if task.samples is None
-                                          else ["--samples", str(task.samples)])
-            rc_check, msg_check = _cli(argv)
-            row["check_s"] = time.perf_counter() - t0
-            cert = _load(report_path).get("certification") or {}
-            verdict = cert.get("verdict")
-            row["certified"] = None if verdict is None else verdict == "certified"
-            if rc_check == 2:
-                row["message"] = msg_check
+            _check(task, out, row)
         if task.trials > 0:
-            t0 = time.perf_counter()
-            rc_sim, msg_sim = _cli(["simulate", str(out), "--trials", str(task.trials),
-                                    "--seed", str(task.seed), "--workers", "1", "--quiet"])
-            row["simulate_s"] = time.perf_counter() - t0
-            summary = (_load(report_path).get("simulation") or {}).get("summary") or {}
-            for name, short in STRATEGY_NAMES.items():
-                s = summary.get(name)
-                if s:
-                    row[f"{short}_inserted"] = int(s["inserted"])
-                    row[f"{short}_rate"] = float(s["success_rate"])
-            if rc_sim == 2 and not row["message"]:
-                row["message"] = msg_sim
+            _simulate(task, out, row)
         row["status"] = "ok" if row["strategy_found"] else "no strategy"
+
+
+def _check(task: PointTask, out: Path, row: dict) -> None:
+    """The point's dense check, its verdict and time in the row."""
+    from planner.pipelines.check import check
+    from planner.pipelines.types import CheckRequest
+
+    t0 = time.perf_counter()
+    rc_check, msg_check = _call(check, CheckRequest(str(out), task.samples, progress=False,
+                                                    verbose=False))
+    row["check_s"] = time.perf_counter() - t0
+    cert = _load(out / "report.yaml").get("certification") or {}
+    verdict = cert.get("verdict")
+    row["certified"] = None if verdict is None else verdict == "certified"
+    if rc_check == 2:
+        row["message"] = msg_check
+
+
+def _simulate(task: PointTask, out: Path, row: dict) -> None:
+    """The point's simulated trials, each strategy's count and rate in the row."""
+    from planner.pipelines.simulate import simulate
+    from planner.pipelines.types import SimulateRequest
+
+    t0 = time.perf_counter()
+    rc_sim, msg_sim = _call(simulate, SimulateRequest(str(out), task.trials, task.seed, 1,
+                                                      progress=False))
+    row["simulate_s"] = time.perf_counter() - t0
+    summary = (_load(out / "report.yaml").get("simulation") or {}).get("summary") or {}
+    for name, short in STRATEGY_NAMES.items():
+        s = summary.get(name)
+        if s:
+            row[f"{short}_inserted"] = int(s["inserted"])
+            row[f"{short}_rate"] = float(s["success_rate"])
+    if rc_sim == 2 and not row["message"]:
+        row["message"] = msg_sim

@@ -1,55 +1,65 @@
-"""``chamferless plan`` for planar specs with the exact formulation (the default).
+"""The planar exact pipeline (the default for planar specs): the exact damped Coulomb
+model's steps, their report, and with ``verify`` the dense check and simulated trials.
 
 Exit codes: 0 a certified strategy was written; 3 (``NO_CERTIFIED_PATH``) no
 certified path exists from the start (the report says which segment no
-wrench certifies and why), and also 3 with ``--verify N`` when the strategy was
-certified but failed its simulated trials (measured rate below the
-``--verify-rate`` threshold).  Bad input exits 2 as everywhere.
+wrench certifies and why), and also 3 with ``verify`` when the strategy was
+certified but failed its simulated trials (measured rate below
+``verify_rate``).  Bad input raises InputError.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from contacts.units import Display
 from planner.feasibility.sim.coverage import start_coverage
 from planner.output import dump_yaml, staged_output
-from planner.planar.exact_report import build_exact_markdown, build_exact_report
-from planner.planar.steps import NO_CERTIFIED_PATH, plan_exact
+from planner.pipelines.types import CheckRequest, ExitCode, PlanRequest, SimulateRequest, Transcript
+from planner.planar.exact.report import build_exact_markdown, build_exact_report
+from planner.planar.exact.steps import NO_CERTIFIED_PATH, plan_exact
 
 VERIFY_FAILED = 3  # as NO_CERTIFIED_PATH: no working strategy
+MAX_CANDIDATES = 3  # strategies verify measures before it reports that none works
 
 
-def plan_planar_exact(spec, out: Path, args) -> int:
+def plan_planar_exact(spec, request: PlanRequest, say: Transcript) -> ExitCode:
+    """Plan, write the report into ``request.out`` and (``request.verify``) verify it."""
     if "passive" in spec.extra:
         # validate the linkage section as the thesis formulation does (bad input: exit 2)
         from contacts.linkage import linkage_envelope
-        from planner.planar.passive import passive_params
+        from planner.planar.thesis.passive import passive_params
 
         pp = passive_params(spec)
         linkage_envelope(pp["l1"], pp["l2"], pp["theta2"], pp["phi"])
-    if not args.quiet:
+    if request.progress:
+        import sys
+
         print("planning with the exact damped-Coulomb model", file=sys.stderr, flush=True)
     from planner.progress import Progress
 
-    bar = Progress(not getattr(args, "quiet", False))
+    bar = Progress(request.progress)
     try:
         plan = plan_exact(spec, progress=lambda done, n: bar.update("segments evaluated", done, n,
                                                                       "segments"),
-                          avoid=getattr(args, "avoid", ()))
+                          avoid=request.avoid)
     finally:
         bar.close()
-    return _write_and_report(spec, plan, out, args)
+    rc = write_plan(spec, plan, request, say)
+    if rc == 0 and request.verify:
+        return ExitCode(verify_with_fallback(spec, plan, request, say))
+    return ExitCode(rc)
 
 
-def _write_and_report(spec, plan, out: Path, args) -> int:
+def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
+    """The report of ``plan`` written into ``request.out``, and its summary lines."""
+    out = Path(request.out)
     covered = ("3", "1") if plan.opts.branch and plan.steps else ("3",)
     coverage = start_coverage(spec, plan.opts, covered=covered)
     with staged_output(out) as stage:
         figures = []
-        if plan.steps and not getattr(args, "no_figures", False):
-            from planner.planar.exact_figures import all_figures
+        if plan.steps and request.figures:
+            from planner.planar.exact.figures import all_figures
 
             figures = all_figures(plan, stage)
         report = build_exact_report(plan, coverage, figures)
@@ -57,50 +67,43 @@ def _write_and_report(spec, plan, out: Path, args) -> int:
         (stage / "report.md").write_text(build_exact_markdown(report), encoding="utf-8")
     st = report["strategy"]
     if not st["exists"]:
-        print(f"strategy: none certified: {st['why']}")
-        print(f"report written to {out / 'report.md'} (and report.yaml)")
+        say(f"strategy: none certified: {st['why']}")
+        say(f"report written to {out / 'report.md'} (and report.yaml)")
         return NO_CERTIFIED_PATH
-    disp = Display.of_spec(spec)
-    parts = []
-    for s in st["steps"]:
-        w = s["wrench"]
-        sw = s["switch_condition"] or {}
-        until = (f" until tilt < {disp.ang(sw['tilt_below'], 4)}" if "tilt_below" in sw else
-                 f" until the low corner is {sw['low_corner_depth']:.4g} {spec.units} below the rim"
-                 if "low_corner_depth" in sw else
-                 f" until contact {','.join(sw['contacts'])}"
-                 + (f" or tilt < {disp.ang(sw['or_tilt_below'], 4)}" if sw.get("or_tilt_below") else "")
-                 if "contacts" in sw else "")
-        parts.append(("(branch) " if s.get("branch") else "")
-                     + f"alpha = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}, "
-                     f"M/F = {w['m_over_f']:.6g} {spec.units}" + until)
-    print(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
-          + f" along {' -> '.join(report['chosen_path']['segments'])}")
-    print(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
-    n = getattr(args, "verify", None)
-    if n and not getattr(args, "in_fallback", False):
-        return verify_with_fallback(out, spec, n, args, plan)
+    parts = [_step_text(s, Display.of_spec(spec), spec.units) for s in st["steps"]]
+    say(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
+        + f" along {' -> '.join(report['chosen_path']['segments'])}")
+    say(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
     return 0
 
 
-MAX_CANDIDATES = 3  # strategies --verify measures before it reports that none works
+def _step_text(s: dict, disp: Display, units: str) -> str:
+    """One step of the summary line: its wrench and its switch."""
+    w = s["wrench"]
+    sw = s["switch_condition"] or {}
+    until = (f" until tilt < {disp.ang(sw['tilt_below'], 4)}" if "tilt_below" in sw else
+             f" until the low corner is {sw['low_corner_depth']:.4g} {units} below the rim"
+             if "low_corner_depth" in sw else
+             f" until contact {','.join(sw['contacts'])}"
+             + (f" or tilt < {disp.ang(sw['or_tilt_below'], 4)}" if sw.get("or_tilt_below") else "")
+             if "contacts" in sw else "")
+    return (("(branch) " if s.get("branch") else "")
+            + f"alpha = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}, "
+            f"M/F = {w['m_over_f']:.6g} {units}" + until)
 
 
-def verify_with_fallback(out: Path, spec, n: int, args, plan) -> int:
-    """``--verify N`` with fallback: when the chosen strategy does not work, plan the next
+def verify_with_fallback(spec, plan, request: PlanRequest, say: Transcript) -> int:
+    """``verify`` with fallback: when the chosen strategy does not work, plan the next
     candidate, whose main-step forces differ by at least AVOID_ALPHA in α from every one
     measured before, and verify that; up to MAX_CANDIDATES.  The report written is the
     last candidate's, with every candidate tried and its measured rate."""
-    from types import SimpleNamespace
+    from planner.feasibility.sim.report_io import load_report
 
-    from planner.feasibility.sim.report_io import add_to_report, load_report
-    from planner.planar.steps import plan_exact
-
+    out = Path(request.out)
     tried = []
     while True:
-        rc = verify(out, spec, n, args)
-        rep = load_report(str(out))
-        ver = rep.data["verification"]
+        rc = verify(out, request, say)
+        ver = load_report(str(out)).data["verification"]
         main = [st for st in plan.steps if not st.branch]
         tried.append({"candidate": len(tried) + 1,
                       "main_step_alphas": [float(st.alpha) for st in main],
@@ -114,9 +117,17 @@ def verify_with_fallback(out: Path, spec, n: int, args, plan) -> int:
         if nxt.steps is None:
             tried.append({"candidate": len(tried) + 1, "none": nxt.why_none})
             break
-        print(f"verify: candidate {len(tried)} does not work; planning candidate {len(tried) + 1}")
+        say(f"verify: candidate {len(tried)} does not work; planning candidate {len(tried) + 1}")
         plan = nxt
-        _write_and_report(spec, plan, out, SimpleNamespace(**{**vars(args), "in_fallback": True}))
+        write_plan(spec, plan, request, say)
+    _record_candidates(out, request.verify, tried)
+    return rc
+
+
+def _record_candidates(out: Path, n: int, tried: list[dict]) -> None:
+    """The verification section with every candidate measured."""
+    from planner.feasibility.sim.report_io import add_to_report, load_report
+
     rep = load_report(str(out))
     ver = dict(rep.data["verification"])
     ver["candidates"] = tried
@@ -131,26 +142,23 @@ def verify_with_fallback(out: Path, spec, n: int, args, plan) -> int:
                   f"prediction: {ver['predicted']}.  Verdict: **{ver['verdict']}**.\n\n"
                   "Candidates measured (a next one is planned only when the one before does not "
                   "work):\n\n" + "\n".join(lines))
-    return rc
 
 
-def verify(out: Path, spec, n: int, args) -> int:
-    """``--verify N``: dense check and N simulated trials of the chosen strategy; the measured
+def verify(out: Path, request: PlanRequest, say: Transcript) -> int:
+    """``verify``: dense check and N simulated trials of the chosen strategy; the measured
     rate is written beside the prediction (``verification`` section)."""
-    from types import SimpleNamespace
-
-    from planner.cli.check import run as run_check
-    from planner.cli.report_head import refresh_head
-    from planner.cli.simulate import run as run_sim
-    from planner.feasibility.sim.oracle import VERIFY_SEED
+    from planner.feasibility.sim.refinement import VERIFY_SEED
     from planner.feasibility.sim.report_io import add_to_report, load_report
+    from planner.pipelines.check import check
+    from planner.pipelines.report_head import refresh_head
+    from planner.pipelines.simulate import simulate
 
-    run_check(SimpleNamespace(report=str(out), samples=None))
+    n = request.verify
+    check(CheckRequest(str(out)), echo=say)
     # Verified on seed VERIFY_SEED, not the seed 0 of a later `simulate --seed 0`, so that the
     # candidate chosen here is not also the one measured on the same starts.
-    run_sim(SimpleNamespace(report=str(out), trials=n, seed=VERIFY_SEED,
-                            workers=getattr(args, "workers", 1),
-                            quiet=args.quiet))
+    simulate(SimulateRequest(str(out), n, VERIFY_SEED, request.workers, progress=request.progress),
+             echo=say)
     rep = load_report(str(out))
     cert = rep.data.get("certification", {}).get("verdict")
     row = rep.data["simulation"]["summary"]["planner strategy"]
@@ -162,12 +170,15 @@ def verify(out: Path, spec, n: int, args) -> int:
                             + " or ".join(covered)
                             + (f" ({100 * cov:.1f} % of the start box)" if cov is not None else ""),
                "measured_in_plan_start": row.get("in_plan_start", {}).get("success_rate"),
-               "threshold": args.verify_rate}
-    ok = cert == "certified" and rate >= args.verify_rate
+               "threshold": request.verify_rate}
+    ok = cert == "certified" and rate >= request.verify_rate
     section["verdict"] = "works" if ok else "does not work"
     add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
                   f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed {VERIFY_SEED}) "
                   f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
     refresh_head(rep)  # the measured rate in the verdict at the top
-    print(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
+    say(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
     return 0 if ok else VERIFY_FAILED
+
+
+__all__ = ["plan_planar_exact", "write_plan", "verify", "verify_with_fallback"]

@@ -7,18 +7,18 @@ from __future__ import annotations
 def head_markdown(data: dict) -> str:
     """report.md's head (everything the planner wrote) for the report ``data``."""
     if data.get("kind") == "planar" and data.get("formulation") == "exact":
-        from planner.planar.exact_report import build_exact_markdown
+        from planner.planar.exact.report import build_exact_markdown
 
         return build_exact_markdown(data)
     if data.get("kind") == "planar":
-        from planner.planar.report import build_markdown
+        from planner.planar.thesis.report import build_markdown
 
         return build_markdown(data)
     if (data.get("strategy") or {}).get("kind") == "pose feedback":
-        from planner.spatial.corner_plan import corner_markdown
+        from planner.spatial.corner.strategy import corner_markdown
 
         return corner_markdown(data)
-    from planner.spatial.report import build_markdown as spatial_markdown
+    from planner.spatial.graph.report import build_markdown as spatial_markdown
 
     return spatial_markdown(data)
 

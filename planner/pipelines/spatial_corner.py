@@ -1,10 +1,12 @@
-"""``chamferless plan`` for 3-D specs with the planner's own start (and ``--verify``).
+"""The 3-D corner-first pipeline (the default for spatial specs without a ``start:``
+section): the planner's own start search, the pose-feedback steps, and with ``verify`` the
+simulated trials and the simulator-guided refinement.
 
 Exit codes: 0 a strategy was planned (and, with ``--verify N``, inserted in at
-least :data:`planner.feasibility.sim.oracle.REQUIRED` of the verification trials
+least :data:`planner.feasibility.sim.refinement.REQUIRED` of the verification trials
 from starts in the planned configuration); **3** the planner has no working
 strategy (no start family is valid, or the verification failed even after the
-simulator-guided refinement); 2 bad input.
+simulator-guided refinement); bad input raises InputError.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from pathlib import Path
 from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
 from planner.output import dump_yaml, staged_output
-from planner.spatial.starts import pivot_damping_range
+from planner.pipelines.types import ExitCode, PlanRequest, Transcript
+from planner.spatial.corner.starts import pivot_damping_range
 
 NO_WORKING_STRATEGY = 3
 
@@ -35,8 +38,9 @@ def plain(x):
     return x
 
 
-def _say(args, msg: str) -> None:
-    if not getattr(args, "quiet", False):
+def _say(request: PlanRequest, msg: str) -> None:
+    """A progress message on stderr (never on stdout)."""
+    if request.progress:
         print(msg, file=sys.stderr, flush=True)
 
 
@@ -49,37 +53,30 @@ def no_strategy_report(spec, why: str) -> dict:
             "strategy": {"exists": False, "kind": "pose feedback", "why": why, "steps": []}}
 
 
-def run_corner(spec, out: Path, args) -> int:
-    from planner.spatial.corner_plan import build_corner_report, corner_markdown, plan_corner
-    from planner.spatial.plan import Options
+def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode:
+    """Search the start, plan the pose-feedback steps, verify them (``request.verify``) and
+    write the report into ``request.out``."""
+    from planner.spatial.corner.strategy import build_corner_report, corner_markdown, plan_corner
+    from planner.spatial.graph.route import Options
 
     Options.from_spec(spec)  # the planner:, tool: sections are refused here, as on every path
     C = damping_metric(spec)
-    _say(args, "searching corner-first start families")
+    _say(request, "searching corner-first start families")
     from planner.progress import Progress
 
-    bar = Progress(not getattr(args, "quiet", False))
+    bar = Progress(request.progress)
     try:
         cp = plan_corner(spec, C, lambda done, n: bar.update("pivot rules of the best families",
                                                               done, n, "families"))
     finally:
         bar.close()
+    out = Path(request.out)
     if cp is None:
-        why = ("no corner-first start family is valid for these parts: no lean toward a hole "
-               "corner puts the low corner inside the opening with a certified pivot (give a "
-               "start: section, or plan from the thesis's start with --start thesis)")
-        report = no_strategy_report(spec, why)
-        with staged_output(out) as stage:
-            (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
-            (stage / "report.md").write_text(
-                f"# {spec.name or 'spatial spec'}: no working strategy\n\n{why}.\n", encoding="utf-8")
-        print(f"no working strategy: {why}")
-        print(f"report written to {out / 'report.md'} (and report.yaml)")
-        return NO_WORKING_STRATEGY
+        return _no_start(spec, out, say)
     report = build_corner_report(spec, cp, C)
     rc = 0
-    if getattr(args, "verify", 0):
-        rc = _verify_corner(spec, cp, report, args)
+    if request.verify:
+        rc = _verify_corner(spec, cp, report, request)
     rule, poses = _final_pivot(spec, cp, report)
     report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses)
     report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
@@ -90,20 +87,35 @@ def run_corner(spec, out: Path, args) -> int:
         (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
     st = report["status"]
     disp = Display.of_spec(spec)
-    print(f"start: {report['initial_condition']['configuration']} (tilt "
-          f"{disp.ang(cp.start.tilt, 4)}, corner {cp.start.corner}); pivot margin "
-          f"{cp.margin['margin']:.3g} per unit force")
-    print(f"status: {st['verdict']}" + (f"; success rate {100 * st['success_rate']:.0f} % "
-                                        f"({st['trials']} trials)" if st["success_rate"] is not None
-                                        else ""))
-    print(f"report written to {out / 'report.md'} (and report.yaml)")
-    return rc
+    say(f"start: {report['initial_condition']['configuration']} (tilt "
+        f"{disp.ang(cp.start.tilt, 4)}, corner {cp.start.corner}); pivot margin "
+        f"{cp.margin['margin']:.3g} per unit force")
+    say(f"status: {st['verdict']}" + (f"; success rate {100 * st['success_rate']:.0f} % "
+                                      f"({st['trials']} trials)" if st["success_rate"] is not None
+                                      else ""))
+    say(f"report written to {out / 'report.md'} (and report.yaml)")
+    return ExitCode(rc)
+
+
+def _no_start(spec, out: Path, say: Transcript) -> ExitCode:
+    """The report of a plan that found no valid start family, and exit 3."""
+    why = ("no corner-first start family is valid for these parts: no lean toward a hole "
+           "corner puts the low corner inside the opening with a certified pivot (give a "
+           "start: section, or plan from the thesis's start with --start thesis)")
+    report = no_strategy_report(spec, why)
+    with staged_output(out) as stage:
+        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.md").write_text(
+            f"# {spec.name or 'spatial spec'}: no working strategy\n\n{why}.\n", encoding="utf-8")
+    say(f"no working strategy: {why}")
+    say(f"report written to {out / 'report.md'} (and report.yaml)")
+    return ExitCode.NO_STRATEGY
 
 
 def _final_pivot(spec, cp, report):
     """The final (possibly refined) pivot rule and the poses it is certified at."""
-    from planner.spatial.rules import PoseRule
-    from planner.spatial.starts import pivot_poses
+    from planner.spatial.corner.rules import PoseRule
+    from planner.spatial.corner.starts import pivot_poses
 
     par = report["strategy"]["parameters"]
     return (PoseRule(par["alpha_1"], par["m_1"] * spec.scale),
@@ -113,7 +125,7 @@ def _final_pivot(spec, cp, report):
 def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
     """The pivot's verdict under the exact model beside the thesis's δ test, at the final
     pivot rule."""
-    from planner.feasibility.check.beside import thesis_beside_pivot
+    from planner.feasibility.check.thesis_beside import thesis_beside_pivot
 
     # the pivot's exact margin is already known: the start search's, or the re-certified
     # one of a rule refined by --verify
@@ -126,20 +138,21 @@ def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
 
 
-def _verify_corner(spec, cp, report, args) -> int:
-    from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED, rate, refine
-    from planner.spatial.corner_plan import strategy_steps
+def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
+    """Simulate the strategy; refine it with the simulator when it falls short."""
+    from planner.feasibility.sim.refinement import REQUIRED, VERIFY_SEED, rate, refine
+    from planner.spatial.corner.strategy import strategy_steps
 
     p, R, _ = cp.start.pose(spec)
     accepted = report["initial_condition"]["start_contacts_accepted"]
-    n, w = args.verify, max(1, args.workers)
-    _say(args, f"verifying in simulation: {n} trials")
+    n, w = request.verify, max(1, request.workers)
+    _say(request, f"verifying in simulation: {n} trials")
     first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w)
     ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
     params = cp.params
     final = first
     if first["success_rate_from_planned_starts"] < REQUIRED:
-        _say(args, "verification failed; refining the step parameters with the simulator")
+        _say(request, "verification failed; refining the step parameters with the simulator")
         params, hist = refine(spec, (p, R), cp.params, accepted, w)
         final = rate(spec, (p, R), params, n, VERIFY_SEED, accepted, w)
         ver["refined"] = {"parameters": params, "history": hist, "result": final}
@@ -148,8 +161,8 @@ def _verify_corner(spec, cp, report, args) -> int:
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
             1: "simulation only", 2: "simulation only"}
     if refined:
-        from planner.spatial.rules import PoseRule
-        from planner.spatial.starts import pivot_margin, pivot_poses
+        from planner.spatial.corner.rules import PoseRule
+        from planner.spatial.corner.starts import pivot_margin, pivot_poses
 
         mg = pivot_margin(spec, pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]),
                           PoseRule(params["alpha_1"], params["m_1"]), damping_metric(spec))
@@ -162,7 +175,7 @@ def _verify_corner(spec, cp, report, args) -> int:
     if refined:  # the corner search again, under the refined rules
         import dataclasses
 
-        from planner.spatial.corner_plan import corner_path
+        from planner.spatial.corner.strategy import corner_path
 
         report["path"] = corner_path(spec, dataclasses.replace(cp, params=params),
                                      damping_metric(spec), min(spec.l, spec.w) / 2)
@@ -181,27 +194,4 @@ def _verify_corner(spec, cp, report, args) -> int:
     report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate_from_planned_starts"],
                         "success_rate_all_starts": final["success_rate"], "trials": n}
-    return 0 if ok else NO_WORKING_STRATEGY
-
-
-def verify_thesis(out: Path, args) -> int:
-    """``--verify`` on a thesis-pipeline report: simulate it and report the rate at the top."""
-    from planner.cli.report_head import refresh_head
-    from planner.cli.simulate import simulate_report
-    from planner.feasibility.sim.oracle import REQUIRED, VERIFY_SEED
-    from planner.feasibility.sim.report_io import add_to_report, load_report
-
-    rep = load_report(str(out))
-    section, md, _files = simulate_report(rep, args.verify, VERIFY_SEED, max(1, args.workers),
-                                          progress=False)
-    row = section["summary"]["planner strategy"]
-    ok = row["success_rate"] >= REQUIRED
-    status = {"verdict": ("works only by simulation" if ok else
-                          "not at all: no working strategy (the thesis-formulation strategy does "
-                          "not insert in simulation)"),
-              "success_rate": row["success_rate"], "trials": args.verify}
-    add_to_report(rep, "status", status, "Status", f"**{status['verdict']}**; measured success "
-                  f"rate {100 * row['success_rate']:.0f} % of {args.verify} trials.\n\n" + md)
-    refresh_head(rep)  # the measured rate beside the verdict
-    print(f"status: {status['verdict']}; success rate {100 * row['success_rate']:.0f} %")
     return 0 if ok else NO_WORKING_STRATEGY

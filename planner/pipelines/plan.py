@@ -1,0 +1,151 @@
+"""``plan``: one request in, the pipeline it names run, one result out.
+
+Which pipeline runs (:class:`planner.pipelines.types.Pipeline`):
+
+* planar spec: the exact damped Coulomb steps (default) or, with
+  ``formulation=THESIS`` (implied by ``refine_from``), the thesis's single δ wrench;
+* spatial spec: the corner-first start search (default), or the configuration-graph
+  search from the thesis's Case 1 (``start=THESIS``) or from the spec's ``start:`` section.
+
+Every option is checked against the pipeline before any planning, so that bad input
+is refused in one line before the output folder is touched.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from contacts.errors import InputError
+from planner.output import out_path
+from planner.pipelines.types import (
+    ExitCode,
+    Formulation,
+    Pipeline,
+    PlanRequest,
+    RunResult,
+    StartMode,
+    Transcript,
+    enum_value,
+    fraction,
+    whole,
+)
+
+MAX_WEIGHT = 1e9  # as contacts.schema.MAX_NUMBER: a weight this large already dominates
+
+
+def pipeline_of(spec, request: PlanRequest, refinement: dict | None = None) -> Pipeline:
+    """The pipeline that ``request`` asks for on ``spec`` (InputError where an option does
+    not apply to it)."""
+    formulation = enum_value(Formulation, request.formulation, "--formulation")
+    start = enum_value(StartMode, request.start, "--start")
+    if spec.kind == "planar":
+        if request.weights:
+            raise InputError("--weight", _weight_items(request.weights), "applies to spatial specs only")
+        if start:
+            raise InputError("--start", str(start), "applies to spatial specs only")
+        # refine_from feeds failed states back into the thesis's discrete states: it implies
+        # the thesis formulation unless another is asked for.
+        form = formulation or (Formulation.THESIS if refinement is not None else Formulation.EXACT)
+        if form == Formulation.LP:
+            raise InputError("--formulation", str(form), "planar specs take exact or thesis")
+        if form == Formulation.EXACT and refinement is not None:
+            raise InputError("--refine-from", str(request.refine_from),
+                             "applies to --formulation thesis for planar specs")
+        return Pipeline.PLANAR_EXACT if form == Formulation.EXACT else Pipeline.PLANAR_THESIS
+    if request.weights:
+        from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
+
+        validate_weights(request.weights, tuple(DEFAULT_WEIGHTS))
+    if start != StartMode.THESIS and "start" not in spec.extra:
+        if formulation:
+            raise InputError("--formulation", str(formulation),
+                             "applies to the 3-D graph pipeline (--start thesis or a start: "
+                             "section); the corner-first start is certified by its own pivot "
+                             "model")
+        return Pipeline.SPATIAL_CORNER
+    return Pipeline.SPATIAL_GRAPH
+
+
+def _weight_items(weights) -> list[str]:
+    """The weights as the command line wrote them (NAME=VALUE), for a message."""
+    return [f"{k}={v:g}" if isinstance(v, int | float) else f"{k}={v}" for k, v in weights]
+
+
+def validate_weights(weights, names: tuple[str, ...]) -> None:
+    """Known heuristic weight names with finite values in [0, MAX_WEIGHT]."""
+    import math
+
+    for k, v in weights:
+        if k not in names:
+            raise InputError("--weight", k, f"unknown weight (allowed: {', '.join(names)})")
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise InputError(f"--weight {k}", v, "must be a number")
+        if not math.isfinite(v):
+            raise InputError(f"--weight {k}", v, "must be finite")
+        if v < 0.0:
+            raise InputError(f"--weight {k}", v, "must be >= 0")
+        if v > MAX_WEIGHT:
+            raise InputError(f"--weight {k}", v, f"must be <= {MAX_WEIGHT:g}")
+
+
+def _validate(request: PlanRequest) -> None:
+    """The request's own fields (before the spec is looked at)."""
+    if request.verify is not None:
+        whole(request.verify, "--verify", 1, 10000)
+    fraction(request.verify_rate, "--verify-rate", "must be a success rate from 0 to 1")
+    whole(request.workers, "--workers", 1, 4096)
+
+
+def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> RunResult:
+    """Run the pipeline ``request`` names and write its report into ``request.out``."""
+    spec, refinement = request.spec, None
+    if spec is None and request.refine_from is None:
+        raise InputError("spec", None, "is required (or give --refine-from REPORT)")
+    if request.refine_from is not None:
+        from planner.feasibility.refine import load_refinement
+
+        spec, refinement = load_refinement(str(request.refine_from), spec)
+    out_path(request.out)
+    _validate(request)
+    say = Transcript(echo)
+    kind = pipeline_of(spec, request, refinement)
+    code = _run(kind, spec, request, say, refinement)
+    from planner.feasibility.sim.report_io import report_file
+
+    report = _read(report_file(str(request.out)))
+    return RunResult(code, Path(request.out), report, tuple(say.lines))
+
+
+def _run(kind: Pipeline, spec, request: PlanRequest, say: Transcript, refinement) -> ExitCode:
+    """The pipeline itself, with ``verify`` and the refinement record where they apply."""
+    if kind == Pipeline.PLANAR_EXACT:
+        from planner.pipelines.planar_exact import plan_planar_exact
+
+        return plan_planar_exact(spec, request, say)
+    if kind == Pipeline.PLANAR_THESIS:
+        from planner.pipelines.planar_thesis import plan_planar_thesis
+
+        return plan_planar_thesis(spec, request, say, refinement)
+    if kind == Pipeline.SPATIAL_CORNER:
+        from planner.pipelines.spatial_corner import plan_spatial_corner
+
+        return plan_spatial_corner(spec, request, say)
+    from planner.pipelines.spatial_graph import plan_spatial_graph, verify_graph
+
+    code = plan_spatial_graph(spec, request, say)
+    if code == ExitCode.OK and request.verify:
+        code = verify_graph(request, say)
+    if code == ExitCode.OK and refinement is not None:
+        from planner.feasibility.refine import record_spatial
+
+        record_spatial(Path(request.out), refinement)
+    return code
+
+
+def _read(path: Path) -> dict:
+    """report.yaml as written."""
+    import yaml
+
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    return yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
