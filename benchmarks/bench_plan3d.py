@@ -15,8 +15,8 @@ from pathlib import Path
 
 from contacts.spec import load_spec
 from planner.output import dump_yaml
-from planner.spatial.plan import Options, plan
-from planner.spatial.report import build_report
+from planner.spatial.graph.report import build_report
+from planner.spatial.graph.route import Options, plan
 
 TARGET_S = 5.0
 EXACT_TARGET_S = 10.0  # the exact-region plan (issue 11)

@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 
 from contacts.spec import load_spec
-from planner.planar.plan import plan_planar
-from planner.planar.steps import plan_exact
+from planner.planar.exact.steps import plan_exact
+from planner.planar.thesis.single_wrench import plan_planar
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -19,10 +19,10 @@ def cold() -> None:
     """Empty the per-plan caches (states, Coulomb modes), so that each timed plan does
     all of its work, as a fresh `chamferless plan` process does."""
     import contacts.planar.exact as exact
-    import planner.planar.segments as segments
+    import planner.planar.exact.segments as segments
 
-    for f in (segments._states_1, segments._states_drop, segments._states_3,
-              segments._states_5, segments._states_push):
+    for f in (segments.branch_slide_states, segments.branch_drop_states, segments._states_3,
+              segments._states_5, segments.push_states):
         f.cache_clear()
     exact._MODE_CACHE.clear()
 

@@ -29,10 +29,10 @@ def main() -> None:
     import mujoco
 
     from planner.cli import main as cli
-    from planner.cli.simulate import simulate_report
     from planner.feasibility.sim.model import build_model, geometry
     from planner.feasibility.sim.report_io import load_report
     from planner.feasibility.sim.settings import SimSettings
+    from planner.pipelines.simulate import simulate_report
 
     tmp = Path(tempfile.mkdtemp(prefix="bench-sim-"))
     try:

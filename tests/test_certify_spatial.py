@@ -18,8 +18,8 @@ from contacts.spec import load_spec
 from planner.cli import main
 from planner.feasibility.check.spatial import damped_sliding, damping_metric, evaluate_state, segment_pairs
 from planner.spatial.graph import model
-from planner.spatial.plan import start_state
-from planner.spatial.states import choose_independent, make_pose
+from planner.spatial.graph.route import start_state
+from planner.spatial.graph.states import choose_independent, make_pose
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = load_spec(str(ROOT / "configs/thesis-3d.yaml"))

@@ -124,8 +124,8 @@ def test_console_script_no_traceback(tmp_path):
 
 
 def test_refinement_adds_states_and_is_reported():
-    from planner.planar.plan import plan_planar
-    from planner.planar.report import build_report
+    from planner.planar.thesis.report import build_report
+    from planner.planar.thesis.single_wrench import plan_planar
 
     spec = load_spec(ROOT / "configs/planar-thesis.yaml")
     extra = [{"configuration": "3", "tilt": 0.123456}, {"configuration": "5", "tilt": 0.0654321}]

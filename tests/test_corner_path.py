@@ -1,4 +1,4 @@
-"""The corner path (planner.spatial.corner_path): the configuration-graph search from the
+"""The corner path (planner.spatial.corner.path): the configuration-graph search from the
 corner-first start, the margin score and the wedge filter."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import pytest
 from contacts import elements as E
 from contacts.spec import load_spec
 from planner.feasibility.check.spatial import damping_metric
-from planner.spatial.corner_path import (
+from planner.spatial.corner.path import (
     FREE,
     active_step,
     search_corner_path,
@@ -20,12 +20,12 @@ from planner.spatial.corner_path import (
     wedge_reason,
     world_rotation,
 )
-from planner.spatial.corner_plan import plan_corner
+from planner.spatial.corner.rules import PoseRule
+from planner.spatial.corner.starts import CornerStart, config_pose, pivot_margin
+from planner.spatial.corner.strategy import plan_corner
 from planner.spatial.graph import Transition, canonical, model, project, valid_pose
+from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS, margin_cost, score
 from planner.spatial.graph.witness import witness
-from planner.spatial.heuristics import DEFAULT_WEIGHTS, margin_cost, score
-from planner.spatial.rules import PoseRule
-from planner.spatial.starts import CornerStart, config_pose, pivot_margin
 
 SPEC = load_spec("configs/thesis-3d.yaml")
 C = damping_metric(SPEC)
@@ -123,7 +123,7 @@ def test_wedge_filter_forbids_a_wedge_and_allows_a_non_wedge():
 
 
 def test_the_search_does_not_expand_a_forbidden_state(found, monkeypatch):
-    import planner.spatial.corner_path as cpath
+    import planner.spatial.corner.path as cpath
 
     cp, (_g, res0, _s) = found
     first = res0.paths[0].contacts[1]  # the first state the pivot reaches
@@ -135,7 +135,7 @@ def test_the_search_does_not_expand_a_forbidden_state(found, monkeypatch):
 
 
 def test_corner_report_has_the_path_and_maps_the_steps(found):
-    from planner.spatial.corner_plan import build_corner_report, corner_markdown
+    from planner.spatial.corner.strategy import build_corner_report, corner_markdown
 
     cp, _ = found
     r = build_corner_report(SPEC, cp, C)

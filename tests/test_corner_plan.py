@@ -11,8 +11,8 @@ import yaml
 from contacts.spec import load_spec
 from planner.cli import main
 from planner.feasibility.check.spatial import damping_metric
-from planner.spatial.rules import PoseRule, PoseSwitch, sensed
-from planner.spatial.starts import (
+from planner.spatial.corner.rules import PoseRule, PoseSwitch, sensed
+from planner.spatial.corner.starts import (
     MOMENTS,
     CornerStart,
     best_rule,
@@ -92,8 +92,8 @@ def test_pivot_damping_range_brackets_the_spec_length():
 def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch):
     """The raced refinement (pivot lattice, then cross-entropy) gives the same parameters and
     history whatever the number of workers; small budgets keep it quick."""
-    from planner.feasibility.sim import oracle
-    from planner.spatial.corner_plan import build_corner_report, plan_corner
+    from planner.feasibility.sim import refinement as oracle
+    from planner.spatial.corner.strategy import build_corner_report, plan_corner
 
     cp = plan_corner(SPEC, C)
     acc = build_corner_report(SPEC, cp, C)["initial_condition"]["start_contacts_accepted"]
@@ -139,7 +139,7 @@ def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
     assert "not verified" in rep["status"]["verdict"]
     assert (out / "report.md").read_text().startswith("# 3-D insertion plan")
     # report.md in the spec's angle unit (the same report shown for a degree spec)
-    from planner.spatial.corner_plan import corner_markdown
+    from planner.spatial.corner.strategy import corner_markdown
 
     md = corner_markdown({**rep, "spec": {**rep["spec"], "angle_units": "deg"}})
     sense = md[md.index("## What to sense"):md.index("## Start")]

@@ -14,8 +14,8 @@ from contacts.spatial.statics import wrench_from
 from contacts.spec import load_spec
 from planner.feasibility.check.spatial import damped_sliding, damping_metric, lcp_sliding
 from planner.spatial.graph import model
-from planner.spatial.plan import start_state
-from planner.spatial.states import choose_independent, make_pose
+from planner.spatial.graph.route import start_state
+from planner.spatial.graph.states import choose_independent, make_pose
 
 C = np.diag([1.0, 1.0, 1.0, 9.0, 9.0, 9.0])
 

@@ -34,7 +34,7 @@ def test_mjcf_is_the_simulated_model_at_the_start_pose(planar, tmp_path):
 
 
 def test_spatial_start_quaternion_matches_mujoco():
-    from planner.feasibility.sim.export import _quat
+    from planner.feasibility.sim.export import quaternion_of
 
     rng = np.random.default_rng(0)
     for _ in range(50):
@@ -42,7 +42,7 @@ def test_spatial_start_quaternion_matches_mujoco():
         q /= np.linalg.norm(q)
         R = np.zeros(9)
         mujoco.mju_quat2Mat(R, q)
-        got = _quat(R.reshape(3, 3))
+        got = quaternion_of(R.reshape(3, 3))
         assert np.allclose(got, q if q[0] >= 0 else -q, atol=1e-12)
 
 

@@ -131,7 +131,7 @@ def test_state_qualified_parameter_names_and_thesis_names(capsys):
 
 def test_start_configuration_takes_the_legacy_separator():
     from contacts.spec import spec_from_dict
-    from planner.spatial.plan import start_state
+    from planner.spatial.graph.route import start_state
 
     raw = yaml.safe_load(open(SPEC).read())
     thesis_names = {"ap": 0.2666, "b": 0.239, "cp": 0.1478}  # letters by written position

@@ -63,13 +63,25 @@ def _imports(mod: str, path: Path, modules: dict[str, Path]) -> set[str]:
     return {r for n in found if (r := _resolve(n, modules)) and r != mod}
 
 
+def _loaded_by_name(path: Path) -> set[str]:
+    """The modules a module imports by name at run time: the string entries of its
+    ``COMMAND_MODULES`` tuple (how the CLI loads its sub-commands with importlib)."""
+    tree = ast.parse(path.read_text(), str(path))
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "COMMAND_MODULES"
+                                                for t in node.targets):
+            names |= {e.value for e in node.value.elts if isinstance(e, ast.Constant)}
+    return names
+
+
 @pytest.fixture(scope="module")
 def graph() -> nx.DiGraph:
     modules = _modules()
     g = nx.DiGraph()
     g.add_nodes_from(modules)
     for mod, path in modules.items():
-        for dep in _imports(mod, path, modules):
+        for dep in _imports(mod, path, modules) | _loaded_by_name(path):
             g.add_edge(mod, dep)
     return g
 
@@ -80,6 +92,28 @@ def test_the_graph_sees_known_imports(graph):
     assert graph.has_edge("planner.cli.entry", "contacts.errors")
     assert graph.has_edge("contacts.configurations", "contacts.planar.enumeration")
     assert graph.number_of_edges() > 100
+
+
+def test_the_graph_sees_the_commands_loaded_by_name(graph):
+    # entry.COMMAND_MODULES are imported with importlib: still dependencies
+    assert graph.has_edge("planner.cli.entry", "planner.cli.sweep")
+    assert graph.has_edge("planner.cli.entry", "planner.cli.plan")
+
+
+def test_nothing_outside_the_cli_imports_the_cli(graph):
+    # The CLI is a thin shell over the library: no room below it may call back up into it
+    # (the API and the sweep call the pipelines, never argv).
+    bad = [(a, b) for a, b in graph.edges
+           if b.startswith("planner.cli") and not a.startswith("planner.cli")]
+    assert bad == []
+
+
+def test_the_library_rooms_sit_below_the_pipelines(graph):
+    # spec -> ... -> strategy -> report -> check / simulate -> pipelines -> api / sweep -> cli
+    below = ("contacts", "planner.planar", "planner.spatial", "planner.feasibility")
+    above = ("planner.pipelines", "planner.api", "planner.sweep", "planner.cli")
+    bad = [(a, b) for a, b in graph.edges if a.startswith(below) and b.startswith(above)]
+    assert bad == []
 
 
 def test_no_import_cycles(graph):
@@ -115,3 +149,20 @@ def test_no_module_is_too_long_to_read():
     long = {str(p.relative_to(ROOT)): n for p in _modules().values()
             if (n := len(p.read_text().splitlines())) > 600}
     assert long == {}
+
+
+def _definitions():
+    for path in _modules().values():
+        tree = ast.parse(path.read_text(), str(path))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                yield path, node, node.end_lineno - node.lineno + 1
+
+
+def test_no_function_or_class_is_too_long_to_read():
+    # Split along their own seams: a function reads at a glance (60 lines), a class in one
+    # sitting (250).  Counted from the def line to the last line, as ast sees them.
+    long = sorted(f"{p.relative_to(ROOT)}:{n.lineno} {n.name} ({size} lines)"
+                  for p, n, size in _definitions()
+                  if size > (250 if isinstance(n, ast.ClassDef) else 60))
+    assert long == []

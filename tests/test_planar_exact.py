@@ -25,7 +25,7 @@ from contacts.planar.motion import fr_cr_modes
 from contacts.planar.statics import static_hold
 from contacts.spec import load_spec
 from planner.feasibility.check.planar import damped_sliding, damping_metric
-from planner.planar.strategy import goal_tilt
+from planner.planar.thesis.strategy import goal_tilt
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = load_spec(ROOT / "configs/planar-thesis.yaml")
@@ -115,7 +115,7 @@ def test_check_sliding_accepts_turning_upright_in_2():
 
 @pytest.fixture(scope="module")
 def exact_plan():
-    from planner.planar.steps import plan_exact
+    from planner.planar.exact.steps import plan_exact
 
     return plan_exact(SPEC)
 
@@ -143,10 +143,10 @@ def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
 
 def test_chosen_wrench_is_the_most_robust_sampled(exact_plan):
     """The chosen point's margin is at least that of every point on a coarse check grid."""
-    from planner.planar.steps import _step_margin_fn
+    from planner.planar.exact.steps import step_margin_fn
 
     s = exact_plan.steps[-1]
-    f = _step_margin_fn(s.segments, SPEC, exact_plan.opts, exact_plan.admittance)
+    f = step_margin_fn(s.segments, SPEC, exact_plan.opts, exact_plan.admittance)
     a = np.linspace(-1.4, 1.4, 15)
     m = np.linspace(-exact_plan.opts.m_limit, exact_plan.opts.m_limit, 15)
     A, M = np.meshgrid(a, m)
@@ -209,7 +209,7 @@ def test_bad_controller_input_is_exit_2(tmp_path, capsys):
 def test_switch_latency_model():
     """τ_eff = τ when the inertia length equals the damping length; a pure translation
     relaxes with τ; a slower robot (longer response) switches earlier."""
-    from planner.planar.steps import ExactOptions, Latency, switch_rule
+    from planner.planar.exact.steps import ExactOptions, Latency, switch_rule
 
     adm = admittance_from_spec(SPEC)
     lat = Latency(0.2, 8e-3, adm.length)
@@ -228,7 +228,7 @@ def test_branch_for_starts_on_the_top_surface(exact_plan):
     TR toward the hole (switch: the low corner has dropped below the rim), then the peg
     slides down FR over CR (switch: FB meets CL), landing in 3, whose slide is certified from
     the tilts the branch may land at."""
-    from planner.planar.segments import BRANCH_DRIFT, DROP_SWITCH_FRACTION, branch_tilts, slide_top
+    from planner.planar.exact.segments import BRANCH_DRIFT, DROP_SWITCH_FRACTION, branch_tilts, slide_top
 
     p = exact_plan
     slide, drop = p.steps[0], p.steps[1]
@@ -240,7 +240,7 @@ def test_branch_for_starts_on_the_top_surface(exact_plan):
                                               + p.opts.eps_tilt * (1 + 2 * BRANCH_DRIFT))
     assert f"{slide_top(p.opts):.6g}" in p.segments["3 slide"].description
     # the slide's wrench, applied in configuration 2, would not be a drop (it pulls FR off CR)
-    from planner.planar.segments import evaluate_segment
+    from planner.planar.exact.segments import evaluate_segment
 
     W = wrench_rows(slide.alpha, slide.m)
     assert evaluate_segment("2 drop", SPEC, p.opts, p.admittance, W).margin[0] < 0
@@ -297,14 +297,14 @@ def test_verify_falls_back_to_the_next_candidate(tmp_path, monkeypatch):
     (main-step forces at least AVOID_ALPHA away in α) is planned and verified; the report
     lists every candidate measured.  The measurement is stubbed (fails once, then works) so
     that the fallback itself is what is tested."""
-    import planner.cli.plan_exact as pe
+    import planner.pipelines.planar_exact as pe
     from planner.cli import main
     from planner.feasibility.sim.report_io import add_to_report, load_report
-    from planner.planar.steps import AVOID_ALPHA
+    from planner.planar.exact.steps import AVOID_ALPHA
 
     calls = []
 
-    def fake_verify(out, spec, n, args):
+    def fake_verify(out, request, say):
         rep = load_report(str(out))
         ok = len(calls) == 1
         calls.append([st["wrench"]["alpha"] for st in rep.data["strategy"]["steps"]

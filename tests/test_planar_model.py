@@ -20,7 +20,7 @@ from contacts.planar.model import (
 )
 from contacts.planar.statics import Region, state_constraints, static_hold
 from contacts.spec import PlanarSpec
-from planner.planar.graph import GOAL, build_graph, candidate_paths
+from planner.planar.thesis.graph import GOAL, build_graph, candidate_paths
 
 IN = 0.0254
 SP = PlanarSpec(d=0.995 * IN, D=1.0 * IN, L=2.0 * IN, mu=0.9)

@@ -28,21 +28,21 @@ def test_published_json_schema_is_current():
 
 
 def test_key_lists_agree_with_the_components():
-    from planner.feasibility.sim.settings import _KEYS
-    from planner.planar.graph import DEFAULT_COSTS
-    from planner.spatial.heuristics import DEFAULT_WEIGHTS
-    from planner.spatial.plan import START_FRACTIONS, THESIS_START
+    from planner.feasibility.sim.settings import USER_KEYS
+    from planner.planar.thesis.graph import DEFAULT_COSTS
+    from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
+    from planner.spatial.graph.route import START_FRACTIONS, THESIS_START
 
     assert schema.PLANAR_COSTS == tuple(DEFAULT_COSTS)
     assert schema.SPATIAL_WEIGHTS == tuple(DEFAULT_WEIGHTS)
-    assert schema.SIM_KEYS == _KEYS == tuple(schema.SIMULATION.keys)
+    assert schema.SIM_KEYS == USER_KEYS == tuple(schema.SIMULATION.keys)
     assert plausible.DEFAULT_START == THESIS_START
     assert plausible.START_FRACTIONS == START_FRACTIONS
 
 
 def test_every_schema_key_of_the_planner_sections_is_one_the_planner_reads():
-    from planner.planar.strategy import PlannerOptions
-    from planner.spatial.plan import Options
+    from planner.planar.thesis.strategy import PlannerOptions
+    from planner.spatial.graph.route import Options
 
     base = load_spec(ROOT / "configs" / "planar-thesis.yaml").echo()
     valid = {"mf_cap": 6.0, "mf_scale": 3.0, "goal_depth": 0.9, "tol_m": 0.03, "tol_alpha": 0.002,

@@ -57,11 +57,11 @@ def test_simulate_small(report, tmp_path):
 
 def test_same_results_whatever_the_workers(report):
     pytest.importorskip("mujoco")
-    from planner.cli.simulate import PLANNER
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.report_io import load_report
     from planner.feasibility.sim.settings import SimSettings
     from planner.feasibility.sim.trials import TrialPlan, run_trials
+    from planner.pipelines.simulate import PLANNER
 
     rep = load_report(str(report))
     plan = TrialPlan(geometry(rep.spec, rep.goal_depth), SimSettings(timeout=0.2),

@@ -43,13 +43,14 @@ def test_actuator_wrench_equals_per_step_xfrc():
 def test_penetration_vectorised_equals_vertex_sat(cfg):
     from planner.feasibility.sim.geometry import penetration, penetration_reference
     from planner.feasibility.sim.model import geometry
-    from planner.feasibility.sim.trials import _rot
+    from planner.feasibility.sim.trials import rotation_about
 
     g = geometry(load_spec(cfg))
     rng = np.random.default_rng(1)
     hits = 0
     for _ in range(300):
-        R = _rot(0, rng.uniform(-.3, .3)) @ _rot(1, rng.uniform(-.3, .3)) @ _rot(2, rng.uniform(-.3, .3))
+        R = (rotation_about(0, rng.uniform(-.3, .3)) @ rotation_about(1, rng.uniform(-.3, .3))
+             @ rotation_about(2, rng.uniform(-.3, .3)))
         p = np.array([rng.uniform(-2e-3, g.opening[0] + 2e-3),
                       rng.uniform(-2e-3, g.opening[1] + 2e-3), g.L + rng.uniform(-0.02, 0.005)])
         ref = penetration_reference(g, p, R)
@@ -68,7 +69,7 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.report_io import load_report
     from planner.feasibility.sim.settings import settings_from_spec
-    from planner.feasibility.sim.trials import TrialPlan, _driver, perturbed_start, run_trial
+    from planner.feasibility.sim.trials import TrialPlan, perturbed_start, run_trial, trial_driver
 
     out = tmp_path / "p"
     assert main(["plan", "configs/planar-thesis.yaml", "-o", str(out), "--quiet", "--no-figures"]) == 0
@@ -85,7 +86,7 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     r1 = run_trial(plan, one)["runs"]
     assert r1["planned"]["outcome"] == "inserted" and r1["planned"]["depth"] >= rep.goal_depth
     assert r1["no branch"]["outcome"] != "inserted"
-    dr = _driver(plan)
+    dr = trial_driver(plan)
     p0, R0, _ = perturbed_start(plan, three)
     dr.set_pose(p0, R0)
     from planner.feasibility.sim.geometry import bottom_corners

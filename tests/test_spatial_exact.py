@@ -1,4 +1,4 @@
-"""Exact-model regions of the 3-D graph pipeline (planner.spatial.exact_regions and
+"""Exact-model regions of the 3-D graph pipeline (planner.spatial.exact.regions and
 exact_strategy): the linear map against the damped mode, the confirmed wrench, the default
 formulation, the side-by-side report and the exit code when nothing is certified."""
 
@@ -15,12 +15,12 @@ from hypothesis import strategies as st
 
 from contacts.spatial.contact_frames import contact_frames
 from contacts.spatial.coulomb import damped_mode
-from contacts.spatial.damped import _rate_basis, damped_sliding, damping_metric, evaluate_state
+from contacts.spatial.damped import damped_sliding, damping_metric, evaluate_state, rate_basis
 from contacts.spec import load_spec
 from planner.cli import main
-from planner.spatial import exact_regions as X
-from planner.spatial.exact_strategy import blocks_of, samples_between
-from planner.spatial.plan import Options, plan
+from planner.spatial.exact import regions as X
+from planner.spatial.exact.strategy import blocks_of, samples_between
+from planner.spatial.graph.route import Options, plan
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = load_spec(ROOT / "configs" / "thesis-3d.yaml")
@@ -42,7 +42,7 @@ def _planned(state, g, s):
 
 
 def _friction_dirs(state, r_int):
-    _T, VEL = _rate_basis(state.pose, tuple(state.rates), SPEC)
+    _T, VEL = rate_basis(state.pose, tuple(state.rates), SPEC)
     vh = np.einsum("j,jnd->nd", r_int, VEL)
     return vh / np.linalg.norm(vh, axis=1, keepdims=True)
 
@@ -66,7 +66,7 @@ def test_linear_map_is_the_damped_mode_where_every_contact_slides_as_planned(sta
     assert mode.states == ["slide"] * len(frames)
     g = np.concatenate([m.normal_forces for m in mode.contacts])
     assert np.allclose(g, x[:c], atol=1e-9)
-    T, _ = _rate_basis(s.pose, tuple(s.rates), SPEC)
+    T, _ = rate_basis(s.pose, tuple(s.rates), SPEC)
     assert np.allclose(mode.twist, -T @ x[c:], atol=1e-9)
     # the check's own test (16-facet friction cone): contacts kept, sliding forward
     ev = evaluate_state(s.pose, s.rates, s.phi, SPEC, W)
@@ -218,7 +218,7 @@ def test_thesis_formulation_keeps_its_report(tmp_path):
 def test_why_not_names_the_state_and_the_constraint(states):
     # a normal-force row made impossible (t <= 0): the reason says "keeps every contact" and
     # names the contact; the progress family is named when only it is impossible
-    from planner.spatial.exact_strategy import why_not
+    from planner.spatial.exact.strategy import why_not
 
     A, B = X.exact_grid(7)
     es = X.exact_state(states[0], SPEC)

@@ -11,10 +11,10 @@ import pytest
 
 from contacts.spec import load_spec
 from planner.spatial.graph import GraphBuilder, model, node_id, param_index, project
-from planner.spatial.heuristics import DEFAULT_WEIGHTS
-from planner.spatial.plan import start_state
-from planner.spatial.search import k_best_paths
-from planner.spatial.states import error_cone, max_eps
+from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
+from planner.spatial.graph.route import start_state
+from planner.spatial.graph.search import k_best_paths
+from planner.spatial.graph.states import error_cone, max_eps
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -112,11 +112,11 @@ def test_adaptive_states_bisect_where_regions_change(thesis_search):
     """refine_states: tol 1 adds nothing, tol 0 with one level adds one valid midpoint per
     same-configuration pair; every added state lies between its neighbours."""
     from contacts.spatial.kinematics import check_validity
-    from planner.spatial.states import refine_states, region_change, states_for_path
-    from planner.spatial.strategy import _grid, state_region
+    from planner.spatial.graph.states import refine_states, region_change, states_for_path
+    from planner.spatial.thesis.strategy import alpha_beta_grid, state_region
 
     spec, res = thesis_search
-    A, B = _grid(21)
+    A, B = alpha_beta_grid(21)
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
     states, _ = states_for_path(res.paths[0], spec, spec.uncertainty, 0.02 * spec.scale)
     regions = [state_region(s, A, B, cap) for s in states]
@@ -152,17 +152,17 @@ def test_corner_phi_is_a_local_area_maximum_at_pi_over_32(thesis_search):
 
     from contacts.errors import InputError, MechanicsError
     from contacts.spatial.statics import statics_state
-    from planner.spatial.states import states_for_path
-    from planner.spatial.strategy import PHIS, _grid, _region_for, state_region
+    from planner.spatial.graph.states import states_for_path
+    from planner.spatial.thesis.strategy import PHIS, alpha_beta_grid, region_arrays, state_region
 
     spec, res = thesis_search
-    A, B = _grid(31)
+    A, B = alpha_beta_grid(31)
     cap = 3 * spec.to_display(spec.L + max(spec.l, spec.w))
     states, _ = states_for_path(res.paths[0], spec, spec.uncertainty, 0.02 * spec.scale)
 
     def area(s, phi):
         try:
-            return float(_region_for(statics_state(s.pose, s.rates, phi), A, B, cap)[0].mean())
+            return float(region_arrays(statics_state(s.pose, s.rates, phi), A, B, cap)[0].mean())
         except (InputError, MechanicsError):
             return -1.0
 

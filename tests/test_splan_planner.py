@@ -15,10 +15,10 @@ from contacts.spatial.kinematics import check_validity
 from contacts.spec import load_spec
 from planner.output import dump_yaml
 from planner.spatial.graph import bottom_vertex_heights, model, node_id, parse_id
-from planner.spatial.heuristics import validate_weights
-from planner.spatial.plan import Options, plan
-from planner.spatial.report import build_report, tool_wrench
-from planner.spatial.strategy import check_state
+from planner.spatial.graph.heuristics import validate_weights
+from planner.spatial.graph.report import build_report, tool_wrench
+from planner.spatial.graph.route import Options, plan
+from planner.spatial.thesis.strategy import check_state
 
 ROOT = Path(__file__).resolve().parent.parent
 THESIS = {  # Appendix C contact sets of Cases 1-4

@@ -25,7 +25,7 @@ from planner.spatial.graph import (
     model,
     node_id,
 )
-from planner.spatial.plan import Options, plan
+from planner.spatial.graph.route import Options, plan
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -133,9 +133,9 @@ def test_square_peg_route_slides_validly_into_the_hole():
     bound event's pose is reached by a valid sliding path from the entry pose -- re-followed
     here at twice the planner's resolution, every pose checked by the mechanics."""
     from planner.spatial.graph import GraphBuilder, project, valid_pose
-    from planner.spatial.heuristics import DEFAULT_WEIGHTS
-    from planner.spatial.plan import start_state
-    from planner.spatial.search import k_best_paths
+    from planner.spatial.graph.heuristics import DEFAULT_WEIGHTS
+    from planner.spatial.graph.route import start_state
+    from planner.spatial.graph.search import k_best_paths
 
     spec = load_spec(ROOT / "configs" / "square-peg.yaml")
     start, x0 = start_state(spec)
@@ -167,8 +167,8 @@ def test_pending_events_lower_bound_their_transitions(thesis):
     pending event gave scores at least that bound (so the search pops real labels in the
     order of eager expansion), and the A* estimate is consistent along every found path
     (h(u) <= score(u -> v) + h(v), h = 0 at the goal)."""
-    from planner.spatial.heuristics import score
-    from planner.spatial.search import _h, _lower_bound
+    from planner.spatial.graph.heuristics import score
+    from planner.spatial.graph.search import cost_to_go, pending_lower_bound
 
     spec, opts, (builder, _, _, _) = thesis
     checked = 0
@@ -176,18 +176,18 @@ def test_pending_events_lower_bound_their_transitions(thesis):
         for p in pending:
             if not p.resolved:
                 continue
-            lb = _lower_bound(p, spec, opts.weights, (), (), 1)
+            lb = pending_lower_bound(p, spec, opts.weights, (), (), 1)
             for t in p.resolved:
                 assert t.move >= p.min_move - 1e-12
-                assert score(t, spec, opts.weights)["total"] + _h(t.target, opts.weights) \
+                assert score(t, spec, opts.weights)["total"] + cost_to_go(t.target, opts.weights) \
                     >= lb - 1e-12
                 checked += 1
     assert checked > 0
     for p in _plans_of(thesis):
         for t in p.path.transitions:
-            assert _h(t.source, opts.weights) <= score(t, spec, opts.weights)["total"] + \
-                _h(t.target, opts.weights) + 1e-12
-        assert _h(p.path.contacts[-1], opts.weights) == 0
+            assert cost_to_go(t.source, opts.weights) <= score(t, spec, opts.weights)["total"] + \
+                cost_to_go(t.target, opts.weights) + 1e-12
+        assert cost_to_go(p.path.contacts[-1], opts.weights) == 0
 
 
 def _plans_of(thesis):

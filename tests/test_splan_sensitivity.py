@@ -15,8 +15,9 @@ from contacts.spatial.kinematics import solve_pose
 from contacts.spatial.statics import statics_state, thesis_regions
 from contacts.spec import load_spec
 from planner.spatial.graph import canonical, model, node_id
-from planner.spatial.plan import start_state
-from planner.spatial.sensitivity import (
+from planner.spatial.graph.route import start_state
+from planner.spatial.graph.states import State, choose_independent, make_pose
+from planner.spatial.thesis.sensitivity import (
     D_MU,
     interval_symdiff,
     rank_key,
@@ -24,8 +25,7 @@ from planner.spatial.sensitivity import (
     trapezoid_weights,
     volume_change,
 )
-from planner.spatial.states import State, choose_independent, make_pose
-from planner.spatial.strategy import _grid, _region_for, state_region
+from planner.spatial.thesis.strategy import alpha_beta_grid, region_arrays, state_region
 
 ROOT = Path(__file__).resolve().parent.parent
 ANGLES = ("tx", "ty", "tz")
@@ -113,15 +113,15 @@ def test_grid_integral_matches_semi_analytic(case1):
     assert exact > 1e-4
     big = 1e6  # no cap inside the grid: the one-sided intervals share their far end
     for n, tol in ((121, 0.05), (241, 0.025)):
-        A, B = _grid(n)
+        A, B = alpha_beta_grid(n)
         W = trapezoid_weights(A, B)
-        v, _ = volume_change(_region_for(st_a, A, B, big), _region_for(st_b, A, B, big), W)
+        v, _ = volume_change(region_arrays(st_a, A, B, big), region_arrays(st_b, A, B, big), W)
         assert v == pytest.approx(exact, rel=tol)
 
 
 def test_state_sensitivity_is_the_central_difference(case1):
     spec, contacts, x, st = case1
-    A, B = _grid(61)
+    A, B = alpha_beta_grid(61)
     cap = 9.75
     reg = state_region(st, A, B, cap)
     s = state_sensitivity(st, reg, spec, A, B, cap)
@@ -134,7 +134,7 @@ def test_state_sensitivity_is_the_central_difference(case1):
             vals = {m: float(x[cfg.unknowns.index(m)]) for m in st.independent}
             vals[n] += sgn * spec.uncertainty
             p = make_pose(cfg, solve_pose(cfg, independent=vals).x, st.independent)
-            r = _region_for(statics_state(p, st.rates), A, B, cap)
+            r = region_arrays(statics_state(p, st.rates), A, B, cap)
             vs.append(volume_change((reg.mask, reg.lower, reg.upper), r, W)[0] / eps_in)
         assert s.by_parameter[n] == pytest.approx(np.mean(vs), rel=1e-6)
     assert s.position == pytest.approx(math.sqrt(sum(v * v for v in s.by_parameter.values())))
@@ -142,7 +142,7 @@ def test_state_sensitivity_is_the_central_difference(case1):
     from dataclasses import replace
 
     vs = [volume_change((reg.mask, reg.lower, reg.upper),
-                        _region_for(replace(reg.statics, mu=spec.mu + sg * D_MU), A, B, cap),
+                        region_arrays(replace(reg.statics, mu=spec.mu + sg * D_MU), A, B, cap),
                         W)[0] / D_MU for sg in (1, -1)]
     assert s.mu == pytest.approx(np.mean(vs), rel=1e-9)
     assert s.position > 0 and s.mu > 0 and s.clearance > 0
@@ -150,7 +150,7 @@ def test_state_sensitivity_is_the_central_difference(case1):
 
 def test_mirror_placement_gives_the_same_factors(case1):
     spec, contacts, x, st = case1
-    A, B = _grid(61)
+    A, B = alpha_beta_grid(61)
     cap = 9.75
     from contacts.spatial.contact_frames import pose_rates
 

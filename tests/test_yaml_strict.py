@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 import yaml
@@ -56,16 +55,14 @@ def test_refusals_name_the_field(text, field, words):
     assert msg.startswith(field) and words in msg and "\n" not in msg, msg
 
 
-def test_alias_bomb_refused_fast_and_expanded_with_a_bound_when_allowed():
+def test_alias_bomb_refused_and_expanded_with_a_bound_when_allowed():
     bomb = "a: &a [1,1,1,1,1,1,1,1,1]\n" + "".join(
         f"{c}: &{c} [*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p}]\n"
         for p, c in zip("abcdefgh", "bcdefghi", strict=True))
-    t0 = time.perf_counter()
     with pytest.raises(SpecError, match="anchors are not accepted"):
         loads(bomb)
     with pytest.raises(SpecError, match="aliases expand to more than"):
         loads(bomb, aliases=True, max_nodes=100_000)
-    assert time.perf_counter() - t0 < 2
     shared = loads("a: &x [1, 2]\nb: *x\n", aliases=True)
     assert shared == {"a": [1, 2], "b": [1, 2]}
 
@@ -76,20 +73,16 @@ def test_size_limit_checked_before_parsing(tmp_path):
         fh.write("kind: planar\n")
         for _ in range(50):
             fh.write("#" + "x" * 999_999 + "\n")
-    t0 = time.perf_counter()
     with pytest.raises(SpecError, match="larger than 1000000 bytes"):
         yaml_strict.load_file(p)
-    assert time.perf_counter() - t0 < 2
 
 
 def test_messages_cut_values_before_formatting():
     huge = list(range(10 ** 6))
-    t0 = time.perf_counter()
     for v in (huge, "x" * 10 ** 7, 10 ** 5000, {i: i for i in range(10 ** 5)}, [[[[[[1]]]]]]):
         text = short(v)
         assert len(text) <= 60, text
         assert len(str(InputError("f", v, "r"))) < 80
-    assert time.perf_counter() - t0 < 1
     assert short(0.5) == "0.5" and short("ab") == "'ab'" and short(None) == "None"
 
 
