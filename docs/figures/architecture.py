@@ -17,32 +17,38 @@ import networkx as nx  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
-from test_layering import _imports, _modules  # noqa: E402
+from test_layering import _imports, _loaded_by_name, _modules  # noqa: E402
 
 # Rooms, left to right in the order data flows through them.
 ROOMS = [
     ("contacts (spec, elements,\ncatalogue, configurations)", (
-        "contacts.spec", "contacts.errors", "contacts.units",
-                                              "contacts.elements", "contacts.catalogue",
-                                              "contacts.configurations", "contacts.linkage",
-                                              "contacts")),
+        "contacts.spec", "contacts.errors", "contacts.units", "contacts.elements",
+        "contacts.catalogue", "contacts.configurations", "contacts.linkage", "contacts")),
     ("contacts.planar", ("contacts.planar",)),
     ("contacts.spatial", ("contacts.spatial",)),
-    ("planner.planar", ("planner.planar",)),
-    ("planner.spatial", ("planner.spatial",)),
-    ("planner.feasibility.check", ("planner.feasibility.check",)),
-    ("planner.feasibility.sim", ("planner.feasibility.sim", "planner.feasibility")),
-    ("planner.sweep", ("planner.sweep",)),
-    ("planner.cli", ("planner.cli",)),
-    ("planner (output,\ncluster, version)", ("planner",)),
+    ("planar.thesis", ("planner.planar.thesis", "planner.planar")),
+    ("planar.exact", ("planner.planar.exact",)),
+    ("spatial.graph", ("planner.spatial.graph", "planner.spatial")),
+    ("spatial.thesis", ("planner.spatial.thesis",)),
+    ("spatial.exact", ("planner.spatial.exact",)),
+    ("spatial.corner", ("planner.spatial.corner",)),
+    ("feasibility.check", ("planner.feasibility.check",)),
+    ("feasibility.sim", ("planner.feasibility.sim", "planner.feasibility")),
+    ("pipelines", ("planner.pipelines",)),
+    ("api", ("planner.api",)),
+    ("sweep", ("planner.sweep",)),
+    ("cli", ("planner.cli",)),
+    ("planner (output,\ncluster, progress)", ("planner",)),
 ]
 POS = {
     "contacts (spec, elements,\ncatalogue, configurations)": (0.0, 0.0),
-    "contacts.planar": (1.0, 0.8), "contacts.spatial": (1.0, -0.8),
-    "planner.planar": (2.2, 0.8), "planner.spatial": (2.2, -0.8),
-    "planner.feasibility.check": (3.4, 0.8), "planner.feasibility.sim": (3.4, -0.8),
-    "planner.cli": (4.6, 0.0), "planner (output,\ncluster, version)": (2.2, 2.0),
-    "planner.sweep": (4.6, 1.6),
+    "contacts.planar": (1.0, 1.2), "contacts.spatial": (1.0, -1.2),
+    "planar.thesis": (2.2, 2.0), "planar.exact": (2.2, 0.8),
+    "spatial.graph": (2.2, -0.4), "spatial.thesis": (3.0, -1.2),
+    "spatial.exact": (2.2, -2.0), "spatial.corner": (3.0, -2.8),
+    "feasibility.check": (4.0, 0.8), "feasibility.sim": (4.0, -1.2),
+    "pipelines": (5.2, 0.0), "api": (6.4, 0.9), "sweep": (6.4, -0.9),
+    "cli": (7.6, 0.0), "planner (output,\ncluster, progress)": (4.6, 2.6),
 }
 
 
@@ -60,15 +66,15 @@ def main() -> None:
     g = nx.DiGraph()
     g.add_nodes_from(name for name, _ in ROOMS)
     for mod, path in modules.items():
-        for dep in _imports(mod, path, modules):
+        for dep in _imports(mod, path, modules) | _loaded_by_name(path):
             a, b = room_of(mod), room_of(dep)
             if a != b:
                 g.add_edge(a, b)
-    fig, ax = plt.subplots(figsize=(11, 5.5))
+    fig, ax = plt.subplots(figsize=(13, 7))
     nx.draw_networkx_edges(g, POS, ax=ax, arrows=True, arrowsize=14, edge_color="#777777",
-                           node_size=5200, connectionstyle="arc3,rad=0.06")
+                           node_size=3800, connectionstyle="arc3,rad=0.06")
     nx.draw_networkx_nodes(g, POS, ax=ax, node_color="#dde8f5", edgecolors="#2b5d8a",
-                           node_size=5200, node_shape="s")
+                           node_size=3800, node_shape="s")
     nx.draw_networkx_labels(g, POS, ax=ax, labels={n: n.replace(" (", "\n(").replace(".", ".\n", 1)
                                                    for n in g}, font_size=8)
     ax.set_title("chamferless: rooms and their imports (an arrow points from importer to imported)",

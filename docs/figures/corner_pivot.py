@@ -2,7 +2,7 @@
 
 Side view along the hole's diagonal (the plane of the lean) of the peg at the chosen
 start and pivoted about the contact point down to the switch tilt, with the hole's
-corner C00; computed from planner.spatial.starts (python docs/figures/corner_pivot.py).
+corner C00; computed from planner.spatial.corner.starts (python docs/figures/corner_pivot.py).
 """
 
 from pathlib import Path
@@ -15,7 +15,7 @@ import numpy as np
 
 from contacts.spec import load_spec
 from planner.feasibility.check.spatial import damping_metric
-from planner.spatial.starts import CornerStart, choose_start
+from planner.spatial.corner.starts import CornerStart, choose_start
 
 spec = load_spec(Path(__file__).resolve().parents[2] / "configs/thesis-3d.yaml")
 ch = choose_start(spec, damping_metric(spec), spec.uncertainty, spec.uncertainty / spec.w)
