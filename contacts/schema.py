@@ -122,9 +122,30 @@ CONTROLLER = Map("the robot controller's admittance (check and simulate use it)"
         "certify over this range of damping lengths (planar)", _len("length", gt=0), 2,
         increasing=True, rule="must be [low, high] lengths > 0 with low < high"),
 })
-ROBOT = Map("what the robot can apply", {
+def _entry(doc: str, **kw) -> Map:
+    """A robot envelope entry: {nominal, range} or one number (fixed)."""
+    return Map(doc + " (nominal and range, or one number: fixed)", {
+        "nominal": Num("nominal value", **kw),
+        "range": Vec("[low, high] around the nominal", Num("value", **kw), 2,
+                     rule="must be [low, high] with low <= nominal <= high"),
+    }, alt=Num(doc, **kw))
+
+
+# contacts.robot.KEYS (tests/test_schema.py asserts that they agree)
+ROBOT_ENVELOPE = {
+    "sensing_period": Num("how often the pose is sensed and a switch tested, s", gt=0, le=0.05),
+    "latency": _entry("from sensing to the new wrench taking effect, s", ge=0, le=0.1),
+    "response_time": _entry("the compliant loop's relaxation time mass / damping, s", gt=0, le=0.2),
+    "damping_length_factor": _entry("rotational damping length as a multiple of the controller's",
+                                    gt=0, le=10),
+    "friction_factor": _entry("friction as a multiple of mu", gt=0, le=10),
+    "tilt_noise": _entry("standard deviation of the sensed tilt's noise, rad", ge=0, le=0.1),
+}
+ROBOT = Map("what the robot can apply and how it behaves (contacts.robot)", {
     "max_moment_over_force": _len("largest |M/F| the robot may apply (default 4 (L + D))", gt=0),
+    **ROBOT_ENVELOPE,
 })
+SPATIAL_ROBOT = Map("how the robot behaves (contacts.robot)", ROBOT_ENVELOPE)
 
 _COMMON_HEAD = {
     "kind": Str("spec kind", ("planar", "spatial"), required=True),
@@ -223,6 +244,7 @@ SPATIAL = Map("spatial (rectangular peg) spec, thesis Chapter 3", {
     }),
     "simulation": SIMULATION,
     "controller": CONTROLLER,
+    "robot": SPATIAL_ROBOT,
 })
 
 SCHEMAS = {"planar": PLANAR, "spatial": SPATIAL}

@@ -143,6 +143,12 @@ class Simulation:
 
     summary: dict  # strategy name -> counts, success_rate, ...
     _data: dict = field(repr=False)
+    _envelope: dict | None = field(default=None, repr=False)
+
+    def envelope(self) -> dict | None:
+        """The robot-envelope table (``simulate --envelope``): rows with n, rate and the
+        95 % lower bound, and the verdict; None when it was not run (a copy)."""
+        return copy.deepcopy(self._envelope)
 
     def success_rate(self, strategy: str = "planner strategy") -> float:
         try:
@@ -287,6 +293,7 @@ def check(p: Plan | str | Path, samples: int | None = None) -> Certification:
 
 def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int = 1, *,
              scheduler: str | None = None, batch: int | None = None,
+             envelope: int | None = None, joint: int | None = None,
              progress: bool = False) -> Simulation:
     """MuJoCo trials of the strategy and both baselines (``chamferless simulate``).
 
@@ -297,10 +304,14 @@ def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int
         workers: worker processes (or the local Dask cluster's size).
         scheduler: run on Dask: ``"local"`` or ``tcp://HOST:PORT``.
         batch: with ``scheduler``: trials per Dask task.
+        envelope: also run this many trials on every single-factor corner of the spec's
+            robot envelope (``simulate --envelope``).
+        joint: with ``envelope``: joint random robot draws (default ``envelope``).
         progress: show progress on stderr.
 
     Returns:
-        The :class:`Simulation`; the report has its ``simulation`` section.
+        The :class:`Simulation`; the report has its ``simulation`` section (and its
+        ``envelope`` section: :meth:`Simulation.envelope`).
 
     Raises:
         InputError: a bad argument, a damaged report, or the 'sim' extra not installed.
@@ -315,12 +326,15 @@ def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int
     if scheduler is not None and not isinstance(scheduler, str):
         raise InputError("scheduler", scheduler, "must be 'local' or tcp://HOST:PORT")
     _optional_int(batch, "batch", 1, 100000)
+    _optional_int(envelope, "envelope", 1, 10000)
+    _optional_int(joint, "joint", 0, 100000)
     result = run_simulate(SimulateRequest(str(folder), trials, seed, workers, progress=bool(progress),
-                                          scheduler=scheduler, batch=batch))
+                                          scheduler=scheduler, batch=batch, envelope=envelope,
+                                          joint=joint))
     if plan_ is not None:
         plan_.refresh()
     section = result.report["simulation"]
-    return Simulation(section["summary"], section)
+    return Simulation(section["summary"], section, result.report.get("envelope") if envelope else None)
 
 
 def enumerate_configurations(dim: int = 3, catalogue: str = "thesis", **options

@@ -28,6 +28,13 @@ def register(sub) -> None:
                         "the trials (default: always exit 0 once the trials ran)")
     p.add_argument("--batch", type=int, default=None,
                    help="with --scheduler: trials per Dask task (default 10)")
+    p.add_argument("--envelope", type=int, default=None, metavar="N",
+                   help="also run N trials on every single-factor corner of the spec's robot "
+                        "envelope (robot: section) and write envelope.md; exit 3 when a row falls "
+                        "short of its required rate")
+    p.add_argument("--joint", type=int, default=None, metavar="M",
+                   help="with --envelope: M trials with every robot factor drawn at random "
+                        "(default N)")
     add_format(p)
     p.set_defaults(func=run)
 
@@ -38,5 +45,5 @@ def run(args) -> int:
 
     request = SimulateRequest(args.report, args.trials, args.seed, args.workers,
                               progress=not args.quiet, scheduler=args.scheduler, batch=args.batch,
-                              min_rate=args.min_rate)
+                              min_rate=args.min_rate, envelope=args.envelope, joint=args.joint)
     return int(simulate(request, echo=print).exit_code)

@@ -39,6 +39,14 @@ def validate(request: SimulateRequest) -> None:
         from planner.cluster import validate as validate_scheduler
 
         validate_scheduler(request.scheduler, None)
+    if request.envelope is not None:
+        whole(request.envelope, "--envelope", 1, 10000)
+        if request.scheduler is not None:
+            raise InputError("--envelope", request.envelope, "runs on local --workers, not with --scheduler")
+    if request.joint is not None:
+        whole(request.joint, "--joint", 0, 100000)
+        if request.envelope is None:
+            raise InputError("--joint", request.joint, "needs --envelope N")
     batch = request.batch
     if batch is not None and (request.scheduler is None or isinstance(batch, bool)
                               or not isinstance(batch, int) or not 1 <= batch <= 100000):
@@ -69,12 +77,44 @@ def simulate(request: SimulateRequest, echo: Callable[[str], None] | None = None
                              f"is damaged: its content cannot be simulated "
                              f"({type(exc).__name__}: {str(exc)[:60]})") from None
         add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+        env_section = _envelope(rep, request) if request.envelope is not None else None
         refresh_head(rep)  # the measured rate in the verdict at the top
     rep.path = folder / rep.path.name
     lines, code = _summary(section["summary"], rep.kind, folder, files, request.min_rate)
+    if env_section is not None:
+        lines.insert(-1, _envelope_line(env_section))
+        if not env_section["verified_over_declared_envelope"]:
+            code = ExitCode.NO_STRATEGY
     for line in lines if echo else ():
         echo(line)
     return RunResult(code, folder, rep.data, tuple(lines))
+
+
+def _envelope(rep, request: SimulateRequest) -> dict:
+    """Run the envelope check into the staged folder and add its report section."""
+    from contacts.robot import robot_from_spec
+    from planner.feasibility.sim.report_io import add_to_report
+    from planner.pipelines.envelope import envelope_report
+
+    env = robot_from_spec(rep.spec)
+    n = request.envelope
+    joint = n if request.joint is None else request.joint
+    section, md = envelope_report(rep, _trial_plan(rep, request.seed), env, n, joint,
+                                  request.workers, request.progress)
+    add_to_report(rep, "envelope", section, "Robustness over the robot envelope (MuJoCo)", md)
+    return section
+
+
+def _envelope_line(sec: dict) -> str:
+    """The envelope's verdict in one line, with the worst row's n and lower bound."""
+    rows = sec["rows"]
+    worst = min(rows, key=lambda r: r["success_rate"])
+    head = ("verified over the declared robot envelope" if sec["verified_over_declared_envelope"]
+            else "NOT verified over the declared robot envelope (" + ", ".join(sec["failing_conditions"])
+            + " below the required rate)")
+    return (f"envelope: {head}; {len(rows)} conditions, worst {worst['condition']}: "
+            f"{worst['inserted']}/{worst['trials']} ({100 * worst['success_rate']:.0f} %, 95 % lower "
+            f"bound {100 * worst['lower_bound_95']:.0f} %); envelope.md")
 
 
 def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[list[str], ExitCode]:
@@ -185,6 +225,9 @@ def _settings(spec, settings, eps_t: float) -> dict:
             "impratio": settings.impratio, "solref": list(settings.solref),
             "solimp": list(settings.solimp), "margin_m": settings.margin,
             "noslip_iterations": settings.noslip,
+            "robot": {"sensing_period_s": settings.sensing_period, "latency_s": settings.latency,
+                      "response_time_s": settings.tau, "damping_length_factor": settings.rot_factor,
+                      "friction_factor": 1.0, "tilt_noise_rad": settings.tilt_noise},
             "perturbation": {"position": spec.to_display(spec.uncertainty),
                              "tilt_rad": eps_t, "units": spec.units}}
 

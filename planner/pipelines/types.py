@@ -136,6 +136,8 @@ class SimulateRequest:
     scheduler: str | None = None
     batch: int | None = None
     min_rate: float | None = None
+    envelope: int | None = None  # trials per corner of the robot envelope (None: not run)
+    joint: int | None = None  # joint random robot draws (None: as many as ``envelope``)
 
 
 @dataclass(frozen=True)

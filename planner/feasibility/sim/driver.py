@@ -34,13 +34,20 @@ from __future__ import annotations
 
 import enum
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from contacts import ids
-from planner.feasibility.sim.geometry import bottom_corners, depth, penetration
+from planner.feasibility.sim.geometry import (  # noqa: F401  (the outcome tests, re-exported)
+    bottom_corners,
+    corner_in_opening,
+    corners_inside_opening,
+    depth,
+    penetration,
+)
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
 
@@ -299,10 +306,10 @@ class Driver:
             k += 1
         return k
 
-    def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float = 1e-3,
+    def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
             check_penetration: bool = True, certify=None, per_step: bool = False,
-            penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5
-            ) -> RunResult:
+            penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,
+            noise_seed=None) -> RunResult:
         """Integrate until inserted, jammed, contact lost or timeout.
 
         ``certify(contacts, step)`` is called when the peg has stopped moving
@@ -316,10 +323,18 @@ class Driver:
         ``penetration_every`` records; a step's switch condition
         is tested every ``switch_every`` records, the stop (over the last
         ``stall_time``) every ``stall_every`` records.
+
+        The robot (``settings``): records come every ``sensing_period`` unless
+        ``record_dt`` is given; every wrench change decided at a record (a switch, a
+        continuous rule's update) takes effect ``latency`` later; the rotation the
+        switches and rules read is the sensed one, turned by Gaussian noise of
+        ``tilt_noise`` (rad, std) about the world's horizontal axes (planar: the hinge),
+        drawn at every record from ``numpy.random.default_rng(noise_seed)``.
         """
+        record_dt = self.settings.sensing_period if record_dt is None else record_dt
         loop = _RunLoop(self, list(steps), goal_depth, record_dt, check_penetration=check_penetration,
                         certify=certify, per_step=per_step, penetration_every=penetration_every,
-                        switch_every=switch_every, stall_every=stall_every)
+                        switch_every=switch_every, stall_every=stall_every, noise_seed=noise_seed)
         status = loop.integrate()
         m, d, g, body = self.model, self.data, self.geom, self.body
         p, R = peg_pose(m, d, body)
@@ -358,7 +373,8 @@ class _RunLoop:
 
     def __init__(self, dr: Driver, steps: list[WrenchStep], goal_depth: float, record_dt: float, *,
                  check_penetration: bool, certify: Callable[[list[SimContact], WrenchStep], bool] | None,
-                 per_step: bool, penetration_every: int, switch_every: int, stall_every: int):
+                 per_step: bool, penetration_every: int, switch_every: int, stall_every: int,
+                 noise_seed=None):
         self.dr, self.mj, self.m, self.d = dr, dr.mj, dr.model, dr.data
         self.s, self.g, self.body, self.act = dr.settings, dr.geom, dr.body, dr.act
         self.F = self.s.force
@@ -369,12 +385,16 @@ class _RunLoop:
         self.stall_every = stall_every
         self.trace = Trace()
         self.steps = steps
+        # wrench changes not yet in effect: (step count they take effect at, gear, Wp)
+        self.pending: deque = deque()
+        self.nlat = int(round(self.s.latency / self.s.dt))
+        self.noise = (np.random.default_rng(noise_seed) if self.s.tilt_noise > 0 else None)
         self.loc = bottom_corners(self.g)
         self.k_step = dr._first_step(steps, self.loc)
         self.gear = self.m.actuator_gear[self.act]
         if per_step:
             self.gear[:] = 0.0
-        self._begin(self.d.xmat[self.body].reshape(3, 3).copy())
+        self._begin(self.d.xmat[self.body].reshape(3, 3).copy(), now=True)
         self.ctrl = self.d.ctrl
         self.ctrl[self.act] = 0.0
         self.hist_p: list[np.ndarray] = []
@@ -386,17 +406,42 @@ class _RunLoop:
         self.nrec = 0
         self.ls = self.g.length_scale
 
-    def _begin(self, R: np.ndarray) -> None:
+    def _begin(self, R: np.ndarray, now: bool = False) -> None:
         """The current step begins at sensed rotation R: its wrench resolved, and its rule kept
         when the rule is continuous (re-evaluated at every record, PoseRule.continuous)."""
         step = self.steps[self.k_step]
         rule = step.rule if getattr(step.rule, "continuous", False) else None
         step = step.resolved(R)
+        self.steps[self.k_step], self.rule_now = step, rule
+        self._command(step.force, step.moment, now)
+
+    def _command(self, f, m, now: bool = False) -> None:
+        """Command the wrench (f, M/F) in the peg frame: in effect now, or after the latency."""
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
+        gear = np.concatenate([f, m]) * self.F
+        Wp = np.column_stack([f, m]) * self.F
+        if now or self.nlat == 0:
+            self._apply(gear, Wp)
+        else:
+            self.pending.append((self.n + self.nlat, gear, Wp))
+
+    def _apply(self, gear: np.ndarray, Wp: np.ndarray) -> None:
         if not self.per_step:
-            self.gear[:] = np.concatenate([step.force, step.moment]) * self.F
-        self.steps[self.k_step], self.rule_now, self.Wp = (
-            step, rule, np.column_stack([step.force, step.moment]) * self.F)
+            self.gear[:] = gear
+        self.Wp = Wp
+
+    def _due(self) -> int:
+        """Apply the commands whose latency has passed; the steps until the next one."""
+        while self.pending and self.pending[0][0] <= self.n:
+            _, gear, Wp = self.pending.popleft()
+            self._apply(gear, Wp)
+        return self.pending[0][0] - self.n if self.pending else 1 << 62
+
+    def _sensed_rotation(self, R: np.ndarray) -> np.ndarray:
+        """The rotation the robot senses now."""
+        if self.noise is None:
+            return R
+        return sensed_rotation(R, self.noise, self.s.tilt_noise, self.g.kind == "planar")
 
     def integrate(self) -> str:
         """Step and record until an outcome is reached; the outcome ("timeout" if none)."""
@@ -413,6 +458,7 @@ class _RunLoop:
     def _advance(self) -> None:
         """One step (per-step wrench, or during the ramp), else the steps up to the next record."""
         mj, m, d, s, c, body = self.mj, self.m, self.d, self.s, self.cad, self.body
+        until_due = self._due()
         if self.per_step:
             mj.mj_step1(m, d)
             ramp = d.time / s.ramp
@@ -426,7 +472,7 @@ class _RunLoop:
             self.n += 1
         else:
             self.ctrl[self.act] = 1.0
-            k = min(c.every - self.n % c.every, c.nmax - self.n)
+            k = min(c.every - self.n % c.every, c.nmax - self.n, until_due)
             mj.mj_step(m, d, k)
             self.n += k
 
@@ -434,15 +480,13 @@ class _RunLoop:
         """A record: the trace, the penetration check and the outcome tests; the outcome
         reached, if any."""
         self.nrec += 1
-        d, g, body, F = self.d, self.g, self.body, self.F
+        d, g, body = self.d, self.g, self.body
         p = self.xpos[body].copy()
         R = self.xmat[body].reshape(3, 3).copy()
         dep = float(-(p[2] + self.loc @ R[2]).max())
+        Rs = self._sensed_rotation(R)
         if self.rule_now is not None:
-            f_now, m_now = self.rule_now.wrench(R)
-            self.Wp = np.column_stack([f_now, m_now]) * F
-            if not self.per_step:
-                self.gear[:] = np.concatenate([f_now, m_now]) * F
+            self._command(*self.rule_now.wrench(Rs))
         self.trace.t.append(float(d.time))
         self.trace.depth.append(dep)
         self.trace.step.append(self.k_step)
@@ -453,7 +497,7 @@ class _RunLoop:
         # rim inside the opening: depth alone would count a peg that slipped off the block.
         if dep >= self.goal_depth and corners_inside_opening(g, p, R, self.loc):
             return TrialStatus.INSERTED
-        self._switch(p, R, dep)
+        self._switch(p, Rs, dep)
         if d.time > self.s.ramp:
             return self._lost_or_stopped(p, R, dep)
         return None
@@ -522,6 +566,15 @@ class _RunLoop:
         return None
 
 
+def sensed_rotation(R: np.ndarray, rng: np.random.Generator, sigma: float, planar: bool) -> np.ndarray:
+    """R turned by Gaussian noise of std ``sigma`` (rad) about world y, and about world x
+    too unless ``planar`` (the planar peg turns about its hinge, world y, only)."""
+    from contacts.spatial.rotation import rpy_matrix
+
+    sx, sy = rng.normal(0.0, sigma, size=2)
+    return rpy_matrix(0.0 if planar else float(sx), float(sy), 0.0) @ R
+
+
 def _sensed(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:
     """Whether a (non-pose) switch condition holds at pose (p, R) with contacts ``names``:
     depth of the highest (``low_depth``: the lowest) bottom corner below the rim, and the
@@ -530,33 +583,3 @@ def _sensed(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]
     dep = float(-(z.min() if cond.kind == "low_depth" else z.max()))
     tilt = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
     return cond.met(dep, names, tilt)
-
-
-def corner_in_opening(geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray) -> bool:
-    """Some bottom corner of the peg below the rim and inside the opening (world frame,
-    the tolerance of :func:`corners_inside_opening`): the peg is in the hole region."""
-    w = p + loc @ R.T
-    tol = 0.05 * geom.clearance
-    ox, oy = geom.opening
-    inside = (w[:, 2] < 0.0) & (w[:, 0] >= -tol) & (w[:, 0] <= ox + tol)
-    if geom.kind == "spatial":
-        inside &= (w[:, 1] >= -tol) & (w[:, 1] <= oy + tol)
-    return bool(inside.any())
-
-
-def corners_inside_opening(geom: Geometry, p: np.ndarray, R: np.ndarray,
-                           loc: np.ndarray | None = None) -> bool:
-    """Every bottom corner of the peg below the rim and inside the opening (world frame).
-
-    Planar: 0 <= x <= D (the slab's y is unbounded).  3-D: 0 <= x <= l', 0 <= y <= w'.
-    The tolerance is the contact solver's penetration scale (5 % of the clearance).
-    """
-    loc = bottom_corners(geom) if loc is None else loc
-    w = p + loc @ R.T
-    tol = 0.05 * geom.clearance
-    ox, oy = geom.opening
-    ok = bool(np.all(w[:, 2] < 0.0) and np.all(w[:, 0] >= -tol) and np.all(w[:, 0] <= ox + tol))
-    if geom.kind == "spatial":
-        ok = ok and bool(np.all(w[:, 1] >= -tol) and np.all(w[:, 1] <= oy + tol))
-    return ok
-

@@ -192,3 +192,33 @@ def start_configuration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> str:
         right = low[0] > ox
         label = "1" if right != primed else "7"
     return label + ("'" if primed else "")
+
+
+def corner_in_opening(geom: Geometry, p: np.ndarray, R: np.ndarray, loc: np.ndarray) -> bool:
+    """Some bottom corner of the peg below the rim and inside the opening (world frame,
+    the tolerance of :func:`corners_inside_opening`): the peg is in the hole region."""
+    w = p + loc @ R.T
+    tol = 0.05 * geom.clearance
+    ox, oy = geom.opening
+    inside = (w[:, 2] < 0.0) & (w[:, 0] >= -tol) & (w[:, 0] <= ox + tol)
+    if geom.kind == "spatial":
+        inside &= (w[:, 1] >= -tol) & (w[:, 1] <= oy + tol)
+    return bool(inside.any())
+
+
+def corners_inside_opening(geom: Geometry, p: np.ndarray, R: np.ndarray,
+                           loc: np.ndarray | None = None) -> bool:
+    """Every bottom corner of the peg below the rim and inside the opening (world frame).
+
+    Planar: 0 <= x <= D (the slab's y is unbounded).  3-D: 0 <= x <= l', 0 <= y <= w'.
+    The tolerance is the contact solver's penetration scale (5 % of the clearance).
+    """
+    loc = bottom_corners(geom) if loc is None else loc
+    w = p + loc @ R.T
+    tol = 0.05 * geom.clearance
+    ox, oy = geom.opening
+    ok = bool(np.all(w[:, 2] < 0.0) and np.all(w[:, 0] >= -tol) and np.all(w[:, 0] <= ox + tol))
+    if geom.kind == "spatial":
+        ok = ok and bool(np.all(w[:, 1] >= -tol) and np.all(w[:, 1] <= oy + tol))
+    return ok
+

@@ -106,7 +106,7 @@ def model_xml(geom: Geometry, settings: SimSettings) -> str:
     centre, half = geom.peg_box_local()
     # Small mass: relaxation time m / c (8 ms at the defaults) well below the motion's time scale;
     # MuJoCo scales contact stiffness by mass, so a lighter peg penetrates more (measured).
-    mass = 80 * settings.dt * c_lin
+    mass = settings.tau * c_lin
     inertia = mass * geom.length_scale ** 2 / 12
     if geom.kind == "planar":
         joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'

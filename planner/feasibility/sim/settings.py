@@ -58,6 +58,15 @@ class SimSettings:
     # centre's height above the force point (the hinge / ball joint sits there).
     rot_length: float | None = None
     centre: float = 0.0
+    # The robot (spec section ``robot:``, contacts.robot): the sensing period (s), the latency
+    # from sensing to the new wrench (s), the response time mass / damping (s; None: 80 dt),
+    # the rotational damping length's factor and the sensed tilt's noise (rad, std).  The
+    # friction factor is applied to the geometry's mu (Geometry.mu), not here.
+    sensing_period: float = 1e-3
+    latency: float = 0.0
+    response_time: float | None = None
+    rot_factor: float = 1.0
+    tilt_noise: float = 0.0
 
     @property
     def solref(self) -> tuple[float, float]:
@@ -68,7 +77,22 @@ class SimSettings:
         controller's when the spec gives one, else ``length_scale``."""
         c = self.force / self.speed
         ell = self.rot_length if self.rot_length is not None else length_scale
+        if self.rot_factor != 1.0:
+            ell = ell * self.rot_factor
         return c, c * ell ** 2
+
+    @property
+    def tau(self) -> float:
+        """The compliant loop's response time mass / damping (s)."""
+        return 80 * self.dt if self.response_time is None else self.response_time
+
+    def with_robot(self, cond) -> SimSettings:
+        """These settings on robot ``cond`` (a contacts.robot.RobotCondition; its friction
+        factor goes to the geometry).  The nominal response time keeps ``None`` when it
+        equals 80 dt, so that nominal models are built exactly as before."""
+        tau = None if cond.response_time == 80 * self.dt else cond.response_time
+        return replace(self, latency=cond.latency, response_time=tau,
+                       rot_factor=cond.damping_length_factor, tilt_noise=cond.tilt_noise)
 
     def replace(self, **kw) -> SimSettings:
         return replace(self, **kw)
@@ -100,7 +124,13 @@ def settings_from_spec(spec) -> SimSettings:
         out["rot_length"] = ctrl["rotational_damping_length"]
     if "compliance_centre" in ctrl:
         out["centre"] = ctrl["compliance_centre"] - spec.L
-    s = SimSettings(**out)
+    from contacts.robot import robot_from_spec
+
+    robot = robot_from_spec(spec)
+    out["sensing_period"] = robot.sensing_period
+    s = SimSettings(**out).with_robot(robot.nominal())
+    if s.sensing_period < s.dt:
+        raise InputError("robot.sensing_period", s.sensing_period, f"must be >= simulation.dt ({s.dt} s)")
     if s.ramp >= s.timeout:
         raise InputError("simulation.ramp", s.ramp, f"must be shorter than timeout ({s.timeout} s)")
     return s

@@ -45,6 +45,14 @@ class TrialPlan:
     seed: int
     trace_dt: float = 5e-3
     start_configuration: str | None = None  # planned start contacts (honest.start_matches)
+    # 0: trial i draws from default_rng([seed, i]); else from default_rng([seed, i, stream]),
+    # a stream of starts no other use of the same seed draws (the envelope check's)
+    stream: int = 0
+
+    def rng(self, index: int, sub: int = 0) -> np.random.Generator:
+        """Trial ``index``'s generator (``sub`` 1: its sensing noise, apart from its start)."""
+        key = [self.seed, index] + ([self.stream] if self.stream else []) + ([sub] if sub else [])
+        return np.random.default_rng(key)
 
 
 def rotation_about(axis: int, a: float) -> np.ndarray:
@@ -57,7 +65,7 @@ def rotation_about(axis: int, a: float) -> np.ndarray:
 
 
 def perturbed_start(plan: TrialPlan, index: int) -> tuple[np.ndarray, np.ndarray, dict]:
-    rng = np.random.default_rng([plan.seed, index])
+    rng = plan.rng(index)
     p, R = plan.start
     if plan.geom.kind == "planar":
         dx = rng.uniform(-plan.eps, plan.eps)
@@ -83,6 +91,8 @@ def trial_driver(plan: TrialPlan) -> Driver:
     """The driver of the plan's model, built once per process and reused across trials."""
     key = (plan.geom, plan.settings)
     if key not in _DRIVERS:
+        if len(_DRIVERS) >= 16:  # joint envelope draws: a model per trial, not kept
+            _DRIVERS.clear()
         _DRIVERS[key] = Driver(plan.geom, plan.settings)
     return _DRIVERS[key]
 
@@ -110,7 +120,8 @@ def run_trial(plan: TrialPlan, index: int) -> dict:
     for name, steps in plan.strategies:
         dr.set_pose(p0, R0)
         log: list = []
-        res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log))
+        res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log),
+                     noise_seed=plan.rng(index, 1) if plan.settings.tilt_noise > 0 else None)
         status = TrialStatus.TIMEOUT if res.status == TrialStatus.STALLED else res.status
         every = max(1, round(plan.trace_dt / 1e-3))
         out["runs"][name] = {
@@ -135,15 +146,25 @@ def _work(args):
     return run_trial(plan, index)
 
 
+def _slot_work(args):
+    slot, job = args
+    return slot, _work(job)
+
+
 def run_trials(plan: TrialPlan, n: int, workers: int = 1, progress: bool = True) -> list[dict]:
     """n trials, in index order whatever the number of workers."""
-    results: list[dict] = [None] * n  # type: ignore[list-item]
-    jobs = [(plan, i) for i in range(n)]
+    return run_jobs([(plan, i) for i in range(n)], workers, progress)
 
+
+def run_jobs(jobs: list[tuple[TrialPlan, int]], workers: int = 1, progress: bool = True,
+             what: str = "simulating") -> list[dict]:
+    """Trial ``i`` of plan ``p`` for every job ``(p, i)``, in the jobs' order."""
+    n = len(jobs)
+    results: list[dict] = [None] * n  # type: ignore[list-item]
     bar = Progress(progress)
 
     def show(done):
-        bar.update("simulating", done, n, "trials")
+        bar.update(what, done, n, "trials")
 
     show(0)
     try:
@@ -154,8 +175,9 @@ def run_trials(plan: TrialPlan, n: int, workers: int = 1, progress: bool = True)
         else:
             ctx = mp.get_context("spawn")
             with ctx.Pool(workers) as pool:
-                for j, r in enumerate(pool.imap_unordered(_work, jobs, chunksize=1)):
-                    results[r["index"]] = r
+                for j, (slot, r) in enumerate(pool.imap_unordered(_slot_work, list(enumerate(jobs)),
+                                                                  chunksize=1)):
+                    results[slot] = r
                     show(j + 1)
     finally:
         bar.close()
