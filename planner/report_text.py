@@ -23,7 +23,17 @@ def report_preamble(spec, command: str = "plan") -> dict:
 
     return {"chamferless_version": __version__, "command": command, "kind": spec.kind,
             "spec": spec.echo(),
-            "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units}}
+            "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
+            "robot": robot_section(spec)}
+
+
+def robot_section(spec) -> dict:
+    """The robot the strategy is for, as a report states it: the sensing period, each
+    envelope entry's nominal and range (contacts.robot), and the start box."""
+    from contacts.robot import robot_from_spec
+
+    return {**robot_from_spec(spec).describe(), "units": "s, rad, factors x nominal",
+            "start_box": {"position": spec.to_display(spec.uncertainty), "position_units": spec.units}}
 
 
 def display(report: dict) -> Display:

@@ -16,6 +16,7 @@ from contacts.units import Display
 from planner.feasibility.sim.coverage import start_coverage
 from planner.output import dump_yaml, staged_output
 from planner.pipelines.types import CheckRequest, ExitCode, PlanRequest, SimulateRequest, Transcript
+from planner.planar.exact.envelope import certified_envelope
 from planner.planar.exact.report import build_exact_markdown, build_exact_report
 from planner.planar.exact.steps import NO_CERTIFIED_PATH, plan_exact
 
@@ -62,7 +63,8 @@ def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
             from planner.planar.exact.figures import all_figures
 
             figures = all_figures(plan, stage)
-        report = build_exact_report(plan, coverage, figures)
+        robot = certified_envelope(plan) if plan.steps else None
+        report = build_exact_report(plan, coverage, figures, robot)
         (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
         (stage / "report.md").write_text(build_exact_markdown(report), encoding="utf-8")
     st = report["strategy"]
@@ -73,8 +75,22 @@ def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
     parts = [_step_text(s, Display.of_spec(spec), spec.units) for s in st["steps"]]
     say(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
         + f" along {' -> '.join(report['chosen_path']['segments'])}")
+    say(envelope_line(report.get("robot_envelope")))
     say(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
     return 0
+
+
+def envelope_line(rob: dict | None) -> str:
+    """One line: over which part of the declared robot envelope the mechanics certifies."""
+    if not rob or not rob.get("nominal_certified", False):
+        return "robot envelope: not certified at the nominal robot"
+    if rob["covers_declared"]:
+        return "robot envelope: the mechanics certifies the whole declared envelope"
+    short = [f"{k} [{v['certified'][0]:.3g}, {v['certified'][1]:.3g}] of [{v['declared'][0]:.3g}, "
+             f"{v['declared'][1]:.3g}]" for k, v in rob["entries"].items()
+             if v["certified"] != v["declared"]]
+    return ("robot envelope: certified at the nominal robot, not over the declared envelope: "
+            + "; ".join(short) + " (report.md 'Robot envelope'; measure with simulate --envelope N)")
 
 
 def _step_text(s: dict, disp: Display, units: str) -> str:

@@ -91,9 +91,10 @@ def _damping_range(dr: dict, to: Callable[[float], float]) -> dict:
 
 
 def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
-                       figures: list[dict] | None = None) -> dict:
+                       figures: list[dict] | None = None, robot: dict | None = None) -> dict:
     """The exact-formulation report; ``coverage`` is the ε-box start classification
-    (:func:`planner.feasibility.sim.coverage.start_coverage`), when computed."""
+    (:func:`planner.feasibility.sim.coverage.start_coverage`), when computed; ``robot`` the
+    envelope the mechanics certifies (:func:`planner.planar.exact.envelope.certified_envelope`)."""
     sp, o = plan.spec, plan.opts
     to = sp.to_display
     tg = goal_tilt(sp, o.goal_depth)
@@ -127,6 +128,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
                        "kind": "multi-step" if len(steps) > 1 else "single-step", "steps": steps}
     if plan.damping_range:
         rep["controller"]["certified_rotational_damping_length"] = _damping_range(plan.damping_range, to)
+    if robot is not None:
+        rep["robot_envelope"] = robot
     if coverage is not None:
         rep["start_coverage"] = coverage
     if figures:
@@ -210,8 +213,40 @@ def _md_controller(c: dict, u: str) -> str:
             f"{c['rotational_damping_length']:.6g} {u} (rotational damping = translational "
             f"damping × length²) about a compliance centre "
             f"{c['compliance_centre_above_force_point']:.6g} {u} above the force point"
-            + (f"; the strategy stays certified for lengths from {cr['low']:.4g} to {cr['high']:.4g} "
-               f"{u}" if cr and cr["low"] is not None else "") + ".\n")
+            + (f"; its quasi-static segments (not its switch: see 'Robot envelope') stay certified "
+               f"for lengths from {cr['low']:.4g} to {cr['high']:.4g} {u}"
+               if cr and cr["low"] is not None else "") + ".\n")
+
+
+ENTRY_TEXT = {"latency": ("latency", "s"), "response_time": ("response time", "s"),
+              "damping_length_factor": ("damping length", "x nominal"),
+              "friction_factor": ("friction", "x mu"), "tilt_noise": ("tilt noise (std)", "rad")}
+
+
+def md_robot_envelope(rob: dict | None) -> list[str]:
+    """The robot envelope: declared, and certified by the mechanics, per entry."""
+    if not rob or rob.get("covers_declared") is None:
+        return []
+    L = ["## Robot envelope\n",
+         "The robot the strategy is planned for is the nominal one of the spec's `robot:` section. "
+         "Each entry with the others nominal, the range over which the exact mechanics still "
+         "certifies every step and every switch (run-on = latency + response time, the sensed tilt "
+         "off by 3 σ of its noise):\n"]
+    if not rob.get("nominal_certified", True):
+        return L + ["**Not certified even at the nominal robot.**\n"]
+    L += ["| entry | declared | certified by the mechanics | limited by |", "|---|---|---|---|"]
+    for k, v in rob["entries"].items():
+        name, unit = ENTRY_TEXT[k]
+        d, c = v["declared"], v["certified"]
+        why = "; ".join(v["limited_by"]) if v["limited_by"] else "-"
+        L.append(f"| {name} | [{d[0]:.4g}, {d[1]:.4g}] {unit} | [{c[0]:.4g}, {c[1]:.4g}] {unit} | {why} |")
+    L.append("")
+    L.append("**The mechanics certifies the whole declared envelope.**\n" if rob["covers_declared"] else
+             "**The mechanics does not certify the whole declared envelope** (the rows whose certified "
+             "range is narrower than declared).  `chamferless simulate REPORT --envelope 30` measures "
+             "the strategy on every corner of the declared envelope.\n")
+    return L
+
 
 
 def _md_sense(rep: dict, disp: Display, u: str) -> list[str]:
@@ -262,6 +297,7 @@ def _md_strategy(rep: dict, disp: Display, u: str) -> list[str]:
                  "begins at the first step after them.\n")
     L += _md_step_table(st, disp, u)
     L.append(_md_controller(rep["controller"], u))
+    L += md_robot_envelope(rep.get("robot_envelope"))
     L += _md_sense(rep, disp, u)
     return L
 

@@ -57,121 +57,29 @@ import numpy as np
 from contacts.errors import InputError
 from contacts.planar.exact import Admittance, Grid, admittance_from_spec, wrench_rows
 from contacts.planar.model import corner_crossing_tilt
-from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.spec import PlanarSpec
 from planner.planar.exact.segments import (
     BRANCH,
-    PUSH_TILT_FRACTION,
     SENSED,
     SegmentEval,
     drop_switch_depth,
     evaluate_segment,
     motion_paths,
 )
+from planner.planar.exact.switch import (  # noqa: F401  (the switch model, re-exported)
+    RESPONSE_STEPS,
+    SENSE_INTERVAL,
+    Latency,
+    residual_bound,
+    switch_holds,
+    switch_rule,
+    turn_run_ons,
+)
 from planner.planar.thesis.strategy import goal_tilt
 
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
-SENSE_INTERVAL = 1e-3  # s: the tilt is sensed (and a switch tested) every 1 ms record
-RESPONSE_STEPS = 80  # the controller's response time m/c in integration steps (the MuJoCo peg's)
-
-
-@dataclass(frozen=True)
-class Latency:
-    """How late the robot's wrench change takes effect (SI).
-
-    The quasi-static model has no time; a switch on sensed tilt does.  The robot
-    the strategy runs on (spec ``simulation:``) moves at the free speed
-    ``F/c`` (``simulation.speed``), follows a change of wrench with the
-    relaxation time ``m/c`` of its mass on its damping (``RESPONSE_STEPS`` ×
-    ``simulation.dt``: the MuJoCo peg), its rotational inertia is that of a
-    uniform bar of length L + d (inertia length (L + d)/√12), and it senses
-    the tilt every ``SENSE_INTERVAL``.
-    """
-
-    free_speed: float
-    response_time: float
-    inertia_length: float
-    sense_interval: float = SENSE_INTERVAL
-
-    @staticmethod
-    def from_spec(spec: PlanarSpec) -> Latency:
-        raw = spec.extra.get("simulation", {}) or {}
-        raw = raw if isinstance(raw, dict) else {}
-        speed = raw.get("speed")
-        v = float(speed) * spec.scale if isinstance(speed, (int, float)) and speed > 0 else 0.2
-        dt = raw.get("dt")
-        dt = float(dt) if isinstance(dt, (int, float)) and dt > 0 else 1e-4
-        return Latency(v, RESPONSE_STEPS * dt, (spec.L + spec.d) / math.sqrt(12.0))
-
-    def overshoot(self, V: np.ndarray, adm: Admittance) -> tuple[float, float, float]:
-        """(tilt rate rad/s, effective relaxation time s, tilt turned after the sensed switch).
-
-        Along the turn the peg moves along the twist V (per unit free speed, at the
-        force point); its effective mass over its effective damping along V is
-        τ_eff = τ (v² + ℓ_I² ω²) / (v² + ℓ² ω²), and after the wrench changes the
-        tilt runs on by ω τ_eff (the friction forces do not depend on the rate)."""
-        V = np.asarray(V, float)
-        v2 = V[..., 0] ** 2 + V[..., 1] ** 2
-        om = V[..., 2]
-        tau = self.response_time * (v2 + (self.inertia_length * om) ** 2) / (v2 + (adm.length * om) ** 2)
-        rate = om * self.free_speed
-        return rate, tau, rate * tau
-
-
-def residual_bound(spec: PlanarSpec, opts: ExactOptions) -> float:
-    """The largest tilt (either sign) the push is certified to bring back at the shallowest
-    depth it starts from: max(θg, PUSH_TILT_FRACTION · θ5(min_push_depth))."""
-    return max(opts.switch_tilt, PUSH_TILT_FRACTION * goal_tilt(spec, opts.min_push_depth))
-
-
-def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                lat: Latency, end_l: np.ndarray | None = None) -> dict:
-    """The sensed switch tilt of a turn step, per wrench row of W (N, 3).
-
-    The turn is integrated from the corner crossing (θc, D sin θc) and from a
-    contact 1 % lower (the spread check uses) down to θg (``opts.switch_tilt``,
-    the geometric bound).  At its end the model's twist V gives the tilt rate ω
-    and the run-on after the switch ω τ_eff (:meth:`Latency.overshoot`); the
-    switch is sensed within one sensing interval Δt.  Rule: switch when the tilt
-    falls below θs = max(θg, ω τ_eff + ω Δt / 2) (worst case over the two starts:
-    the peg then comes to rest within ±ω Δt / 2 of upright); the residual band
-    [θs − ω (τ_eff + Δt), θs − ω τ_eff] must lie within ± :func:`residual_bound`,
-    the tilts the push is certified to bring back from both sides.  ``end_l``: the
-    contact heights the turn from (θc, D sin θc) ends at, when the caller has them (the
-    ``2 turn`` segment integrates the same trajectory).
-    """
-    tc = corner_crossing_tilt(spec)
-    lc = spec.D * math.sin(tc)
-    overs, lows = [], []
-    rates = []
-    for l0 in (lc, 0.99 * lc):
-        if l0 == lc and end_l is not None:
-            ends = end_l
-        else:
-            ends = integrate_turn(W, spec, adm, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
-                                  opts.contact_margin, 60).end_l
-        b = fr_cr_modes(np.clip(ends, 1e-9, None), W, spec, adm)
-        rate, tau, over = lat.overshoot(b.V, adm)
-        rate = np.where(b.found, rate, np.inf)
-        over = np.where(b.found, over, np.inf)
-        rates.append(rate)
-        overs.append(over)
-        lows.append(over + rate * lat.sense_interval)
-    hi_over = np.maximum.reduce(overs)
-    lo_over = np.minimum.reduce(overs)
-    lo_full = np.maximum.reduce(lows)
-    theta_s = np.maximum(opts.switch_tilt, 0.5 * (lo_over + lo_full))
-    band_lo = theta_s - lo_full
-    band_hi = theta_s - np.minimum(lo_over, hi_over)
-    bound = residual_bound(spec, opts)
-    # the fraction of the push's certified tilt range the residual band leaves free
-    slack = 1.0 - np.maximum(np.abs(band_lo), np.abs(band_hi)) / bound
-    return {"tilt_below": theta_s, "band": (band_lo, band_hi), "bound": bound, "slack": slack,
-            "rate": np.maximum.reduce(rates), "over": hi_over}
-
-
 @dataclass(frozen=True)
 class ExactOptions:
     """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""
@@ -193,9 +101,9 @@ class ExactOptions:
         robot = spec.extra.get("robot", {}) or {}
         if not isinstance(robot, dict):
             raise InputError("robot", robot, "must be a mapping")
-        for k in robot:
-            if k != "max_moment_over_force":
-                raise InputError(f"robot.{k}", robot[k], "unknown key (allowed: max_moment_over_force)")
+        from contacts.robot import robot_from_spec
+
+        robot_from_spec(spec)  # the envelope keys (and unknown keys) are checked there
         lim = robot.get("max_moment_over_force", None)
         if lim is None:
             m_limit = 4 * (spec.L + spec.D)
@@ -535,7 +443,9 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     ``plan --verify`` measures that a strategy does not work."""
     opts = ExactOptions.from_spec(spec)
     adm = adm or admittance_from_spec(spec)
-    lat = Latency.from_spec(spec)
+    # the wrenches are chosen for the nominal robot; the envelope they hold over is
+    # reported (planner.planar.exact.envelope), not assumed
+    lat = Latency.from_spec(spec, envelope=False)
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}

@@ -40,7 +40,7 @@ from contacts import ids
 from contacts.spec import SpatialSpec
 from contacts.units import Display
 from planner import __version__
-from planner.report_text import display
+from planner.report_text import display, robot_section
 from planner.spatial.corner.starts import (
     CORNERS,
     PIVOT_END_TILT,
@@ -116,6 +116,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
         "chamferless_version": __version__, "command": "plan", "kind": "spatial",
         "spec": spec.echo(),
         "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
+        "robot": robot_section(spec),
         "status": {"verdict": "partly certified by the mechanics (step 1); not verified in "
                               "simulation (run plan --verify N)",
                    "certified_steps": [1], "simulation_only_steps": [2, 3],
