@@ -10,23 +10,23 @@ filtering it by the same rules afterwards.
 from __future__ import annotations
 
 import itertools as it
-import time
+import sys
+from pathlib import Path
 
 from contacts import elements as E
 from contacts.catalogue import Options
 from contacts.configurations import enumerate_uncached
 from contacts.spatial.enumeration import _geometric_masks
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import best  # noqa: E402  (benchmarks/timing.py)
+
 TARGET_S = 0.050
 
 
+
 def _best(fn, repeat: int = 7) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+    return best(fn, repeat)
 
 
 def naive() -> int:

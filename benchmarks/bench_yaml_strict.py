@@ -18,11 +18,13 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
-import time
 from collections.abc import Callable
 from pathlib import Path
 
 import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import best  # noqa: E402  (benchmarks/timing.py)
 
 from contacts import yaml_strict
 from contacts.errors import InputError, SpecError, short
@@ -34,14 +36,9 @@ BOMB = "a: &a [1,1,1,1,1,1,1,1,1]\n" + "".join(
     for p, c in zip("abcdefgh", "bcdefghi", strict=True))
 
 
-def _best(fn: Callable[[], object], repeat: int = 5) -> float:
-    """Best wall time of ``repeat`` calls."""
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
+
+def _best(fn, repeat: int = 5) -> float:
+    return best(fn, repeat)
 
 
 def _refused(fn: Callable[[], object]) -> Callable[[], None]:
