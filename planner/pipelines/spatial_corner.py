@@ -140,7 +140,8 @@ def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
 
 def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     """Simulate the strategy; refine it with the simulator when it falls short."""
-    from planner.feasibility.sim.refinement import REQUIRED, VERIFY_SEED, rate, refine
+    from planner.feasibility.sim.envelope import wilson_lower
+    from planner.feasibility.sim.refinement import ACCEPT_SEED, REQUIRED, VERIFY_SEED, rate, refine
     from planner.spatial.corner.strategy import strategy_steps
 
     p, R, _ = cp.start.pose(spec)
@@ -154,8 +155,11 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     if first["success_rate_from_planned_starts"] < REQUIRED:
         _say(request, "verification failed; refining the step parameters with the simulator")
         params, hist = refine(spec, (p, R), cp.params, accepted, w)
-        final = rate(spec, (p, R), params, n, VERIFY_SEED, accepted, w)
-        ver["refined"] = {"parameters": params, "history": hist, "result": final}
+        # accepted (or not) on fresh starts: the ones that triggered and guided the
+        # refinement would flatter it
+        final = rate(spec, (p, R), params, n, ACCEPT_SEED, accepted, w)
+        ver["refined"] = {"parameters": params, "history": hist, "result": final,
+                          "accepted_on_seed": ACCEPT_SEED}
     ok = final["success_rate_from_planned_starts"] >= REQUIRED
     refined = ver["refined"] is not None
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
@@ -189,7 +193,9 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     ver["summary"] = (f"{final['inserted_from_planned_starts']} of "
                       f"{final['starts_in_planned_configuration']} trials from starts in the planned "
                       f"configuration inserted ({final['inserted']} of {final['trials']} in all; seed "
-                      f"{VERIFY_SEED}){'; after simulator-guided refinement' if refined else ''}.")
+                      f"{ACCEPT_SEED if refined else VERIFY_SEED}; 95 % lower bound "
+                      f"{100 * wilson_lower(final['inserted'], final['trials']):.0f} % over all starts)"
+                      f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
     report["verification"] = ver
     report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate_from_planned_starts"],

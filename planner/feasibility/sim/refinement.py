@@ -33,6 +33,9 @@ from planner.spatial.corner.strategy import PARAMS, orientation_uncertainty, str
 
 VERIFY_SEED = 1
 REFINE_SEED = 7
+# the refined strategy is accepted on starts neither the trigger (VERIFY_SEED) nor the
+# refinement (REFINE_SEED) saw
+ACCEPT_SEED = 2
 POPULATION = 10
 ELITE = 3
 ITERATIONS = 3
