@@ -138,9 +138,19 @@ def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
 
 
+def _verification_summary(final: dict, seed: int, refined: bool) -> str:
+    """The verification's result in one sentence, with its n and 95 % lower bound."""
+    from planner.feasibility.sim.envelope import wilson_lower
+
+    return (f"{final['inserted_from_planned_starts']} of {final['starts_in_planned_configuration']} "
+            f"trials from starts in the planned configuration inserted ({final['inserted']} of "
+            f"{final['trials']} in all; seed {seed}; 95 % lower bound "
+            f"{100 * wilson_lower(final['inserted'], final['trials']):.0f} % over all starts)"
+            f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
+
+
 def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     """Simulate the strategy; refine it with the simulator when it falls short."""
-    from planner.feasibility.sim.envelope import wilson_lower
     from planner.feasibility.sim.refinement import ACCEPT_SEED, REQUIRED, VERIFY_SEED, rate, refine
     from planner.spatial.corner.strategy import strategy_steps
 
@@ -190,12 +200,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
                    f"simulation")
     else:
         verdict = "not at all: no working strategy (verification failed after refinement)"
-    ver["summary"] = (f"{final['inserted_from_planned_starts']} of "
-                      f"{final['starts_in_planned_configuration']} trials from starts in the planned "
-                      f"configuration inserted ({final['inserted']} of {final['trials']} in all; seed "
-                      f"{ACCEPT_SEED if refined else VERIFY_SEED}; 95 % lower bound "
-                      f"{100 * wilson_lower(final['inserted'], final['trials']):.0f} % over all starts)"
-                      f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
+    ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined)
     report["verification"] = ver
     report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate_from_planned_starts"],
