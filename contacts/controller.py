@@ -31,6 +31,9 @@ def controller_values(spec) -> dict[str, float]:
         if k not in (*ALLOWED, "rotational_damping_length_range"):  # the range: ExactOptions
             raise InputError(f"controller.{k}", raw[k], f"unknown key (allowed: {', '.join(ALLOWED)}, "
                              "rotational_damping_length_range)")
+    if getattr(spec, "kind", "planar") != "planar" and "rotational_damping_length_range" in raw:
+        raise InputError("controller.rotational_damping_length_range", raw["rotational_damping_length_range"],
+                         "is planar only (the 3-D pivot is certified at one damping length)")
     vals = {}
     for k in ALLOWED:
         if k in raw:

@@ -141,6 +141,8 @@ ROBOT_ENVELOPE = {
     "friction_factor": _entry("friction as a multiple of mu", gt=0, le=10),
     "tilt_noise": _entry("standard deviation of the sensed tilt's noise, rad", ge=0, le=0.1),
 }
+SPATIAL_CONTROLLER = Map(CONTROLLER.doc + "; the damping-length range is planar only", {
+    k: v for k, v in CONTROLLER.keys.items() if k != "rotational_damping_length_range"})
 ROBOT = Map("what the robot can apply and how it behaves (contacts.robot)", {
     "max_moment_over_force": _len("largest |M/F| the robot may apply (default 4 (L + D))", gt=0),
     **ROBOT_ENVELOPE,
@@ -243,7 +245,7 @@ SPATIAL = Map("spatial (rectangular peg) spec, thesis Chapter 3", {
                        names=ANGLE_NAMES, unknown_rule="unknown angle"),
     }),
     "simulation": SIMULATION,
-    "controller": CONTROLLER,
+    "controller": SPATIAL_CONTROLLER,
     "robot": SPATIAL_ROBOT,
 })
 

@@ -53,13 +53,15 @@ def report_graph(data: dict) -> nx.DiGraph:
         kind = data.get("kind") or (data.get("spec") or {}).get("kind")
         if kind == "planar":
             why = ("a planar plan does not search the 3-D configuration graph; --graphml applies "
-                   "to 3-D plans made with --start thesis or a start: section")
+                   "to 3-D plans (the corner-first path, or the graph searched with --start thesis "
+                   "or a start: section)")
         elif kind == "spatial":
             why = ("its corner-first search found no path (report path.why); plan with "
                    "--start thesis for the thesis's searched graph")
         else:
             why = "plan it again with this version of chamferless"
-        raise InputError("graph", None, f"the report has no graph section: {why}")
+        raise InputError("--graphml", data.get("kind") or "report",
+                         f"the report has no graph to export: {why}")
     path = [str(c) for c in (data.get("chosen_path") or {}).get("configurations") or []]
     on_path = set(zip(path, path[1:], strict=False))
     G = nx.DiGraph()
@@ -99,12 +101,17 @@ def _draw(G: nx.DiGraph, path: Path) -> None:
     plt.close(fig)
 
 
+def graph_writers(data: dict) -> list[tuple[str, object]]:
+    """``(file name, writer(path))`` for ``graph.graphml`` and ``graph.png``; the graph is
+    built here, so a report without one is refused before anything is written."""
+    G = report_graph(data)
+    return [("graph.graphml", lambda p: nx.write_graphml(G, p)), ("graph.png", lambda p: _draw(G, p))]
+
+
 def write_graph(data: dict, folder: Path) -> list[str]:
     """Write ``graph.graphml`` and ``graph.png`` into ``folder`` (atomically)."""
-    G = report_graph(data)
     out = []
-    for name, writer in (("graph.graphml", lambda p: nx.write_graphml(G, p)), ("graph.png",
-                                                                               lambda p: _draw(G, p))):
+    for name, writer in graph_writers(data):
         write_file_atomically(folder / name, writer)
         out.append(name)
     return out

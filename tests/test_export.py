@@ -81,3 +81,48 @@ def test_graphml_of_a_corner_first_plan_is_its_search(tmp_path):
         assert g.edges[t["from"], t["to"]]["kind"] == t["kind"]
     assert "free" in g.nodes and g.nodes["free"]["chosen"]
     assert g.number_of_edges() >= len({(t["from"], t["to"]) for t in path["transitions"]})
+
+
+@pytest.fixture(scope="module")
+def exact_planar(tmp_path_factory):
+    out = tmp_path_factory.mktemp("exact") / "r"
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    return out
+
+
+def test_a_refused_export_writes_nothing(exact_planar, tmp_path, capsys):
+    """--mjcf --graphml on a report without a graph is refused before setup.xml is written."""
+    out = tmp_path / "x"
+    assert main(["export", str(exact_planar), "--mjcf", "--graphml", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("chamferless: error: --graphml:") and "\n" not in err and "None" not in err
+    assert not out.exists()
+
+
+def test_export_into_a_folder_that_cannot_be_made(exact_planar, capsys):
+    assert main(["export", str(exact_planar), "--mjcf", "--out", "/proc/nope/x"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("chamferless: error: --out: '/proc/nope/x': cannot be written") and "\n" not in err
+
+
+def test_export_on_a_full_disk_leaves_nothing(exact_planar, tmp_path, capsys, monkeypatch):
+    """ENOSPC while writing: exit 2, one line, no new folder and no temporary file."""
+    import errno
+    from pathlib import Path
+
+    def full(self, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", full)
+    out = tmp_path / "new"
+    assert main(["export", str(exact_planar), "--mjcf", "--out", str(out)]) == 2
+    assert "No space left on device" in capsys.readouterr().err
+    assert not out.exists()
+    # into an existing folder: the old content stays, nothing is added
+    monkeypatch.undo()
+    out.mkdir()
+    (out / "keep.txt").write_text("old")
+    monkeypatch.setattr(Path, "write_text", full)
+    assert main(["export", str(exact_planar), "--mjcf", "--out", str(out)]) == 2
+    monkeypatch.undo()
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]

@@ -28,7 +28,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from planner.feasibility.sim.report_io import load_report, write_atomic
+    from planner.feasibility.sim.report_io import load_report
 
     if not (args.mjcf or args.graphml):
         raise InputError("export", "nothing", "give --mjcf, --graphml or both")
@@ -38,17 +38,51 @@ def run(args) -> int:
         raise InputError("--out", args.out, "must be a directory name")
     if folder.exists() and not folder.is_dir():
         raise InputError("--out", str(folder), "exists and is not a directory")
-    folder.mkdir(parents=True, exist_ok=True)
-    written = []
+    # everything is built (and refused) before the first byte is written
+    items: list = []
     if args.mjcf:
         from planner.feasibility.sim.export import mjcf
 
-        write_atomic(folder / "setup.xml", mjcf(rep))
-        written.append("setup.xml")
+        text = mjcf(rep)
+        items.append(("setup.xml", lambda p: p.write_text(text, encoding="utf-8")))
     if args.graphml:
-        from planner.graph_export import write_graph
+        from planner.graph_export import graph_writers
 
-        written += write_graph(rep.data, folder)
+        items += graph_writers(rep.data)
+    written = write_all(folder, items)
     if not args.quiet:
         print(f"written to {folder}: {', '.join(written)}")
     return 0
+
+
+def write_all(folder: Path, items: list) -> list[str]:
+    """Write every ``(name, writer(path))`` into ``folder``, all or none: each to a temporary
+    sibling first, renamed into place only when all are written; on any OS error (no space,
+    no permission, a folder that cannot be made) nothing new is left, a folder made here is
+    removed, and the error is one line naming --out."""
+    import os
+    import shutil
+    import tempfile
+
+    from planner.feasibility.sim.report_io import _umask
+
+    made = not folder.exists()
+    tmps: list[tuple[Path, str]] = []
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, writer in items:
+            stem, dot, ext = name.rpartition(".")
+            fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=f"{dot}{ext}", dir=folder)
+            os.close(fd)
+            tmps.append((Path(tmp), name))
+            writer(Path(tmp))
+            os.chmod(tmp, 0o666 & ~_umask())
+        for tmp, name in tmps:
+            os.replace(tmp, folder / name)
+    except OSError as exc:
+        for tmp, _ in tmps:
+            tmp.unlink(missing_ok=True)
+        if made:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise InputError("--out", str(folder), f"cannot be written ({exc.strerror or exc})") from None
+    return [name for _, name in tmps]

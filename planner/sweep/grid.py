@@ -76,7 +76,10 @@ def parse_variation(text: str) -> tuple[str, tuple[float, ...], float, float, bo
         n = int(math.floor(count + 1e-9)) + 1
         values = tuple(float(f"{start + i * step:.12g}") for i in range(n))
         return name, values, start, stop, True
-    items = [p for p in rng.split(",") if p.strip()]
+    items = rng.split(",")
+    if any(not p.strip() for p in items):
+        raise InputError(field, rng[:80], "list has an empty value: V1,V2,... with a number between "
+                         "every two commas")
     if not items or len(items) > MAX_VALUES:
         raise InputError(field, rng[:80], f"list must have 1..{MAX_VALUES} values")
     values = tuple(_finite(p, "each value", field) for p in items)

@@ -187,8 +187,14 @@ def start_state(spec: SpatialSpec):
     if "parameters" in raw:
         # a report's name (SE--/TEy0:a, contacts.ids) names one parameter in any order
         mine = {q: n for n, q in qualified_names(cfg).items()}
-        ind = {mine.get(k, k): float(v) * spec.scale
-               for k, v in _mapping(raw["parameters"], "start.parameters").items()}
+        given = _mapping(raw["parameters"], "start.parameters")
+        lengths = [u for u in cfg.unknowns if u not in ("tx", "ty", "tz")]
+        for k, v in given.items():
+            if mine.get(k, k) not in lengths:
+                raise InputError(f"start.parameters.{k}", v, "is not a length parameter of this "
+                                 f"configuration ({', '.join(lengths) or 'none'}; angles go in "
+                                 "start.angles)")
+        ind = {mine.get(k, k): float(v) * spec.scale for k, v in given.items()}
     elif "angles" in raw:
         ind = {k: float(v) for k, v in _mapping(raw["angles"], "start.angles").items()}
     elif canonical(written) == canonical(parse_id(THESIS_START)):
