@@ -20,6 +20,43 @@ _ADDRESS = re.compile(r"^(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:\d{1,5}$")
 CONNECT_TIMEOUT_S = 10
 
 
+def probe(scheduler: str, timeout: float | None = None) -> None:
+    """Connect to the scheduler and complete distributed's handshake within ``timeout`` s,
+    or refuse it in one line: a peer that accepts and never answers, or answers with
+    something that is not distributed's protocol, must not hang or crash the command (the
+    Client's own timeout covers the TCP connect, not the handshake).  Runs on a daemon
+    thread with its own event loop, so a caller's running loop and a stuck peer are both
+    left behind."""
+    import asyncio
+    import threading
+
+    timeout = CONNECT_TIMEOUT_S if timeout is None else timeout
+    outcome: dict = {}
+
+    async def _connect() -> None:
+        from distributed.comm import connect
+
+        comm = await asyncio.wait_for(connect(scheduler, timeout=timeout), timeout)
+        await comm.close()
+
+    def _run() -> None:
+        try:
+            asyncio.run(_connect())
+            outcome["ok"] = True
+        except BaseException as exc:  # noqa: BLE001  (garbage may raise MemoryError and worse)
+            outcome["error"] = type(exc).__name__
+
+    t = threading.Thread(target=_run, name="chamferless-scheduler-probe", daemon=True)
+    t.start()
+    t.join(timeout + 2.0)
+    if not outcome.get("ok"):
+        why = outcome.get("error", "no handshake")
+        why = (f"no answer within {timeout:g} s" if why in ("TimeoutError", "CancelledError",
+                                                            "no handshake")
+               else f"the peer does not speak the Dask protocol: {why}")
+        raise InputError("--scheduler", scheduler, f"cannot be reached ({why})")
+
+
 def max_workers() -> int:
     return (os.cpu_count() or 1) * 4
 
@@ -50,6 +87,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     for name in ("distributed", "distributed.scheduler", "distributed.worker", "distributed.nanny"):
         logging.getLogger(name).setLevel(logging.WARNING)
     if scheduler is not None:
+        probe(scheduler)
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:

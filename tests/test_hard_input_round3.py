@@ -60,3 +60,78 @@ def test_an_unknown_start_parameter_names_the_spec_field(tmp_path, capsys):
     assert main(["plan", str(spec), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = _one_line(capsys, "start.parameters.nosuch: 1: is not a length parameter")
     assert "independent" not in err
+
+
+# --------------------------------------------------------------------------- schedulers
+@pytest.fixture
+def listener():
+    """A loopback listener that accepts and then either stays silent or answers garbage."""
+    import socket
+    import threading
+
+    socks = []
+
+    def start(reply: bytes | None) -> int:
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        s.listen(8)
+        socks.append(s)
+
+        def serve():
+            while True:
+                try:
+                    c, _ = s.accept()
+                except OSError:
+                    return
+                socks.append(c)
+                if reply:
+                    try:
+                        c.sendall(reply)
+                    except OSError:
+                        pass
+
+        threading.Thread(target=serve, daemon=True).start()
+        return s.getsockname()[1]
+
+    yield start
+    for s in socks:
+        s.close()
+
+
+@pytest.mark.parametrize("reply, why", [(None, "no answer within 1 s"),
+                                        (b"HTTP/1.1 400 Bad Request\r\n\r\n" * 40, "Dask protocol")])
+def test_a_scheduler_that_does_not_answer_is_refused_and_leaves_nothing(listener, reply, why, tmp_path,
+                                                                        capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    import planner.cluster
+
+    monkeypatch.setattr(planner.cluster, "CONNECT_TIMEOUT_S", 1)
+    port = listener(reply)
+    out = tmp_path / "sw"
+    assert main(["sweep", "planar-thesis", "--vary", "mu=0.5", "--trials", "0", "--scheduler",
+                 f"tcp://127.0.0.1:{port}", "-o", str(out), "--quiet"]) == 2
+    err = _one_line(capsys, f"--scheduler: 'tcp://127.0.0.1:{port}': cannot be reached")
+    assert why in err
+    assert not out.exists() and not Path(str(out) + ".partial").exists()
+
+
+def test_a_sweep_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    import errno
+
+    import planner.sweep.table
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(planner.sweep.table, "write", full)
+    out = tmp_path / "sw"
+    assert main(["sweep", "planar-thesis", "--vary", "mu=0.5", "--trials", "0", "--workers", "1",
+                 "-o", str(out), "--quiet"]) == 2
+    # (a local cluster may warn on stderr about a busy dashboard port: only our line counts)
+    err = capsys.readouterr().err
+    ours = [ln for ln in err.splitlines() if ln.startswith("chamferless: error: ")]
+    assert "Traceback" not in err and len(ours) == 1
+    assert ours[0].startswith("chamferless: error: --out: ")
+    assert "cannot be written (No space left on device)" in ours[0]
+    assert not out.exists() and not Path(str(out) + ".partial").exists()

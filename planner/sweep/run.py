@@ -99,7 +99,7 @@ def _hms(s: float) -> str:
 
 
 def run_sweep(o: SweepOptions) -> dict:
-    from planner.cluster import dask_client, validate
+    from planner.cluster import validate
 
     validate(o.scheduler, o.workers)
     variations = grid.resolve(o.raw_spec, o.vary)
@@ -109,7 +109,32 @@ def run_sweep(o: SweepOptions) -> dict:
                        grid.point_seed(o.seed, i)) for i, p in enumerate(pts)]
     _check_first_spec(tasks[0].spec)
     meta = _meta(o, variations, len(tasks))
+    fresh = not _partial(o.out).exists()
     part, rows = _prepare(o, meta)
+    try:
+        return _run_points(o, tasks, rows, part, params, variations, meta)
+    except (InputError, OSError) as exc:
+        # a refused or failed run leaves nothing of its own behind; a sweep that had points
+        # done keeps them in DIR.partial for --resume, and says so
+        kept = not fresh or bool(_done_rows(part))
+        if not kept:
+            shutil.rmtree(part, ignore_errors=True)
+        if isinstance(exc, InputError):
+            raise
+        raise InputError("--out", str(o.out), f"cannot be written ({exc.strerror or exc})"
+                         + (f"; the points done are kept in {part.name} (--resume)" if kept else "")
+                         ) from None
+
+
+def _done_rows(part: Path) -> bool:
+    """Whether DIR.partial holds any point's results."""
+    return part.exists() and any(f.name != "sweep.yaml" for f in part.iterdir())
+
+
+def _run_points(o: SweepOptions, tasks, rows, part: Path, params, variations, meta) -> dict:
+    """Run the points not done yet on Dask, then write the table, maps and sweep.md."""
+    from planner.cluster import dask_client
+
     done_ids = {r["point"] for r in rows}
     todo = [t for t in tasks if t.index not in done_ids]
     started = time.perf_counter()
