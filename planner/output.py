@@ -25,6 +25,7 @@ from __future__ import annotations
 import ctypes
 import enum
 import errno
+import glob
 import math
 import os
 import re
@@ -301,6 +302,21 @@ def _default_dir_mode() -> int:
     return 0o777 & ~um
 
 
+def reclaim_staging(parent: Path, name: str) -> list[str]:
+    """Remove the staging folders ``.NAME.staging-*`` a killed run (SIGKILL, power loss) left
+    beside ``NAME``; call it holding the folder's lock, so that no live run owns them.  Left
+    alone while a ``.NAME.old-*`` exists: a run killed between its two renames may have the
+    only complete copy in either.  The names removed."""
+    if any(parent.glob(f".{glob.escape(name)}.old-*")):
+        return []
+    gone = []
+    for st in parent.glob(f".{glob.escape(name)}.staging-*"):
+        if st.is_dir() and not st.is_symlink():
+            shutil.rmtree(st, ignore_errors=True)
+            gone.append(st.name)
+    return gone
+
+
 @contextmanager
 def _staging(out_dir: str | Path, option: str, copy_existing: bool) -> Iterator[Path]:
     if copy_existing:  # an existing report folder, possibly reached through a link
@@ -314,6 +330,7 @@ def _staging(out_dir: str | Path, option: str, copy_existing: bool) -> Iterator[
     if not copy_existing:
         _replaceable(out, option)
     with _terminate_cleanly(), _lock(parent, out.name, option):
+        reclaim_staging(parent, out.name)
         try:
             stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-", dir=parent))
         except OSError as exc:

@@ -135,3 +135,35 @@ def test_a_sweep_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys,
     assert ours[0].startswith("chamferless: error: --out: ")
     assert "cannot be written (No space left on device)" in ours[0]
     assert not out.exists() and not Path(str(out) + ".partial").exists()
+
+
+# --------------------------------------------------------------------------- staging left by SIGKILL
+def test_staging_left_by_a_killed_run_is_reclaimed_by_the_next(tmp_path, capsys):
+    """A SIGKILLed plan leaves .out.staging-*; the next run into the same folder removes it
+    (it holds the folder's lock, so no live run owns it), and so does simulate's copy."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "out"
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "plan", "planar-thesis", "--out",
+                             str(out), "--quiet"], cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(tmp_path.glob(".out.staging-*")):
+        time.sleep(0.05)
+    assert list(tmp_path.glob(".out.staging-*")), "the run never staged"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert list(tmp_path.glob(".out.staging-*")) and (out / "report.yaml").is_file()
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    assert not list(tmp_path.glob(".out.staging-*"))
+    stale = tmp_path / ".out.staging-dead"
+    stale.mkdir()
+    (stale / "report.yaml").write_text("half")
+    pytest.importorskip("mujoco")
+    assert main(["simulate", str(out), "--trials", "1", "--quiet"]) == 0
+    assert not stale.exists() and (out / "simulation.yaml").is_file()
