@@ -95,7 +95,8 @@ class Plan:
 
     @property
     def steps(self) -> list[dict]:
-        """The strategy's steps: each a ``wrench`` and its ``switch_condition``."""
+        """The strategy's steps: each a ``wrench`` and its ``switch_condition`` (a 3-D
+        pose-feedback step: a ``rule``, the wrench computed from the sensed pose)."""
         return copy.deepcopy((self._report.get("strategy") or {}).get("steps") or [])
 
     def to_dict(self) -> dict:

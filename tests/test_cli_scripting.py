@@ -25,6 +25,19 @@ def test_plan_and_check_json_say_what_the_files_say(tmp_path, capsys):
     assert len(c["segments"]) == len(cert["segments"])
 
 
+def test_3d_json_gives_each_pose_feedback_step_its_rule(tmp_path, capsys):
+    """A 3-D pose-feedback step has no constant wrench: the JSON gives the rule it is computed
+    from, as report.yaml has it."""
+    out = tmp_path / "o"
+    rc = main(["plan", "industreal", "-o", str(out), "--no-figures", "--quiet", "--format", "json"])
+    s = json.loads(capsys.readouterr().out)
+    rep = yaml.safe_load((out / "report.yaml").read_text())
+    assert s["exit_code"] == rc
+    steps = rep["strategy"]["steps"]
+    assert steps and [x["rule"] for x in s["strategy"]["steps"]] == [x["rule"] for x in steps]
+    assert [x["name"] for x in s["strategy"]["steps"]] == [x["name"] for x in steps]
+
+
 def test_not_certified_is_exit_3_and_quiet_prints_the_verdict_only(tmp_path, capsys):
     out = tmp_path / "o"
     # the thesis's single wrench: certified by the thesis's delta test only

@@ -6,7 +6,9 @@ Keys: ``command``, ``exit_code`` (0 working / certified, 3 no working strategy /
 not certified / below ``--min-rate``), ``folder``, and per command:
 
 * plan: ``kind``, ``strategy`` (``exists``, ``steps``: each step's ``wrench`` and
-  ``switch_condition``), ``status`` when the report has one;
+  ``switch_condition``; a 3-D pose-feedback step has its ``name`` and ``rule``, the
+  command the wrench is computed from at every sensing, and ``wrench`` null),
+  ``status`` when the report has one;
 * check: ``verdict`` and per segment ``configuration``, ``certified``;
 * simulate: ``summary`` (per strategy: trials, inserted, jammed, contact lost,
   timeout, success_rate).
@@ -48,8 +50,7 @@ def summary(command: str, args, rc: int) -> dict:
             out["status"] = rep["status"]
         out["strategy"] = {
             "exists": strategy_exists(rep),
-            "steps": [{"wrench": s.get("wrench"), "switch_condition": s.get("switch_condition")}
-                      for s in st.get("steps") or [] if isinstance(s, dict)],
+            "steps": [_step(s) for s in st.get("steps") or [] if isinstance(s, dict)],
         }
         if st.get("why"):
             out["strategy"]["why"] = st["why"]
@@ -67,3 +68,12 @@ def summary(command: str, args, rc: int) -> dict:
 
 def dumps(data: dict) -> str:
     return json.dumps(data, indent=2, allow_nan=False)
+
+
+def _step(s: dict) -> dict:
+    """One step as the JSON gives it: its command (the constant wrench, or the pose rule
+    of a 3-D pose-feedback step) and its switch condition."""
+    out = {"wrench": s.get("wrench"), "switch_condition": s.get("switch_condition")}
+    if s.get("rule") is not None:
+        out = {"name": s.get("name"), "rule": s["rule"], **out}
+    return out
