@@ -31,3 +31,17 @@ def test_bad_angle_name_and_phi(capsys):
     assert capsys.readouterr().err.startswith("chamferless: error: --angles:")
     assert main(["state", SPEC, "--thesis-case", "1", "--phi", "x=1"]) == 2
     assert capsys.readouterr().err.startswith("chamferless: error: --phi:")
+
+
+def test_state_text_says_what_its_numbers_are(capsys):
+    """The pose line names its units, and the normal forces are a line of numbers per unit
+    force that says which contact a negative one breaks (issue 23, item 8)."""
+    from planner.cli import main
+
+    assert main(["state", "--thesis-case", "1"]) == 0
+    out = capsys.readouterr().out
+    pose = next(ln for ln in out.splitlines() if ln.startswith("pose:"))
+    assert "tx ty tz: roll-pitch-yaw, rad" in pose and "Rx Ry Rz: position, in" in pose
+    forces = next(ln for ln in out.splitlines() if ln.startswith("normal forces"))
+    assert "{" not in forces and "per unit force at alpha=0 rad, beta=0 rad" in forces
+    assert "f2 < 0: that contact breaks under this wrench" in forces

@@ -36,7 +36,9 @@ def register(subparsers) -> None:
     p.add_argument("--config", help="a configuration id as plan, enumerate and reports write "
                    "it: PEG/HOLE contacts joined by commas, e.g. SE--/C00,BEx-/C0w (any order; "
                    "PEG:HOLE is read too)")
-    p.add_argument("--thesis-case", type=int, choices=(1, 2, 3, 4))
+    p.add_argument("--thesis-case", type=int, choices=(1, 2, 3, 4),
+                   help="the state of one of the thesis's four 3-D cases (Appendix C): its "
+                        "configuration, pose, rates and angles")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--angles", nargs="+", metavar="TX TY TZ",
                    help="roll-pitch-yaw angles (rad): three numbers TX TY TZ, or NAME=RAD pairs "
@@ -44,7 +46,9 @@ def register(subparsers) -> None:
     g.add_argument("--params", nargs="+", metavar="NAME=VALUE",
                    help="independent unknowns (angles rad, lengths in spec units); contact "
                         "parameters by their report name (SE--/TEy0:a) or letter (a)")
-    p.add_argument("--rates", nargs="+", metavar="NAME=VALUE")
+    p.add_argument("--rates", nargs="+", metavar="NAME=VALUE",
+                   help="independent rates of the unknowns (rad/s for angles, spec length units "
+                        "per s), for the contact velocities")
     p.add_argument("--phi", nargs="+", metavar="K=RAD", help="edge-corner angle of contact K")
     p.add_argument("--alpha", type=finite_float(-math.pi, math.pi), default=0.0,
                    help="force direction angle alpha (rad, in [-pi, pi])")
@@ -313,7 +317,8 @@ def run(args) -> int:
     else:
         label = f"  [{rep['thesis']}]" if rep["thesis"] else ""
         print("configuration:", rep["configuration"], f"({rep['units']}){label}")
-        print("pose:", "  ".join(f"{k}={v:.6g}" for k, v in rep["pose"].items()))
+        print("pose:", "  ".join(f"{k}={v:.6g}" for k, v in rep["pose"].items()),
+              f"(tx ty tz: roll-pitch-yaw, rad; Rx Ry Rz: position, {rep['units']})")
         if "pose_note" in rep:
             print("  (" + rep["pose_note"] + ")")
         print("contact parameters:", "  ".join(f"{k}={v:.6g}" for k, v
@@ -327,5 +332,16 @@ def run(args) -> int:
                   + (f" v {np.round(c['unit_velocity'], 6).tolist()}" if "unit_velocity" in c
                      else ""))
         if "normal_forces" in rep:
-            print("normal forces:", rep["normal_forces"])
+            print(_forces_line(rep["normal_forces"]))
     return 0
+
+
+def _forces_line(nf: dict) -> str:
+    """The normal forces per unit applied force, for the wrench direction (alpha, beta); a
+    negative one means that contact would break under that wrench."""
+    forces = {k: v for k, v in nf.items() if k not in ("alpha", "beta")}
+    text = "  ".join(f"{k}={float(v):.6g}" for k, v in forces.items())
+    neg = [k for k, v in forces.items() if isinstance(v, (int, float)) and v < 0]
+    note = f"  ({', '.join(neg)} < 0: that contact breaks under this wrench)" if neg else ""
+    return (f"normal forces per unit force at alpha={nf.get('alpha', 0.0):.6g} rad, "
+            f"beta={nf.get('beta', 0.0):.6g} rad: {text}{note}")
