@@ -99,13 +99,17 @@ class RobotEnvelope:
 
     def corners(self) -> list[tuple[str, RobotCondition]]:
         """The nominal robot, then each entry at each end of its range with the others
-        nominal (single-factor corners; an end equal to the nominal is left out)."""
+        nominal (single-factor corners; an end equal to the nominal is left out).  A range
+        with the nominal at one end (latency, noise: from 0) has one corner only, so its
+        midpoint is added as well (latency 0-10 ms: 5 and 10 ms)."""
         nom = self.nominal()
         out = [("nominal", nom)]
         for k, e in self.entries().items():
-            for end in (e.low, e.high):
-                if end != e.nominal:
-                    out.append((f"{k} {end:g}", RobotCondition(**{**nom.describe(), k: end})))
+            ends = [x for x in (e.low, e.high) if x != e.nominal]
+            if len(ends) == 1:
+                ends = [0.5 * (e.nominal + ends[0]), ends[0]]
+            for end in ends:
+                out.append((f"{k} {end:g}", RobotCondition(**{**nom.describe(), k: end})))
         return out
 
     def draw(self, rng: np.random.Generator) -> RobotCondition:

@@ -40,8 +40,9 @@ def test_defaults_are_the_issue_envelope():
     assert (env.friction_factor.low, env.friction_factor.high) == (0.7, 1.3)
     assert (env.tilt_noise.nominal, env.tilt_noise.high) == (0.0, 0.003)
     names = [n for n, _ in env.corners()]
-    # nominal + both ends of four entries + the upper end of the two that start at 0
-    assert names[0] == "nominal" and len(names) == 1 + 2 * 3 + 2
+    # nominal + both ends of three entries + the midpoint and the upper end of the two from 0
+    assert names[0] == "nominal" and len(names) == 1 + 2 * 3 + 2 * 2
+    assert "latency 0.005" in names and "latency 0.01" in names
 
 
 def test_a_number_fixes_an_entry_and_a_mapping_sets_nominal_and_range():
@@ -93,11 +94,12 @@ def test_covered_box_never_wider_than_measured():
     from planner.feasibility.sim.envelope import EnvelopeRow
 
     env: RobotEnvelope = robot_from_spec(_spec())
-    rows = [EnvelopeRow(n, c, 10, {"inserted": 10 if n != "latency 0.01" else 3}, 0.9)
-            for n, c in env.corners()]
+    rows = [EnvelopeRow(n, c, 10, {"inserted": 10 if n not in ("latency 0.01", "friction_factor 0.7")
+                                   else 3}, 0.9) for n, c in env.corners()]
     box = covered_box(env, rows)
-    assert box["latency"] == [0.0, 0.0]
-    assert box["friction_factor"] == [0.7, 1.3]
+    assert box["latency"] == [0.0, 0.005]  # the midpoint passed, the end did not
+    assert box["friction_factor"] == [1.0, 1.3]
+    assert box["response_time"] == [0.001, 0.016]
 
 
 # --------------------------------------------------------------------------- injection

@@ -128,13 +128,27 @@ def run_envelope(plan: TrialPlan, env: RobotEnvelope, n: int, n_joint: int, work
 
 
 def covered_box(env: RobotEnvelope, rows: list[EnvelopeRow]) -> dict[str, list[float]]:
-    """Per entry, the range whose measured single-factor ends passed: the declared range
-    where both ends passed, else shrunk to the nominal on the failing side (never wider
-    than what was measured)."""
-    passed = {r.name: r.passed for r in rows}
+    """Per entry, the range its measured single-factor points cover: from the nominal outward
+    on each side, up to the last point that passed before the first that failed (the
+    declared end when all passed; never wider than what was measured)."""
+    nom = env.nominal()
     out = {}
     for k, e in env.entries().items():
-        lo = e.low if passed.get(f"{k} {e.low:g}", True) else e.nominal
-        hi = e.high if passed.get(f"{k} {e.high:g}", True) else e.nominal
+        pts = {}
+        for r in rows:
+            if r.robot is None or r.name == "nominal":
+                continue
+            others = {f: v for f, v in r.robot.describe().items() if f != k}
+            if others == {f: v for f, v in nom.describe().items() if f != k}:
+                pts[getattr(r.robot, k)] = r.passed
+        lo = hi = e.nominal
+        for x in sorted(x for x in pts if x > e.nominal):
+            if not pts[x]:
+                break
+            hi = x
+        for x in sorted((x for x in pts if x < e.nominal), reverse=True):
+            if not pts[x]:
+                break
+            lo = x
         out[k] = [lo, hi]
     return out
