@@ -187,7 +187,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
          formulation: Formulation | str | None = None, start: StartMode | str | None = None,
          verify: int | None = None, verify_rate: float = 0.8,
          weights: Mapping[str, float] | None = None, workers: int = 1,
-         refine_from: str | Path | None = None, progress: bool = False) -> Plan:
+         refine_from: str | Path | None = None, envelope: int | None = None,
+         progress: bool = False) -> Plan:
     """Plan a strategy (``chamferless plan``).
 
     Args:
@@ -203,6 +204,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         weights: 3-D only: heuristic weights by name (step, dof, corner, move, break, margin).
         workers: worker processes for ``verify``.
         refine_from: a simulated report whose failed trials become constraints.
+        envelope: with ``verify``: also this many trials on every corner of the spec's robot
+            envelope (``plan --envelope``); exit code 3 unless it passes.
         progress: show progress on stderr.
 
     Returns:
@@ -212,10 +215,13 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         InputError: a bad argument or spec, or an option the spec's pipeline does not take.
         MechanicsError: the start has no valid pose or no path exists.
     """
+    import dataclasses
+
     from planner.pipelines.plan import plan as run_plan
 
     request = _plan_request(spec, out, figures, formulation, start, verify, verify_rate,
                             weights, workers, refine_from, progress)
+    request = dataclasses.replace(request, envelope=_optional_int(envelope, "envelope", 1, 10000))
     tmp = None
     if request.out == "":
         tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")

@@ -85,4 +85,25 @@ def measured(report: dict) -> str:
     else:
         out.append("Not simulated yet: `chamferless simulate` (or `plan --verify N`) measures "
                    "how often it inserts.")
+    env = envelope_verdict(report)
+    if env:
+        out.append(env)
     return " ".join(out)
+
+
+def envelope_verdict(report: dict) -> str:
+    """One sentence on the robot envelope once it has been measured (``simulate --envelope``):
+    verified over the declared envelope, or which rows fall short; "" when not measured."""
+    env = report.get("envelope") or {}
+    rows = env.get("rows") or []
+    if not rows:
+        return ""
+    worst = min(rows, key=lambda r: r["success_rate"])
+    n = f"{worst['inserted']}/{worst['trials']}"
+    if env.get("verified_over_declared_envelope"):
+        return (f"**Robot envelope: verified** over the declared envelope ({len(rows)} conditions; "
+                f"worst {worst['condition']}: {n}, 95 % lower bound "
+                f"{100 * worst['lower_bound_95']:.0f} %).")
+    return (f"**Robot envelope: NOT verified**: {', '.join(env.get('failing_conditions') or [])} "
+            f"fall short (worst {worst['condition']}: {n}); see 'Robustness over the robot "
+            "envelope'.")

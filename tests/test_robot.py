@@ -258,3 +258,28 @@ def test_certified_envelope_is_within_the_declared_one(planar_plan):
         (dl, dh), (cl, ch) = v["declared"], v["certified"]
         assert dl <= cl <= ch <= dh, k
         assert (v["limited_by"] is None) == ((cl, ch) == (dl, dh))
+
+
+def test_plan_envelope_needs_verify(tmp_path, capsys):
+    from planner.cli import main
+
+    out = tmp_path / "o"
+    assert main(["plan", "planar-thesis", "--envelope", "2", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "chamferless: error: --envelope: 2: needs --verify N" and not out.exists()
+
+
+def test_the_verdict_says_when_the_envelope_falls_short():
+    from planner.report_text import envelope_verdict, measured
+
+    rows = [{"condition": "nominal", "inserted": 30, "trials": 30, "success_rate": 1.0,
+             "lower_bound_95": 0.917},
+            {"condition": "latency 0.01", "inserted": 0, "trials": 30, "success_rate": 0.0,
+             "lower_bound_95": 0.0}]
+    bad = {"envelope": {"rows": rows, "verified_over_declared_envelope": False,
+                        "failing_conditions": ["latency 0.01"]}}
+    assert envelope_verdict(bad).startswith("**Robot envelope: NOT verified**: latency 0.01")
+    assert "NOT verified" in measured(bad)
+    good = {"envelope": {"rows": rows[:1], "verified_over_declared_envelope": True}}
+    assert envelope_verdict(good).startswith("**Robot envelope: verified**")
+    assert envelope_verdict({}) == ""

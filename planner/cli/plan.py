@@ -33,6 +33,9 @@ def register(sub) -> None:
     p.add_argument("--verify-rate", type=float, default=0.8,
                    help="planar, with --verify: the measured success rate the strategy must reach")
     p.add_argument("--workers", type=int, default=1, help="worker processes for --verify")
+    p.add_argument("--envelope", type=int, default=None, metavar="M",
+                   help="with --verify: also M trials on every corner of the spec's robot "
+                        "envelope and M joint draws (simulate --envelope); exit 3 unless it passes")
     p.add_argument("--refine-from", metavar="REPORT",
                    help="a simulated report: take its failed trials back as constraints")
     add_format(p)
@@ -47,6 +50,7 @@ def request_of(args):
     return PlanRequest(spec, args.out, figures=not args.no_figures, progress=not args.quiet,
                        weights=weight_pairs(args.weight), formulation=args.formulation,
                        start=args.start, verify=args.verify, verify_rate=args.verify_rate,
+                       envelope=args.envelope,
                        workers=args.workers,
                        refine_from=args.refine_from)
 

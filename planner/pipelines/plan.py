@@ -93,6 +93,10 @@ def _validate(request: PlanRequest) -> None:
     """The request's own fields (before the spec is looked at)."""
     if request.verify is not None:
         whole(request.verify, "--verify", 1, 10000)
+    if request.envelope is not None:
+        whole(request.envelope, "--envelope", 1, 10000)
+        if request.verify is None:
+            raise InputError("--envelope", request.envelope, "needs --verify N")
     fraction(request.verify_rate, "--verify-rate", "must be a success rate from 0 to 1")
     whole(request.workers, "--workers", 1, 4096)
 
@@ -111,10 +115,27 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     say = Transcript(echo)
     kind = pipeline_of(spec, request, refinement)
     code = _run(kind, spec, request, say, refinement)
+    if code == ExitCode.OK and request.envelope is not None:
+        code = _verify_envelope(request, say)
     from planner.feasibility.sim.report_io import report_file
 
     report = _read(report_file(str(request.out)))
     return RunResult(code, Path(request.out), report, tuple(say.lines))
+
+
+def _verify_envelope(request: PlanRequest, say: Transcript) -> ExitCode:
+    """``--verify N --envelope M``: the verified strategy on every corner of the declared robot
+    envelope (M trials each, M joint draws) on starts its selection never saw; exit 3 unless
+    it passes (``simulate --envelope``).  The nominal trials are the verification's own seed,
+    so that the report's simulation section repeats them rather than mixing in others."""
+    from planner.feasibility.sim.refinement import VERIFY_SEED
+    from planner.pipelines.simulate import simulate
+    from planner.pipelines.types import SimulateRequest
+
+    res = simulate(SimulateRequest(str(request.out), request.verify, VERIFY_SEED, request.workers,
+                                   progress=request.progress, envelope=request.envelope),
+                   echo=say)
+    return res.exit_code
 
 
 def _run(kind: Pipeline, spec, request: PlanRequest, say: Transcript, refinement) -> ExitCode:

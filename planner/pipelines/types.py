@@ -111,6 +111,7 @@ class PlanRequest:
     workers: int = 1
     refine_from: str | Path | None = None
     avoid: tuple = ()  # planar fallback: main-step alphas already measured not to work
+    envelope: int | None = None  # with verify: trials per corner of the robot envelope
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ from contacts import ids
 from contacts.spec import SpatialSpec
 from contacts.units import Display
 from planner import __version__
-from planner.report_text import display, robot_section
+from planner.report_text import display, envelope_verdict, robot_section
 from planner.spatial.corner.starts import (
     CORNERS,
     PIVOT_END_TILT,
@@ -209,7 +209,8 @@ def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
     """The status, the steps table, the controller's rule and what to sense."""
     au = disp.angle_label
     lines = [f"# 3-D insertion plan: {r['spec'].get('name') or 'rectangular peg'}", "",
-             f"**Status: {r['status']['verdict']}.**" + _measured(r), "",
+             f"**Status: {r['status']['verdict']}.**" + _measured(r)
+             + (" " + envelope_verdict(r) if envelope_verdict(r) else ""), "",
              "## Steps (each wrench computed from the sensed pose)", "",
              f"| step | α ({au}) | m_right ({u}) | k_lean ({u}/rad) | wrench evaluated | ends when | "
              "certified by |",
