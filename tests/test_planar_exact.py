@@ -303,13 +303,15 @@ def test_verify_falls_back_to_the_next_candidate(tmp_path, monkeypatch):
     from planner.planar.exact.steps import AVOID_ALPHA
 
     calls = []
+    seeds = []
 
-    def fake_verify(out, request, say):
+    def fake_verify(out, request, say, seed=None):
         rep = load_report(str(out))
-        ok = len(calls) == 1
+        ok = len(calls) >= 1
+        seeds.append(seed)
         calls.append([st["wrench"]["alpha"] for st in rep.data["strategy"]["steps"]
                       if not st["branch"]])
-        add_to_report(rep, "verification", {"check_verdict": "certified", "seed": 1,
+        add_to_report(rep, "verification", {"check_verdict": "certified", "seed": seed or 1,
                                             "measured_success_rate": 1.0 if ok else 0.5,
                                             "predicted": "x", "verdict": "works" if ok else
                                             "does not work"}, "Verification", "stub")
@@ -319,8 +321,11 @@ def test_verify_falls_back_to_the_next_candidate(tmp_path, monkeypatch):
     out = tmp_path / "p"
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "-o", str(out), "--quiet",
                  "--no-figures", "--verify", "5"]) == 0
-    assert len(calls) == 2
+    # candidate 1 fails, candidate 2 works on the verification starts, and is then accepted
+    # on fresh ones (seed 2): the starts that chose it do not also accept it
+    assert len(calls) == 3 and seeds == [None, None, 2] and calls[2] == calls[1]
     assert all(abs(a - b) >= AVOID_ALPHA for a, b in zip(calls[0], calls[1], strict=True))
     ver = yaml.safe_load((out / "report.yaml").read_text())["verification"]
     assert [c["verdict"] for c in ver["candidates"]] == ["does not work", "works"]
+    assert ver["seed"] == 2
     assert "Candidates measured" in (out / "report.md").read_text()

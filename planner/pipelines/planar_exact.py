@@ -136,6 +136,13 @@ def verify_with_fallback(spec, plan, request: PlanRequest, say: Transcript) -> i
         say(f"verify: candidate {len(tried)} does not work; planning candidate {len(tried) + 1}")
         plan = nxt
         write_plan(spec, plan, request, say)
+    if rc == 0 and len(tried) > 1:
+        # the seed-1 starts chose this candidate among others: accept it on fresh ones
+        from planner.feasibility.sim.refinement import ACCEPT_SEED
+
+        say(f"verify: candidate {len(tried)} chosen on the verification starts; measuring it on "
+            f"fresh starts (seed {ACCEPT_SEED})")
+        rc = verify(out, request, say, ACCEPT_SEED)
     _record_candidates(out, request.verify, tried)
     return rc
 
@@ -160,11 +167,14 @@ def _record_candidates(out: Path, n: int, tried: list[dict]) -> None:
                   "work):\n\n" + "\n".join(lines))
 
 
-def verify(out: Path, request: PlanRequest, say: Transcript) -> int:
-    """``verify``: dense check and N simulated trials of the chosen strategy; the measured
-    rate is written beside the prediction (``verification`` section)."""
+def verify(out: Path, request: PlanRequest, say: Transcript, seed: int | None = None) -> int:
+    """``verify``: dense check and N simulated trials of the chosen strategy (on ``seed``,
+    default VERIFY_SEED); the measured rate is written beside the prediction
+    (``verification`` section)."""
     from planner.feasibility.sim.refinement import VERIFY_SEED
     from planner.feasibility.sim.report_io import add_to_report, load_report
+
+    seed = VERIFY_SEED if seed is None else seed
     from planner.pipelines.check import check
     from planner.pipelines.report_head import refresh_head
     from planner.pipelines.simulate import simulate
@@ -173,15 +183,14 @@ def verify(out: Path, request: PlanRequest, say: Transcript) -> int:
     check(CheckRequest(str(out)), echo=say)
     # Verified on seed VERIFY_SEED, not the seed 0 of a later `simulate --seed 0`, so that the
     # candidate chosen here is not also the one measured on the same starts.
-    simulate(SimulateRequest(str(out), n, VERIFY_SEED, request.workers, progress=request.progress),
-             echo=say)
+    simulate(SimulateRequest(str(out), n, seed, request.workers, progress=request.progress), echo=say)
     rep = load_report(str(out))
     cert = rep.data.get("certification", {}).get("verdict")
     row = rep.data["simulation"]["summary"]["planner strategy"]
     rate = row["success_rate"]
     cov = rep.data.get("start_coverage", {}).get("covered_fraction")
     covered = rep.data.get("start_coverage", {}).get("covered_configurations", ["3"])
-    section = {"trials": n, "seed": VERIFY_SEED, "check_verdict": cert, "measured_success_rate": rate,
+    section = {"trials": n, "seed": seed, "check_verdict": cert, "measured_success_rate": rate,
                "predicted": "certified for starts in configuration "
                             + " or ".join(covered)
                             + (f" ({100 * cov:.1f} % of the start box)" if cov is not None else ""),
@@ -190,7 +199,7 @@ def verify(out: Path, request: PlanRequest, say: Transcript) -> int:
     ok = cert == "certified" and rate >= request.verify_rate
     section["verdict"] = "works" if ok else "does not work"
     add_to_report(rep, "verification", section, "Verification (check + simulated trials)",
-                  f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed {VERIFY_SEED}) "
+                  f"check: {cert}; measured success {100 * rate:.1f} % over {n} trials (seed {seed}) "
                   f"against the prediction: {section['predicted']}.  Verdict: **{section['verdict']}**.")
     refresh_head(rep)  # the measured rate in the verdict at the top
     say(f"verify: check {cert}, {100 * rate:.1f} % inserted over {n} trials: {section['verdict']}")
