@@ -288,8 +288,11 @@ def _md_strategy(rep: dict, disp: Display, u: str) -> list[str]:
     L.append("## The wrench to command\n")
     L.append(f"A {len(st['steps'])}-step strategy along "
              f"{' → '.join(rep['chosen_path']['segments'])} → inserted.  Push at angle α from "
-             f"the peg axis with moment per unit force M/F about the force point; the force "
-             f"magnitude is free.\n")
+             f"the peg axis with moment per unit force M/F about the force point.  The force "
+             f"magnitude does not change which contacts hold or slide (the quasi-static model is "
+             f"linear in the wrench), but it sets the speed, and with it how far the peg runs on "
+             f"after a tilt switch: the switches are predicted for the robot's free speed "
+             f"(`simulation.speed`) and response (see Robot envelope).\n")
     if any(s.get("branch") for s in st["steps"]):
         L.append("Steps marked *branch* are for starts the ±ε box puts in configuration 1 (the "
                  "low corner on the top surface beside the hole); the robot skips each one whose "

@@ -227,7 +227,9 @@ def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
               "and tilt = acos(a_z) (radians), command the force direction f = −cos α e_z + sin α h "
               "and the moment M/F = (m_right + k_lean · tilt) · unit(a × e_z) about the force point, "
               "both rotated into the tool frame: once at the start of a step and then held, or at "
-              "every sensing interval for a continuous step; the force magnitude is free.", "",
+              "every sensing interval for a continuous step.  The force magnitude does not change which "
+              "contacts hold or slide, but it sets the speed, and with it the run-on after a switch "
+              "(measure it over the robot envelope: `simulate --envelope N`).", "",
               "## What to sense", "",
               "The peg's lean, from its sensed axis a (world): the two components atan2(a_x, a_z) "
               f"and atan2(a_y, a_z), in {au} below.", ""]
