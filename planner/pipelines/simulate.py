@@ -119,6 +119,8 @@ def _envelope_line(sec: dict) -> str:
 
 def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[list[str], ExitCode]:
     """One line per strategy, where the files went, and the --min-rate verdict."""
+    from planner.feasibility.sim.envelope import wilson_lower
+
     lines = []
     for name, row in s.items():
         ip = row.get("in_plan_start")
@@ -129,7 +131,8 @@ def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[lis
                          row["by_start_configuration"].items()
                          if k != row["plan_start_configuration"]) or "none"))
         lines.append(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
-                     f"({100 * row['success_rate']:.0f} %), {row['jammed']} jammed, "
+                     f"({100 * row['success_rate']:.0f} %, 95 % lower bound "
+                     f"{100 * wilson_lower(row['inserted'], row['trials']):.0f} %), {row['jammed']} jammed, "
                      f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}"
                      + ("" if kind == "planar" else
                         f"; from the {row['starts_in_planned_configuration']} starts in the planned "
@@ -279,6 +282,8 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
 
 def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: dict) -> str:
     """simulation.md's body: the totals, the table by start configuration, the failures."""
+    from planner.feasibility.sim.envelope import wilson_lower
+
     spec = rep.spec
     summary = section["summary"]
     disp = Display.of_spec(spec)
@@ -286,16 +291,23 @@ def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: 
     lines = [f"Seed {section['seed']}, {section['trials']} trials, each from the planner's initial "
              f"state perturbed within epsilon = {spec.to_display(spec.uncertainty):g} {spec.units} "
              f"and {disp.ang(eps_t, 4)} (the seed of trial i is [seed, i]).", "",
-             "| strategy | inserted | jammed | contact lost | timeout | success rate | inserted from "
-             "starts in the planned configuration |",
-             "|---|---|---|---|---|---|---|"]
+             "| strategy | inserted | jammed | contact lost | timeout | success rate (n) | 95 % lower "
+             "bound | inserted / trials from starts in the planned configuration |",
+             "|---|---|---|---|---|---|---|---|"]
     for n, row in summary.items():
         lines.append(f"| {n} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
-                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % | "
+                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % ({row['trials']}) | "
+                     f"{100 * wilson_lower(row['inserted'], row['trials']):.1f} % | "
                      f"{row['inserted_from_planned_starts']}/{row['starts_in_planned_configuration']} |")
+    lines += ["", "The success rate is over all trials; the last column counts only the trials whose "
+              "perturbed start is in the configuration the plan starts from (the others are starts "
+              "the plan's steps were not made for, counted in the rate all the same).  Lower bound: "
+              "one-sided 95 % Wilson."]
     lines += _by_start(rep, summary, plan_start)
     lines += ["", f"Largest penetration (geometric check): "
-              f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance.", ""]
+              f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance "
+              "(the contact solver's overlap; docs/simulation.md explains when full runs exceed "
+              "about 5 % and why the outcomes still stand).", ""]
     if failures:
         lines.append("Failures of the planner's strategy by the assumption they point at: "
                      + ", ".join(f"{k}: {v}" for k, v in attribution.items()) + ".")
