@@ -215,13 +215,10 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         InputError: a bad argument or spec, or an option the spec's pipeline does not take.
         MechanicsError: the start has no valid pose or no path exists.
     """
-    import dataclasses
-
     from planner.pipelines.plan import plan as run_plan
 
     request = _plan_request(spec, out, figures, formulation, start, verify, verify_rate,
-                            weights, workers, refine_from, progress)
-    request = dataclasses.replace(request, envelope=_optional_int(envelope, "envelope", 1, 10000))
+                            weights, workers, refine_from, progress, envelope)
     tmp = None
     if request.out == "":
         tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")
@@ -232,7 +229,7 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
 
 
 def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, weights, workers,
-                  refine_from, progress) -> PlanRequest:
+                  refine_from, progress, envelope=None) -> PlanRequest:
     """The arguments of :func:`plan`, checked, as a request ("" for a temporary out)."""
     if out is not None and (not isinstance(out, str | Path) or out == ""):
         raise InputError("out", out, "must be a folder path")
@@ -245,7 +242,8 @@ def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, w
         start=enum_value(StartMode, start, "start"),
         verify=_optional_int(verify, "verify", 1, 10000),
         verify_rate=fraction(verify_rate, "verify_rate"),
-        workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from)
+        workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from,
+        envelope=_optional_int(envelope, "envelope", 1, 10000))
 
 
 def _with_out(request: PlanRequest, out: Path) -> PlanRequest:

@@ -64,7 +64,7 @@ def write_all(folder: Path, items: list) -> list[str]:
     import shutil
     import tempfile
 
-    from planner.feasibility.sim.report_io import _umask
+    from planner.feasibility.sim.report_io import new_file_mode
 
     made = not folder.exists()
     tmps: list[tuple[Path, str]] = []
@@ -76,7 +76,7 @@ def write_all(folder: Path, items: list) -> list[str]:
             os.close(fd)
             tmps.append((Path(tmp), name))
             writer(Path(tmp))
-            os.chmod(tmp, 0o666 & ~_umask())
+            os.chmod(tmp, new_file_mode())
         for tmp, name in tmps:
             os.replace(tmp, folder / name)
     except OSError as exc:

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from contacts import ids
+from contacts.spatial.rotation import rpy_matrix
 from planner.feasibility.sim.geometry import (  # noqa: F401  (the outcome tests, re-exported)
     bottom_corners,
     corner_in_opening,
@@ -569,8 +570,6 @@ class _RunLoop:
 def sensed_rotation(R: np.ndarray, rng: np.random.Generator, sigma: float, planar: bool) -> np.ndarray:
     """R turned by Gaussian noise of std ``sigma`` (rad) about world y, and about world x
     too unless ``planar`` (the planar peg turns about its hinge, world y, only)."""
-    from contacts.spatial.rotation import rpy_matrix
-
     sx, sy = rng.normal(0.0, sigma, size=2)
     return rpy_matrix(0.0 if planar else float(sx), float(sy), 0.0) @ R
 

@@ -178,7 +178,7 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
 def write_atomic(path: Path, text: str | bytes) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:  # keep the mode of the file replaced (mkstemp makes 0600)
-        os.chmod(tmp, stat.S_IMODE(path.stat().st_mode) if path.exists() else 0o666 & ~_umask())
+        os.chmod(tmp, stat.S_IMODE(path.stat().st_mode) if path.exists() else new_file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(text.encode("utf-8") if isinstance(text, str) else text)
         os.replace(tmp, path)
@@ -187,10 +187,11 @@ def write_atomic(path: Path, text: str | bytes) -> None:
         raise
 
 
-def _umask() -> int:
+def new_file_mode() -> int:
+    """The mode a new file gets under the process's umask (``mkstemp`` makes 0600)."""
     um = os.umask(0)
     os.umask(um)
-    return um
+    return 0o666 & ~um
 
 
 def add_to_report(rep: PlanReport, key: str, section: dict, md_title: str, md_body: str) -> None:

@@ -32,11 +32,12 @@ BISECT = 5
 FACTORS = ("latency", "response_time", "damping_length_factor", "friction_factor", "tilt_noise")
 
 
-def holds_at(plan: ExactPlan, cond: RobotCondition) -> str | None:
-    """None when the plan stays certified on robot ``cond``; else what fails."""
+def holds_at(plan: ExactPlan, cond: RobotCondition, nominal: Latency | None = None) -> str | None:
+    """None when the plan stays certified on robot ``cond``; else what fails.  ``nominal``:
+    the spec's nominal robot (:meth:`Latency.from_spec`), when the caller has it."""
     spec = replace(plan.spec, mu=plan.spec.mu * cond.friction_factor)
     adm = Admittance(plan.admittance.length * cond.damping_length_factor, plan.admittance.centre)
-    nominal = Latency.from_spec(plan.spec, envelope=False)
+    nominal = nominal or Latency.from_spec(plan.spec)
     lat = replace(nominal, latency=cond.latency, response_time=cond.response_time)
     # latency, response time and noise change only the switches, not the quasi-static segments
     mechanics = cond.friction_factor != 1.0 or cond.damping_length_factor != 1.0
@@ -52,15 +53,16 @@ def holds_at(plan: ExactPlan, cond: RobotCondition) -> str | None:
     return None
 
 
-def _side(plan: ExactPlan, nom: RobotCondition, k: str, start: float, end: float) -> tuple[float, str | None]:
+def _side(plan: ExactPlan, nom: RobotCondition, k: str, start: float, end: float,
+          lat: Latency) -> tuple[float, str | None]:
     """The farthest value from ``start`` toward ``end`` that holds, and what fails beyond it."""
-    why = holds_at(plan, replace(nom, **{k: end}))
+    why = holds_at(plan, replace(nom, **{k: end}), lat)
     if why is None or end == start:
         return end, None
     good, bad = start, end
     for _ in range(BISECT):
         mid = 0.5 * (good + bad)
-        if holds_at(plan, replace(nom, **{k: mid})) is None:
+        if holds_at(plan, replace(nom, **{k: mid}), lat) is None:
             good = mid
         else:
             bad = mid
@@ -74,13 +76,14 @@ def certified_envelope(plan: ExactPlan, env: RobotEnvelope | None = None) -> dic
     nom = env.nominal()
     if not plan.steps:
         return {"covers_declared": None, "entries": {}}
-    if holds_at(plan, nom) is not None:
+    lat = Latency.from_spec(plan.spec)  # read once, not at every robot tried
+    if holds_at(plan, nom, lat) is not None:
         return {"covers_declared": False, "nominal_certified": False, "entries": {}}
     out = {}
     for k in FACTORS:
         e = env.entries()[k]
-        lo, why_lo = _side(plan, nom, k, e.nominal, e.low)
-        hi, why_hi = _side(plan, nom, k, e.nominal, e.high)
+        lo, why_lo = _side(plan, nom, k, e.nominal, e.low, lat)
+        hi, why_hi = _side(plan, nom, k, e.nominal, e.high, lat)
         out[k] = {"declared": [e.low, e.high], "certified": [lo, hi],
                   "limited_by": [w for w in (why_lo, why_hi) if w] or None}
     covers = all(v["certified"] == v["declared"] for v in out.values())

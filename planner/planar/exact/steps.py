@@ -445,7 +445,7 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     adm = adm or admittance_from_spec(spec)
     # the wrenches are chosen for the nominal robot; the envelope they hold over is
     # reported (planner.planar.exact.envelope), not assumed
-    lat = Latency.from_spec(spec, envelope=False)
+    lat = Latency.from_spec(spec)
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}

@@ -32,7 +32,7 @@ RESPONSE_STEPS = 80  # the controller's response time m/c in integration steps (
 
 @dataclass(frozen=True)
 class Latency:
-    """How late the robot's wrench change takes effect (SI), nominal and over the envelope.
+    """How late the robot's wrench change takes effect (SI), for one robot.
 
     The quasi-static model has no time; a switch on sensed tilt does.  The robot
     the strategy runs on (spec ``robot:``, :mod:`contacts.robot`) moves at the free
@@ -41,9 +41,8 @@ class Latency:
     the MuJoCo peg), its rotational inertia is that of a uniform bar of length
     L + d (inertia length (L + d)/√12), it senses the tilt every
     ``robot.sensing_period`` and the new wrench takes effect ``robot.latency``
-    after the sensing.  ``corners``: the (latency, response time) pairs and
-    ``length_factors`` the damping-length factors the switch must hold over
-    (the envelope's ends; the nominal is always included).
+    after the sensing.  Other robots of the envelope are this one with other
+    fields (:func:`planner.planar.exact.envelope.holds_at`).
     """
 
     free_speed: float
@@ -51,11 +50,10 @@ class Latency:
     inertia_length: float
     sense_interval: float = SENSE_INTERVAL
     latency: float = 0.0
-    corners: tuple[tuple[float, float], ...] = ()
-    length_factors: tuple[float, ...] = ()
 
     @staticmethod
-    def from_spec(spec: PlanarSpec, envelope: bool = False) -> Latency:
+    def from_spec(spec: PlanarSpec) -> Latency:
+        """The spec's nominal robot."""
         from contacts.robot import robot_from_spec
 
         raw = spec.extra.get("simulation", {}) or {}
@@ -64,21 +62,10 @@ class Latency:
         v = float(speed) * spec.scale if isinstance(speed, (int, float)) and speed > 0 else 0.2
         env = robot_from_spec(spec)
         nom = env.nominal()
-        corners: tuple[tuple[float, float], ...] = ()
-        factors: tuple[float, ...] = ()
-        if envelope:
-            lat, tau, ell = env.latency, env.response_time, env.damping_length_factor
-            corners = tuple(dict.fromkeys((a, b) for a in (lat.low, lat.high) for b in (tau.low, tau.high)))
-            factors = tuple(f for f in dict.fromkeys((ell.low, ell.high)) if f != ell.nominal)
         return Latency(v, nom.response_time, (spec.L + spec.d) / math.sqrt(12.0),
-                       env.sensing_period, nom.latency, corners, factors)
+                       env.sensing_period, nom.latency)
 
-    def robots(self) -> tuple[tuple[float, float], ...]:
-        """The (latency, response time) pairs the switch is checked at, nominal first."""
-        return tuple(dict.fromkeys(((self.latency, self.response_time), *self.corners)))
-
-    def overshoot(self, V: np.ndarray, adm: Admittance, response_time: float | None = None,
-                  latency: float | None = None) -> tuple[float, float, float]:
+    def overshoot(self, V: np.ndarray, adm: Admittance) -> tuple[float, float, float]:
         """(tilt rate rad/s, effective relaxation time s, tilt turned after the sensed switch).
 
         Along the turn the peg moves along the twist V (per unit free speed, at the
@@ -87,8 +74,7 @@ class Latency:
         tilt runs on by ω (latency + τ_eff) (the friction forces do not depend on the
         rate; the old wrench acts for the latency, then the peg relaxes)."""
         V = np.asarray(V, float)
-        tau0 = self.response_time if response_time is None else response_time
-        late = self.latency if latency is None else latency
+        tau0, late = self.response_time, self.latency
         v2 = V[..., 0] ** 2 + V[..., 1] ** 2
         om = V[..., 2]
         tau = tau0 * (v2 + (self.inertia_length * om) ** 2) / (v2 + (adm.length * om) ** 2)
@@ -118,11 +104,7 @@ def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admitt
     contact heights the turn from (θc, D sin θc) ends at, when the caller has them (the
     ``2 turn`` segment integrates the same trajectory).
 
-    Over the robot envelope (``lat.robots()`` and ``lat.length_factors``) the turn is
-    integrated at each damping length and the run-on ω (latency + τ_eff) taken at every
-    (latency, response time) corner: one threshold θs must leave the residual band of
-    every robot of the envelope inside the push's certified tilts (the end set of the
-    turn inside the entry set of the push, for the whole envelope).
+    The run-on includes the robot's latency: ω (latency + τ_eff).
     """
     overs, lows, rates = turn_run_ons(W, spec, opts, adm, lat, end_l)
     hi_over = np.maximum.reduce(overs)
@@ -140,34 +122,32 @@ def switch_rule(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admitt
 
 def turn_run_ons(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance, lat: Latency,
                  end_l: np.ndarray | None = None) -> tuple[list, list, list]:
-    """Per robot of ``lat`` (and damping length), per wrench row: the tilt run on after the
-    sensed switch at its earliest (the record at the threshold) and latest (one sensing
-    interval later), and the tilt rate there; from both turn starts of :func:`switch_rule`."""
+    """Per wrench row, from both turn starts of :func:`switch_rule`: the tilt run on after
+    the sensed switch at its earliest (the record at the threshold) and latest (one sensing
+    interval later) on robot ``lat`` with admittance ``adm``, and the tilt rate there."""
     tc = corner_crossing_tilt(spec)
     lc = spec.D * math.sin(tc)
     overs, lows, rates = [], [], []
-    adms = [adm] + [Admittance(adm.length * f, adm.centre) for f in lat.length_factors]
-    for l0, a in ((l0, a) for a in adms for l0 in (lc, 0.99 * lc)):
-        if l0 == lc and a is adm and end_l is not None:
+    for l0 in (lc, 0.99 * lc):
+        if l0 == lc and end_l is not None:
             ends = end_l
         else:
-            ends = integrate_turn(W, spec, a, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
+            ends = integrate_turn(W, spec, adm, [(tc, l0)], opts.switch_tilt, opts.min_push_depth,
                                   opts.contact_margin, 60).end_l
-        b = fr_cr_modes(np.clip(ends, 1e-9, None), W, spec, a)
-        for late, tau0 in lat.robots():
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rate, _tau, over = lat.overshoot(b.V, a, tau0, late)
-            rate = np.where(b.found, rate, np.inf)
-            over = np.where(b.found, over, np.inf)
-            rates.append(rate)
-            overs.append(over)
-            lows.append(over + rate * lat.sense_interval)
+        b = fr_cr_modes(np.clip(ends, 1e-9, None), W, spec, adm)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rate, _tau, over = lat.overshoot(b.V, adm)
+        rate = np.where(b.found, rate, np.inf)
+        over = np.where(b.found, over, np.inf)
+        rates.append(rate)
+        overs.append(over)
+        lows.append(over + rate * lat.sense_interval)
     return overs, lows, rates
 
 
 def switch_holds(theta_s: float, W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
                  lat: Latency, noise: float = 0.0) -> tuple[bool, tuple[float, float]]:
-    """Whether the fixed threshold ``theta_s`` leaves every robot of ``lat`` at rest inside the
+    """Whether the fixed threshold ``theta_s`` leaves robot ``lat`` at rest inside the
     push's certified tilts (± :func:`residual_bound`), the sensed tilt off by up to 3 ``noise``
     (rad, std); and the residual band [low, high] (rad).  The end set of the turn inside the
     entry set of the push: a switch for which this fails is refused."""
