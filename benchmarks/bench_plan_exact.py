@@ -1,7 +1,10 @@
 """Planar plan with exact-model regions, against the thesis-formulation plan in the same run.
 
-Prints both times and their ratio.  Target (issue 10): the exact plan < 1 s.
-Run: .venv/bin/python benchmarks/bench_plan_exact.py
+Prints the times and their ratios.  Targets: the exact plan on the nominal robot < 1 s
+(issue 10); the exact plan certified over the declared robot envelope (the default, with
+its fall-back to shrunk envelopes) < 10 s (issue 20), also as a ratio to the nominal-only
+plan doing the same search on one robot.
+Run: .venv/bin/python benchmarks/bench_plan_exact.py [SPEC ...]
 """
 
 import os
@@ -27,24 +30,34 @@ def cold() -> None:
     exact._MODE_CACHE.clear()
 
 
-def main() -> None:
-    spec = load_spec(ROOT / "configs/planar-thesis.yaml")
-    plan_exact(spec, with_range=False)  # imports and first-call costs out of the timings
-    t0 = time.perf_counter()
-    plan_planar(spec)
-    t_thesis = time.perf_counter() - t0
+def _timed(fn) -> float:
     cold()
     t0 = time.perf_counter()
-    plan_exact(spec, with_range=False)
-    t_exact = time.perf_counter() - t0
-    cold()
-    t0 = time.perf_counter()
-    plan_exact(spec)
-    t_full = time.perf_counter() - t0
-    print(f"thesis-formulation plan (baseline): {t_thesis:.3f} s")
-    print(f"exact plan (regions, search, robust wrenches): {t_exact:.3f} s = {t_exact / t_thesis:.2f} x "
+    fn()
+    return time.perf_counter() - t0
+
+
+def bench(name: str) -> None:
+    spec = load_spec(ROOT / f"configs/{name}.yaml")
+    plan_exact(spec, with_range=False, robust=False)  # imports and first-call costs out of the timings
+    t_thesis = _timed(lambda: plan_planar(spec))
+    t_exact = _timed(lambda: plan_exact(spec, with_range=False, robust=False))
+    t_robust = _timed(lambda: plan_exact(spec, with_range=False))
+    plan = plan_exact(spec, with_range=False)
+    print(f"{name}: thesis-formulation plan (baseline): {t_thesis:.3f} s")
+    print(f"{name}: exact plan, nominal robot only: {t_exact:.3f} s = {t_exact / t_thesis:.2f} x "
           f"baseline; target 1 s: {t_exact:.2f} x target")
-    print(f"exact plan with the damping-length sweep: {t_full:.3f} s = {t_full / t_thesis:.2f} x baseline")
+    frac = plan.envelope["fraction_of_declared"]
+    print(f"{name}: exact plan over the declared envelope: {t_robust:.3f} s = {t_robust / t_exact:.2f} x "
+          f"the nominal-only plan; target 10 s: {t_robust / 10:.2f} x target (certified over "
+          f"{frac['mechanics']:g} of the friction/damping ranges, {frac['switch']:g} of the switch ranges)")
+
+
+def main() -> None:
+    import sys
+
+    for name in sys.argv[1:] or ["planar-thesis", "planar-mu05", "planar-passive", "tab-slot-mm"]:
+        bench(name)
     print(f"(load average {os.getloadavg()[0]:.2f})")
 
 

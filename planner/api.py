@@ -80,7 +80,9 @@ class Plan:
 
     spec: Spec
     folder: Path  # report.yaml, report.md and figures
-    exit_code: int  # as ``chamferless plan``: 0 a working strategy, 3 none
+    # as ``chamferless plan``: 0 a working strategy, 3 none (or, planar, one certified at the
+    # nominal robot but not over the spec's declared robot envelope)
+    exit_code: int
     _report: dict = field(repr=False)
     _tmp: tempfile.TemporaryDirectory | None = field(default=None, repr=False)
     lines: tuple[str, ...] = ()  # the summary ``chamferless plan`` prints
@@ -209,7 +211,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         progress: show progress on stderr.
 
     Returns:
-        The :class:`Plan`; ``exit_code`` 0 for a working strategy, 3 for none.
+        The :class:`Plan`; ``exit_code`` 0 for a working strategy, 3 for none or (planar) for
+        one certified at the nominal robot only, not over the declared robot envelope.
 
     Raises:
         InputError: a bad argument or spec, or an option the spec's pipeline does not take.

@@ -32,7 +32,7 @@ def test_documents_a_five_line_example():
 def test_api_plan_equals_the_command(tmp_path):
     p = plan(load_spec("planar-thesis"), out=tmp_path / "api")
     assert main(["plan", "planar-thesis", "--out", str(tmp_path / "cli"), "--quiet",
-                 "--no-figures"]) == p.exit_code == 0
+                 "--no-figures"]) == p.exit_code == 3
     cli = yaml.safe_load((tmp_path / "cli" / "report.yaml").read_text())
     assert p.to_dict() == cli and p.has_strategy and len(p.steps) >= 1
     c = check(p)

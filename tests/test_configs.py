@@ -37,9 +37,10 @@ def test_a_name_resolves_only_when_no_such_file(tmp_path, monkeypatch):
 
 def test_plan_by_name_from_another_folder_equals_plan_by_path(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    assert main(["plan", "planar-thesis", "--out", "a", "--no-figures", "--quiet"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", "planar-thesis", "--out", "a", "--no-figures", "--quiet"]) == 3
     assert main(["plan", str(ROOT / "configs" / "planar-thesis.yaml"), "--out", "b",
-                 "--no-figures", "--quiet"]) == 0
+                 "--no-figures", "--quiet"]) == 3
     assert (tmp_path / "a" / "report.yaml").read_bytes() == (tmp_path / "b" / "report.yaml").read_bytes()
 
 

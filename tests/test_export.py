@@ -86,7 +86,8 @@ def test_graphml_of_a_corner_first_plan_is_its_search(tmp_path):
 @pytest.fixture(scope="module")
 def exact_planar(tmp_path_factory):
     out = tmp_path_factory.mktemp("exact") / "r"
-    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 3
     return out
 
 

@@ -148,7 +148,8 @@ def test_staging_left_by_a_killed_run_is_reclaimed_by_the_next(tmp_path, capsys)
     import time
 
     out = tmp_path / "out"
-    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 3
     proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "plan", "planar-thesis", "--out",
                              str(out), "--quiet"], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
@@ -159,7 +160,8 @@ def test_staging_left_by_a_killed_run_is_reclaimed_by_the_next(tmp_path, capsys)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert list(tmp_path.glob(".out.staging-*")) and (out / "report.yaml").is_file()
-    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", "planar-thesis", "--out", str(out), "--no-figures", "--quiet"]) == 3
     assert not list(tmp_path.glob(".out.staging-*"))
     stale = tmp_path / ".out.staging-dead"
     stale.mkdir()

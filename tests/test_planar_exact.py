@@ -131,10 +131,11 @@ def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
     ts = goal_tilt(SPEC, max(SPEC.mu * SPEC.d, SPEC.d))
     assert p.opts.switch_tilt == pytest.approx(ts)  # the turn is certified down to θg
     sw = p.steps[2].switch
-    # the sensed switch leads θg by the run-on after the switch plus half a sensing interval
-    assert sw["tilt_below"] == pytest.approx(max(ts, sw["run_on"] + 0.5e-3 * sw["tilt_rate"]), rel=0.05)
-    assert sw["tilt_below"] > ts and sw["run_on"] > 0
+    # the sensed switch leads θg so as to centre on upright the residual band of every robot of
+    # the declared envelope (run-on over latency and response time, the sensing interval, noise)
     lo, hi = sw["residual_band"]
+    assert sw["tilt_below"] > ts and sw["run_on"] > 0 and sw["speed"] in (1.0, 0.5, 0.25, 0.125)
+    assert lo == pytest.approx(-hi)
     assert -sw["residual_bound"] < lo < 0 < hi < sw["residual_bound"]
     for s in p.steps:
         assert s.interval is not None and s.interval[0] <= s.m <= s.interval[1]
@@ -158,7 +159,8 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     from planner.cli import main
 
     out = tmp_path / "p"
-    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out), "--quiet"]) == 3
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["formulation"] == "exact" and rep["strategy"]["kind"] == "multi-step"
     main_steps = [st for st in rep["strategy"]["steps"] if not st["branch"]]
@@ -263,10 +265,8 @@ def test_no_certified_corner_crossing_at_high_friction(tmp_path, mu, exists):
     rc = main(["plan", str(f), "-o", str(out), "--quiet", "--no-figures"])
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["strategy"]["exists"] is exists
-    if exists:
-        assert rc == 0
-    else:
-        assert rc == 3
+    assert rc == 3  # certified at the nominal robot only (issue 20), or no strategy
+    if not exists:
         assert "corner crossing" in rep["strategy"]["why"]
         assert rep["strategy"]["why"].count("no wrench certifies segment '3 slide'") == 1
         assert "No certified strategy" in (out / "report.md").read_text()
@@ -319,8 +319,9 @@ def test_verify_falls_back_to_the_next_candidate(tmp_path, monkeypatch):
 
     monkeypatch.setattr(pe, "verify", fake_verify)
     out = tmp_path / "p"
+    # exit 3: certified at the nominal robot, not over the default envelope (issue 20)
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "-o", str(out), "--quiet",
-                 "--no-figures", "--verify", "5"]) == 0
+                 "--no-figures", "--verify", "5"]) == 3
     # candidate 1 fails, candidate 2 works on the verification starts, and is then accepted
     # on fresh ones (seed 2): the starts that chose it do not also accept it
     assert len(calls) == 3 and seeds == [None, None, 2] and calls[2] == calls[1]

@@ -47,9 +47,10 @@ def deg_plans(tmp_path_factory):
     """The same planar peg planned from a degree spec and from the shipped radian spec."""
     d = tmp_path_factory.mktemp("deg")
     (d / "pt-deg.yaml").write_text(DEG_SPEC, encoding="utf-8")
+    # both certified at the nominal robot, not over the default envelope: exit 3 (issue 20)
     assert main(["plan", str(d / "pt-deg.yaml"), "-o", str(d / "deg"), "--no-figures",
-                 "--quiet"]) == 0
-    assert main(["plan", "planar-thesis", "-o", str(d / "rad"), "--no-figures", "--quiet"]) == 0
+                 "--quiet"]) == 3
+    assert main(["plan", "planar-thesis", "-o", str(d / "rad"), "--no-figures", "--quiet"]) == 3
     return d
 
 

@@ -209,21 +209,24 @@ def test_a_switch_whose_run_on_leaves_the_push_entry_set_is_refused(planar_plan,
     from contacts.planar.exact import wrench_rows
     from contacts.robot import RobotCondition
     from planner.planar.exact.envelope import holds_at
-    from planner.planar.exact.steps import Latency, residual_bound, switch_holds, switch_rule
+    from planner.planar.exact.robust import rule_from_run_ons
+    from planner.planar.exact.steps import Latency, residual_bound, switch_holds, turn_run_ons
 
     plan = planar_plan
     st_ = _turn(plan)
     W = wrench_rows(st_.alpha, st_.m)
     base = Latency.from_spec(plan.spec)
     lat = Latency(base.free_speed, tau, base.inertia_length, base.sense_interval, latency)
-    ok, (lo, hi) = switch_holds(st_.switch["tilt_below"], W, plan.spec, plan.opts, plan.admittance, lat)
+    ok, (lo, hi) = switch_holds(st_.switch["tilt_below"], W, plan.spec, plan.opts, plan.admittance, lat,
+                                speed=st_.speed)
     bound = residual_bound(plan.spec, plan.opts)
     assert ok == (max(abs(lo), abs(hi)) < bound)
     assert lo <= hi
     cond = RobotCondition(latency, tau, 1.0, 1.0, 0.0)
     assert (holds_at(plan, cond) is None) == ok
     # the planner's own rule at that robot: refused exactly when no threshold fits
-    rule = switch_rule(W, plan.spec, plan.opts, plan.admittance, lat)
+    rule = rule_from_run_ons(turn_run_ons(W, plan.spec, plan.opts, plan.admittance, lat), plan.spec,
+                             plan.opts, st_.speed)
     fits = rule["slack"][0] > 0
     b_lo, b_hi = rule["band"][0][0], rule["band"][1][0]
     assert fits == (max(abs(b_lo), abs(b_hi)) < bound)

@@ -326,7 +326,9 @@ class Motion:
     the far bottom corner does not close on the far wall.
     ``push``: the peg's highest bottom corner goes deeper, and a tilted state
     turns back toward upright by at least ``tilt_per_depth`` radians per metre of
-    depth (so that it stays below the two-point boundary that closes in with depth).
+    depth (so that it stays below the two-point boundary that closes in with depth);
+    with ``tilt_must_fall`` False (a state inside the funnel's inner band) it need
+    only go deeper.
     ``slide-toward-hole``: the corner on the top surface slides toward the
     opening (x′ velocity of sign ``toward``), its tilt changing by at most
     ``tilt_per_length`` radians per metre slid.
@@ -341,6 +343,14 @@ class Motion:
     toward: float = 0.0  # slide-toward-hole: +1 toward larger x′
     tilt_per_depth: float = 0.0  # push: the tilt must fall at least this fast per metre of depth
     tilt_per_length: float = math.inf  # slides: largest tilt change per metre slid
+    # push: False inside the funnel's inner band (|tilt| at most the band), where the peg need
+    # only go deeper: the tilt falls at the band's edge, so it cannot leave the band
+    tilt_must_fall: bool = True
+    # push: the depth must grow at least this fast, per free speed F/c (0: only that it grows)
+    min_speed: float = 0.0
+    # a face-on-wall state modelled by two end contacts: either may break (the peg then leans
+    # into a one-contact state, certified on its own); where both hold it must go deeper
+    contacts_may_break: bool = False
 
     def __post_init__(self):
         if self.kind not in MOTIONS:
@@ -375,8 +385,8 @@ def _progress_terms(state: ExactState, motion: Motion, res: ModeResult, V: np.nd
     elif motion.kind == "push":
         hi = max(state.bottom, key=lambda p: float((Q @ p)[1])) if state.bottom else np.zeros(2)
         vhi = (V @ _J(hi).T) @ Q.T
-        progress_terms.append(-vhi[:, 1])
-        if state.tilt > 1e-12:
+        progress_terms.append(-vhi[:, 1] - motion.min_speed)
+        if state.tilt > 1e-12 and motion.tilt_must_fall:
             # The tilt must fall fast enough per unit depth to stay under the two-point
             # (wedging) boundary, which closes in as the peg goes deeper.
             progress_terms.append(-tilt_rate - motion.tilt_per_depth * ell * np.maximum(-vhi[:, 1], 0.0))
@@ -416,6 +426,10 @@ def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admit
     progress_terms = _progress_terms(state, motion, res, V, Q, tilt_rate, ell)
     progress = np.minimum.reduce(progress_terms)
     progress = np.where(res.found, progress, -1.0)
+    if motion.contacts_may_break:
+        kept = res.found & (contact >= 0)
+        contact = np.full(len(W), np.inf)
+        progress = np.where(kept, progress, np.inf)
     no_hold = hold_escape(state, spec.mu, W, ell, hold_bound)
     total = np.minimum(np.minimum(contact, progress), no_hold)
     if detail:

@@ -28,6 +28,7 @@ from planner.pipelines.types import (
     Transcript,
     enum_value,
     fraction,
+    strategy_exists,
     whole,
 )
 
@@ -115,12 +116,23 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     say = Transcript(echo)
     kind = pipeline_of(spec, request, refinement)
     code = _run(kind, spec, request, say, refinement)
-    if code == ExitCode.OK and request.envelope is not None:
-        code = _verify_envelope(request, say)
     from planner.feasibility.sim.report_io import report_file
 
     report = _read(report_file(str(request.out)))
+    if request.envelope is not None and (code == ExitCode.OK or _verified(report)):
+        # measured even where the mechanics does not certify the declared envelope (exit 3
+        # then stays): the measurement is what the option asks for
+        env_code = _verify_envelope(request, say)
+        code = code if code != ExitCode.OK else env_code
+        report = _read(report_file(str(request.out)))
     return RunResult(code, Path(request.out), report, tuple(say.lines))
+
+
+def _verified(report: dict) -> bool:
+    """Whether a planar report has a strategy whose ``--verify`` trials passed (its exit code
+    may still be 3: certified at the nominal robot only)."""
+    ver = report.get("verification") or {}
+    return strategy_exists(report) and ver.get("verdict") == "works"
 
 
 def _verify_envelope(request: PlanRequest, say: Transcript) -> ExitCode:

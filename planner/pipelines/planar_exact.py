@@ -1,11 +1,13 @@
 """The planar exact pipeline (the default for planar specs): the exact damped Coulomb
 model's steps, their report, and with ``verify`` the dense check and simulated trials.
 
-Exit codes: 0 a certified strategy was written; 3 (``NO_CERTIFIED_PATH``) no
-certified path exists from the start (the report says which segment no
-wrench certifies and why), and also 3 with ``verify`` when the strategy was
-certified but failed its simulated trials (measured rate below
-``verify_rate``).  Bad input raises InputError.
+Exit codes: 0 a strategy certified over the spec's declared robot envelope was
+written; 3 (``NO_CERTIFIED_PATH``) no certified path exists from the start (the
+report says which segment no wrench certifies and why), 3 (``ENVELOPE_NOT_MET``)
+when the strategy is certified at the nominal robot but not over the declared
+envelope (the report's Robot envelope table names the factors and the ranges
+it covers), and also 3 with ``verify`` when the strategy failed its simulated
+trials (measured rate below ``verify_rate``).  Bad input raises InputError.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from planner.planar.exact.report import build_exact_markdown, build_exact_report
 from planner.planar.exact.steps import NO_CERTIFIED_PATH, plan_exact
 
 VERIFY_FAILED = 3  # as NO_CERTIFIED_PATH: no working strategy
+ENVELOPE_NOT_MET = 3  # a strategy, certified at the nominal robot only: not one the spec asks for
 MAX_CANDIDATES = 3  # strategies verify measures before it reports that none works
 
 
@@ -48,8 +51,20 @@ def plan_planar_exact(spec, request: PlanRequest, say: Transcript) -> ExitCode:
         bar.close()
     rc = write_plan(spec, plan, request, say)
     if rc == 0 and request.verify:
-        return ExitCode(verify_with_fallback(spec, plan, request, say))
+        rc = verify_with_fallback(spec, plan, request, say)
+    if rc == 0 and not envelope_met(Path(request.out)):
+        say("exit 3: the strategy is certified at the nominal robot but not over the spec's declared "
+            "robot envelope (robot: section); the ranges it covers are above")
+        rc = ENVELOPE_NOT_MET
     return ExitCode(rc)
+
+
+def envelope_met(out: Path) -> bool:
+    """Whether the report in ``out`` has its strategy certified over the declared envelope."""
+    from planner.feasibility.sim.report_io import load_report
+
+    rob = load_report(str(out)).data.get("robot_envelope") or {}
+    return rob.get("covers_declared") is not False
 
 
 def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
@@ -103,9 +118,11 @@ def _step_text(s: dict, disp: Display, units: str) -> str:
              f" until contact {','.join(sw['contacts'])}"
              + (f" or tilt < {disp.ang(sw['or_tilt_below'], 4)}" if sw.get("or_tilt_below") else "")
              if "contacts" in sw else "")
+    gain = f" - {w['tilt_gain']:.4g} {units}/rad x tilt" if w.get("tilt_gain") else ""
+    frac = (f" at {w['force_fraction']:g} of the force" if w.get("force_fraction", 1.0) != 1.0 else "")
     return (("(branch) " if s.get("branch") else "")
             + f"alpha = {disp.ang_f(w['alpha'], 6 if disp.angle == 'rad' else 3)}, "
-            f"M/F = {w['m_over_f']:.6g} {units}" + until)
+            f"M/F = {w['m_over_f']:.6g} {units}" + gain + frac + until)
 
 
 def verify_with_fallback(spec, plan, request: PlanRequest, say: Transcript) -> int:

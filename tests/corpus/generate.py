@@ -15,8 +15,13 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 SPECS = HERE / "specs"
 
+# The planar source declares its robot at the nominal (no envelope): these cases test input
+# handling, and on the default envelope the plan would exit 3 (certified at the nominal only).
+NOMINAL_ROBOT = {"latency": 0.0, "response_time": 0.008, "damping_length_factor": 1.0,
+                 "friction_factor": 1.0, "tilt_noise": 0.0}
 PLANAR = {"kind": "planar", "units": "in", "peg": {"width": 0.995}, "hole": {"width": 1.0},
-          "force_distance": 2.0, "mu": 0.9, "initial_tilt": 0.2, "uncertainty": 0.02}
+          "force_distance": 2.0, "mu": 0.9, "initial_tilt": 0.2, "uncertainty": 0.02,
+          "robot": NOMINAL_ROBOT}
 SPATIAL = {"kind": "spatial", "units": "in", "peg": {"length": 1.25, "width": 1.0},
            "hole": {"length": 1.255, "width": 1.005}, "force_distance": 2.0, "mu": 0.5,
            "uncertainty": 0.02}

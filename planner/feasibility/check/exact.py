@@ -89,10 +89,11 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                 out.append(_seg(name, "2", 2 * r.samples, ok, first,
                                 {"contact": float(r.margin[0]), "sliding": float(r.margin[0]),
                                  "no_hold": math.inf}, w, spec))
-            else:  # upright push, denser than the planner's
+            else:  # upright push, denser than the planner's; each state its own M/F with a tilt gain
                 k = max(4, int(round(math.sqrt(samples / 2))))
                 sts = push_states(spec, opts, opts.min_push_depth, k, k)
-                first, mins = _check_states(sts, spec, adm, W, opts.contact_margin)
+                gain = float(st["wrench"].get("tilt_gain", 0.0) or 0.0) * spec.scale
+                first, mins = _check_states(sts, spec, adm, W, opts.contact_margin, gain)
                 out.append(_seg(name, PUSH_CONFIGURATIONS, len(sts), first is None, first, mins, w, spec))
     verdict = "certified" if all(s["certified"] for s in out) else "not certified"
     return {"verdict": verdict, "segments": out,
@@ -101,13 +102,17 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
                       "(not a sliding sense fixed in advance), no_hold (hold LP); margins per unit force"}
 
 
-def _check_states(items, spec, adm, W, contact_margin: float) -> tuple[dict | None, dict]:
+def _check_states(items, spec, adm, W, contact_margin: float,
+                  gain: float = 0.0) -> tuple[dict | None, dict]:
     """The first failing state and the smallest margin of each test over ``items``
-    ((state, motion) pairs) at the one wrench W."""
+    ((state, motion) pairs) at the one wrench W; ``gain`` (m/rad): the M/F is m − gain·θ at
+    a state of signed tilt θ (the push with tilt feedback)."""
     mins = {"contact": math.inf, "sliding": math.inf, "no_hold": math.inf}
     first = None
     for es, mot in items:
-        tot, det = state_margin(es, mot, spec, adm, W, contact_margin, detail=True)
+        Ws = W.copy()
+        Ws[:, 2] -= gain * es.signed_tilt
+        tot, det = state_margin(es, mot, spec, adm, Ws, contact_margin, detail=True)
         vals = {"contact": det["contact"][0], "sliding": det["progress"][0],
                 "no_hold": det["no_hold"][0]}
         for k, v in vals.items():

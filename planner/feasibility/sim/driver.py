@@ -125,6 +125,9 @@ class WrenchStep:
     # A branch step (planar, for starts in configuration 1): skipped when its switch condition
     # already holds at the start, as a robot would go straight to the step that applies.
     skip_at_start: bool = False
+    # The fraction of the full force the step is applied with (same direction and M/F): a
+    # slower turn runs on less after its switch (planner.planar.exact.robust).
+    fraction: float = 1.0
 
     def resolved(self, R: np.ndarray) -> WrenchStep:
         """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
@@ -132,7 +135,7 @@ class WrenchStep:
             return self
         f, m = self.rule.wrench(R)
         return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label,
-                          skip_at_start=self.skip_at_start)
+                          skip_at_start=self.skip_at_start, fraction=self.fraction)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,
@@ -358,13 +361,16 @@ class _Cadence:
     trigger: float
 
     @staticmethod
-    def of(s: SimSettings, g: Geometry, record_dt: float) -> _Cadence:
-        """The cadence of settings ``s`` on geometry ``g`` with records every ``record_dt``."""
-        return _Cadence(every=max(1, round(record_dt / s.dt)), nmax=int(round(s.timeout / s.dt)),
+    def of(s: SimSettings, g: Geometry, record_dt: float, slowest: float = 1.0) -> _Cadence:
+        """The cadence of settings ``s`` on geometry ``g`` with records every ``record_dt``;
+        ``slowest``: the smallest force fraction of the run's steps: a step at a fraction of
+        the force moves that much slower, so the timeout is that much longer and the stall
+        speed that much lower (else a slow step would read as a stall or a timeout)."""
+        return _Cadence(every=max(1, round(record_dt / s.dt)), nmax=int(round(s.timeout / (s.dt * slowest))),
                         nramp=int(math.ceil(s.ramp / s.dt)),
                         nstall=max(1, round(s.stall_time / record_dt)),
                         nlost=max(1, round(s.lost_time / record_dt)),
-                        still=s.stall_speed * s.stall_time,
+                        still=s.stall_speed * slowest * s.stall_time,
                         trigger=-PENETRATION_TRIGGER * g.clearance)
 
 
@@ -379,7 +385,8 @@ class _RunLoop:
         self.dr, self.mj, self.m, self.d = dr, dr.mj, dr.model, dr.data
         self.s, self.g, self.body, self.act = dr.settings, dr.geom, dr.body, dr.act
         self.F = self.s.force
-        self.cad = _Cadence.of(self.s, self.g, record_dt)
+        self.F_now = self.F  # the current step's force (fraction × F)
+        self.cad = _Cadence.of(self.s, self.g, record_dt, min((st.fraction for st in steps), default=1.0))
         self.goal_depth = goal_depth
         self.check_penetration, self.certify, self.per_step = check_penetration, certify, per_step
         self.penetration_every, self.switch_every = penetration_every, switch_every
@@ -414,13 +421,14 @@ class _RunLoop:
         rule = step.rule if getattr(step.rule, "continuous", False) else None
         step = step.resolved(R)
         self.steps[self.k_step], self.rule_now = step, rule
+        self.F_now = self.F * step.fraction
         self._command(step.force, step.moment, now)
 
     def _command(self, f, m, now: bool = False) -> None:
         """Command the wrench (f, M/F) in the peg frame: in effect now, or after the latency."""
         # Columns: force and moment in the peg frame; one 3x3 @ 3x2 product per step.
-        gear = np.concatenate([f, m]) * self.F
-        Wp = np.column_stack([f, m]) * self.F
+        gear = np.concatenate([f, m]) * self.F_now
+        Wp = np.column_stack([f, m]) * self.F_now
         if now or self.nlat == 0:
             self._apply(gear, Wp)
         else:

@@ -19,7 +19,7 @@ import os
 import re
 import stat
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -108,11 +108,30 @@ def _wrench_step(st: dict, i: int, spec: PlanarSpec | SpatialSpec) -> WrenchStep
         if branch and until is None:
             raise InputError(f"strategy.steps[{i}].switch_condition", None,
                              "a branch step must have a switch condition")
-        return WrenchStep.planar(_num(w, "alpha", where), _num(w, "m_over_f", where) * spec.scale,
-                                 until, dict(w), skip_at_start=branch)
+        return _planar_step(w, where, until, branch, spec.scale)
     mom = [_num(w, k, where) * spec.scale for k in ("mx_over_f", "my_over_f", "mz_over_f")]
     return WrenchStep.spatial(_num(w, "alpha", where), _num(w, "beta", where), mom,
                               until, dict(w))
+
+
+def _planar_step(w: dict, where: str, until, branch: bool, scale: float) -> WrenchStep:
+    """A planar step: a constant wrench, or with ``tilt_gain`` (spec length per rad) the push
+    with tilt feedback (:class:`planner.policy.planar.TiltFeedback`); ``force_fraction`` of the
+    full force (default 1)."""
+    alpha, m = _num(w, "alpha", where), _num(w, "m_over_f", where) * scale
+    frac = w.get("force_fraction", 1.0)
+    if isinstance(frac, bool) or not isinstance(frac, (int, float)) or not 0 < frac <= 1:
+        raise InputError(f"{where}.force_fraction", frac, "must be a number in (0, 1]")
+    gain = w.get("tilt_gain", 0.0)
+    if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain) or gain < 0:
+        raise InputError(f"{where}.tilt_gain", gain, "must be a finite number >= 0")
+    step = WrenchStep.planar(alpha, m, until, dict(w), skip_at_start=branch)
+    rule = None
+    if gain > 0:
+        from planner.policy.planar import TiltFeedback
+
+        rule = TiltFeedback(alpha, m, float(gain) * scale)
+    return replace(step, fraction=float(frac), rule=rule)
 
 
 def _start_and_goal(data: dict, spec: PlanarSpec | SpatialSpec

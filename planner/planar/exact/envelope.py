@@ -24,6 +24,7 @@ from dataclasses import replace
 
 from contacts.planar.exact import Admittance, wrench_rows
 from contacts.robot import RobotCondition, RobotEnvelope, robot_from_spec
+from planner.planar.exact.robust import NOISE_SIGMAS
 from planner.planar.exact.segments import evaluate_segment
 from planner.planar.exact.steps import ExactPlan, Latency, switch_holds
 
@@ -41,13 +42,16 @@ def holds_at(plan: ExactPlan, cond: RobotCondition, nominal: Latency | None = No
     lat = replace(nominal, latency=cond.latency, response_time=cond.response_time)
     # latency, response time and noise change only the switches, not the quasi-static segments
     mechanics = cond.friction_factor != 1.0 or cond.damping_length_factor != 1.0
+    # this robot alone, the push's tilt feedback reading the tilt off by up to 3 σ of its noise
+    opts = replace(plan.opts, conditions=((1.0, 1.0),), gain_jitter=NOISE_SIGMAS * cond.tilt_noise)
     for i, st in enumerate(plan.steps or []):
         W = wrench_rows(st.alpha, st.m)
-        for s in st.segments if mechanics else ():
-            if float(evaluate_segment(s, spec, plan.opts, adm, W).margin[0]) <= 0:
+        for s in st.segments if (mechanics or st.tilt_gain) else ():
+            if float(evaluate_segment(s, spec, opts, adm, W).margin[0]) <= 0:
                 return f"step {i + 1} segment '{s}' loses its certificate"
         if st.switch and "tilt_below" in st.switch:
-            ok, _ = switch_holds(st.switch["tilt_below"], W, spec, plan.opts, adm, lat, cond.tilt_noise)
+            ok, _ = switch_holds(st.switch["tilt_below"], W, spec, opts, adm, lat, cond.tilt_noise,
+                                 st.speed)
             if not ok:
                 return f"step {i + 1}'s tilt switch leaves the peg outside the push's certified tilts"
     return None

@@ -12,6 +12,7 @@ layout keeps the keys ``chamferless simulate`` and ``check`` read
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -60,10 +61,15 @@ def _segments(plan: ExactPlan) -> dict:
             for name, ev in plan.segments.items()}
 
 
+TILT_FEEDBACK = ("M/F = m_over_f - tilt_gain * theta, theta the sensed signed CCW tilt (rad), "
+                 "re-read at every sensing")
+
+
 def _step_dict(i: int, st: Step, o: ExactOptions, to: Callable[[float], float]) -> dict:
     """One step of the strategy as the report writes it."""
     return {
-        "wrench": {"alpha": _r(st.alpha), "m_over_f": _r(to(st.m))},
+        "wrench": {"alpha": _r(st.alpha), "m_over_f": _r(to(st.m)), "force_fraction": _r(st.speed),
+                   "tilt_gain": _r(to(st.tilt_gain))},
         "segments": st.segments,
         "robust_margin_per_unit_load": _r(st.margin),
         "admissible_m_over_f_at_alpha": None if st.interval is None
@@ -72,6 +78,8 @@ def _step_dict(i: int, st: Step, o: ExactOptions, to: Callable[[float], float]) 
                               and abs(st.m - st.interval[1]) < 0.05 * o.m_limit),
         "switch_condition": _switch_condition(st.switch, to),
         "branch": st.branch,
+        "tilt_feedback": None if not st.tilt_gain else TILT_FEEDBACK,
+        "corner_crossing_escapes": st.crossing_escapes,
         "switch_prediction": None if st.switch is None or "residual_band" not in st.switch
         else {"tilt_rate_at_switch_rad_per_s": _r(st.switch["tilt_rate"]),
               "run_on_after_switch_rad": _r(st.switch["run_on"]),
@@ -126,6 +134,8 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
     steps = [_step_dict(i, st, o, to) for i, st in enumerate(plan.steps)]
     rep["strategy"] = {"exists": True, "formulation": "exact",
                        "kind": "multi-step" if len(steps) > 1 else "single-step", "steps": steps}
+    if plan.envelope is not None:
+        rep["robust_synthesis"] = _robust_synthesis(plan.envelope)
     if plan.damping_range:
         rep["controller"]["certified_rotational_damping_length"] = _damping_range(plan.damping_range, to)
     if robot is not None:
@@ -135,6 +145,21 @@ def build_exact_report(plan: ExactPlan, coverage: dict | None = None,
     if figures:
         rep["figures"] = figures
     return rep
+
+
+def _robust_synthesis(env: dict) -> dict:
+    """The robots the wrenches were chosen on (planner.planar.exact.robust)."""
+    return {"certified_over": {k: (_r(v) if isinstance(v, float) else [_r(x) for x in v])
+                               for k, v in env.items() if k in ENTRY_TEXT},
+            "fraction_of_declared_ranges": env["fraction_of_declared"],
+            "full_envelope_why_not": env.get("full_envelope_why_not"),
+            "method": ("every segment certified at the mechanics corners (friction and damping "
+                       "length at each end of their ranges, and jointly); the turn driven at the "
+                       "fastest fraction of the force (1, 1/2, 1/4, 1/8) at which one tilt threshold "
+                       "leaves every latency, response time and mechanics corner, the sensed tilt "
+                       "off by 3 sigma, inside the tilts the push is certified to bring back; the "
+                       "push with the tilt gain (0, 1, 2, 4, 8 x (L + d) per rad) of the largest "
+                       "margin; the ranges halved, then nominal, where that fails")}
 
 
 def _switch_condition(sw: dict | None, to) -> dict | None:
@@ -249,6 +274,46 @@ def md_robot_envelope(rob: dict | None) -> list[str]:
 
 
 
+def _md_drive(st: dict, u: str, disp: Display) -> list[str]:
+    """How each step is driven where it is not a constant full-force wrench."""
+    L = []
+    per = 1.0 if disp.angle == "rad" else math.pi / 180.0  # the gain per displayed angle unit
+    for s in st["steps"]:
+        w, n = s["wrench"], s["step"] + 1
+        if w.get("force_fraction", 1.0) != 1.0:
+            L.append(f"- Step {n} is driven with **{w['force_fraction']:g} of the full force** (same "
+                     "direction and M/F): slower, so that it runs on less after its tilt switch, "
+                     "whatever the robot's latency and response time in the declared range.")
+        if w.get("tilt_gain"):
+            L.append(f"- Step {n} is a **push with tilt feedback**: M/F = {w['m_over_f']:.6g} − "
+                     f"{w['tilt_gain'] * per:.6g} θ {u} (θ the sensed signed tilt in "
+                     f"{disp.angle_label}, counter-clockwise positive; re-read at every sensing), "
+                     "which turns the peg back toward upright the more it leans.  Each push state "
+                     "is certified with its own M/F.")
+        if s.get("corner_crossing_escapes") is False:
+            L.append(f"- Step {n}'s wrench can be held by the two-point state at the corner crossing "
+                     "(configuration 5 at θc, where VL meets CL); no certified wrench escapes it. The "
+                     "hold LP says it *can* be held, not that it will be: simulate to measure.")
+    return L + [""] if L else []
+
+
+def _md_synthesis(syn: dict | None) -> list[str]:
+    """The robots the wrenches were chosen to hold on."""
+    if not syn:
+        return []
+    c, f = syn["certified_over"], syn["fraction_of_declared_ranges"]
+    L = ["The wrenches, the turn's speed, its switch and the push's gain were chosen to hold on "
+         f"every robot with friction × [{c['friction_factor'][0]:.4g}, {c['friction_factor'][1]:.4g}], "
+         f"damping length × [{c['damping_length_factor'][0]:.4g}, {c['damping_length_factor'][1]:.4g}], "
+         f"latency [{c['latency'][0]:.4g}, {c['latency'][1]:.4g}] s, response time "
+         f"[{c['response_time'][0]:.4g}, {c['response_time'][1]:.4g}] s and tilt noise up to "
+         f"{c['tilt_noise']:.4g} rad (σ): {f['mechanics']:g} of the declared friction and damping "
+         f"ranges, {f['switch']:g} of the declared switch ranges."]
+    if syn.get("full_envelope_why_not"):
+        L.append(f"Over the whole declared envelope: {syn['full_envelope_why_not']}.")
+    return [" ".join(L) + "\n"]
+
+
 def _md_sense(rep: dict, disp: Display, u: str) -> list[str]:
     """What to sense: each step's switch (with the model's prediction there) or the goal."""
     L = ["## What to sense\n"]
@@ -299,8 +364,10 @@ def _md_strategy(rep: dict, disp: Display, u: str) -> list[str]:
                  "switch condition already holds when it starts, so a start in configuration 3 "
                  "begins at the first step after them.\n")
     L += _md_step_table(st, disp, u)
+    L += _md_drive(st, u, disp)
     L.append(_md_controller(rep["controller"], u))
     L += md_robot_envelope(rep.get("robot_envelope"))
+    L += _md_synthesis(rep.get("robust_synthesis"))
     L += _md_sense(rep, disp, u)
     return L
 

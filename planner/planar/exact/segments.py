@@ -10,18 +10,25 @@ Frames, units and signs as in :mod:`contacts.planar` (metres, radians).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
 
-from contacts.planar.exact import Admittance, Motion, state_from_planar, state_margin
+from contacts.planar.exact import Admittance, Motion, flat_state, state_from_planar, state_margin
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from contacts.spec import PlanarSpec
 from planner.planar.thesis.strategy import goal_tilt
 
 PUSH_TILT_FRACTION = 0.5
+# The push funnel's inner band, as a fraction of the tilts it is certified from: inside it
+# the peg need only go deeper, above it its tilt must fall (push_inner_tilt).
+PUSH_INNER_FRACTION = 0.5
+# The push must take the peg deeper at least this fraction of the free speed F/c at every
+# state: a push that only creeps (pressed flat on the wall, its friction nearly balancing
+# the downward force) is certified in the limit but times out in simulation.
+PUSH_MIN_SPEED = 0.05
 # Fraction of the boundary's closing rate the tilt must fall at; 0 keeps only "the tilt
 # falls" (measured: at 1 no wrench certifies the push on planar-thesis, see docs/planar.md).
 PUSH_SLOPE_FACTOR = 0.0
@@ -134,27 +141,80 @@ def push_states(spec, opts, depth_from, n_depth: int = 4, n_tilt: int = 3):
         # |dθ5/dh| = sin²θ / (D − d cos θ) at θ = θ5(h) (from eqs 2.5-2.6); the bound
         # PUSH_TILT_FRACTION·θ5(h) closes in at that fraction of it.
         slope = PUSH_TILT_FRACTION * math.sin(t5) ** 2 / (spec.D - spec.d * math.cos(t5))
-        mot = Motion("push", tilt_per_depth=PUSH_SLOPE_FACTOR * slope)
+        mot = Motion("push", tilt_per_depth=PUSH_SLOPE_FACTOR * slope, min_speed=PUSH_MIN_SPEED)
         top = max(opts.switch_tilt, PUSH_TILT_FRACTION * t5)
-        for t in np.linspace(opts.switch_tilt / 8, top, n_tilt):
-            out.append((state_from_planar(planar_state("2", t, spec, h), spec), mot))
-            out.append((state_from_planar(planar_state("6'", t, spec, h), spec), mot))
+        inner = push_inner_tilt(top)
+        free = Motion("push", tilt_must_fall=False, min_speed=PUSH_MIN_SPEED)
+        tilts = [(opts.switch_tilt / 8, free), (0.5 * inner, free)] + [
+            (float(x), mot) for x in np.linspace(inner, top, n_tilt)]
+        for t, m in tilts:
+            out.append((state_from_planar(planar_state("2", t, spec, h), spec), m))
+            out.append((state_from_planar(planar_state("6'", t, spec, h), spec), m))
+        # upright, its face flat on the right wall (where the feedback brings it): it must slide
+        # down, not stall on the wall's friction
+        out.append((flat_state(spec, "R", h), replace(free, contacts_may_break=True)))
     return out
 
 
-def _grid_margin(states, motion, spec, adm, W, cm):
-    """Smallest margin over states; ``states`` items are states or (state, motion) pairs."""
+def push_inner_tilt(top: float) -> float:
+    """The push funnel's inner band (rad) below the tilts ``top`` it is certified from: inside
+    it the peg need only go deeper (contacts kept, not held), from it up to ``top`` its tilt
+    must fall, so that a peg entering below ``top`` stays below it and ends in the band.  A
+    constant push would have to turn both leans back at every tilt, down to upright, which
+    leaves a band of M/F so narrow that it moves out from under itself when μ or the damping
+    length changes (docs/planar.md)."""
+    return PUSH_INNER_FRACTION * top
+
+
+def _grid_margin(states, motion, spec, adm, W, cm, gain: float = 0.0, jitter: float = 0.0):
+    """Smallest margin over states; ``states`` items are states or (state, motion) pairs.
+
+    ``gain`` (m/rad): tilt feedback, each state gets its own wrench, M/F m − gain·θ (θ its
+    signed CCW tilt: the moment turns the peg back toward upright); ``jitter`` (rad): the
+    sensed tilt's magnitude the feedback reads may be off by up to ± this (3 σ of the noise)."""
     tot = np.full(len(W), np.inf)
     for item in states:
         st, mot = item if isinstance(item, tuple) else (item, motion)
-        tot = np.minimum(tot, state_margin(st, mot, spec, adm, W, cm))
+        if gain == 0.0:
+            tot = np.minimum(tot, state_margin(st, mot, spec, adm, W, cm))
+            continue
+        for off in ((0.0,) if jitter == 0.0 else (-jitter, jitter)):
+            # the sensed tilt off by ``off``, its sign kept (within the noise of upright the
+            # feedback is taken to read zero, not the other side: a limitation, docs/planar.md)
+            sensed = math.copysign(max(abs(st.signed_tilt) + off, 0.0), st.signed_tilt)
+            Ws = W.copy()
+            Ws[:, 2] -= gain * sensed
+            tot = np.minimum(tot, state_margin(st, mot, spec, adm, Ws, cm))
     return tot
 
 
 def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
                      W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
     """Margins of one segment at the wrench rows W (N, 3); rows where ``prefilter`` is False
-    are not evaluated (margin −1)."""
+    are not evaluated (margin −1).
+
+    The margin is the least over the robots of ``opts.conditions`` (μ × factor, damping
+    length × factor: the mechanics corners of the declared envelope, nominal first); the
+    other fields (the turn's end heights) are the nominal robot's."""
+    out = None
+    for mu_f, ell_f in getattr(opts, "conditions", ((1.0, 1.0),)):
+        sp = spec if mu_f == 1.0 else replace(spec, mu=spec.mu * mu_f)
+        ad = adm if ell_f == 1.0 else Admittance(adm.length * ell_f, adm.centre)
+        if out is None:
+            out = _evaluate_one(name, sp, opts, ad, W, prefilter)
+            continue
+        # only the rows every robot so far admits (the others keep their negative margin)
+        alive = out.margin > 0
+        if not alive.any():
+            break
+        ev = _evaluate_one(name, sp, opts, ad, W, alive)
+        out.margin = np.where(alive, np.minimum(out.margin, ev.margin), out.margin)
+    return out
+
+
+def _evaluate_one(name: str, spec: PlanarSpec, opts, adm: Admittance,
+                  W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
+    """:func:`evaluate_segment` on one robot."""
     tc = corner_crossing_tilt(spec)
     cm = opts.contact_margin
     sel = np.arange(len(W)) if prefilter is None else np.where(prefilter)[0]
@@ -198,7 +258,8 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
                            [f"2 trajectory from θc, {r.samples} samples"], extra)
     if name == "upright push":
         sts = push_states(spec, opts, opts.min_push_depth)
-        margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm)
+        margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm,
+                                   getattr(opts, "push_gain", 0.0), getattr(opts, "gain_jitter", 0.0))
         return SegmentEval(name, PUSH_CONFIGURATIONS, "push", "nearly upright against the right "
                            "wall (2 leaning right, 6' leaning left, tilt up to the switch "
                            "tilt): deeper, and back toward upright, from the depth the turn "

@@ -58,6 +58,17 @@ from contacts.errors import InputError
 from contacts.planar.exact import Admittance, Grid, admittance_from_spec, wrench_rows
 from contacts.planar.model import corner_crossing_tilt
 from contacts.spec import PlanarSpec
+from planner.planar.exact.robust import (
+    FRACTIONS,
+    SPEED_LADDER,
+    RobustEnvelope,
+    best_gain,
+    crossing_escape,
+    robust_options,
+    switch_at,
+    switch_fits,
+    tilt_switch,
+)
 from planner.planar.exact.segments import (
     BRANCH,
     SENSED,
@@ -95,6 +106,11 @@ class ExactOptions:
     n_m: int = 161
     damping_lengths: tuple[float, ...] = ()  # certify over these too (controller range)
     branch: bool = False  # the plan has the branch for starts in configuration 1
+    # The robots every segment is certified on, (μ factor, damping-length factor), nominal
+    # first: the mechanics corners of the declared envelope (planner.planar.exact.robust).
+    conditions: tuple[tuple[float, float], ...] = ((1.0, 1.0),)
+    push_gain: float = 0.0  # m/rad: the push's M/F is m − push_gain·θ (θ the sensed signed tilt)
+    gain_jitter: float = 0.0  # rad: the sensed tilt the feedback reads is off by up to ± this
 
     @staticmethod
     def from_spec(spec: PlanarSpec) -> ExactOptions:
@@ -145,6 +161,13 @@ class Step:
     interval: tuple[float, float] | None
     switch: dict | None
     branch: bool = False  # skipped when its switch condition holds at the start
+    # the fraction of the full force the step is driven with: a slower turn runs on less after
+    # its switch (the quasi-static certificate depends on the wrench's direction only)
+    speed: float = 1.0
+    tilt_gain: float = 0.0  # m/rad: the step's M/F is m − tilt_gain·θ, re-read at every sensing
+    # a step through the corner crossing: whether its wrench escapes the two-point state there
+    # (robust.crossing_escape; None: the step does not cross it)
+    crossing_escapes: bool | None = None
 
 
 @dataclass
@@ -158,6 +181,8 @@ class ExactPlan:
     chosen_path: list[str] | None
     why_none: str | None
     damping_range: dict | None = None
+    envelope: dict | None = None  # the robots it is certified on (RobustEnvelope.describe)
+    failed_on: str | None = None  # what failed when no steps: "mechanics", "switch" or "avoid"
 
 
 def _per_load(margin: np.ndarray, m: np.ndarray, ell: float) -> np.ndarray:
@@ -256,6 +281,9 @@ def step_region(plan: ExactPlan, i: int) -> tuple[Grid, np.ndarray]:
 
 
 AVOID_ALPHA = 0.15  # rad: a next candidate's step force differs at least this much in α
+# When no certified turn escapes the two-point state at the corner crossing, the turn is
+# chosen among those within this of the best escape value (per unit load).
+CROSSING_NEAR = 0.05
 
 
 def _min_over_lengths(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
@@ -311,6 +339,12 @@ def _search_paths(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.n
     """Every motion path with its steps or why not; the certified one with the fewest steps."""
     def seg_eval(name: str, pre: np.ndarray | None = None) -> SegmentEval:
         Wn = grids[name].wrenches() if name in grids else W
+        if name == "upright push":  # the tilt feedback gain with the largest robust margin
+            def ev(o, every):
+                sub = np.zeros(len(Wn), bool)
+                sub[::every] = True
+                return _min_over_lengths(name, spec, o, adm, Wn, lengths, sub if pre is None else sub & pre)
+            return best_gain(ev, spec, opts, lambda mg: _per_load(mg, Wn[:, 2], spec.L + spec.d))[1]
         return _min_over_lengths(name, spec, opts, adm, Wn, lengths, pre)
 
     paths_out = []
@@ -354,19 +388,6 @@ def _branch_steps(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, segs: d
     return out
 
 
-def _switch_fits(margin: np.ndarray, g: Grid, grid: Grid, last: SegmentEval, spec: PlanarSpec,
-                 opts: ExactOptions, adm: Admittance, lat: Latency) -> np.ndarray:
-    """The margin, -1 at wrenches whose residual band after the switch the push cannot bring back."""
-    ok = np.where(margin > 0)[0]
-    ends = last.extra.get("end_l")
-    reuse = ends is not None and not opts.damping_lengths and g is grid
-    fits = switch_rule(g.wrenches()[ok], spec, opts, adm, lat,
-                       ends[ok] if reuse else None)["slack"] > 0
-    margin = margin.copy()
-    margin[ok[~fits]] = -1.0
-    return margin
-
-
 def _away_from(margin: np.ndarray, g: Grid, avoided: tuple[float, ...]) -> np.ndarray:
     """The margin with the wrenches within AVOID_ALPHA in α of an avoided force set to -1."""
     rows_alpha = np.repeat(g.alpha, len(g.m))
@@ -376,75 +397,113 @@ def _away_from(margin: np.ndarray, g: Grid, avoided: tuple[float, ...]) -> np.nd
     return np.where(near, -1.0, margin)
 
 
-def _step_wrench(segnames: list[str], margin: np.ndarray, g: Grid, tilt_switch: bool,
-                 avoided: tuple[float, ...], spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                 lat: Latency) -> tuple[float, float, float]:
-    """A step's (α, M/F, margin): the most robust grid point, refined if that keeps the rules."""
+def _step_wrench(segnames: list[str], margin: np.ndarray, g: Grid, switch: tuple | None,
+                 avoided: tuple[float, ...], spec: PlanarSpec, opts: ExactOptions,
+                 adm: Admittance) -> tuple[float, float, float]:
+    """A step's (α, M/F, margin): the most robust grid point, refined if that keeps the rules.
+    ``switch``: (lat, renv, speed) of a step that ends at a tilt switch."""
     a, m, _ = _robust(margin, g)
     val, a2, m2 = _refine(segnames, spec, opts, adm, a, m, g)
     if any(abs(a2 - a_prev) < AVOID_ALPHA for a_prev in avoided):
         # the refinement may not step back next to an avoided force
         a2, m2 = a, m
         val = float(step_margin_fn(segnames, spec, opts, adm)(a, m)[0])
-    if not tilt_switch or switch_rule(wrench_rows(a2, m2), spec, opts, adm, lat)["slack"][0] > 0:
+    if switch is None or switch_at(a2, m2, spec, opts, adm, *switch)["slack"][0] > 0:
         a, m = a2, m2
     else:
         val = float(margin.max())
     return a, m, val
 
 
-def _tilt_switch(a: float, m: float, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                 lat: Latency) -> dict:
-    """The sensed tilt switch at the end of a step with wrench (α, M/F), and its prediction."""
-    sw = switch_rule(wrench_rows(a, m), spec, opts, adm, lat)
-    return {"tilt_below": float(sw["tilt_below"][0]),
-            "residual_band": [float(sw["band"][0][0]), float(sw["band"][1][0])],
-            "residual_bound": float(sw["bound"]), "tilt_rate": float(sw["rate"][0]),
-            "run_on": float(sw["over"][0])}
-
-
 def _main_step(i: int, step_segs: list[list[str]], spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-               lat: Latency, segs: dict[str, SegmentEval], grid: Grid, grids: dict[str, Grid],
-               avoid: tuple[tuple[float, ...], ...]) -> tuple[Step | None, str | None]:
+               lat: Latency, renv: RobustEnvelope, segs: dict[str, SegmentEval], grid: Grid,
+               grids: dict[str, Grid], avoid: tuple[tuple[float, ...], ...]
+               ) -> tuple[Step | None, str | None]:
     """Main step ``i`` of the chosen path, or why it has no wrench (None, the reason)."""
     segnames = step_segs[i]
     g = grids.get(segnames[0], grid)
     margin = _per_load(np.minimum.reduce([segs[s].margin for s in segnames]), g.wrenches()[:, 2],
                        spec.L + spec.d)
-    tilt_switch = i + 1 < len(step_segs) and SENSED[(segnames[-1], step_segs[i + 1][0])] == "tilt"
-    if tilt_switch:
-        # Only wrenches whose residual band after the switch the push can bring back.
-        margin = _switch_fits(margin, g, grid, segs[segnames[-1]], spec, opts, adm, lat)
+    at_tilt = i + 1 < len(step_segs) and SENSED[(segnames[-1], step_segs[i + 1][0])] == "tilt"
+    switch_args = None
+    escapes = None
+    if "2 turn" in segnames:
+        # Only the wrenches the two-point state at the corner crossing cannot hold; when none
+        # does even on the nominal robot alone, the others, and the report says so.
+        esc = crossing_escape(spec, opts, g.wrenches())
+        escapes = bool(np.any((margin > 0) & (esc > 0)))
+        if escapes:
+            margin = np.where(esc > 0, np.minimum(margin, esc), -1.0)
+        elif renv.fraction > 0:
+            return None, ("no wrench that certifies the turn over the envelope's friction and "
+                          "damping range escapes the two-point state at the corner crossing "
+                          "(the hold LP of configuration 5 at θc can hold every one)")
+        elif np.any(margin > 0):
+            # none escapes: those nearest to escaping (measured: the farthest from it wedge)
+            best = float(np.max(esc[margin > 0]))
+            margin = np.where(esc >= best - CROSSING_NEAR, margin, -1.0)
+    if at_tilt:
+        # Only wrenches whose residual band after the switch the push can bring back on every
+        # robot of the envelope, at the fastest turn speed that allows one.
+        margin, speed = switch_fits(margin, g, grid, segs[segnames[-1]], spec, opts, adm, lat, renv)
         if not np.any(margin > 0):
-            return None, ("no certified path from the start: no turn wrench leaves a residual "
-                          "tilt after the switch (run-on and sensing interval) that the push "
-                          "is certified to bring back")
+            return None, ("no certified path from the start: no turn wrench, even at "
+                          f"{SPEED_LADDER[-1]:g} of the full force, leaves a residual tilt after the "
+                          "switch (run-on over the robot's latency and response time, sensing "
+                          "interval, tilt noise) that the push is certified to bring back")
+        switch_args = (lat, renv, speed)
     if i < len(avoid) and avoid[i]:
         margin = _away_from(margin, g, avoid[i])
         if not np.any(margin > 0):
             return None, (f"no further candidate: every certified wrench of step "
                           f"{', '.join(segnames)} is within {AVOID_ALPHA} rad in α of one "
                           "already measured not to work")
-    a, m, val = _step_wrench(segnames, margin, g, tilt_switch, avoid[i] if i < len(avoid) else (),
-                             spec, opts, adm, lat)
+    a, m, val = _step_wrench(segnames, margin, g, switch_args, avoid[i] if i < len(avoid) else (),
+                             spec, opts, adm)
     iv = _interval(segnames, spec, opts, adm, a, m)
-    switch = None
-    if i + 1 < len(step_segs):
-        kind = SENSED[(segnames[-1], step_segs[i + 1][0])]
-        if kind == "tilt":
-            switch = _tilt_switch(a, m, spec, opts, adm, lat)
-    return Step(segnames, a, m, val, iv, switch), None
+    switch = tilt_switch(a, m, spec, opts, adm, *switch_args) if switch_args else None
+    gain = opts.push_gain if "upright push" in segnames else 0.0
+    return Step(segnames, a, m, val, iv, switch, speed=switch_args[2] if switch_args else 1.0,
+                tilt_gain=gain, crossing_escapes=escapes), None
 
 
 def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool = True,
-               progress=None, avoid: tuple[tuple[float, ...], ...] = ()) -> ExactPlan:
-    """The exact-formulation plan.  ``avoid[i]``: force angles α (rad) that main step i
-    (after the branch steps) must stay AVOID_ALPHA away from, for the next candidate when
-    ``plan --verify`` measures that a strategy does not work."""
-    opts = ExactOptions.from_spec(spec)
+               progress=None, avoid: tuple[tuple[float, ...], ...] = (), robust: bool = True) -> ExactPlan:
+    """The exact-formulation plan, certified over the declared robot envelope
+    (:mod:`planner.planar.exact.robust`), or over the largest fraction of it that allows
+    one (``plan.envelope``); ``robust=False``: over the nominal robot only.  ``avoid[i]``:
+    force angles α (rad) that main step i (after the branch steps) must stay AVOID_ALPHA
+    away from, for the next candidate when ``plan --verify`` measures that a strategy does
+    not work."""
+    from contacts.robot import robot_from_spec
+
+    env = robot_from_spec(spec)
+    k_mech, k_switch = (0, 0) if robust else (len(FRACTIONS) - 1,) * 2
+    first = None
+    while True:
+        renv = RobustEnvelope.from_robot(env, FRACTIONS[k_mech], FRACTIONS[k_switch])
+        plan = _plan_over(spec, adm, renv, progress, avoid)
+        first = first or plan
+        last = len(FRACTIONS) - 1
+        # shrink the ranges that decide what failed: the switch's, or the mechanics'
+        if plan.steps is not None or (k_switch if plan.failed_on == "switch" else k_mech) == last:
+            break
+        if plan.failed_on == "switch":
+            k_switch += 1
+        else:
+            k_mech += 1
+    plan.envelope = {**renv.describe(), "certified": plan.steps is not None,
+                     "full_envelope_why_not": None if first is plan else first.why_none}
+    if with_range and plan.steps is not None:
+        plan.damping_range = damping_range(plan)
+    return plan
+
+
+def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, progress,
+               avoid: tuple[tuple[float, ...], ...]) -> ExactPlan:
+    """The plan certified on every robot of ``renv`` (None steps, and why, when none is)."""
+    opts = robust_options(ExactOptions.from_spec(spec), renv)
     adm = adm or admittance_from_spec(spec)
-    # the wrenches are chosen for the nominal robot; the envelope they hold over is
-    # reported (planner.planar.exact.envelope), not assumed
     lat = Latency.from_spec(spec)
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
@@ -459,30 +518,31 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
     paths_out, best = _search_paths(spec, opts, adm, W, grids, lengths, segs, progress)
     if best is None:
         return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
-                         _no_path_why(paths_out, segs, spec))
+                         _no_path_why(paths_out, segs, spec), failed_on="mechanics")
     path, step_segs = best
+    opts = replace(opts, push_gain=segs["upright push"].extra.get("push_gain", 0.0)
+                   if "upright push" in segs else 0.0)
     steps_out: list[Step] = []
     if branch_ok:
         steps_out += _branch_steps(spec, opts, adm, segs, W, grid)
         path = list(BRANCH) + list(path)
     for i in range(len(step_segs)):
-        step, why = _main_step(i, step_segs, spec, opts, adm, lat, segs, grid, grids, avoid)
+        step, why = _main_step(i, step_segs, spec, opts, adm, lat, renv, segs, grid, grids, avoid)
         if step is None:
-            return ExactPlan(spec, opts, adm, segs, paths_out, None, None, why)
+            kind = "switch" if "switch" in why else "mechanics" if "corner crossing" in why else "avoid"
+            return ExactPlan(spec, opts, adm, segs, paths_out, None, None, why, failed_on=kind)
         steps_out.append(step)
-    plan = ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)
-    if with_range:
-        plan.damping_range = damping_range(plan)
-    return plan
+    return ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)
 
 
 def strategy_margin(plan: ExactPlan, adm: Admittance) -> float:
     """Smallest margin of the plan's steps at their wrenches under another admittance."""
     out = math.inf
+    one = replace(plan.opts, conditions=((1.0, 1.0),))  # this admittance alone
     for st in plan.steps or []:
         W = wrench_rows(st.alpha, st.m)
         for s in st.segments:
-            out = min(out, float(evaluate_segment(s, plan.spec, plan.opts, adm, W).margin[0]))
+            out = min(out, float(evaluate_segment(s, plan.spec, one, adm, W).margin[0]))
     return out
 
 

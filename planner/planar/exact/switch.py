@@ -146,14 +146,15 @@ def turn_run_ons(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admit
 
 
 def switch_holds(theta_s: float, W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
-                 lat: Latency, noise: float = 0.0) -> tuple[bool, tuple[float, float]]:
+                 lat: Latency, noise: float = 0.0, speed: float = 1.0) -> tuple[bool, tuple[float, float]]:
     """Whether the fixed threshold ``theta_s`` leaves robot ``lat`` at rest inside the
     push's certified tilts (± :func:`residual_bound`), the sensed tilt off by up to 3 ``noise``
     (rad, std); and the residual band [low, high] (rad).  The end set of the turn inside the
-    entry set of the push: a switch for which this fails is refused."""
+    entry set of the push: a switch for which this fails is refused.  ``speed``: the fraction
+    of the full force the turn is driven with (every run-on scales by it)."""
     overs, lows, _ = turn_run_ons(W, spec, opts, adm, lat)
-    lo = float(theta_s - np.max(lows) - 3 * noise)
-    hi = float(theta_s - np.min(overs) + 3 * noise)
+    lo = float(theta_s - speed * np.max(lows) - 3 * noise)
+    hi = float(theta_s - speed * np.min(overs) + 3 * noise)
     bound = residual_bound(spec, opts)
     ok = bool(np.isfinite(lo) and np.isfinite(hi) and max(abs(lo), abs(hi)) < bound)
     return ok, (lo, hi)

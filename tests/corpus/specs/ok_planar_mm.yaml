@@ -1,1 +1,1 @@
-{"kind": "planar", "units": "mm", "peg": {"width": 25.273}, "hole": {"clearance": 0.127}, "force_distance": 50.8, "mu": 0.9, "initial_tilt": 0.2, "uncertainty": 0.5}
+{"kind": "planar", "units": "mm", "peg": {"width": 25.273}, "hole": {"clearance": 0.127}, "force_distance": 50.8, "mu": 0.9, "initial_tilt": 0.2, "uncertainty": 0.5, "robot": {"latency": 0.0, "response_time": 0.008, "damping_length_factor": 1.0, "friction_factor": 1.0, "tilt_noise": 0.0}}
