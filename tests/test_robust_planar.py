@@ -86,7 +86,7 @@ def test_choose_speed_takes_the_fastest_that_fits():
     spec = _spec()
     opts = replace(ExactOptions.from_spec(spec), switch_tilt=0.0)
     b = residual_bound(spec, opts)
-    # a spread of run-ons 3 bounds wide: it fits at 1/4 (band 1.5 b... no), at 1/8 (0.75 b)
+    # a spread of run-ons 3 bounds wide: its band is 1.5 b at full speed, s × 1.5 b slower
     runs = _runs([0.0, 3 * b], [1e-9, 3 * b + 1e-9], [1.0, 1.0])
     speed, fits = choose_speed(runs, spec, opts, 0.0)
     band = [speed * 3 * b / 2]
