@@ -81,8 +81,9 @@ def test_damaged_branch_step_is_refused_in_one_line(tmp_path, edit, field):
     """A report whose branch step has no switch, or a negative low-corner depth, is bad
     input for simulate: exit 2, one line naming the field."""
     out = tmp_path / "p"
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "-o", str(out), "--quiet",
-                 "--no-figures"]) == 0
+                 "--no-figures"]) == 3
     data = yaml.safe_load((out / "report.yaml").read_text())
     assert data["strategy"]["steps"][0]["branch"] is True
     edit(data["strategy"]["steps"])

@@ -72,7 +72,8 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     from planner.feasibility.sim.trials import TrialPlan, perturbed_start, run_trial, trial_driver
 
     out = tmp_path / "p"
-    assert main(["plan", "configs/planar-thesis.yaml", "-o", str(out), "--quiet", "--no-figures"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", "configs/planar-thesis.yaml", "-o", str(out), "--quiet", "--no-figures"]) == 3
     rep = load_report(str(out))
     assert [s.skip_at_start for s in rep.steps] == [True, True, False, False]
     geom = geometry(rep.spec, rep.goal_depth)
@@ -118,7 +119,8 @@ def test_drop_ends_at_once_for_a_start_past_the_corner_crossing(tmp_path):
     f = tmp_path / "c02.yaml"
     f.write_text(yaml.safe_dump(raw))
     out = tmp_path / "p"
-    assert main(["plan", str(f), "-o", str(out), "--quiet", "--no-figures"]) == 0
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
+    assert main(["plan", str(f), "-o", str(out), "--quiet", "--no-figures"]) == 3
     rep = load_report(str(out))
     tc = corner_crossing_tilt(rep.spec)
     assert rep.steps[1].until.or_tilt_below == pytest.approx(tc)
