@@ -169,8 +169,9 @@ def test_3d_report_names_the_thesis_cases_beside_its_ids(report, tmp_path_factor
 
 def test_planar_exact_report_names_fig_2_8(tmp_path):
     out = tmp_path / "p"
+    # exit 3: certified at the nominal robot only, not over the default envelope (issue 20)
     assert main(["plan", str(ROOT / "configs/planar-thesis.yaml"), "--out", str(out),
-                 "--quiet", "--no-figures"]) == 0
+                 "--quiet", "--no-figures"]) == 3
     rep = yaml.safe_load((out / "report.yaml").read_text())
     ch = rep["chosen_path"]
     # the branch for starts on the top surface (configuration 1) comes first, then 3
