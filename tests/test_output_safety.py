@@ -141,11 +141,13 @@ def test_signal_during_plan_cleans_the_staging_folder(tmp_path, sig):
     assert (out / "report.yaml").read_text() == "the previous run\n"
 
 
-def test_closed_pipe_is_a_clean_exit():
+@pytest.mark.parametrize("fmt", ["table", "json", "csv"])
+def test_closed_pipe_is_exit_141_even_for_a_large_output(fmt):
+    # 2.7 MB of catalogue into a reader that leaves after 10 bytes: one write larger than
+    # the pipe used to lose its EPIPE and exit 0 (issue 22, item 13)
     cmd = (f"{sys.executable} -c 'import sys; from planner.cli import main; "
-           "sys.exit(main(sys.argv[1:]))' enumerate --dim 3 --format json | head -c 1 >/dev/null; "
-           "exit ${PIPESTATUS[0]}")
-    proc = subprocess.run(["bash", "-c", cmd], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
-    assert proc.stderr == ""
-    assert proc.returncode in (0, 141)
+           "sys.exit(main(sys.argv[1:]))' enumerate --dim 3 --catalogue planner "
+           f"--format {fmt} | head -c 10 >/dev/null; exit ${{PIPESTATUS[0]}}")
+    proc = subprocess.run(["bash", "-c", cmd], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.stderr == "", proc.stderr
+    assert proc.returncode == 141

@@ -56,11 +56,12 @@ def main(argv: list[str] | None = None) -> int:
             import contextlib
             import io
 
+            from planner.cli.stdout import write_stdout
             from planner.cli.summary import dumps, summary
 
             with contextlib.redirect_stdout(io.StringIO()):
                 rc = int(args.func(args) or 0)
-            print(dumps(summary(args.command, args, rc)))
+            write_stdout(dumps(summary(args.command, args, rc)) + "\n")
         else:
             rc = args.func(args)
         sys.stdout.flush()

@@ -18,11 +18,11 @@ from __future__ import annotations
 import csv
 import io
 import json
-import sys
 
 from contacts.catalogue import CONTACT_KINDS, GROUP_BY
 from contacts.configurations import enumerate_configurations
 from contacts.errors import InputError
+from planner.cli.stdout import write_stdout
 from planner.output import dump_yaml
 from planner.spatial.graph.nodes import CATALOGUES
 
@@ -104,7 +104,7 @@ def run(args) -> int:
             totals[keys[c.id]] += 1
     summary = {"configurations": len(configs), "types": len(configs.types()),
                "contact_sets": configs.contact_sets() if args.dim == 3 else len(configs)}
-    sys.stdout.write(_render(items, args, totals, summary))
+    write_stdout(_render(items, args, totals, summary))
     return 0
 
 
@@ -198,9 +198,9 @@ def _realizable(args, configs) -> int:
                        "inside its elements (not at an end), no penetration and crossing "
                        "edges; one pose per symmetry orbit; a lower bound"}
     if args.format == "json":
-        sys.stdout.write(json.dumps(summary, indent=1) + "\n")
+        write_stdout(json.dumps(summary, indent=1) + "\n")
     elif args.format == "yaml":
-        sys.stdout.write(dump_yaml(summary))
+        write_stdout(dump_yaml(summary))
     elif args.format == "csv":
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
@@ -208,7 +208,7 @@ def _realizable(args, configs) -> int:
         for t, c in res["types"].items():
             w.writerow([t, c["configurations"], c["realizable"]])
         w.writerow(["TOTAL", res["configurations"], res["realizable"]])
-        sys.stdout.write(buf.getvalue())
+        write_stdout(buf.getvalue())
     else:
         width = max(len("type"), *(len(t) for t in res["types"]))
         lines = [f"{'type'.ljust(width)}  configurations  realizable"]
@@ -218,5 +218,5 @@ def _realizable(args, configs) -> int:
                      f"{res['configurations']} configurations realizable ({res['orbits_realizable']} "
                      f"of {res['orbits']} orbits), {seconds:.1f} s")
         lines.append("# " + summary["rule"])
-        sys.stdout.write("\n".join(lines) + "\n")
+        write_stdout("\n".join(lines) + "\n")
     return 0
