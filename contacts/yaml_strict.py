@@ -306,6 +306,13 @@ def _attach(stack: list[_Frame], value: Any, size: int) -> None:
 def load_file(path: str | Path, *, what: str = "spec", max_bytes: int = MAX_BYTES,
               max_depth: int = MAX_DEPTH, max_nodes: int = MAX_NODES, aliases: bool = False) -> Any:
     """Read and parse a YAML file, refusing it before parsing when it is too large."""
+    text = read_text(path, what=what, max_bytes=max_bytes)
+    return loads(text, source=what, max_depth=max_depth, max_nodes=max_nodes, aliases=aliases)
+
+
+def read_text(path: str | Path, *, what: str = "spec", max_bytes: int = MAX_BYTES) -> str:
+    """A file's text: a regular file of at most ``max_bytes`` bytes of UTF-8 with no NUL,
+    or a :class:`SpecError` naming ``what``."""
     p = Path(path)
     if not p.exists():
         raise SpecError(what, str(p), "file does not exist")
@@ -324,4 +331,4 @@ def load_file(path: str | Path, *, what: str = "spec", max_bytes: int = MAX_BYTE
         raise SpecError(what, str(p), f"is not UTF-8 text (byte {exc.start})") from None
     if "\x00" in text:
         raise SpecError(what, str(p), "contains a NUL byte")
-    return loads(text, source=what, max_depth=max_depth, max_nodes=max_nodes, aliases=aliases)
+    return text

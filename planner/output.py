@@ -144,6 +144,14 @@ def dump_yaml(data: object, what: str = "report") -> str:
     return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=100)
 
 
+def dump_report(data: dict) -> str:
+    """report.yaml's text: :func:`dump_yaml` of ``data`` (less any mark it was read with)
+    with the integrity mark as its last line (:mod:`planner.integrity`)."""
+    from planner.integrity import KEY, marked
+
+    return marked(dump_yaml({k: v for k, v in data.items() if k != KEY}))
+
+
 # --------------------------------------------------------------------------- folders
 # What chamferless writes into an output folder; a folder holding anything else
 # (a spec, notes, a sub-folder) is not replaced.

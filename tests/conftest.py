@@ -25,3 +25,23 @@ def plan_shipped(tmp_path_factory, config: str, *extra: str) -> Path:
             args += ["--formulation", "thesis"]
     assert main(args + list(extra)) == 0
     return out
+
+
+def shipped_spec(robot=None, name="planar-thesis"):
+    """A shipped spec, loaded, with its ``robot:`` section replaced when ``robot`` is given."""
+    from contacts.shipped import resolve
+    from contacts.spec import load_spec
+
+    spec = load_spec(resolve(name))
+    if robot is not None:
+        spec.extra["robot"] = robot
+    return spec
+
+
+def write_edited_report(path: Path, data: dict) -> None:
+    """Write ``data`` as a report.yaml edited on purpose: its last line ``integrity: edited``
+    (planner/integrity.py) lets the readers validate it field by field."""
+    import yaml
+
+    body = {k: v for k, v in data.items() if k != "integrity"}
+    path.write_text(yaml.safe_dump(body, sort_keys=False) + "integrity: edited\n", encoding="utf-8")

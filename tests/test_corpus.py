@@ -41,7 +41,22 @@ DAMAGE = {  # name: report.yaml text from the good text
                                         t, count=1),
     "options_list": lambda t: re.sub(r"(?ms)^options:\n(  .*?\n)+", "options: [1]\n", t, count=1),
     "truncated": lambda t: t[: len(t) // 3],
+    # whole lines: still valid YAML, so only the integrity mark tells (issue 22, item 14)
+    "half_lines": lambda t: t[: t.index("\n", len(t) // 2) + 1],
+    "unmarked": lambda t: re.sub(r"(?m)^integrity: .*\n\Z", "", t),
+    "edited_unmarked": lambda t: re.sub(r"(?m)^(\s+alpha: ).*$", r"\g<1>0.25", t, count=1),
 }
+# Damage that a reader must see through the integrity mark alone; the other damage is
+# written as edited on purpose ('integrity: edited'), so that the field-by-field
+# validation behind the mark is what those cases test.
+RAW_DAMAGE = {"non_utf8", "truncated", "half_lines", "unmarked", "edited_unmarked"}
+
+
+def _damaged(name: str, text: str) -> bytes:
+    new = DAMAGE[name](text)
+    if name not in RAW_DAMAGE:
+        new = re.sub(r"(?m)^integrity: .*\n\Z", "", new) + "integrity: edited\n"
+    return new if isinstance(new, bytes) else new.encode()
 
 
 def make_sources(base: Path) -> Path:
@@ -84,12 +99,12 @@ def _prepare(argv: list[str], tmp: Path, src: Path) -> tuple[list[str], dict]:
             shutil.copytree(src / a[1:-1].split("_")[0], dest)
             ctx["report"] = dest
             a = str(dest)
-        elif a.startswith("{damaged:"):
+        elif a.startswith(("{damaged:", "{damaged3:")):
             dest = tmp / "rep"
-            shutil.copytree(src / "planar", dest)
+            kind, name = a[1:-1].split(":")
+            shutil.copytree(src / ("spatial" if kind == "damaged3" else "planar"), dest)
             text = (dest / "report.yaml").read_text(encoding="utf-8")
-            new = DAMAGE[a[9:-1]](text)
-            (dest / "report.yaml").write_bytes(new if isinstance(new, bytes) else new.encode())
+            (dest / "report.yaml").write_bytes(_damaged(name, text))
             ctx["watch"].append(dest)
             a = str(dest)
         elif a == "{big50}":

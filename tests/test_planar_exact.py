@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import write_edited_report
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -176,7 +177,7 @@ def test_cli_plan_exact_is_default_and_check_certifies(tmp_path):
     # a wrench moved outside its admissible interval is refused by check
     rep["strategy"]["steps"][-1]["wrench"]["m_over_f"] = 3 * rep["strategy"]["steps"][-1][
         "admissible_m_over_f_at_alpha"][1]
-    (out / "report.yaml").write_text(yaml.safe_dump(rep, sort_keys=False))
+    write_edited_report(out / "report.yaml", rep)
     assert main(["check", str(out)]) == 3  # not certified: exit 3
     assert yaml.safe_load((out / "certification.yaml").read_text())["verdict"] == "not certified"
 

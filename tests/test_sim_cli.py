@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import plan_shipped
+from conftest import plan_shipped, write_edited_report
 
 from planner.cli import main
 
@@ -87,7 +87,7 @@ def test_damaged_branch_step_is_refused_in_one_line(tmp_path, edit, field):
     data = yaml.safe_load((out / "report.yaml").read_text())
     assert data["strategy"]["steps"][0]["branch"] is True
     edit(data["strategy"]["steps"])
-    (out / "report.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    write_edited_report(out / "report.yaml", data)
     r = subprocess.run([sys.executable, "-m", "planner.cli", "simulate", str(out), "--trials", "1"],
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2, r.stderr
@@ -102,7 +102,7 @@ def test_damaged_continuous_rule_is_refused(tmp_path):
     rule = data["strategy"]["steps"][1]["rule"]
     assert rule["continuous"] is True and rule["k_lean"] > 0
     rule["continuous"] = "yes"
-    (out / "report.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    write_edited_report(out / "report.yaml", data)
     r = subprocess.run([sys.executable, "-m", "planner.cli", "simulate", str(out), "--trials", "1"],
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "continuous" in r.stderr and "Traceback" not in r.stderr

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import write_edited_report
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -199,7 +200,7 @@ def test_check_certifies_what_the_exact_plan_certified(exact_report, tmp_path):
     cut["strategy"] = {**rep["strategy"], "steps": keep}
     d = tmp_path / "cut"
     d.mkdir()
-    (d / "report.yaml").write_text(yaml.safe_dump(cut, sort_keys=False))
+    write_edited_report(d / "report.yaml", cut)
     (d / "report.md").write_text("# cut\n")
     assert main(["check", str(d), "--samples", "20", "--quiet"]) == 0
 

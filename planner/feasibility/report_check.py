@@ -18,6 +18,8 @@ from typing import Any
 
 from contacts import yaml_strict
 from contacts.errors import InputError
+from planner.integrity import KEY as INTEGRITY_KEY
+from planner.integrity import check_mark
 
 MAX_REPORT_BYTES = 64_000_000
 MAX_REPORT_DEPTH = 64
@@ -26,11 +28,15 @@ MAX_REPORT_NODES = 20_000_000  # aliases expanded
 
 
 def read_report(path: Path) -> dict:
-    data = yaml_strict.load_file(path, what="REPORT", max_bytes=MAX_REPORT_BYTES,
-                                 max_depth=MAX_REPORT_DEPTH, max_nodes=MAX_REPORT_NODES,
-                                 aliases=True)
+    """report.yaml's data, less its integrity mark, once the mark matches
+    (:mod:`planner.integrity`) and the file is a plan report."""
+    text = yaml_strict.read_text(path, what="REPORT", max_bytes=MAX_REPORT_BYTES)
+    data = yaml_strict.loads(text, source="REPORT", max_depth=MAX_REPORT_DEPTH,
+                             max_nodes=MAX_REPORT_NODES, aliases=True)
     if not isinstance(data, dict) or data.get("command") != "plan":
         raise InputError("REPORT", str(path), "is not a report written by 'chamferless plan'")
+    check_mark(text, path)
+    data.pop(INTEGRITY_KEY, None)
     return data
 
 

@@ -177,8 +177,12 @@ def _run(kind: Pipeline, spec, request: PlanRequest, say: Transcript, refinement
 
 
 def _read(path: Path) -> dict:
-    """report.yaml as written."""
+    """report.yaml as this run wrote it, less its integrity mark."""
     import yaml
 
+    from planner.integrity import KEY
+
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    return yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
+    data = yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
+    data.pop(KEY, None)
+    return data

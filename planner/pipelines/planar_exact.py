@@ -16,7 +16,7 @@ from pathlib import Path
 
 from contacts.units import Display
 from planner.feasibility.sim.coverage import start_coverage
-from planner.output import dump_yaml, staged_output
+from planner.output import dump_report, staged_output
 from planner.pipelines.types import CheckRequest, ExitCode, PlanRequest, SimulateRequest, Transcript
 from planner.planar.exact.envelope import certified_envelope
 from planner.planar.exact.report import build_exact_markdown, build_exact_report
@@ -80,7 +80,7 @@ def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
             figures = all_figures(plan, stage)
         robot = certified_envelope(plan) if plan.steps else None
         report = build_exact_report(plan, coverage, figures, robot)
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(build_exact_markdown(report), encoding="utf-8")
     st = report["strategy"]
     if not st["exists"]:

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from contacts.units import Display
-from planner.output import dump_yaml, staged_output
+from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
 
 
@@ -36,7 +36,7 @@ def plan_planar_thesis(spec, request: PlanRequest, say: Transcript,
 
             figures = all_figures(res, stage)
         report = build_report(res, figures)
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     st = report["strategy"]
     if st["exists"]:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
-from planner.output import dump_yaml, staged_output
+from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
 from planner.spatial.corner.starts import pivot_damping_range
 
@@ -83,7 +83,7 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
         spec, poses, rule, damping_metric)
     report = plain(report)
     with staged_output(out) as stage:
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
     st = report["status"]
     disp = Display.of_spec(spec)
@@ -104,7 +104,7 @@ def _no_start(spec, out: Path, say: Transcript) -> ExitCode:
            "start: section, or plan from the thesis's start with --start thesis)")
     report = no_strategy_report(spec, why)
     with staged_output(out) as stage:
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(
             f"# {spec.name or 'spatial spec'}: no working strategy\n\n{why}.\n", encoding="utf-8")
     say(f"no working strategy: {why}")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planner.output import dump_yaml, staged_output
+from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
 from planner.progress import Progress
 
@@ -39,7 +39,7 @@ def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
             figures = _figures(plans, spec, opts, stage)
         bar.phase("writing the report (with the sensitivities of every path)")
         report = build_report(spec, opts, builder, res, plans, start, figures=figures)
-        (stage / "report.yaml").write_text(dump_yaml(report), encoding="utf-8")
+        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     _summary(report, opts, out, len(figures), say)
     return ExitCode.OK if report["status"].get("certified", report["strategy"]["complete"]) \

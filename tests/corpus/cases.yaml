@@ -4632,6 +4632,48 @@
   - --samples
   - '10'
   expect: 2
+- id: check_damaged_half_lines
+  argv:
+  - check
+  - '{damaged:half_lines}'
+  - --samples
+  - '10'
+  field: REPORT
+- id: check_damaged_unmarked
+  argv:
+  - check
+  - '{damaged:unmarked}'
+  - --samples
+  - '10'
+  field: REPORT
+- id: check_damaged_edited_unmarked
+  argv:
+  - check
+  - '{damaged:edited_unmarked}'
+  - --samples
+  - '10'
+  field: REPORT
+- id: check_damaged3_half_lines
+  argv:
+  - check
+  - '{damaged3:half_lines}'
+  - --samples
+  - '10'
+  field: REPORT
+- id: check_damaged3_unmarked
+  argv:
+  - check
+  - '{damaged3:unmarked}'
+  - --samples
+  - '10'
+  field: REPORT
+- id: check_damaged3_edited_unmarked
+  argv:
+  - check
+  - '{damaged3:edited_unmarked}'
+  - --samples
+  - '10'
+  field: REPORT
 - id: check_missing
   argv:
   - check
@@ -4750,6 +4792,54 @@
   - '1'
   - --quiet
   expect: 2
+- id: simulate_damaged_half_lines
+  argv:
+  - simulate
+  - '{damaged:half_lines}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
+- id: simulate_damaged_unmarked
+  argv:
+  - simulate
+  - '{damaged:unmarked}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
+- id: simulate_damaged_edited_unmarked
+  argv:
+  - simulate
+  - '{damaged:edited_unmarked}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
+- id: simulate_damaged3_half_lines
+  argv:
+  - simulate
+  - '{damaged3:half_lines}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
+- id: simulate_damaged3_unmarked
+  argv:
+  - simulate
+  - '{damaged3:unmarked}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
+- id: simulate_damaged3_edited_unmarked
+  argv:
+  - simulate
+  - '{damaged3:edited_unmarked}'
+  - --trials
+  - '1'
+  - --quiet
+  field: REPORT
 - id: simulate_missing
   argv:
   - simulate

@@ -2,7 +2,8 @@
 
 Deterministic: ``python tests/corpus/generate.py`` rewrites the same files.  Each case
 is a command line with placeholders ({out}, {planar_report}, {spatial_report},
-{damaged:NAME}, {spec:NAME}, {big50}) and what it must end in: exit 0 with a
+{damaged:NAME} and {damaged3:NAME} (the planar and the 3-D report, damaged), {spec:NAME}, {big50})
+and what it must end in: exit 0 with a
 complete output, or exit 2 with one line naming ``field``.
 """
 
@@ -423,6 +424,11 @@ def cli_cases() -> list[dict]:
                     "steps_str_items", "options_list", "truncated"):
             cases.append({"id": f"{cmd}_damaged_{dmg}", "argv": [cmd, f"{{damaged:{dmg}}}"] + extra,
                           "expect": 2})
+        # seen only through the integrity mark (issue 22, item 14), planar and 3-D
+        for src in ("damaged", "damaged3"):
+            for dmg in ("half_lines", "unmarked", "edited_unmarked"):
+                cases.append({"id": f"{cmd}_{src}_{dmg}", "argv": [cmd, f"{{{src}:{dmg}}}"] + extra,
+                              "field": "REPORT"})
         cases += [
             {"id": f"{cmd}_missing", "argv": [cmd, "/nonexistent"] + extra, "field": "REPORT"},
             {"id": f"{cmd}_empty_dir", "argv": [cmd, "{out_empty}"] + extra, "field": "REPORT"},

@@ -27,7 +27,7 @@ import numpy as np
 from contacts.errors import InputError, SpecError
 from contacts.spec import PlanarSpec, SpatialSpec, spec_from_dict
 from planner.feasibility.sim.driver import SwitchCondition, SwitchKind, WrenchStep
-from planner.output import dump_yaml
+from planner.output import dump_report
 
 
 @dataclass
@@ -218,7 +218,7 @@ def add_to_report(rep: PlanReport, key: str, section: dict, md_title: str, md_bo
     if present), each file rewritten atomically."""
     data = dict(rep.data)
     data[key] = section
-    write_atomic(rep.path, dump_yaml(data))
+    write_atomic(rep.path, dump_report(data))
     rep.data = data
     md = rep.path.with_name("report.md")
     begin, end = f"<!-- {key}: begin -->", f"<!-- {key}: end -->"
