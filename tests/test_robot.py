@@ -13,25 +13,17 @@ import math
 
 import numpy as np
 import pytest
+from conftest import shipped_spec
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from contacts.errors import InputError
 from contacts.robot import RobotEnvelope, robot_from_spec
-from contacts.shipped import resolve
-from contacts.spec import load_spec
 from planner.feasibility.sim.envelope import covered_box, wilson_lower
 
 
-def _spec(robot=None, name="planar-thesis"):
-    spec = load_spec(resolve(name))
-    if robot is not None:
-        spec.extra["robot"] = robot
-    return spec
-
-
 def test_defaults_are_the_issue_envelope():
-    env = robot_from_spec(_spec())
+    env = robot_from_spec(shipped_spec())
     assert env.sensing_period == 1e-3
     assert (env.latency.nominal, env.latency.low, env.latency.high) == (0.0, 0.0, 0.010)
     assert env.response_time.nominal == pytest.approx(0.008)
@@ -46,7 +38,8 @@ def test_defaults_are_the_issue_envelope():
 
 
 def test_a_number_fixes_an_entry_and_a_mapping_sets_nominal_and_range():
-    env = robot_from_spec(_spec({"latency": 0.004, "friction_factor": {"nominal": 1.0, "range": [0.9, 1.1]}}))
+    env = robot_from_spec(shipped_spec({"latency": 0.004,
+                                        "friction_factor": {"nominal": 1.0, "range": [0.9, 1.1]}}))
     assert (env.latency.nominal, env.latency.low, env.latency.high) == (0.004, 0.004, 0.004)
     assert env.latency.fixed
     assert (env.friction_factor.low, env.friction_factor.high) == (0.9, 1.1)
@@ -65,14 +58,14 @@ def test_a_number_fixes_an_entry_and_a_mapping_sets_nominal_and_range():
 ])
 def test_bad_robot_entries_name_the_field(robot, field):
     with pytest.raises(InputError) as e:
-        robot_from_spec(_spec(robot))
+        robot_from_spec(shipped_spec(robot))
     assert str(e.value).startswith(field + ":")
 
 
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 2 ** 31))
 def test_joint_draws_stay_inside_the_declared_ranges(seed):
-    env = robot_from_spec(_spec())
+    env = robot_from_spec(shipped_spec())
     cond = env.draw(np.random.default_rng(seed))
     for k, e in env.entries().items():
         assert e.low <= getattr(cond, k) <= e.high
@@ -93,7 +86,7 @@ def test_wilson_lower_bound_hand_computed():
 def test_covered_box_never_wider_than_measured():
     from planner.feasibility.sim.envelope import EnvelopeRow
 
-    env: RobotEnvelope = robot_from_spec(_spec())
+    env: RobotEnvelope = robot_from_spec(shipped_spec())
     rows = [EnvelopeRow(n, c, 10, {"inserted": 10 if n not in ("latency 0.01", "friction_factor 0.7")
                                    else 3}, 0.9) for n, c in env.corners()]
     box = covered_box(env, rows)
@@ -111,7 +104,7 @@ def _free_driver(**robot):
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.settings import SimSettings
 
-    spec = _spec()
+    spec = shipped_spec()
     s = SimSettings(ramp=1e-4, timeout=0.12, lost_time=10.0, stall_time=10.0, **robot)
     return Driver(geometry(spec), s), s
 
@@ -174,7 +167,7 @@ def test_friction_factor_reaches_the_model_and_the_hold_lp():
     from planner.feasibility.sim.settings import SimSettings
     from planner.feasibility.sim.trials import TrialPlan
 
-    spec = _spec()
+    spec = shipped_spec()
     g = geometry(spec)
     plan = TrialPlan(g, SimSettings(), (), (np.zeros(3), np.eye(3)), 0.01, 0.0, 0.0, 0)
     cond = RobotCondition(0.003, 0.002, 0.5, 1.3, 0.001)
@@ -193,7 +186,7 @@ def test_friction_factor_reaches_the_model_and_the_hold_lp():
 def planar_plan():
     from planner.planar.exact.steps import plan_exact
 
-    return plan_exact(_spec(), with_range=False)
+    return plan_exact(shipped_spec(), with_range=False)
 
 
 def _turn(plan):

@@ -14,12 +14,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import shipped_spec
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from contacts.robot import robot_from_spec
-from contacts.shipped import resolve
-from contacts.spec import load_spec
 from planner.planar.exact.robust import (
     SPEED_LADDER,
     RobustEnvelope,
@@ -28,16 +27,9 @@ from planner.planar.exact.robust import (
 )
 
 
-def _spec(robot=None, name="planar-thesis"):
-    spec = load_spec(resolve(name))
-    if robot is not None:
-        spec.extra["robot"] = robot
-    return spec
-
-
 # --------------------------------------------------------------------------- the envelope's robots
 def test_full_envelope_has_the_single_and_joint_mechanics_corners():
-    renv = RobustEnvelope.from_robot(robot_from_spec(_spec()), 1.0)
+    renv = RobustEnvelope.from_robot(robot_from_spec(shipped_spec()), 1.0)
     assert renv.conditions[0] == (1.0, 1.0)
     # nominal, 2 friction ends, 2 damping ends, 4 joint corners
     assert len(renv.conditions) == 9
@@ -48,7 +40,7 @@ def test_full_envelope_has_the_single_and_joint_mechanics_corners():
 
 
 def test_fraction_zero_is_the_nominal_robot_and_half_is_geometric():
-    env = robot_from_spec(_spec())
+    env = robot_from_spec(shipped_spec())
     nom = RobustEnvelope.from_robot(env, 0.0)
     assert nom.conditions == ((1.0, 1.0),) and nom.latencies == (0.0,) and nom.noise == 0.0
     half = RobustEnvelope.from_robot(env, 0.5, 1.0)
@@ -65,7 +57,7 @@ def _runs(overs, lows, rates):
 @settings(max_examples=40, deadline=None)
 @given(lo=st.floats(0.0, 0.05), width=st.floats(0.0, 0.1), speed=st.sampled_from(SPEED_LADDER))
 def test_the_switch_band_scales_with_the_turn_speed(lo, width, speed):
-    spec = _spec()
+    spec = shipped_spec()
     from planner.planar.exact.steps import ExactOptions
 
     opts = replace(ExactOptions.from_spec(spec), switch_tilt=0.0)
@@ -83,7 +75,7 @@ def test_choose_speed_takes_the_fastest_that_fits():
     from planner.planar.exact.steps import ExactOptions
     from planner.planar.exact.switch import residual_bound
 
-    spec = _spec()
+    spec = shipped_spec()
     opts = replace(ExactOptions.from_spec(spec), switch_tilt=0.0)
     b = residual_bound(spec, opts)
     # a spread of run-ons 3 bounds wide: its band is 1.5 b at full speed, s × 1.5 b slower
@@ -118,7 +110,7 @@ def test_push_states_are_certified_each_with_its_own_wrench():
     from planner.planar.exact.segments import _grid_margin, push_states
     from planner.planar.exact.steps import ExactOptions
 
-    spec = _spec()
+    spec = shipped_spec()
     opts = ExactOptions.from_spec(spec)
     adm = admittance_from_spec(spec)
     W = wrench_rows(np.array([0.5, 0.7]), np.array([0.02, 0.025]))
@@ -170,7 +162,7 @@ def test_a_step_at_a_fraction_of_the_force_moves_the_free_peg_that_much_slower()
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.settings import SimSettings
 
-    spec = _spec()
+    spec = shipped_spec()
     moved = {}
     for frac in (1.0, 0.25):
         s = SimSettings(ramp=1e-4, timeout=0.12, lost_time=10.0, stall_time=10.0, response_time=0.001)
@@ -199,7 +191,7 @@ def test_plan_exits_3_naming_the_factor_when_the_declared_envelope_is_not_certif
     from planner.pipelines.types import PlanRequest
 
     lines: list[str] = []
-    res = plan(PlanRequest(_spec(), str(tmp_path / "wide"), figures=False, progress=False),
+    res = plan(PlanRequest(shipped_spec(), str(tmp_path / "wide"), figures=False, progress=False),
                echo=lines.append)
     assert res.exit_code == 3
     text = "\n".join(lines)
@@ -211,6 +203,7 @@ def test_plan_exits_0_on_a_robot_declared_at_its_nominal(tmp_path):
     from planner.pipelines.plan import plan
     from planner.pipelines.types import PlanRequest
 
-    res = plan(PlanRequest(_spec(NOMINAL_ONLY), str(tmp_path / "nominal"), figures=False, progress=False),
+    res = plan(PlanRequest(shipped_spec(NOMINAL_ONLY), str(tmp_path / "nominal"), figures=False,
+                           progress=False),
                echo=lambda line: None)
     assert res.exit_code == 0
