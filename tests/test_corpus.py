@@ -85,67 +85,131 @@ def _folder_state(p: Path) -> dict:
         else {}
 
 
+def _out(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    ctx["out"] = tmp / "out"
+    return str(ctx["out"])
+
+
+def _out_after_kill(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    """{out}, beside the staging folder a SIGKILLed run left (issue 22, item 10): the run
+    reclaims it, which the test's no-leftovers check sees."""
+    (tmp / ".out.staging-killed").mkdir()
+    (tmp / ".out.staging-killed" / "report.yaml").write_text("half\n")
+    return _out(tmp, src, ctx, arg)
+
+
+def _report(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    dest = tmp / "rep"
+    shutil.copytree(src / arg[1:-1].split("_")[0], dest)
+    ctx["report"] = dest
+    ctx["watch"].append(dest)  # a refused run leaves the report as it was
+    return str(dest)
+
+
+def _report_after_kill(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    path = _report(tmp, src, ctx, "{planar_report}")
+    (tmp / ".rep.staging-killed").mkdir()
+    return path
+
+
+def _damaged_report(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    dest = tmp / "rep"
+    kind, name = arg[1:-1].split(":")
+    shutil.copytree(src / ("spatial" if kind == "damaged3" else "planar"), dest)
+    text = (dest / "report.yaml").read_text(encoding="utf-8")
+    (dest / "report.yaml").write_bytes(_damaged(name, text))
+    ctx["watch"].append(dest)
+    return str(dest)
+
+
+def _file(tmp: Path, name: str, data: bytes) -> str:
+    p = tmp / name
+    p.write_bytes(data)
+    return str(p)
+
+
+def _foreign(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    p = tmp / "foreign"
+    p.mkdir()
+    (p / "my-spec.yaml").write_text("kind: planar\n")
+    ctx["watch"].append(p)
+    return str(p)
+
+
+def _stale(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    p = tmp / "stale"
+    p.mkdir()
+    for n in ("report.yaml", "simulation.yaml", "certification.yaml", "old.png"):
+        (p / n).write_text("from an earlier, different run\n")
+    ctx["out"] = p
+    return str(p)
+
+
+def _symlink(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    target = tmp / "target"
+    target.mkdir()
+    (target / "report.yaml").write_text("kept\n")
+    (tmp / "link").symlink_to(target)
+    ctx["watch"].append(target)
+    return str(tmp / "link")
+
+
+def _report_link(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    shutil.copytree(src / "planar", tmp / "rep")
+    (tmp / "link").symlink_to(tmp / "rep")
+    ctx["report"] = tmp / "rep"
+    return str(tmp / "link")
+
+
+def _out_empty(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    (tmp / "empty").mkdir()
+    return str(tmp / "empty")
+
+
+def _garbage_scheduler(tmp: Path, src: Path, ctx: dict, arg: str) -> str:
+    """A loopback listener that answers anything with HTTP (issue 22, item 2)."""
+    import socket
+    import threading
+
+    srv = socket.create_server(("127.0.0.1", 0))
+    ctx["close"].append(srv.close)
+
+    def serve() -> None:
+        try:
+            while True:
+                conn, _ = srv.accept()
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 64)
+                conn.close()
+        except OSError:  # closed at the end of the case
+            return
+
+    threading.Thread(target=serve, daemon=True).start()
+    return f"tcp://127.0.0.1:{srv.getsockname()[1]}"
+
+
+PLACEHOLDERS = {
+    "{out}": _out, "{out_after_kill}": _out_after_kill,
+    "{planar_report}": _report, "{spatial_report}": _report,
+    "{planar_report_after_kill}": _report_after_kill,
+    "{big50}": lambda tmp, src, ctx, arg: str(src / "big50.yaml"),
+    "{nonutf8}": lambda tmp, src, ctx, arg: _file(tmp, "bad.yaml", b"kind: planar\nname: \xff\xfe\n"),
+    "{file}": lambda tmp, src, ctx, arg: _file(tmp, "afile", b"x"),
+    "{foreign}": _foreign, "{stale}": _stale, "{symlink}": _symlink,
+    "{report_link}": _report_link, "{out_empty}": _out_empty,
+    "{garbage_scheduler}": _garbage_scheduler,
+}
+
+
 def _prepare(argv: list[str], tmp: Path, src: Path) -> tuple[list[str], dict]:
-    ctx: dict = {"watch": []}
+    ctx: dict = {"watch": [], "close": []}
     out = []
     for a in argv:
-        if a == "{out}":
-            a = str(tmp / "out")
-            ctx["out"] = Path(a)
-        elif a.startswith("{spec:"):
+        if a.startswith("{spec:"):
             a = str(CORPUS / "specs" / f"{a[6:-1]}.yaml")
-        elif a in ("{planar_report}", "{spatial_report}"):
-            dest = tmp / "rep"
-            shutil.copytree(src / a[1:-1].split("_")[0], dest)
-            ctx["report"] = dest
-            a = str(dest)
         elif a.startswith(("{damaged:", "{damaged3:")):
-            dest = tmp / "rep"
-            kind, name = a[1:-1].split(":")
-            shutil.copytree(src / ("spatial" if kind == "damaged3" else "planar"), dest)
-            text = (dest / "report.yaml").read_text(encoding="utf-8")
-            (dest / "report.yaml").write_bytes(_damaged(name, text))
-            ctx["watch"].append(dest)
-            a = str(dest)
-        elif a == "{big50}":
-            a = str(src / "big50.yaml")
-        elif a == "{nonutf8}":
-            p = tmp / "bad.yaml"
-            p.write_bytes(b"kind: planar\nname: \xff\xfe\n")
-            a = str(p)
-        elif a == "{file}":
-            p = tmp / "afile"
-            p.write_text("x")
-            a = str(p)
-        elif a == "{foreign}":
-            p = tmp / "foreign"
-            p.mkdir()
-            (p / "my-spec.yaml").write_text("kind: planar\n")
-            ctx["watch"].append(p)
-            a = str(p)
-        elif a == "{stale}":
-            p = tmp / "stale"
-            p.mkdir()
-            for n in ("report.yaml", "simulation.yaml", "certification.yaml", "old.png"):
-                (p / n).write_text("from an earlier, different run\n")
-            ctx["out"] = p
-            a = str(p)
-        elif a == "{symlink}":
-            target = tmp / "target"
-            target.mkdir()
-            (target / "report.yaml").write_text("kept\n")
-            (tmp / "link").symlink_to(target)
-            ctx["watch"].append(target)
-            a = str(tmp / "link")
-        elif a == "{report_link}":
-            shutil.copytree(src / "planar", tmp / "rep")
-            (tmp / "link").symlink_to(tmp / "rep")
-            ctx["report"] = tmp / "rep"
-            a = str(tmp / "link")
-        elif a == "{out_empty}":
-            p = tmp / "empty"
-            p.mkdir()
-            a = str(p)
+            a = _damaged_report(tmp, src, ctx, a)
+        elif a in PLACEHOLDERS:
+            a = PLACEHOLDERS[a](tmp, src, ctx, a)
         out.append(a)
     return out, ctx
 
@@ -158,6 +222,9 @@ def test_case(case, sources, tmp_path, capsys):
         rc = main(argv)
     except SystemExit as exc:  # argparse
         rc = exc.code
+    finally:
+        for close in ctx["close"]:
+            close()
     cap = capsys.readouterr()
     assert "Traceback" not in cap.err and "Traceback" not in cap.out
     expect = case.get("expect", 2)
@@ -179,6 +246,7 @@ def test_case(case, sources, tmp_path, capsys):
         assert len(lines[0]) < 600, lines[0]
         if "out" in ctx:
             assert not ctx["out"].exists()
+            assert not Path(f"{ctx['out']}.partial").exists()  # a refused sweep's (issue 22, 3)
         for p in ctx["watch"]:
             assert _folder_state(p) == before[str(p)], f"{p} was changed by a failed run"
     else:

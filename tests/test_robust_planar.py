@@ -207,3 +207,22 @@ def test_plan_exits_0_on_a_robot_declared_at_its_nominal(tmp_path):
                            progress=False),
                echo=lambda line: None)
     assert res.exit_code == 0
+
+
+def test_the_controller_damping_length_range_is_certified_as_conditions():
+    """controller.rotational_damping_length_range folds into the robots every segment is
+    certified on: each length of the range as a damping-length factor, nominal first."""
+    from contacts.planar.exact import Admittance, admittance_from_spec
+    from planner.planar.exact.steps import plan_exact, strategy_margin
+
+    spec = shipped_spec(NOMINAL_ONLY, "tab-slot-mm")  # default ℓ = L + d = 40 mm
+    spec.extra["controller"] = {"rotational_damping_length_range": [30.0, 60.0]}
+    adm = admittance_from_spec(spec)
+    plan = plan_exact(spec, robust=True)
+    assert plan.opts.conditions[0] == (1.0, 1.0)
+    assert {(1.0, 0.75), (1.0, 1.5)} <= set(plan.opts.conditions)
+    assert plan.steps is not None
+    for ell in np.linspace(30.0, 60.0, 5) * spec.scale:
+        assert strategy_margin(plan, Admittance(ell, adm.centre)) > 0, ell
+    # far outside the range the strategy is not certified: the range is what was checked
+    assert strategy_margin(plan, Admittance(0.1 * spec.scale, adm.centre)) <= 0

@@ -3312,6 +3312,24 @@
   files:
   - report.yaml
   - report.md
+- id: spec_spatial_controller_planar_range
+  argv:
+  - plan
+  - '{spec:spatial_controller_planar_range}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  field: controller.rotational_damping_length_range
+- id: spec_spatial_start_parameter_unknown
+  argv:
+  - plan
+  - '{spec:spatial_start_parameter_unknown}'
+  - --out
+  - '{out}'
+  - --quiet
+  - --no-figures
+  field: start.parameters.nosuch
 - id: plan_out_empty
   argv:
   - plan
@@ -5004,3 +5022,115 @@
   - simulate
   - --help
   expect: 0
+- id: round3_vary_0
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --trials
+  - '0'
+  - -o
+  - '{out}'
+  - --quiet
+  - --vary
+  - mu=0.3,,0.5
+  field: --vary
+- id: round3_vary_1
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --trials
+  - '0'
+  - -o
+  - '{out}'
+  - --quiet
+  - --vary
+  - mu=,0.5
+  field: --vary
+- id: round3_vary_2
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --trials
+  - '0'
+  - -o
+  - '{out}'
+  - --quiet
+  - --vary
+  - mu=0.5,
+  field: --vary
+- id: round3_sweep_garbage_scheduler
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --trials
+  - '0'
+  - -o
+  - '{out}'
+  - --quiet
+  - --vary
+  - mu=0.5
+  - --scheduler
+  - '{garbage_scheduler}'
+  field: --scheduler
+- id: round3_simulate_garbage_scheduler
+  argv:
+  - simulate
+  - '{planar_report}'
+  - --trials
+  - '2'
+  - --quiet
+  - --scheduler
+  - '{garbage_scheduler}'
+  field: --scheduler
+- id: round3_sweep_workers_zero
+  argv:
+  - sweep
+  - '{spec:planar_ok}'
+  - --trials
+  - '0'
+  - -o
+  - '{out}'
+  - --quiet
+  - --vary
+  - mu=0.5
+  - --workers
+  - '0'
+  field: --workers
+- id: round3_export_graphml_planar
+  argv:
+  - export
+  - '{planar_report}'
+  - --mjcf
+  - --graphml
+  - --quiet
+  field: --graphml
+- id: round3_export_out_unmakeable
+  argv:
+  - export
+  - '{planar_report}'
+  - --mjcf
+  - -o
+  - /proc/nope/x
+  - --quiet
+  field: --out
+- id: round3_plan_reclaims_killed_staging
+  argv:
+  - plan
+  - '{spec:planar_ok}'
+  - -o
+  - '{out_after_kill}'
+  - --quiet
+  - --no-figures
+  expect: 0
+  files:
+  - report.yaml
+- id: round3_check_reclaims_killed_staging
+  argv:
+  - check
+  - '{planar_report_after_kill}'
+  - --samples
+  - '10'
+  - --quiet
+  expect: 0or3
+  report_files:
+  - certification.yaml

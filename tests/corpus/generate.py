@@ -1,7 +1,8 @@
 """Writes the fault corpus: ``specs/*.yaml`` and ``cases.yaml`` (run by tests/test_corpus.py).
 
 Deterministic: ``python tests/corpus/generate.py`` rewrites the same files.  Each case
-is a command line with placeholders ({out}, {planar_report}, {spatial_report},
+is a command line with placeholders ({out}, {out_after_kill}, {planar_report},
+{planar_report_after_kill}, {spatial_report}, {garbage_scheduler},
 {damaged:NAME} and {damaged3:NAME} (the planar and the 3-D report, damaged), {spec:NAME}, {big50})
 and what it must end in: exit 0 with a
 complete output, or exit 2 with one line naming ``field``.
@@ -233,8 +234,49 @@ RAW = {  # name: (text, field the error must name; None: the spec is valid and p
 }
 
 
+# Round 3 of hard input (issue 22): fields that only one kind of spec has, named as the
+# spec names them.
+RAW.update({
+    "spatial_controller_planar_range": (
+        _dump(SPATIAL, controller={"rotational_damping_length_range": [1, 2]}),
+        "controller.rotational_damping_length_range"),
+    "spatial_start_parameter_unknown": (
+        _dump(SPATIAL, start={"configuration": "SE--/C00", "parameters": {"nosuch": 1}}),
+        "start.parameters.nosuch"),
+})
+
+
 def raw_cases() -> list[tuple[str, str, str | None]]:
     return [(n, t, f) for n, (t, f) in RAW.items()]
+
+
+def round3_cases(P: str) -> list[dict]:
+    """The CLI classes of issue 22 that a corpus case can hold (the silent scheduler's 10 s,
+    the API, a full disk and a closed pipe have their own tests)."""
+    sweep = ["sweep", P, "--trials", "0", "-o", "{out}", "--quiet"]
+    cases = [{"id": f"round3_vary_{i}", "argv": sweep + ["--vary", v], "field": "--vary"}
+             for i, v in enumerate(("mu=0.3,,0.5", "mu=,0.5", "mu=0.5,"))]
+    cases += [
+        {"id": "round3_sweep_garbage_scheduler", "argv": sweep + ["--vary", "mu=0.5", "--scheduler",
+                                                                  "{garbage_scheduler}"],
+         "field": "--scheduler"},
+        {"id": "round3_simulate_garbage_scheduler",
+         "argv": ["simulate", "{planar_report}", "--trials", "2", "--quiet", "--scheduler",
+                  "{garbage_scheduler}"], "field": "--scheduler"},
+        {"id": "round3_sweep_workers_zero", "argv": sweep + ["--vary", "mu=0.5", "--workers", "0"],
+         "field": "--workers"},
+        {"id": "round3_export_graphml_planar", "argv": ["export", "{planar_report}", "--mjcf",
+                                                        "--graphml", "--quiet"], "field": "--graphml"},
+        {"id": "round3_export_out_unmakeable", "argv": ["export", "{planar_report}", "--mjcf", "-o",
+                                                        "/proc/nope/x", "--quiet"], "field": "--out"},
+        {"id": "round3_plan_reclaims_killed_staging",
+         "argv": ["plan", P, "-o", "{out_after_kill}", "--quiet", "--no-figures"], "expect": 0,
+         "files": ["report.yaml"]},
+        {"id": "round3_check_reclaims_killed_staging",
+         "argv": ["check", "{planar_report_after_kill}", "--samples", "10", "--quiet"],
+         "expect": "0or3", "report_files": ["certification.yaml"]},
+    ]
+    return cases
 
 
 def cli_cases() -> list[dict]:
@@ -469,7 +511,7 @@ def cli_cases() -> list[dict]:
     ]
     for cmd in ("plan", "study", "state", "enumerate", "check", "simulate"):
         cases.append({"id": f"help_{cmd}", "argv": [cmd, "--help"], "expect": 0})
-    return cases
+    return cases + round3_cases(P)
 
 
 # Specs whose proportions the thesis's Case 1 start cannot hold: refused, naming the

@@ -117,9 +117,18 @@ class RobustEnvelope:
                 "tilt_noise": self.noise}
 
 
-def robust_options(opts: ExactOptions, renv: RobustEnvelope) -> ExactOptions:
-    """``opts`` certifying over ``renv``: its mechanics corners and its tilt noise."""
-    return replace(opts, conditions=renv.conditions, gain_jitter=renv.jitter)
+def robust_options(opts: ExactOptions, renv: RobustEnvelope, adm: Admittance) -> ExactOptions:
+    """``opts`` certifying over ``renv`` (its mechanics corners and its tilt noise) and over
+    the spec's ``controller.rotational_damping_length_range``.
+
+    The range's lengths (``opts.damping_lengths``) become damping-length factors relative
+    to ``adm``: every robot of ``renv`` at every length of the range, the nominal robot
+    first, so that one loop over ``conditions`` certifies both."""
+    conds = renv.conditions
+    if opts.damping_lengths:
+        ratios = [ell / adm.length for ell in opts.damping_lengths]
+        conds = tuple(dict.fromkeys([conds[0]] + [(m, e * r) for r in ratios for m, e in conds]))
+    return replace(opts, conditions=conds, gain_jitter=renv.jitter)
 
 
 def switch_run_ons(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance, lat: Latency,
@@ -231,7 +240,7 @@ def switch_fits(margin: np.ndarray, g, grid, last, spec: PlanarSpec,
     and that speed."""
     ok = np.where(margin > 0)[0]
     ends = last.extra.get("end_l")
-    reuse = ends is not None and not opts.damping_lengths and g is grid
+    reuse = ends is not None and g is grid  # the turn's end heights: the nominal robot's
     runs = switch_run_ons(g.wrenches()[ok], spec, opts, adm, lat, renv, ends[ok] if reuse else None)
     speed, fits = choose_speed(runs, spec, opts, renv.jitter)
     margin = margin.copy()

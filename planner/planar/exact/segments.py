@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from contacts.spec import PlanarSpec
 from planner.planar.thesis.strategy import goal_tilt
+
+if TYPE_CHECKING:  # steps.py imports this module
+    from planner.planar.exact.steps import ExactOptions
 
 PUSH_TILT_FRACTION = 0.5
 # The push funnel's inner band, as a fraction of the tilts it is certified from: inside it
@@ -188,7 +192,7 @@ def _grid_margin(states, motion, spec, adm, W, cm, gain: float = 0.0, jitter: fl
     return tot
 
 
-def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
+def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
                      W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
     """Margins of one segment at the wrench rows W (N, 3); rows where ``prefilter`` is False
     are not evaluated (margin −1).
@@ -197,7 +201,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
     length × factor: the mechanics corners of the declared envelope, nominal first); the
     other fields (the turn's end heights) are the nominal robot's."""
     out = None
-    for mu_f, ell_f in getattr(opts, "conditions", ((1.0, 1.0),)):
+    for mu_f, ell_f in opts.conditions:
         sp = spec if mu_f == 1.0 else replace(spec, mu=spec.mu * mu_f)
         ad = adm if ell_f == 1.0 else Admittance(adm.length * ell_f, adm.centre)
         if out is None:
@@ -212,7 +216,7 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts, adm: Admittance,
     return out
 
 
-def _evaluate_one(name: str, spec: PlanarSpec, opts, adm: Admittance,
+def _evaluate_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
                   W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
     """:func:`evaluate_segment` on one robot."""
     tc = corner_crossing_tilt(spec)
@@ -259,7 +263,7 @@ def _evaluate_one(name: str, spec: PlanarSpec, opts, adm: Admittance,
     if name == "upright push":
         sts = push_states(spec, opts, opts.min_push_depth)
         margin[sel] = _grid_margin(sts, Motion("push"), spec, adm, W[sel], cm,
-                                   getattr(opts, "push_gain", 0.0), getattr(opts, "gain_jitter", 0.0))
+                                   opts.push_gain, opts.gain_jitter)
         return SegmentEval(name, PUSH_CONFIGURATIONS, "push", "nearly upright against the right "
                            "wall (2 leaning right, 6' leaning left, tilt up to the switch "
                            "tilt): deeper, and back toward upright, from the depth the turn "

@@ -286,21 +286,12 @@ AVOID_ALPHA = 0.15  # rad: a next candidate's step force differs at least this m
 CROSSING_NEAR = 0.05
 
 
-def _min_over_lengths(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
-                      lengths: tuple[float, ...], pre: np.ndarray | None = None) -> SegmentEval:
-    """The segment at the wrench rows W, its margin the least over the damping ``lengths``."""
-    vals = [evaluate_segment(name, spec, opts, Admittance(ell, adm.centre), W, pre) for ell in lengths]
-    out = vals[0]
-    out.margin = np.minimum.reduce([v.margin for v in vals])
-    return out
-
-
 def _evaluate_branch(spec: PlanarSpec, ob: ExactOptions, adm: Admittance, W: np.ndarray,
-                     lengths: tuple[float, ...], segs: dict[str, SegmentEval]) -> bool:
+                     segs: dict[str, SegmentEval]) -> bool:
     """The branch's segments evaluated into ``segs``; whether every one of them certifies."""
     # Without position uncertainty (ε = 0) no start lands on the top surface: no branch.
     for name in BRANCH if spec.uncertainty > 0 else ():
-        segs[name] = _min_over_lengths(name, spec, ob, adm, W, lengths)
+        segs[name] = evaluate_segment(name, spec, ob, adm, W)
     return spec.uncertainty > 0 and all(segs[name].certifiable for name in BRANCH)
 
 
@@ -334,7 +325,7 @@ def _path_steps(path: list[str], segs: dict[str, SegmentEval], seg_eval: Callabl
 
 
 def _search_paths(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
-                  grids: dict[str, Grid], lengths: tuple[float, ...], segs: dict[str, SegmentEval],
+                  grids: dict[str, Grid], segs: dict[str, SegmentEval],
                   progress: Callable | None) -> tuple[list[dict], tuple[list[str], list[list[str]]] | None]:
     """Every motion path with its steps or why not; the certified one with the fewest steps."""
     def seg_eval(name: str, pre: np.ndarray | None = None) -> SegmentEval:
@@ -343,9 +334,9 @@ def _search_paths(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.n
             def ev(o, every):
                 sub = np.zeros(len(Wn), bool)
                 sub[::every] = True
-                return _min_over_lengths(name, spec, o, adm, Wn, lengths, sub if pre is None else sub & pre)
+                return evaluate_segment(name, spec, o, adm, Wn, sub if pre is None else sub & pre)
             return best_gain(ev, spec, opts, lambda mg: _per_load(mg, Wn[:, 2], spec.L + spec.d))[1]
-        return _min_over_lengths(name, spec, opts, adm, Wn, lengths, pre)
+        return evaluate_segment(name, spec, opts, adm, Wn, pre)
 
     paths_out = []
     best = None
@@ -502,20 +493,19 @@ def plan_exact(spec: PlanarSpec, adm: Admittance | None = None, with_range: bool
 def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, progress,
                avoid: tuple[tuple[float, ...], ...]) -> ExactPlan:
     """The plan certified on every robot of ``renv`` (None steps, and why, when none is)."""
-    opts = robust_options(ExactOptions.from_spec(spec), renv)
     adm = adm or admittance_from_spec(spec)
+    opts = robust_options(ExactOptions.from_spec(spec), renv, adm)
     lat = Latency.from_spec(spec)
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}
-    lengths = opts.damping_lengths or (adm.length,)
     # The branch for starts in configuration 1 first: when it certifies, the 3 slide must
     # also take the tilts it may land at (ExactOptions.branch widens its top).
     ob = replace(opts, branch=True)
-    branch_ok = _evaluate_branch(spec, ob, adm, W, lengths, segs)
+    branch_ok = _evaluate_branch(spec, ob, adm, W, segs)
     if branch_ok:
         opts = ob
-    paths_out, best = _search_paths(spec, opts, adm, W, grids, lengths, segs, progress)
+    paths_out, best = _search_paths(spec, opts, adm, W, grids, segs, progress)
     if best is None:
         return ExactPlan(spec, opts, adm, segs, paths_out, None, None,
                          _no_path_why(paths_out, segs, spec), failed_on="mechanics")

@@ -1,0 +1,1 @@
+{"kind": "spatial", "units": "in", "peg": {"length": 1.25, "width": 1.0}, "hole": {"length": 1.255, "width": 1.005}, "force_distance": 2.0, "mu": 0.5, "uncertainty": 0.02, "controller": {"rotational_damping_length_range": [1, 2]}}
