@@ -34,6 +34,8 @@ def test_api_plan_equals_the_command(tmp_path):
     assert main(["plan", "planar-thesis", "--out", str(tmp_path / "cli"), "--quiet",
                  "--no-figures"]) == p.exit_code == 3
     cli = yaml.safe_load((tmp_path / "cli" / "report.yaml").read_text())
+    # the file's integrity mark (its last line) is not part of the report's data
+    assert cli.pop("integrity").startswith("sha256:")
     assert p.to_dict() == cli and p.has_strategy and len(p.steps) >= 1
     c = check(p)
     assert c.to_dict() == yaml.safe_load((tmp_path / "api" / "certification.yaml").read_text())

@@ -45,7 +45,7 @@ from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import fr_cr_modes, integrate_turn
 from contacts.robot import RobotEnvelope
 from contacts.spec import PlanarSpec
-from planner.planar.exact.switch import Latency, residual_bound, switch_rule
+from planner.planar.exact.switch import Latency, residual_band, residual_bound, switch_rule
 
 if TYPE_CHECKING:
     from planner.planar.exact.steps import ExactOptions
@@ -175,8 +175,7 @@ def rule_from_run_ons(runs: tuple[list, list, list], spec: PlanarSpec, opts: Exa
     bound = residual_bound(spec, opts)
     with np.errstate(invalid="ignore"):  # a turn the model cannot follow runs on inf: no fit
         theta_s = np.maximum(opts.switch_tilt, 0.5 * (lo_over + lo_full))
-        band_lo = theta_s - lo_full - jitter
-        band_hi = theta_s - lo_over + jitter
+        band_lo, band_hi = residual_band(theta_s, overs, lows, jitter)
         slack = 1.0 - np.maximum(np.abs(band_lo), np.abs(band_hi)) / bound
     slack = np.where(np.isfinite(slack), slack, -1.0)
     return {"tilt_below": theta_s, "band": (band_lo, band_hi), "bound": bound, "slack": slack,

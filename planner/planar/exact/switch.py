@@ -145,6 +145,15 @@ def turn_run_ons(W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admit
     return overs, lows, rates
 
 
+def residual_band(theta_s, overs: list, lows: list, jitter: float) -> tuple:
+    """The tilts (rad) the peg comes to rest at after the sensed switch at ``theta_s``, per
+    wrench row: from θs less the greatest run-on (the switch seen one sensing interval late,
+    ``lows``) to θs less the least run-on (``overs``), widened by the sensing ``jitter``
+    each way.  ``overs``, ``lows``: one array per turn start, as :func:`turn_run_ons` gives."""
+    return (theta_s - np.maximum.reduce(lows) - jitter,
+            theta_s - np.minimum.reduce(overs) + jitter)
+
+
 def switch_holds(theta_s: float, W: np.ndarray, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
                  lat: Latency, noise: float = 0.0, speed: float = 1.0) -> tuple[bool, tuple[float, float]]:
     """Whether the fixed threshold ``theta_s`` leaves robot ``lat`` at rest inside the
@@ -153,8 +162,8 @@ def switch_holds(theta_s: float, W: np.ndarray, spec: PlanarSpec, opts: ExactOpt
     entry set of the push: a switch for which this fails is refused.  ``speed``: the fraction
     of the full force the turn is driven with (every run-on scales by it)."""
     overs, lows, _ = turn_run_ons(W, spec, opts, adm, lat)
-    lo = float(theta_s - speed * np.max(lows) - 3 * noise)
-    hi = float(theta_s - speed * np.min(overs) + 3 * noise)
+    lo, hi = residual_band(theta_s, [speed * x for x in overs], [speed * x for x in lows], 3 * noise)
+    lo, hi = float(np.min(lo)), float(np.max(hi))
     bound = residual_bound(spec, opts)
     ok = bool(np.isfinite(lo) and np.isfinite(hi) and max(abs(lo), abs(hi)) < bound)
     return ok, (lo, hi)
