@@ -279,10 +279,10 @@ def round3_cases(P: str) -> list[dict]:
     return cases
 
 
-def cli_cases() -> list[dict]:
-    P, S = "{spec:planar_ok}", "{spec:spatial_ok}"
+def _plan_option_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): plan options."""
     plan = ["plan"]
-    cases = [
+    cases += [
         # plan options
         {"id": "plan_out_empty", "argv": plan + [P, "--out", "", "--quiet"], "field": "--out"},
         {"id": "plan_out_is_file", "argv": plan + [P, "--out", "{file}", "--quiet"], "field": "--out"},
@@ -331,6 +331,12 @@ def cli_cases() -> list[dict]:
                       "field": "--weight"})
     cases.append({"id": "plan_formulation_bad", "argv": plan + [S, "--out", "{out}", "--formulation",
                                                                 "magic"], "field": "argparse"})
+
+
+def _plan_added_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): the options and commands
+    added with issues 10, 11, 13 and 14."""
+    plan = ["plan"]
     # the options and commands added with issues 10, 11, 13 and 14
     cases += [
         {"id": "plan_verify_zero", "argv": plan + [P, "--out", "{out}", "--verify", "0"],
@@ -373,6 +379,10 @@ def cli_cases() -> list[dict]:
         {"id": "export_graph_spatial", "argv": ["export", "{spatial_report}", "--graphml", "--quiet"],
          "expect": 0, "report_files": ["graph.graphml", "graph.png"]},
     ]
+
+
+def _sweep_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): sweep."""
     for v, field in (("mu", "--vary"), ("mu=0:1", "--vary"), ("mu=1:0:0.1", "--vary"),
                      ("mu=nan,1", "--vary"), ("mu=0:1e308:1e-308", "--vary"), ("kind=1,2", "--vary"),
                      ("nosuch=1,2", "--vary"), ("1x=0,1", "--vary"), ("mu=0:1e6:1e-6", "--vary")):
@@ -391,6 +401,10 @@ def cli_cases() -> list[dict]:
         {"id": "sweep_first_point_refused", "argv": ["sweep", P, "--vary", "mu=-1,0.5", "-o", "{out}"],
          "field": "--vary"},
     ]
+
+
+def _study_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): study."""
     # study
     for v, field in (("mu=0:1e308:1e-308", "--vary"), ("mu=0:1:0", "--vary"), ("mu=1:0:0.1", "--vary"),
                      ("mu=nan:1:0.1", "--vary"), ("mu=0:inf:1", "--vary"), ("mu=-1:1:0.5", "--vary"),
@@ -414,6 +428,10 @@ def cli_cases() -> list[dict]:
         {"id": "study_ok_L", "argv": ["study", P, "--vary", "L=1:2:1", "--out", "{out}", "--quiet"],
          "expect": 0, "files": ["study.yaml"]},
     ]
+
+
+def _state_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): state."""
     # state
     for opt, val in (("--alpha", "nan"), ("--alpha", "inf"), ("--alpha", "1e308"), ("--alpha", "abc"),
                      ("--beta", "nan"), ("--beta", "-inf"), ("--beta", "4")):
@@ -445,6 +463,10 @@ def cli_cases() -> list[dict]:
         if "--plot" in extra:
             case["files"] = ["breaking_contact.png", "sliding_surfaces.png"]
         cases.append(case)
+
+
+def _enumerate_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): enumerate."""
     # enumerate
     for extra in (["--dim", "2"], ["--dim", "3", "--format", "json"], ["--dim", "2", "--format", "csv"],
                   ["--dim", "2", "--format", "yaml"], ["--group-by", "type"], ["--group-by", "dof"],
@@ -459,6 +481,11 @@ def cli_cases() -> list[dict]:
                   ["--dim", "2", "--columns", "all"], ["--group-by", "colour"]):
         cases.append({"id": f"enumerate_bad_{len(cases)}", "argv": ["enumerate"] + extra,
                       "expect": 2})
+
+
+def _report_cases(cases: list[dict], P: str, S: str) -> None:
+    """Cases appended to ``cases`` (ids numbered by its length): check and simulate on good
+    and damaged reports."""
     # check and simulate on good and damaged reports
     for cmd, extra in (("check", ["--samples", "10"]), ("simulate", ["--trials", "1", "--quiet"])):
         for dmg in ("non_utf8", "spec_list", "strategy_list", "steps_int", "no_ic_config",
@@ -511,6 +538,14 @@ def cli_cases() -> list[dict]:
     ]
     for cmd in ("plan", "study", "state", "enumerate", "check", "simulate"):
         cases.append({"id": f"help_{cmd}", "argv": [cmd, "--help"], "expect": 0})
+
+
+def cli_cases() -> list[dict]:
+    P, S = "{spec:planar_ok}", "{spec:spatial_ok}"
+    cases: list[dict] = []
+    for add in (_plan_option_cases, _plan_added_cases, _sweep_cases, _study_cases, _state_cases,
+                _enumerate_cases, _report_cases):
+        add(cases, P, S)
     return cases + round3_cases(P)
 
 
