@@ -31,6 +31,7 @@ def probe(scheduler: str, timeout: float | None = None) -> None:
     import threading
 
     timeout = CONNECT_TIMEOUT_S if timeout is None else timeout
+    _tcp_open(scheduler, timeout)
     outcome: dict = {}
 
     async def _connect() -> None:
@@ -55,6 +56,35 @@ def probe(scheduler: str, timeout: float | None = None) -> None:
                                                             "no handshake")
                else f"the peer does not speak the Dask protocol: {why}")
         raise InputError("--scheduler", scheduler, f"cannot be reached ({why})")
+
+
+def _tcp_open(scheduler: str, timeout: float) -> None:
+    """Refuse a ``tcp://`` address where nothing listens at once, naming the reason
+    (distributed's connect retries a refused connection until its timeout, then says only
+    that it timed out)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not scheduler.startswith("tcp://"):
+        return
+    try:
+        url = urlsplit(scheduler)
+        host, port = url.hostname, url.port
+    except ValueError:
+        host, port = None, None
+    if not host or port is None:
+        return  # distributed parses it (and refuses it) itself
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except ConnectionRefusedError:
+        raise InputError("--scheduler", scheduler,
+                         "cannot be reached (connection refused: nothing listens there)") from None
+    except TimeoutError:
+        raise InputError("--scheduler", scheduler,
+                         f"cannot be reached (no answer within {timeout:g} s)") from None
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise InputError("--scheduler", scheduler, f"cannot be reached ({why})") from None
 
 
 def max_workers() -> int:

@@ -115,6 +115,23 @@ def test_a_scheduler_that_does_not_answer_is_refused_and_leaves_nothing(listener
     assert not out.exists() and not Path(str(out) + ".partial").exists()
 
 
+def test_a_port_where_nothing_listens_is_refused_at_once_naming_why(tmp_path, capsys):
+    """distributed retries a refused connection for its whole 10 s timeout and then blamed
+    the protocol; the probe's own TCP connect names the refusal, at once."""
+    import socket
+
+    pytest.importorskip("distributed")
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()  # bound and closed: nothing listens on it
+    out = tmp_path / "sw"
+    assert main(["sweep", "planar-thesis", "--vary", "mu=0.5", "--trials", "0", "--scheduler",
+                 f"tcp://127.0.0.1:{port}", "-o", str(out), "--quiet"]) == 2
+    _one_line(capsys, f"--scheduler: 'tcp://127.0.0.1:{port}': cannot be reached (connection refused")
+    assert not out.exists() and not Path(str(out) + ".partial").exists()
+
+
 def test_a_sweep_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys, monkeypatch):
     pytest.importorskip("distributed")
     import errno
