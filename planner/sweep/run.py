@@ -138,11 +138,14 @@ def _run_points(o: SweepOptions, tasks, rows, part: Path, params, variations, me
     done_ids = {r["point"] for r in rows}
     todo = [t for t in tasks if t.index not in done_ids]
     started = time.perf_counter()
-    _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
-    if todo:
+    if not todo:
+        _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
+    else:
         from distributed import as_completed
 
         with dask_client(o.scheduler, o.workers) as client:
+            # after the scheduler answered: a refusal is then the only line on stderr
+            _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
             futures = [client.submit(run_point, t, key=f"chamferless-point-{t.index}-{o.seed}",
                                      pure=False) for t in todo]
             last = time.perf_counter()

@@ -29,8 +29,9 @@ def run_trials_dask(plan: TrialPlan, n: int, scheduler: str | None, workers: int
     results: list[dict] = [None] * n  # type: ignore[list-item]
     chunks = [list(range(s, min(s + batch, n))) for s in range(0, n, batch)]
     bar = Progress(progress)
-    bar.update("simulating on dask", 0, n, "trials")
     with dask_client(address, workers) as client:
+        # after the scheduler answered: a refusal is then the only line on stderr
+        bar.update("simulating on dask", 0, n, "trials")
         remote_plan = client.scatter(plan, broadcast=True)
         futures = [client.submit(_batch, remote_plan, c, pure=False) for c in chunks]
         done = 0
