@@ -20,6 +20,7 @@ from planner.cli import main
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "corpus"
 CASES = yaml.safe_load((CORPUS / "cases.yaml").read_text(encoding="utf-8"))
+API_CASES = yaml.safe_load((CORPUS / "api_cases.yaml").read_text(encoding="utf-8"))
 # an unquoted YAML or plain-text NaN/infinity (a quoted '-.inf' is a string sentinel)
 NON_FINITE = re.compile(r"(?<![\w.'\"])[-+]?\.(nan|inf|NaN|Inf)\b(?!['\"])"
                         r"|(?<![\w.'\"])[-+]?(nan|inf)(?![\w'\"])")
@@ -267,6 +268,25 @@ def test_case(case, sources, tmp_path, capsys):
     assert leftovers == [], leftovers
 
 
+@pytest.mark.parametrize("case", API_CASES, ids=[c["id"] for c in API_CASES])
+def test_api_case(case, sources, tmp_path):
+    """A bad argument to planner.api raises a typed one-line error naming the argument,
+    never SystemExit, and leaves any report it was given as it was."""
+    from contacts.errors import InputError
+    from planner import api
+
+    args, ctx = _prepare([a for a in case["args"] if a is not None], tmp_path, sources)
+    if None in case["args"]:
+        args = [None]
+    before = {str(p): _folder_state(p) for p in ctx["watch"]}
+    with pytest.raises(InputError) as info:
+        getattr(api, case["api"])(*args, **case["kwargs"])
+    msg = str(info.value)
+    assert msg.startswith(f"{case['field']}: ") and "\n" not in msg and len(msg) < 600, msg
+    for p in ctx["watch"]:
+        assert _folder_state(p) == before[str(p)], f"{p} was changed by a refused call"
+
+
 def test_corpus_size():
     kinds = {"planar": 0, "spatial": 0}
     for c in CASES:
@@ -274,7 +294,7 @@ def test_corpus_size():
             for k in kinds:
                 if a.startswith("{spec:" + k) or a.startswith(f"{{{k}_"):
                     kinds[k] += 1
-    assert len(CASES) >= 300
+    assert len(CASES) >= 300 and len(API_CASES) >= 10
     assert min(kinds.values()) >= 50, kinds
 
 
