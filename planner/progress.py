@@ -3,9 +3,10 @@
 One mechanism for every command (it began as ``simulate``'s trial bar): a line on
 stderr, never stdout, so that ``--format json`` output stays parseable and a pipe
 reads only the answer.  ``--quiet`` turns it off.  On a terminal the line is
-redrawn in place (``\\r``); when stderr is a file or a pipe (a CI log) each
-phase is written once as a plain line and the counts only when a phase ends,
-so that a log is not filled with redrawn bars.
+redrawn in place (``\\r``), with the time left once a count has started; when
+stderr is a file or a pipe (a CI log) each phase is written once as a plain line,
+then the count at least every :data:`PIPE_EVERY` seconds while it moves and when the
+phase ends, so that a log is neither filled with redrawn bars nor silent.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import sys
 import time
 
 WIDTH = 30
+PIPE_EVERY = 10.0  # s: the longest a piped progress log stays silent while a count moves
 
 
 class Progress:
@@ -27,9 +29,12 @@ class Progress:
         self._open = False  # a redrawn line is on screen
         self._last: tuple | None = None  # (label, done, total) last written
         self._t0 = time.monotonic()
+        self._phase_t0 = self._t0  # when the current label's count began
+        self._written = self._t0  # when a line was last written
 
     def _write(self, text: str, end: str = "\n") -> None:
         print(text, end=end, file=self.stream, flush=True)
+        self._written = time.monotonic()
 
     def _end_line(self) -> None:
         if self._open:
@@ -52,14 +57,26 @@ class Progress:
         state = (label, done, total)
         if state == self._last:
             return  # nothing new to say
+        now = time.monotonic()
+        new_phase = (self._last or ("",))[0] != label
+        if new_phase or done == 0:
+            self._phase_t0 = now
         if self.tty:
-            self._write("\r" + line, end="")
+            # erase the line first (ANSI EL): a shorter redraw would leave the last one's tail
+            self._write("\r\x1b[K" + line + self._left(done, total, now), end="")
             self._open = True
             if done >= total:
                 self._end_line()
-        elif (done == 0 and (self._last or ("",))[0] != label) or done >= total:
+        elif (done == 0 and new_phase) or done >= total or now - self._written >= PIPE_EVERY:
             self._write(line)
         self._last = state
+
+    def _left(self, done: int, total: int, now: float) -> str:
+        """`` ~12 s left`` from the pace of the count so far (nothing before it moves)."""
+        if done <= 0 or done >= total:
+            return ""
+        left = (now - self._phase_t0) / done * (total - done)
+        return f" ~{left:.0f} s left" if left < 120 else f" ~{left / 60:.0f} min left"
 
     def close(self) -> None:
         """End a redrawn line (the run is over or failed)."""

@@ -22,13 +22,15 @@ when it fails, refine its parameters with the simulator as the oracle.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from planner.feasibility.sim.driver import WrenchStep
 from planner.feasibility.sim.feedback import rule_from_report, switch_from_report
 from planner.feasibility.sim.model import geometry
 from planner.feasibility.sim.settings import settings_from_spec
-from planner.feasibility.sim.trials import TrialPlan, run_trials
+from planner.feasibility.sim.trials import TrialPlan, run_jobs
 from planner.spatial.corner.strategy import PARAMS, orientation_uncertainty, strategy_steps
 
 VERIFY_SEED = 1
@@ -63,8 +65,12 @@ def _plan(spec, start, params, seed, accepted) -> TrialPlan:
                      start_configuration=",".join(accepted))
 
 
-def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1) -> dict:
-    res = run_trials(_plan(spec, start, params, seed, accepted), n, workers, progress=False)
+def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1,
+         progress: bool = False, what: str = "verifying in simulation") -> dict:
+    """The insertion rate of ``params`` over ``n`` trials at ``seed`` (overall and from
+    starts in the planned configuration); ``progress`` on stderr."""
+    plan = _plan(spec, start, params, seed, accepted)
+    res = run_jobs([(plan, i) for i in range(n)], workers, progress, what)
     ins = [r["runs"]["planner strategy"]["outcome"] == "inserted" for r in res]
     planned = [r.get("start_in_plan", True) for r in res]
     n_pl = sum(planned)
@@ -95,7 +101,8 @@ def _max_fail(full: list[int]) -> int:
     return K_STARTS if len(top) < ELITE else K_STARTS - top[ELITE - 1]
 
 
-def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1) -> list[int]:
+def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
+                      tick=lambda done: None) -> list[int]:
     """Raced insertion counts of every candidate (in population order), on ``pool``'s
     workers when one is given.
 
@@ -113,6 +120,7 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1) -
             scores[k] = _raced(plan, K_STARTS, mf)
             if K_STARTS - scores[k] <= mf:
                 full.append(scores[k])
+            tick(k + 1)
         return scores
     pending: dict[int, tuple] = {}
     nxt = 0
@@ -130,6 +138,7 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1) -
             scores[k] = r.get()
             if K_STARTS - scores[k] <= mf:
                 full.append(scores[k])
+            tick(sum(s is not None for s in scores))
     return scores
 
 
@@ -155,7 +164,12 @@ def lattice(x0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def refine(spec, start, params: dict, accepted, workers: int = 1) -> tuple[dict, list]:
+def _tick(bar, label: str, total: int, done: int) -> None:
+    bar.update(label, done, total, "candidates")
+
+
+def refine(spec, start, params: dict, accepted, workers: int = 1,
+           progress: bool = False) -> tuple[dict, list]:
     """Refinement (module docstring): the pivot-rule lattice first (:func:`lattice`), then
     cross-entropy iterations from its elite, stopped as soon as a candidate fails at most
     ``STOP_FAILURES`` of the refinement starts; returns the best parameters and the
@@ -173,14 +187,20 @@ def refine(spec, start, params: dict, accepted, workers: int = 1) -> tuple[dict,
     hist = []
     pool_cm = (mp.get_context("spawn").Pool(workers) if workers > 1
                else contextlib.nullcontext())
-    with pool_cm as pool:
+    from planner.progress import Progress
+
+    bar = Progress(progress)
+    with pool_cm as pool, contextlib.closing(bar):
         for it in range(ITERATIONS + 1):
             if it == 0:
                 pop = lattice(x0, lo, hi)
             else:
                 pop = np.clip(mean + sd * rng.standard_normal((POPULATION, len(x0))), lo, hi)
-            scores = [c / K_STARTS for c in _score_population(spec, start, pop, accepted, pool,
-                                                                 workers)]
+            label = f"refining: population {it + 1} of at most {ITERATIONS + 1}"
+            bar.update(label, 0, len(pop), "candidates")
+            tick = functools.partial(_tick, bar, label, len(pop))
+            counts = _score_population(spec, start, pop, accepted, pool, workers, tick)
+            scores = [c / K_STARTS for c in counts]
             # stable: ties keep population order, whatever the raced counts below the elite
             order = np.argsort(-np.asarray(scores), kind="stable")
             elite = pop[order[:ELITE]]
