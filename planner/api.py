@@ -127,7 +127,7 @@ class Plan:
 class Certification:
     """The result of :func:`check`: the dense quasi-static verdict per segment."""
 
-    verdict: str  # "certified" | "not certified"
+    verdict: str  # "certified" | "not certified" | "partly certified" (pose feedback)
     segments: list[dict]
     _data: dict = field(repr=False)
 
@@ -201,7 +201,9 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         formulation: ``"exact"`` (default), ``"thesis"`` or ``"lp"`` (3-D graph pipeline).
         start: 3-D only: ``"choose"`` (the corner-first start search, default) or
             ``"thesis"`` (the thesis's Case 1, the configuration-graph pipeline).
-        verify: simulate the strategy this many times (3-D: refine it when it falls short).
+        verify: simulate the strategy this many times (3-D: refine it when it falls short);
+            0 skips it; None (default) verifies a 3-D plan of the planner's own start 20
+            times when MuJoCo is installed, and nothing else.
         verify_rate: planar, with ``verify``: the success rate the strategy must reach.
         weights: 3-D only: heuristic weights by name (step, dof, corner, move, break, margin).
         workers: worker processes for ``verify``.
@@ -243,7 +245,7 @@ def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, w
         loaded, "" if out is None else out, figures=bool(figures), progress=bool(progress),
         weights=_weights(weights), formulation=enum_value(Formulation, formulation, "formulation"),
         start=enum_value(StartMode, start, "start"),
-        verify=_optional_int(verify, "verify", 1, 10000),
+        verify=_optional_int(verify, "verify", 0, 10000),
         verify_rate=fraction(verify_rate, "verify_rate"),
         workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from,
         envelope=_optional_int(envelope, "envelope", 1, 10000))
@@ -283,8 +285,10 @@ def check(p: Plan | str | Path, samples: int | None = None) -> Certification:
         The :class:`Certification`; the plan's report has its ``certification`` section.
 
     Raises:
-        InputError: not a plan or report, a plan without a strategy, a pose-feedback
-            strategy (certified at plan time), a bad ``samples`` or a damaged report.
+        InputError: not a plan or report, a plan without a strategy, a bad ``samples``
+            or a damaged report.  A pose-feedback (3-D corner-first) strategy is checked too:
+            its pivot by the mechanics, its other steps named simulation only
+            (``verdict`` "partly certified" or "not certified").
     """
     from planner.pipelines.check import check as run_check
 

@@ -82,7 +82,7 @@ def test_load_spec_bad_input(arg):
 
 @pytest.mark.parametrize("kwargs, field", [
     ({"formulation": "bogus"}, "formulation"), ({"start": "middle"}, "start"),
-    ({"verify": 0}, "verify"), ({"verify": 1.5}, "verify"), ({"verify": True}, "verify"),
+    ({"verify": -1}, "verify"), ({"verify": 1.5}, "verify"), ({"verify": True}, "verify"),
     ({"verify_rate": float("nan")}, "verify_rate"), ({"verify_rate": 2}, "verify_rate"),
     ({"workers": 0}, "workers"), ({"workers": "2"}, "workers"),
     ({"weights": "step=1"}, "weights"), ({"weights": {"step": float("nan")}}, "weights.step"),

@@ -29,7 +29,8 @@ def test_3d_json_gives_each_pose_feedback_step_its_rule(tmp_path, capsys):
     """A 3-D pose-feedback step has no constant wrench: the JSON gives the rule it is computed
     from, as report.yaml has it."""
     out = tmp_path / "o"
-    rc = main(["plan", "industreal", "-o", str(out), "--no-figures", "--quiet", "--format", "json"])
+    rc = main(["plan", "industreal", "-o", str(out), "--no-figures", "--quiet", "--format", "json",
+               "--no-verify"])
     s = json.loads(capsys.readouterr().out)
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert s["exit_code"] == rc

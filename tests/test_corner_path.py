@@ -12,6 +12,7 @@ import pytest
 from contacts import elements as E
 from contacts.spec import load_spec
 from planner.feasibility.check.spatial import damping_metric
+from planner.policy.pose import PoseRule
 from planner.spatial.corner.path import (
     FREE,
     active_step,
@@ -20,7 +21,6 @@ from planner.spatial.corner.path import (
     wedge_reason,
     world_rotation,
 )
-from planner.spatial.corner.rules import PoseRule
 from planner.spatial.corner.starts import CornerStart, config_pose, pivot_margin
 from planner.spatial.corner.strategy import plan_corner
 from planner.spatial.graph import Transition, canonical, model, project, valid_pose

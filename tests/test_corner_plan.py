@@ -11,7 +11,7 @@ import yaml
 from contacts.spec import load_spec
 from planner.cli import main
 from planner.feasibility.check.spatial import damping_metric
-from planner.spatial.corner.rules import PoseRule, PoseSwitch, sensed
+from planner.policy.pose import PoseRule, PoseSwitch, sensed
 from planner.spatial.corner.starts import (
     MOMENTS,
     CornerStart,
@@ -89,9 +89,10 @@ def test_pivot_damping_range_brackets_the_spec_length():
     assert not bad["certified_at_spec"] and bad["low"] is None
 
 
-def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch):
+def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch, capsys):
     """The raced refinement (pivot lattice, then cross-entropy) gives the same parameters and
-    history whatever the number of workers; small budgets keep it quick."""
+    history whatever the number of workers; small budgets keep it quick.  Its progress is
+    on stderr, population by population (issue 23 item 4: it used to be silent)."""
     from planner.feasibility.sim import refinement as oracle
     from planner.spatial.corner.strategy import build_corner_report, plan_corner
 
@@ -101,8 +102,13 @@ def test_refinement_is_the_same_on_one_and_two_workers(monkeypatch):
     for k, v in {"K_STARTS": 3, "POPULATION": 3, "ITERATIONS": 1, "STOP_FAILURES": -1,
                  "LATTICE_ALPHA": (0.0, 0.2), "LATTICE_MOMENT": (1.0, 1.6)}.items():
         monkeypatch.setattr(oracle, k, v)
-    one = oracle.refine(SPEC, (p, R), cp.params, acc, workers=1)
-    two = oracle.refine(SPEC, (p, R), cp.params, acc, workers=2)
+    one = oracle.refine(SPEC, (p, R), cp.params, acc, workers=1, progress=True)
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    assert "refining: population 1 of at most 2 [" in cap.err and "4/4 candidates" in cap.err
+    assert "refining: population 2 of at most 2 [" in cap.err
+    two = oracle.refine(SPEC, (p, R), cp.params, acc, workers=2, progress=True)
+    assert capsys.readouterr().err.count("3/3 candidates") == 1
     assert one[0] == two[0]
     assert [h["best"] for h in one[1]] == [h["best"] for h in two[1]]
     assert [h["population"] for h in one[1]] == ["pivot lattice", "cross-entropy"]
@@ -131,11 +137,14 @@ def test_pose_switch_per_component():
 
 def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
     out = tmp_path / "r"
-    assert main(["plan", "configs/thesis-3d.yaml", "--out", str(out), "--quiet"]) == 0
+    assert main(["plan", "configs/thesis-3d.yaml", "--out", str(out), "--quiet",
+                 "--no-verify"]) == 0
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["initial_condition"]["chosen_by"].startswith("start search")
-    assert rep["status"]["certified_steps"] == [1]
-    assert rep["strategy"]["steps"][0]["certified_by"] == "mechanics"
+    # the pivot leaves the corner contact mid-way on thesis-3d (test_check_pose): step 1 is
+    # certified by the mechanics in part
+    assert rep["status"]["certified_steps"] + rep["status"]["partly_certified_steps"] == [1]
+    assert rep["strategy"]["steps"][0]["certified_by"].startswith("mechanics")
     assert "not verified" in rep["status"]["verdict"]
     assert (out / "report.md").read_text().startswith("# 3-D insertion plan")
     # report.md in the spec's angle unit (the same report shown for a degree spec)
@@ -172,7 +181,7 @@ def test_controller_section_sets_the_3d_admittance(tmp_path):
     from planner.cli import main
 
     out = tmp_path / "p"
-    main(["plan", str(f), "-o", str(out), "--quiet"])
+    main(["plan", str(f), "-o", str(out), "--quiet", "--no-verify"])
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["controller"]["from_spec"] is True
     assert rep["controller"]["rotational_damping_length"] == pytest.approx(1.5)
@@ -187,7 +196,7 @@ def test_verdicts_side_by_side_for_the_pivot(tmp_path):
     test.  The certified pivot sticks in the corner at every pose, so the thesis's test,
     which presumes sliding contacts, says "not applicable" rather than a verdict."""
     out = tmp_path / "p"
-    assert main(["plan", "loose-3d", "-o", str(out), "--quiet"]) == 0
+    assert main(["plan", "loose-3d", "-o", str(out), "--quiet", "--no-verify"]) == 0
     rep = yaml.safe_load((out / "report.yaml").read_text())
     sbs = rep["verdicts_side_by_side"]
     assert sbs["exact"]["verdict"] == "certified" and sbs["exact"]["margin_per_unit_force"] > 0

@@ -130,11 +130,11 @@ def test_progress_redraws_on_a_terminal_and_logs_plainly_elsewhere(tty):
 
 def test_3d_plan_json_stdout_with_progress_on_stderr(tmp_path, capsys):
     out = tmp_path / "p"
-    assert main(["plan", SPEC, "-o", str(out), "--no-figures", "--format", "json"]) == 0
+    assert main(["plan", SPEC, "-o", str(out), "--no-figures", "--format", "json", "--no-verify"]) == 0
     cap = capsys.readouterr()
     assert json.loads(cap.out)["command"] == "plan"
     assert "pivot rules of the best families" in cap.err
-    assert main(["plan", SPEC, "-o", str(out), "--no-figures", "--quiet"]) == 0
+    assert main(["plan", SPEC, "-o", str(out), "--no-figures", "--quiet", "--no-verify"]) == 0
     assert capsys.readouterr().err == ""
 
 
@@ -164,3 +164,28 @@ def test_batched_equations_equal_the_graphs_own():
         for k in range(len(x)):
             r0, J0 = fast(cfg).both(x[k])
             assert np.allclose(r[k], r0, atol=1e-14) and np.allclose(J[k], J0, atol=1e-14)
+
+
+def test_progress_gives_the_time_left_on_a_terminal_and_a_line_every_10_s_on_a_pipe(monkeypatch):
+    """Issue 23 item 4: a bar with the time left on a terminal; on a pipe a line at least
+    every PIPE_EVERY seconds while the count moves (a fake clock, 4 s per item)."""
+    import planner.progress as pr
+
+    now = [0.0]
+    monkeypatch.setattr(pr.time, "monotonic", lambda: now[0])
+    s = _Stream(True)
+    p = Progress(stream=s)
+    p.update("work", 0, 10, "items")
+    now[0] = 4.0
+    p.update("work", 1, 10, "items")
+    assert s.getvalue().endswith("1/10 items ~36 s left")  # 4 s an item, 9 to go
+    now[0] = 0.0
+    piped = _Stream(False)
+    p = Progress(stream=piped)
+    for i in range(11):
+        now[0] = 4.0 * i
+        p.update("work", i, 10, "items")
+    lines = piped.getvalue().splitlines()
+    # 0/10, then every third item (12 s >= 10 s since the last line: 3/10, 6/10, 9/10), 10/10
+    assert [ln.split("] ")[1] for ln in lines] == \
+        ["0/10 items", "3/10 items", "6/10 items", "9/10 items", "10/10 items"]

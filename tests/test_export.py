@@ -72,7 +72,7 @@ def test_graphml_of_a_corner_first_plan_is_its_search(tmp_path):
     import yaml
 
     out = tmp_path / "c"
-    assert main(["plan", "thesis-3d", "--out", str(out), "--quiet", "--no-figures"]) == 0
+    assert main(["plan", "thesis-3d", "--out", str(out), "--quiet", "--no-figures", "--no-verify"]) == 0
     assert main(["export", str(out), "--graphml", "--out", str(tmp_path / "g")]) == 0
     g = nx.read_graphml(tmp_path / "g" / "graph.graphml")
     path = yaml.safe_load((out / "report.yaml").read_text())["path"]

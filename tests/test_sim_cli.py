@@ -97,7 +97,7 @@ def test_damaged_branch_step_is_refused_in_one_line(tmp_path, edit, field):
 def test_damaged_continuous_rule_is_refused(tmp_path):
     """A 3-D pose rule whose ``continuous`` is not a boolean is bad input (exit 2)."""
     out = tmp_path / "c"
-    assert main(["plan", "loose-3d", "-o", str(out), "--quiet"]) == 0
+    assert main(["plan", "loose-3d", "-o", str(out), "--quiet", "--no-verify"]) == 0
     data = yaml.safe_load((out / "report.yaml").read_text())
     rule = data["strategy"]["steps"][1]["rule"]
     assert rule["continuous"] is True and rule["k_lean"] > 0

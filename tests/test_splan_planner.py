@@ -146,7 +146,7 @@ def test_cli_plans_square_and_loose_and_rejects_planar_options(tmp_path):
     for seed in ("1",):
         out = tmp_path / f"loose-{seed}"
         r = subprocess.run([exe, "plan", str(ROOT / "configs" / "loose-3d.yaml"), "--out",
-                            str(out), "--quiet", "--no-figures"], capture_output=True,
+                            str(out), "--quiet", "--no-figures", "--no-verify"], capture_output=True,
                            text=True, env={**os.environ, "PYTHONHASHSEED": seed})
         assert r.returncode == 0, r.stderr
         assert yaml.safe_load((out / "report.yaml").read_text())["kind"] == "spatial"

@@ -2,7 +2,9 @@
 (:mod:`planner.pipelines.check`).
 
 Exit code 0 when every segment is certified, 3 when not (the verdict is in the
-report either way), 2 for bad input.
+report either way), 2 for bad input.  A pose-feedback (3-D corner-first) strategy:
+0 when its pivot is not refuted by the mechanics and its verification in simulation
+passed, 3 otherwise (:mod:`planner.feasibility.check.pose`).
 """
 
 from __future__ import annotations

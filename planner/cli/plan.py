@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_spec
 from planner.cli.options import weight_pairs
@@ -29,7 +30,12 @@ def register(sub) -> None:
                         "corner-first start families; 'thesis' plans from the thesis's Case 1")
     p.add_argument("--verify", type=int, default=None, metavar="N",
                    help="check the strategy and simulate it N times (MuJoCo); 3-D: refine it with "
-                        "the simulator if it fails; exit 3 if it still does not work")
+                        "the simulator if it fails; exit 3 if it still does not work.  Default: "
+                        "20 for a 3-D plan of the planner's own start (its steps 2-3 only "
+                        "simulation certifies), none otherwise")
+    p.add_argument("--no-verify", action="store_true",
+                   help="3-D: plan without the default verification in simulation (the report "
+                        "then says the strategy is not verified)")
     p.add_argument("--verify-rate", type=float, default=0.8,
                    help="planar, with --verify: the measured success rate the strategy must reach")
     p.add_argument("--workers", type=int, default=1, help="worker processes for --verify")
@@ -49,10 +55,19 @@ def request_of(args):
     spec = load_spec(resolve(args.spec)) if args.spec is not None else None
     return PlanRequest(spec, args.out, figures=not args.no_figures, progress=not args.quiet,
                        weights=weight_pairs(args.weight), formulation=args.formulation,
-                       start=args.start, verify=args.verify, verify_rate=args.verify_rate,
+                       start=args.start, verify=_verify(args), verify_rate=args.verify_rate,
                        envelope=args.envelope,
                        workers=args.workers,
                        refine_from=args.refine_from)
+
+
+def _verify(args) -> int | None:
+    """``--verify N`` or ``--no-verify`` (0), not both; None for the pipeline's default."""
+    if args.no_verify and args.verify is not None:
+        raise InputError("--no-verify", True, f"cannot be given with --verify {args.verify}")
+    if args.verify is not None and args.verify < 1:
+        raise InputError("--verify", args.verify, "must be at least 1 (--no-verify skips it)")
+    return 0 if args.no_verify else args.verify
 
 
 def run(args) -> int:

@@ -140,7 +140,7 @@ def _validate_step(st: Any, where: str, kind: str, keys: tuple[str, ...]) -> Non
 
 def _validate_rule(st: dict, where: str) -> None:
     """The rule of a pose-feedback step (a 3-D step whose wrench is computed from the pose
-    sensed when the step begins, :mod:`planner.spatial.corner.rules`)."""
+    sensed when the step begins, :mod:`planner.policy.pose`)."""
     rule = _mapping(st.get("rule"), f"{where}.rule")
     for k in ("alpha", "m_right"):
         _number(rule, k, f"{where}.rule")

@@ -3,10 +3,12 @@
 Re-evaluates every wrench of the report's strategy at states sampled densely along each
 path segment (:mod:`planner.feasibility.check.planar` for planar reports,
 :mod:`planner.feasibility.check.exact` for the exact planar formulation,
-:mod:`planner.feasibility.check.spatial` for 3-D reports) and adds the verdict to the
+:mod:`planner.feasibility.check.spatial` for 3-D reports with a searched path,
+:mod:`planner.feasibility.check.pose` for pose-feedback strategies) and adds the verdict to the
 report folder: ``certification.yaml`` and a ``certification`` section in report.yaml and
-report.md, each written atomically.  Exit code 0 when every segment is certified, 3 when
-not (the verdict is in the report either way); bad input raises InputError.
+report.md, each written atomically.  Exit code 0 when every segment is certified (a
+pose-feedback strategy: its pivot not refuted and its verification passed), 3 when not
+(the verdict is in the report either way); bad input raises InputError.
 """
 
 from __future__ import annotations
@@ -30,11 +32,6 @@ def check(request: CheckRequest, echo: Callable[[str], None] | None = None) -> R
     if request.samples is not None:
         whole(request.samples, "--samples", 10, 100000)
     rep = load_report(str(request.report))
-    if (rep.data.get("strategy") or {}).get("kind") == "pose feedback":
-        raise InputError("REPORT", str(rep.path), "holds a pose-feedback strategy (the 3-D planner's "
-                         "corner-first start): its pivot is certified when it is planned (see the "
-                         "report's status) and the rest by 'plan --verify N'; check follows the "
-                         "states of a searched path (plan --start thesis)")
     result, md = _certify(rep, request)
     folder = rep.path.parent
     with updated_folder(folder, "REPORT") as stage:
@@ -46,13 +43,16 @@ def check(request: CheckRequest, echo: Callable[[str], None] | None = None) -> R
     lines = _summary(result, rep.spec, request.verbose, folder)
     for line in lines if echo else ():
         echo(line)
-    code = ExitCode.OK if result["verdict"] == "certified" else ExitCode.NO_STRATEGY
+    code = ExitCode.OK if result.get("working", result["verdict"] == "certified") \
+        else ExitCode.NO_STRATEGY
     return RunResult(code, folder, rep.data, tuple(lines))
 
 
 def _certify(rep, request: CheckRequest) -> tuple[dict, str]:
     """The certification of the report's strategy and its markdown section."""
     try:
+        if (rep.data.get("strategy") or {}).get("kind") == "pose feedback":
+            return _certify_pose(rep, request)
         if rep.kind == "planar" and rep.data.get("formulation") == "exact":
             from planner.feasibility.check.exact import certify_exact
 
@@ -76,9 +76,26 @@ def _certify(rep, request: CheckRequest) -> tuple[dict, str]:
                          f"({type(exc).__name__}: {str(exc)[:60]})") from None
 
 
+def _certify_pose(rep, request: CheckRequest) -> tuple[dict, str]:
+    """A pose-feedback strategy: its pivot by the mechanics, the rest by the report's
+    verification (:mod:`planner.feasibility.check.pose`)."""
+    from planner.feasibility.check.pose import certify_pose, pose_markdown
+    from planner.progress import Progress
+
+    bar = Progress(request.progress)
+    try:
+        result = certify_pose(rep.spec, rep.data, request.samples or 100, lambda done, n:
+                              bar.update("certifying the pivot", done, n, "poses"))
+    finally:
+        bar.close()
+    return result, pose_markdown(result, rep.spec)
+
+
 def _summary(result: dict, spec, verbose: bool, folder) -> list[str]:
     """The verdict line, then (verbose) one line per segment and where it was written."""
     disp = Display.of_spec(spec)
+    if "verification" in result:
+        return _pose_summary(result, disp, verbose, folder)
     lines = [f"verdict: {result['verdict']}"]
     for seg in result["segments"] if verbose else []:
         ff = seg["first_failure"]
@@ -89,6 +106,19 @@ def _summary(result: dict, spec, verbose: bool, folder) -> list[str]:
         lines.append(f"  {where}: {seg['states_checked']} states, {what}")
     if verbose:
         lines.append(f"written to {folder / 'certification.yaml'} and the report")
+    return lines
+
+
+def _pose_summary(result: dict, disp, verbose: bool, folder) -> list[str]:
+    """A pose-feedback strategy's verdict: the pivot's, then what the rest rests on."""
+    from planner.spatial.corner.dense import pivot_sentence
+
+    pivot, rest = result["segments"][0], result["segments"][1:]
+    lines = [f"verdict: {result['verdict']}: {pivot_sentence(pivot, lambda v: disp.ang(v, 3))}"]
+    if verbose:
+        names = ", ".join(f"{s['step']} ({s['name']})" for s in rest)
+        lines += [f"  steps {names}: simulation only; {result['verification']['why']}",
+                  f"written to {folder / 'certification.yaml'} and the report"]
     return lines
 
 

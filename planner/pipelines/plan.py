@@ -93,10 +93,10 @@ def validate_weights(weights, names: tuple[str, ...]) -> None:
 def _validate(request: PlanRequest) -> None:
     """The request's own fields (before the spec is looked at)."""
     if request.verify is not None:
-        whole(request.verify, "--verify", 1, 10000)
+        whole(request.verify, "--verify", 0, 10000)
     if request.envelope is not None:
         whole(request.envelope, "--envelope", 1, 10000)
-        if request.verify is None:
+        if not request.verify:
             raise InputError("--envelope", request.envelope, "needs --verify N")
     fraction(request.verify_rate, "--verify-rate", "must be a success rate from 0 to 1")
     whole(request.workers, "--workers", 1, 4096)

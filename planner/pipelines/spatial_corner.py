@@ -1,16 +1,19 @@
 """The 3-D corner-first pipeline (the default for spatial specs without a ``start:``
-section): the planner's own start search, the pose-feedback steps, and with ``verify`` the
-simulated trials and the simulator-guided refinement.
+section): the planner's own start search, the pose-feedback steps, and the verification:
+simulated trials (:data:`DEFAULT_VERIFY` unless the request says otherwise) and, when they
+fall short, the simulator-guided refinement.
 
-Exit codes: 0 a strategy was planned (and, with ``--verify N``, inserted in at
-least :data:`planner.feasibility.sim.refinement.REQUIRED` of the verification trials
-from starts in the planned configuration); **3** the planner has no working
-strategy (no start family is valid, or the verification failed even after the
-simulator-guided refinement); bad input raises InputError.
+Exit codes: 0 a strategy was planned and inserted in at least
+:data:`planner.feasibility.sim.refinement.REQUIRED` of the verification trials from
+starts in the planned configuration (or the verification was skipped: ``--no-verify``, or
+MuJoCo is not installed; the status says so); **3** the planner has no working strategy
+(no start family is valid, or the verification failed even after the simulator-guided
+refinement); bad input raises InputError.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -21,6 +24,23 @@ from planner.pipelines.types import ExitCode, PlanRequest, Transcript
 from planner.spatial.corner.starts import pivot_damping_range
 
 NO_WORKING_STRATEGY = 3
+# Steps 2-3 of a corner-first plan have no model verdict: without a verification the exit
+# code would say nothing about them, so the plan verifies by default (issue 23).
+DEFAULT_VERIFY = 20
+
+
+def default_verify(verify: int | None) -> tuple[int, str]:
+    """The trials to verify with (``verify`` None: the default), and why there are none."""
+    import importlib.util
+
+    if verify == 0:
+        return 0, "--no-verify"
+    if verify is not None:
+        return verify, ""
+    if importlib.util.find_spec("mujoco") is None:
+        return 0, ("the sim extra is not installed, so the default verification did not run: "
+                   "pip install 'chamferless[sim]' and plan again")
+    return DEFAULT_VERIFY, ""
 
 
 def plain(x):
@@ -75,10 +95,16 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
         return _no_start(spec, out, say)
     report = build_corner_report(spec, cp, C)
     rc = 0
-    if request.verify:
-        rc = _verify_corner(spec, cp, report, request)
+    n, skipped = default_verify(request.verify)
+    if n:
+        rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n))
+    else:
+        report["status"]["verdict"] = report["status"]["verdict"].replace(
+            "(run plan --verify N)", f"({skipped})")
+        report["status"]["not_verified_because"] = skipped
     rule, poses = _final_pivot(spec, cp, report)
-    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses)
+    dense = _dense_pivot(spec, cp, report, C, rule)
+    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses, dense)
     report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
         spec, poses, rule, damping_metric)
     report = plain(report)
@@ -114,7 +140,7 @@ def _no_start(spec, out: Path, say: Transcript) -> ExitCode:
 
 def _final_pivot(spec, cp, report):
     """The final (possibly refined) pivot rule and the poses it is certified at."""
-    from planner.spatial.corner.rules import PoseRule
+    from planner.policy.pose import PoseRule
     from planner.spatial.corner.starts import pivot_poses
 
     par = report["strategy"]["parameters"]
@@ -122,7 +148,37 @@ def _final_pivot(spec, cp, report):
             pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]))
 
 
-def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
+def _dense_pivot(spec, cp, report, C, rule) -> dict:
+    """The final pivot rule certified densely (:mod:`planner.spatial.corner.dense`, as
+    ``check`` does with more tilts); where it is not certified at every tilt, step 1 is
+    certified by the mechanics in part only, and the status and the step say so."""
+    from planner.spatial.corner.dense import PLAN_TILTS, dense_pivot, pivot_sentence
+
+    par = report["strategy"]["parameters"]
+    d = dense_pivot(spec, cp.start, report["options"]["orientation_uncertainty"],
+                    par["switch_1"], rule, C, PLAN_TILTS)
+    report["pivot_check"] = {"tilts": PLAN_TILTS, "poses": d["states_checked"],
+                             "certified": d["certified"], "refuted": d["refuted"],
+                             "certified_down_to": d["certified_down_to"],
+                             "other_contact_tilts": d["other_contact_tilts"],
+                             "first_failure": d["first_failure"], "summary": pivot_sentence(d)}
+    st, step = report["status"], report["strategy"]["steps"][0]
+    if d["certified"] or 1 not in st["certified_steps"]:
+        return d
+    step["certified_by"] = ("simulation only (the mechanics refutes it)" if d["refuted"] else
+                            "mechanics in part (pivot_check), simulation only where another "
+                            "contact is made")
+    st["certified_steps"] = [k for k in st["certified_steps"] if k != 1]
+    st["partly_certified_steps"] = [] if d["refuted"] else [1]
+    st["verdict"] = st["verdict"].replace(
+        "partly certified by the mechanics (step 1)",
+        "step 1 certified by the mechanics in part" if not d["refuted"] else
+        "not certified by the mechanics").replace(
+        "step(s) [1] certified by the mechanics", "step 1 certified by the mechanics in part")
+    return d
+
+
+def _side_by_side(spec, cp, report, C, rule, poses, dense: dict) -> dict:
     """The pivot's verdict under the exact model beside the thesis's δ test, at the final
     pivot rule."""
     from planner.feasibility.check.thesis_beside import thesis_beside_pivot
@@ -133,9 +189,17 @@ def _side_by_side(spec, cp, report, C, rule, poses) -> dict:
     margin = float(refined["pivot_margin"] if refined else cp.margin["margin"])
     return {"step": 1, "exact": {"model": "damped Coulomb, complementarity mode",
                                  "margin_per_unit_force": margin,
-                                 "verdict": "certified" if margin > 0 else "not certified"},
+                                 "verdict": _exact_verdict(margin, dense)},
             "thesis": thesis_beside_pivot(spec, poses, rule, C),
             "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
+
+
+def _exact_verdict(margin: float, dense: dict) -> str:
+    """The pivot's exact-model verdict: the start search's margin and the dense check."""
+    if margin <= 0 or dense["refuted"]:
+        return "not certified"
+    return "certified" if dense["certified"] else \
+        "certified in part (pivot_check: another contact is made at some tilts)"
 
 
 def _verification_summary(final: dict, seed: int, refined: bool) -> str:
@@ -157,17 +221,17 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     p, R, _ = cp.start.pose(spec)
     accepted = report["initial_condition"]["start_contacts_accepted"]
     n, w = request.verify, max(1, request.workers)
-    _say(request, f"verifying in simulation: {n} trials")
-    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w)
+    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w, request.progress)
     ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
     params = cp.params
     final = first
     if first["success_rate_from_planned_starts"] < REQUIRED:
         _say(request, "verification failed; refining the step parameters with the simulator")
-        params, hist = refine(spec, (p, R), cp.params, accepted, w)
+        params, hist = refine(spec, (p, R), cp.params, accepted, w, request.progress)
         # accepted (or not) on fresh starts: the ones that triggered and guided the
         # refinement would flatter it
-        final = rate(spec, (p, R), params, n, ACCEPT_SEED, accepted, w)
+        final = rate(spec, (p, R), params, n, ACCEPT_SEED, accepted, w, request.progress,
+                     "accepting on fresh starts")
         ver["refined"] = {"parameters": params, "history": hist, "result": final,
                           "accepted_on_seed": ACCEPT_SEED}
     ok = final["success_rate_from_planned_starts"] >= REQUIRED
@@ -175,7 +239,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
             1: "simulation only", 2: "simulation only"}
     if refined:
-        from planner.spatial.corner.rules import PoseRule
+        from planner.policy.pose import PoseRule
         from planner.spatial.corner.starts import pivot_margin, pivot_poses
 
         mg = pivot_margin(spec, pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]),
@@ -187,8 +251,6 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
                                         for k, v in params.items()}
     report["strategy"]["steps"] = strategy_steps(params, spec, cert)
     if refined:  # the corner search again, under the refined rules
-        import dataclasses
-
         from planner.spatial.corner.strategy import corner_path
 
         report["path"] = corner_path(spec, dataclasses.replace(cp, params=params),

@@ -97,7 +97,9 @@ def strategy_exists(report: dict) -> bool:
 class PlanRequest:
     """One ``plan``.  ``out`` is replaced whole; ``weights`` override the 3-D heuristic
     weights by name; ``verify`` simulates the strategy that many times (refining it in
-    3-D); ``refine_from`` is a simulated report whose failures become constraints."""
+    3-D): ``None`` is the pipeline's default (the 3-D corner-first pipeline, whose steps 2-3
+    only simulation certifies, verifies 20 times when MuJoCo is installed; the others do
+    not), 0 skips it; ``refine_from`` is a simulated report whose failures become constraints."""
 
     spec: Spec | None
     out: str | Path  # as given: messages quote it verbatim

@@ -104,7 +104,9 @@ def _run(task: PointTask, row: dict) -> None:
             row["plan_s"] = time.perf_counter() - t0
             row["status"], row["message"] = "invalid", f"chamferless: error: {exc}"
             return
-        rc, msg = _call(plan, PlanRequest(spec, str(out), figures=False, progress=False))
+        # the point's own --trials measure the rate: no default verification on top
+        rc, msg = _call(plan, PlanRequest(spec, str(out), figures=False, progress=False,
+                                          verify=0))
         row["plan_s"] = time.perf_counter() - t0
         if rc == 2:
             row["status"], row["message"] = "invalid", msg
@@ -117,9 +119,9 @@ def _run(task: PointTask, row: dict) -> None:
         row.update(_strategy(report))
         pose_feedback = (report.get("strategy") or {}).get("kind") == "pose feedback"
         if pose_feedback:
-            # the corner-first 3-D plan: its pivot is certified when planned; the dense check
-            # follows searched paths only, so it has no verdict to give here
-            row["message"] = "3-D corner-first plan: pivot certified at plan time, check n/a"
+            # the corner-first 3-D plan: the plan certified its pivot densely (pivot_check);
+            # check would add only that, and its steps 2-3 are measured by the trials here
+            row["message"] = "3-D corner-first plan: pivot certified at plan time, check not run"
         if row["strategy_found"] and not pose_feedback:
             _check(task, out, row)
         if task.trials > 0:

@@ -19,7 +19,7 @@ from planner.feasibility.check.spatial import evaluate_state, lcp_sliding
 
 def thesis_beside_pivot(spec, poses: list, rule, C: np.ndarray) -> dict:
     """δ at each pivot pose ((R, pose) of :func:`planner.spatial.corner.starts.pivot_poses`) under
-    ``rule`` (a :class:`planner.spatial.corner.rules.PoseRule`, metres); moments in the spec's
+    ``rule`` (a :class:`planner.policy.pose.PoseRule`, metres); moments in the spec's
     display unit as everywhere in the 3-D check."""
     deltas: list[float | None] = []
     sticking = 0

@@ -51,17 +51,10 @@ from planner.feasibility.sim.geometry import (  # noqa: F401  (the outcome tests
 )
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
+from planner.policy.runtime import Command, Policy
+from planner.policy.steps import SwitchCondition, SwitchKind, WrenchStep  # noqa: F401  (re-exported)
 
 PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
-
-
-class SwitchKind(enum.StrEnum):
-    """What ends a step: a depth, the low corner's depth, named contacts, or the tilt."""
-
-    DEPTH = "depth"
-    LOW_DEPTH = "low_depth"
-    CONTACTS = "contacts"
-    TILT = "tilt"
 
 
 class TrialStatus(enum.StrEnum):
@@ -72,85 +65,6 @@ class TrialStatus(enum.StrEnum):
     STALLED = "stalled"
     CONTACT_LOST = "contact lost"
     TIMEOUT = "timeout"
-
-
-@dataclass(frozen=True)
-class SwitchCondition:
-    """When a step ends: ``depth`` (m, peg's highest bottom corner below the rim),
-    ``contacts`` (all the named contacts of :func:`contact_name` present), or
-    ``tilt`` (the sensed tilt, i.e. the angle in radians between the peg axis and
-    the world vertical, at most ``tilt_below``; for the planar model that is
-    |θ|).  The tilt is what a robot's joint encoders give it directly, so a
-    tilt switch needs no contact sensing."""
-
-    kind: SwitchKind
-    depth: float | None = None
-    contacts: tuple[str, ...] = ()
-    tilt_below: float | None = None
-    # "contacts" only: also met when the sensed tilt is at most this (the planar drop ends
-    # at FB/CL, which cannot be made below the corner-crossing tilt)
-    or_tilt_below: float | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kind", SwitchKind(self.kind))  # a misspelt kind fails here
-
-    def met(self, d_now: float, names: set[str], tilt_now: float = math.inf) -> bool:
-        if self.kind in ("depth", "low_depth"):
-            return d_now >= self.depth
-        if self.kind == "tilt":
-            return tilt_now <= self.tilt_below
-        return set(self.contacts) <= names or (self.or_tilt_below is not None
-                                               and tilt_now <= self.or_tilt_below)
-
-    def describe(self) -> dict:
-        if self.kind == "depth":
-            return {"depth": self.depth}
-        if self.kind == "low_depth":
-            return {"low_corner_depth": self.depth}
-        if self.kind == "tilt":
-            return {"tilt_below": self.tilt_below}
-        out = {"contacts": list(self.contacts)}
-        if self.or_tilt_below is not None:
-            out["or_tilt_below"] = self.or_tilt_below
-        return out
-
-
-@dataclass(frozen=True)
-class WrenchStep:
-    force: tuple[float, float, float]  # unit force direction, peg frame
-    moment: tuple[float, float, float]  # M/F (m), peg frame
-    until: SwitchCondition | None = None  # or a feedback.PoseSwitch
-    label: dict = field(default_factory=dict, compare=False)  # the wrench as the report writes it
-    rule: object | None = None  # a feedback.PoseRule: force/moment recomputed when the step begins
-    # A branch step (planar, for starts in configuration 1): skipped when its switch condition
-    # already holds at the start, as a robot would go straight to the step that applies.
-    skip_at_start: bool = False
-    # The fraction of the full force the step is applied with (same direction and M/F): a
-    # slower turn runs on less after its switch (planner.planar.exact.robust).
-    fraction: float = 1.0
-
-    def resolved(self, R: np.ndarray) -> WrenchStep:
-        """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
-        if self.rule is None:
-            return self
-        f, m = self.rule.wrench(R)
-        return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label,
-                          skip_at_start=self.skip_at_start, fraction=self.fraction)
-
-    @staticmethod
-    def planar(alpha: float, m: float, until: SwitchCondition | None = None,
-               label: dict | None = None, skip_at_start: bool = False) -> WrenchStep:
-        return WrenchStep((math.sin(alpha), 0.0, -math.cos(alpha)), (0.0, -m, 0.0), until,
-                          label or {}, skip_at_start=skip_at_start)
-
-    @staticmethod
-    def spatial(alpha: float, beta: float, moments, until: SwitchCondition | None = None,
-                label: dict | None = None) -> WrenchStep:
-        f = (math.sin(alpha) * math.cos(beta), math.sin(alpha) * math.sin(beta), -math.cos(alpha))
-        return WrenchStep(f, tuple(float(x) for x in moments), until, label or {})
-
-    def planar_alpha_m(self) -> tuple[float, float]:
-        return math.atan2(self.force[0], -self.force[2]), -self.moment[1]
 
 
 @dataclass(frozen=True)
@@ -297,19 +211,6 @@ class Driver:
             d.qpos[3:7] = quat
         mj.mj_forward(self.model, d)
 
-    def _first_step(self, steps: list[WrenchStep], loc: np.ndarray) -> int:
-        """Index of the first step to apply: branch steps whose switch condition already
-        holds at the start pose are skipped."""
-        k = 0
-        m, d = self.model, self.data
-        while k + 1 < len(steps) and steps[k].skip_at_start and steps[k].until is not None:
-            p, R = peg_pose(m, d, self.body)
-            names = {c.name for c in peg_contacts(m, d, self.geom, self.body, self.peg_geom)}
-            if not _sensed(steps[k].until, p, R, loc, names):
-                break
-            k += 1
-        return k
-
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
             check_penetration: bool = True, certify=None, per_step: bool = False,
             penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,
@@ -398,11 +299,14 @@ class _RunLoop:
         self.nlat = int(round(self.s.latency / self.s.dt))
         self.noise = (np.random.default_rng(noise_seed) if self.s.tilt_noise > 0 else None)
         self.loc = bottom_corners(self.g)
-        self.k_step = dr._first_step(steps, self.loc)
+        # the strategy runs as the robot runs it (planner.policy.runtime); the start pose is
+        # read exactly (the noise is the sensing's, from the first record on)
+        self.policy = Policy(steps, self.loc)
         self.gear = self.m.actuator_gear[self.act]
         if per_step:
             self.gear[:] = 0.0
-        self._begin(self.d.xmat[self.body].reshape(3, 3).copy(), now=True)
+        p0, R0 = peg_pose(self.m, self.d, self.body)
+        self._issue(self.policy.start(p0, R0, self._contact_names), now=True)
         self.ctrl = self.d.ctrl
         self.ctrl[self.act] = 0.0
         self.hist_p: list[np.ndarray] = []
@@ -414,15 +318,18 @@ class _RunLoop:
         self.nrec = 0
         self.ls = self.g.length_scale
 
-    def _begin(self, R: np.ndarray, now: bool = False) -> None:
-        """The current step begins at sensed rotation R: its wrench resolved, and its rule kept
-        when the rule is continuous (re-evaluated at every record, PoseRule.continuous)."""
-        step = self.steps[self.k_step]
-        rule = step.rule if getattr(step.rule, "continuous", False) else None
-        step = step.resolved(R)
-        self.steps[self.k_step], self.rule_now = step, rule
-        self.F_now = self.F * step.fraction
-        self._command(step.force, step.moment, now)
+    @property
+    def k_step(self) -> int:
+        """The index (0-based) of the step being applied."""
+        return self.policy.k
+
+    def _issue(self, cmd: Command, now: bool = False) -> None:
+        """A command of the policy: its force fraction, then its wrench."""
+        self.F_now = self.F * cmd.fraction
+        self._command(cmd.force, cmd.moment, now)
+
+    def _contact_names(self) -> set[str]:
+        return {c.name for c in self._contacts()}
 
     def _command(self, f, m, now: bool = False) -> None:
         """Command the wrench (f, M/F) in the peg frame: in effect now, or after the latency."""
@@ -494,8 +401,9 @@ class _RunLoop:
         R = self.xmat[body].reshape(3, 3).copy()
         dep = float(-(p[2] + self.loc @ R[2]).max())
         Rs = self._sensed_rotation(R)
-        if self.rule_now is not None:
-            self._command(*self.rule_now.wrench(Rs))
+        cmd = self.policy.continuous(Rs)
+        if cmd is not None:
+            self._issue(cmd)
         self.trace.t.append(float(d.time))
         self.trace.depth.append(dep)
         self.trace.step.append(self.k_step)
@@ -516,26 +424,20 @@ class _RunLoop:
         return peg_contacts(self.m, self.d, self.g, self.body, self.dr.peg_geom)
 
     def _switch(self, p: np.ndarray, R: np.ndarray, dep: float) -> None:
-        """The next step begins when the current step's switch condition holds."""
-        cond = self.steps[self.k_step].until
-        kind = getattr(cond, "kind", "")
+        """The next step begins when the current step's switch condition holds (the
+        policy's test, at the sensed rotation ``R``)."""
+        pol = self.policy
         # A tilt switch is tested at every record: the turn it ends is fast, and the
-        # latency (one record) is what the planner's push states allow for.
-        if cond is not None and self.k_step + 1 < len(self.steps) and (
-                self.nrec % self.switch_every == 0 or kind == "tilt"):
-            if kind == "pose":
-                # pose switches (feedback.PoseSwitch) read the sensed rotation, and the
-                # contacts only when they name some
-                names = ({c.name for c in self._contacts()} if cond.needs_contacts else set())
-                ok = cond.met(dep, names, R)
-            else:
-                cts = self._contacts() if kind == "contacts" else ()
-                ok = _sensed(cond, p, R, self.loc, {c.name for c in cts})
-            if ok:
-                self.k_step += 1
-                self._begin(R)
-                self.hist_p.clear()
-                self.hist_R.clear()
+        # latency (one record) is what the planner's push states allow for.  The others
+        # every switch_every records: contact naming costs, and they end slow motions.
+        if pol.current.until is None or pol.k + 1 >= len(pol.steps) or not (
+                self.nrec % self.switch_every == 0 or pol.switch_kind == "tilt"):
+            return
+        cmd = pol.switch(p, R, self._contact_names, depth=dep)
+        if cmd is not None:
+            self._issue(cmd)
+            self.hist_p.clear()
+            self.hist_R.clear()
 
     def _lost_or_stopped(self, p: np.ndarray, R: np.ndarray, dep: float) -> str | None:
         """After the ramp: "contact lost", or the outcome of a stop over the stall window."""
@@ -568,7 +470,7 @@ class _RunLoop:
             if self.certify is None:
                 return TrialStatus.STALLED
             cts = self._contacts()
-            if self.certify(cts, self.steps[self.k_step]):
+            if self.certify(cts, self.policy.current):
                 return TrialStatus.JAMMED
             hist_p.clear()
             hist_R.clear()
@@ -580,13 +482,3 @@ def sensed_rotation(R: np.ndarray, rng: np.random.Generator, sigma: float, plana
     too unless ``planar`` (the planar peg turns about its hinge, world y, only)."""
     sx, sy = rng.normal(0.0, sigma, size=2)
     return rpy_matrix(0.0 if planar else float(sx), float(sy), 0.0) @ R
-
-
-def _sensed(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:
-    """Whether a (non-pose) switch condition holds at pose (p, R) with contacts ``names``:
-    depth of the highest (``low_depth``: the lowest) bottom corner below the rim, and the
-    tilt of the peg axis from the vertical."""
-    z = p[2] + loc @ R[2]
-    dep = float(-(z.min() if cond.kind == "low_depth" else z.max()))
-    tilt = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
-    return cond.met(dep, names, tilt)

@@ -1,15 +1,15 @@
 """Pose-feedback steps as the simulation executes them.
 
-The rules and switch conditions are the planner's (:mod:`planner.spatial.corner.rules`):
+The rules and switch conditions are the planner's (:mod:`planner.policy.pose`):
 a step with a ``rule`` has its wrench computed from the pose sensed when the step
 begins (:meth:`planner.feasibility.sim.driver.WrenchStep.resolved`), a
-:class:`~planner.spatial.corner.rules.PoseSwitch` ends a step on sensed lean, yaw,
+:class:`~planner.policy.pose.PoseSwitch` ends a step on sensed lean, yaw,
 depth and contacts.  This module turns a report's written rule back into them.
 """
 
 from __future__ import annotations
 
-from planner.spatial.corner.rules import PoseRule, PoseSwitch, sensed
+from planner.policy.pose import PoseRule, PoseSwitch, sensed
 
 __all__ = ["PoseRule", "PoseSwitch", "sensed", "rule_from_report", "switch_from_report"]
 

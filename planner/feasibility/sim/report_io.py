@@ -83,11 +83,24 @@ def load_report(arg: str) -> PlanReport:
     if not strategy.get("exists", bool(strategy.get("steps"))):
         raise InputError("strategy.exists", strategy.get("exists"),
                          "the report has no strategy to test (the planner found none)")
-    steps = [_wrench_step(st, i, spec) for i, st in enumerate(_get(data, "strategy.steps"))]
+    steps = [_named(_wrench_step(st, i, spec), st)
+             for i, st in enumerate(_get(data, "strategy.steps"))]
     if not steps:
         raise InputError("strategy.steps", [], "must list at least one wrench")
     start, goal, info = _start_and_goal(data, spec)
     return PlanReport(path, data, spec, kind, steps, start, goal, info)
+
+
+def _named(step: WrenchStep, st) -> WrenchStep:
+    """The step with the report's name for it (a pose step's ``name``, a planar step's
+    segments, ``1 slide, 2 drop``), which the policy's commands carry."""
+    if not isinstance(st, dict):
+        return step
+    name = st.get("name")
+    segs = st.get("segments")
+    if not isinstance(name, str) and isinstance(segs, list):
+        name = ", ".join(str(x) for x in segs)
+    return replace(step, name=name) if isinstance(name, str) else step
 
 
 def _wrench_step(st: dict, i: int, spec: PlanarSpec | SpatialSpec) -> WrenchStep:

@@ -52,7 +52,7 @@ from contacts.spatial.coulomb import pose_mode
 from contacts.spatial.kinematics import Pose, rpy_matrix
 from contacts.spatial.statics import StaticsState, lp_check
 from contacts.spec import SpatialSpec
-from planner.spatial.corner.rules import PoseRule, sensed
+from planner.policy.pose import PoseRule, sensed
 from planner.spatial.corner.starts import (
     CORNERS,
     CornerStart,

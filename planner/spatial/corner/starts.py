@@ -13,7 +13,7 @@ the peg axes as columns; thesis angles and ``R0`` follow from ``C = R^T``,
 ``R0 = -C p`` (:mod:`contacts.spatial.kinematics`).
 
 **The pivot** (first step).  The wrench is the rule of
-:class:`planner.spatial.corner.rules.PoseRule`: a force tilted ``alpha`` from straight
+:class:`planner.policy.pose.PoseRule`: a force tilted ``alpha`` from straight
 down toward the lean direction (into the corner) and an upright-turning moment
 ``m_right``.  Its mechanics are certified with the complementarity damped
 Coulomb mode (:func:`contacts.spatial.coulomb.pose_mode`) at poses along the
@@ -55,7 +55,7 @@ from contacts.errors import MechanicsError
 from contacts.spatial.coulomb import pose_mode
 from contacts.spatial.kinematics import build_configuration, solve_pose
 from contacts.spec import SpatialSpec
-from planner.spatial.corner.rules import UP, PoseRule
+from planner.policy.pose import UP, PoseRule
 
 # hole corner -> (x side, y side, peg side edge through the low corner)
 CORNERS = {"C00": (-1, -1, "SE--"), "Cl0": (1, -1, "SE+-"), "C0w": (-1, 1, "SE-+"),
@@ -126,14 +126,9 @@ def config_pose(spec: SpatialSpec, corner: str, R: np.ndarray, t: float):
     return solve_pose(cfg, independent=ind)
 
 
-def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float,
-                switch_tilt: float = PIVOT_END_TILT,
-                n: int = 3) -> list:
-    """(R, kinematics pose) along the pivot: the tilt from the start's down to the switch
-    tilt about the fixed contact point; at the start tilt nominal and at the four corners
-    of the (lean direction, yaw) uncertainty box, further down nominal and with the lean
-    direction turned by +-unc.  Raises MechanicsError if one is invalid."""
-    _, _, t = start.pose(spec)
+def pivot_rotations(spec: SpatialSpec, start: CornerStart, unc: float,
+                    switch_tilt: float = PIVOT_END_TILT, n: int = 3) -> list[tuple[float, np.ndarray]]:
+    """(tilt, R) along the pivot (:func:`pivot_poses`), before the kinematics solves each."""
     out = []
     box = ((0.0, 0.0), (-unc, -unc), (-unc, unc), (unc, -unc), (unc, unc))
     for k, tilt in enumerate(np.linspace(start.tilt, max(switch_tilt, 0.02), n)):
@@ -142,8 +137,20 @@ def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float,
         # lean direction all along.
         for dl, dy in (box if k == 0 else ((0.0, 0.0), (-unc, 0.0), (unc, 0.0))):
             _, R, _ = CornerStart(start.corner, float(tilt), start.offset, dy, dl).pose(spec)
-            out.append((R, config_pose(spec, start.corner, R, t)))
+            out.append((float(tilt), R))
     return out
+
+
+def pivot_poses(spec: SpatialSpec, start: CornerStart, unc: float,
+                switch_tilt: float = PIVOT_END_TILT,
+                n: int = 3) -> list:
+    """(R, kinematics pose) along the pivot: the tilt from the start's down to the switch
+    tilt about the fixed contact point; at the start tilt nominal and at the four corners
+    of the (lean direction, yaw) uncertainty box, further down nominal and with the lean
+    direction turned by +-unc.  Raises MechanicsError if one is invalid."""
+    _, _, t = start.pose(spec)
+    return [(R, config_pose(spec, start.corner, R, t))
+            for _, R in pivot_rotations(spec, start, unc, switch_tilt, n)]
 
 
 def pose_margin(spec: SpatialSpec, pose, R: np.ndarray, rule: PoseRule, C: np.ndarray,

@@ -4,7 +4,7 @@ Used by ``chamferless plan`` for a spatial spec without a ``start:`` section (gi
 ``start:`` or ``--start thesis`` for the thesis's Case 1 pipeline of
 :mod:`planner.spatial.graph.route`).
 
-Steps (rules of :mod:`planner.spatial.corner.rules`, each evaluated from the pose sensed
+Steps (rules of :mod:`planner.policy.pose`, each evaluated from the pose sensed
 when it begins):
 
 1. **pivot** -- the rule of :func:`planner.spatial.corner.starts.choose_start`: a force into
@@ -295,6 +295,13 @@ def corner_markdown(r: dict) -> str:
                   f"margin {sbs['exact']['margin_per_unit_force']:.3g} per unit force |",
                   f"| the thesis's δ test (eq. 3.66) | {sbs['thesis']['verdict']} |", "",
                   f"Steps 2 and 3: {sbs['steps_2_3']}."]
+    if r.get("pivot_check"):
+        pc = r["pivot_check"]
+        from planner.spatial.corner.dense import pivot_sentence
+
+        said = pivot_sentence({**pc, "states_checked": pc["poses"]}, lambda v: disp.ang(v, 3))
+        lines += ["", f"Dense pivot check ({pc['poses']} poses at {pc['tilts']} tilts): "
+                  f"{said}; `chamferless check` repeats it at more tilts."]
     lines += _controller_lines(r.get("controller"), u)
     lines += _start_lines(r, disp, u)
     if r.get("verification"):

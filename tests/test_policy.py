@@ -1,0 +1,97 @@
+"""planner.policy: the robot-side runtime (issue 23 item 3).  The simulator drives its trials
+through the same Policy; the documented 1 kHz loop inserts in the exported model with
+nothing of the planner in the loop but the Policy."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from planner.cli import main
+from planner.policy import Policy
+from planner.policy.planar import TiltFeedback
+from planner.policy.pose import PoseRule, PoseSwitch
+from planner.policy.steps import SwitchCondition, WrenchStep
+
+LOC = np.array([[sx * 0.01, sy * 0.01, -0.05] for sx in (-1, 1) for sy in (-1, 1)])
+
+
+def _tilted(theta: float) -> np.ndarray:
+    """A rotation about world -y by the planar CCW tilt theta (planar.planar_tilt's sign)."""
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+def test_branch_steps_are_skipped_at_the_start_when_their_switch_already_holds():
+    low = SwitchCondition("low_depth", depth=0.001)
+    steps = [WrenchStep.planar(-1.0, 0.0, low, skip_at_start=True, label={}),
+             WrenchStep.planar(0.1, 0.0, SwitchCondition("tilt", tilt_below=0.05)),
+             WrenchStep.planar(0.0, 0.0)]
+    above = Policy(steps, LOC)
+    assert above.start(np.array([0.0, 0.0, 0.06]), np.eye(3)).step == 1  # corners above the rim
+    below = Policy(steps, LOC)
+    cmd = below.start(np.array([0.0, 0.0, 0.04]), np.eye(3))  # lowest corner 1 cm deep
+    assert cmd.step == 2 and cmd.switched
+
+
+def test_a_tilt_switch_and_the_contacts_it_names_are_read_only_when_asked():
+    asked = []
+
+    def contacts():
+        asked.append(1)
+        return {"FB/CL"}
+
+    steps = [WrenchStep.planar(0.1, 0.0, SwitchCondition("tilt", tilt_below=0.05)),
+             WrenchStep.planar(0.2, 0.0, SwitchCondition("contacts", contacts=("FB/CL",))),
+             WrenchStep.planar(0.0, 0.0)]
+    pol = Policy(steps, LOC)
+    pol.start(np.zeros(3), _tilted(0.2))
+    assert pol.command(np.zeros(3), _tilted(0.1), contacts) is None and not asked
+    cmd = pol.command(np.zeros(3), _tilted(0.04), contacts)
+    assert cmd.step == 2 and cmd.force == pytest.approx((math.sin(0.2), 0.0, -math.cos(0.2)))
+    assert pol.command(np.zeros(3), _tilted(0.04), contacts).step == 3 and asked == [1]
+    assert pol.command(np.zeros(3), _tilted(0.04), contacts) is None  # the last step holds
+
+
+def test_a_continuous_rule_is_re_evaluated_at_every_sensing_and_a_held_one_is_not():
+    push = TiltFeedback(0.3, 0.002, 0.05)
+    pol = Policy([WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), None, rule=push)], LOC)
+    pol.start(np.zeros(3), _tilted(0.0))
+    for theta in (0.01, -0.02):
+        cmd = pol.command(np.zeros(3), _tilted(theta))
+        assert not cmd.switched and cmd.moment[1] == pytest.approx(-(0.002 - 0.05 * theta))
+    held = Policy([WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), PoseSwitch(lean_below=0.01),
+                              rule=PoseRule(0.5, 0.01)),
+                   WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0))], LOC)
+    first = held.start(np.zeros(3), _tilted(0.2))
+    assert held.command(np.zeros(3), _tilted(0.1)) is None  # held in the tool frame
+    assert first.force != pytest.approx((0.0, 0.0, -1.0))  # evaluated when the step began
+    assert held.command(np.zeros(3), _tilted(0.005)).step == 2
+
+
+def test_from_report_names_the_steps_as_the_report_does(tmp_path):
+    out = tmp_path / "p"
+    assert main(["plan", "industreal", "-o", str(out), "--quiet", "--no-figures",
+                 "--no-verify"]) == 0
+    pol = Policy.from_report(out)
+    assert [s.name for s in pol.steps] == ["pivot", "re-aim", "free push"]
+    assert pol.loc.shape == (4, 3)
+
+
+def test_the_documented_loop_inserts_in_the_exported_model(tmp_path):
+    """docs/policy.md's example: plan, export --mjcf, then the 1 kHz loop of
+    docs/examples/policy_loop.py, which imports nothing of the planner but Policy."""
+    out = tmp_path / "out3d"
+    assert main(["plan", "thesis-3d", "-o", str(out), "--quiet", "--no-figures",
+                 "--no-verify"]) == 0
+    assert main(["export", str(out), "--mjcf", "--quiet"]) == 0
+    script = ROOT / "docs" / "examples" / "policy_loop.py"
+    imports = [ln for ln in script.read_text().splitlines() if ln.startswith(("import", "from"))]
+    assert [ln for ln in imports if "planner" in ln] == ["from planner.policy import Policy"]
+    r = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "step 2 (re-aim)" in r.stdout and "inserted at t =" in r.stdout
