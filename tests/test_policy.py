@@ -95,3 +95,60 @@ def test_the_documented_loop_inserts_in_the_exported_model(tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "step 2 (re-aim)" in r.stdout and "inserted at t =" in r.stdout
+
+
+def _poses(p0, R0, n=240):
+    """A pose sequence from (p0, R0): the peg turned upright about its lean axis and lowered
+    by 1.5 x its length over n sensings (exercises tilt, lean and depth switches)."""
+    from planner.policy.pose import UP
+
+    a = R0[:, 2]
+    axis = np.cross(a, UP)
+    tilt0 = math.acos(min(1.0, float(a[2])))
+    axis = axis / np.linalg.norm(axis) if np.linalg.norm(axis) > 1e-12 else np.array([1.0, 0, 0])
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    for i in range(n + 1):
+        s = i / n
+        ang = tilt0 * min(1.0, 1.3 * s)  # upright before the end, then held
+        Rot = np.eye(3) + math.sin(ang) * K + (1 - math.cos(ang)) * K @ K
+        yield p0 - np.array([0.0, 0.0, 0.08 * s]), Rot @ R0
+
+
+@pytest.mark.parametrize("name", ["planar-thesis", "thesis-3d"])
+def test_policy_json_executed_by_plain_python_gives_the_policys_commands(name, tmp_path):
+    """export --policy: the document read by docs/examples/policy_json.py (numpy only) and
+    by Policy.from_document commands exactly what Policy.from_report does, switch by switch."""
+    import importlib.util
+    import json
+
+    out = tmp_path / "p"
+    main(["plan", name, "-o", str(out), "--quiet", "--no-figures", "--no-verify"])
+    assert main(["export", str(out), "--policy", "--quiet"]) == 0
+    doc = json.loads((out / "policy.json").read_text())
+    assert doc["schema"] == "chamferless-policy" and doc["version"] == 1
+    spec = importlib.util.spec_from_file_location("policy_json", ROOT / "docs/examples/policy_json.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    from planner.feasibility.sim.report_io import load_report
+
+    p0, R0 = load_report(str(out)).start
+    ref, back, plain = Policy.from_report(out), Policy.from_document(doc), mod.JsonPolicy(doc)
+    seen = set()
+    for i, (p, R) in enumerate(_poses(p0, R0)):
+        contacts = {"FB/CL"} if i > 150 else set()
+        if i == 0:
+            got = [ref.start(p, R, contacts), back.start(p, R, contacts), plain.start(p, R, contacts)]
+        else:
+            got = [ref.command(p, R, contacts), back.command(p, R, contacts),
+                   plain.command(p, R, contacts)]
+        a, b, c = got
+        assert (a is None) == (b is None) == (c is None)
+        if a is None:
+            continue
+        seen.add(a.step)
+        for cmd in (b, (c[0], c[1], c[2], c[3], c[4])):
+            force, moment, frac, step, switched = (cmd.force, cmd.moment, cmd.fraction, cmd.step,
+                                                   cmd.switched) if hasattr(cmd, "force") else cmd
+            assert np.allclose(force, a.force, atol=1e-12) and np.allclose(moment, a.moment, atol=1e-12)
+            assert (frac, step, switched) == (a.fraction, a.step, a.switched)
+    assert len(seen) >= 3  # the sequence went through three steps (skip, tilt, lean switches)

@@ -1,12 +1,14 @@
-"""``chamferless export REPORT --mjcf [--graphml] [--out DIR]``: a report's
-set-up and graph in the formats of other tools.
+"""``chamferless export REPORT --mjcf [--graphml] [--policy] [--out DIR]``: a report's
+set-up, graph and strategy in the formats of other tools.
 
 ``--mjcf`` writes ``setup.xml``: the MuJoCo model that ``simulate`` runs, with a
 ``start`` keyframe at the report's start pose (open it with MuJoCo's viewer:
 ``python -m mujoco.viewer --mjcf setup.xml``).  ``--graphml`` writes
 ``graph.graphml``: the configuration graph the planner searched, with the
 chosen path marked on its nodes and edges (networkx, readable by Gephi, yEd or
-``networkx.read_graphml``), and ``graph.png``, a drawing of it.  Files go into
+``networkx.read_graphml``), and ``graph.png``, a drawing of it.  ``--policy`` writes
+``policy.json``: the strategy as a versioned document a controller in any language can
+execute (:mod:`planner.policy.document`, schema in docs/policy.md).  Files go into
 the report's folder unless ``--out`` names another, each written atomically.
 """
 
@@ -22,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--mjcf", action="store_true", help="the simulated set-up as MuJoCo MJCF")
     p.add_argument("--graphml", action="store_true", help="the configuration graph as GraphML")
+    p.add_argument("--policy", action="store_true",
+                   help="the strategy as policy.json, for a controller (docs/policy.md)")
     p.add_argument("-o", "--out", default=None, help="folder for the files (default: the report's)")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
@@ -30,8 +34,8 @@ def register(sub) -> None:
 def run(args) -> int:
     from planner.feasibility.sim.report_io import load_report
 
-    if not (args.mjcf or args.graphml):
-        raise InputError("export", "nothing", "give --mjcf, --graphml or both")
+    if not (args.mjcf or args.graphml or args.policy):
+        raise InputError("export", "nothing", "give --mjcf, --graphml, --policy or several")
     rep = load_report(args.report)
     folder = Path(args.out) if args.out else rep.path.parent
     if args.out is not None and not args.out:
@@ -49,10 +53,24 @@ def run(args) -> int:
         from planner.graph_export import graph_writers
 
         items += graph_writers(rep.data)
+    if args.policy:
+        items.append(("policy.json", _policy_writer(rep)))
     written = write_all(folder, items)
     if not args.quiet:
         print(f"written to {folder}: {', '.join(written)}")
     return 0
+
+
+def _policy_writer(rep):
+    """The writer of ``policy.json`` for a loaded report."""
+    import json
+
+    from planner.policy.document import policy_document
+    from planner.policy.runtime import Policy
+
+    text = json.dumps(policy_document(Policy.from_report(rep.path), rep.kind, rep.path.name),
+                      indent=2, allow_nan=False) + "\n"
+    return lambda p: p.write_text(text, encoding="utf-8")
 
 
 def write_all(folder: Path, items: list) -> list[str]:

@@ -67,13 +67,21 @@ class Policy:
         self._rule = None  # the current step's continuous rule, if it has one
 
     @classmethod
+    def from_document(cls, doc: dict) -> Policy:
+        """The policy of a ``policy.json`` document (:mod:`planner.policy.document`)."""
+        from planner.policy.document import policy_from_document
+
+        return policy_from_document(doc)
+
+    @classmethod
     def from_report(cls, path: str | Path) -> Policy:
         """The strategy of a report folder (or its report.yaml), as the simulator reads it."""
         from planner.feasibility.sim.report_io import load_report
 
         rep = load_report(str(path))
         spec = rep.spec
-        half = (spec.d / 2, 0.0) if spec.kind == "planar" else (spec.l / 2, spec.w / 2)
+        # as the simulator's geometry has them (planar: a square section; its y is inert)
+        half = (spec.d / 2, spec.d / 2) if spec.kind == "planar" else (spec.l / 2, spec.w / 2)
         loc = np.array([[sx * half[0], sy * half[1], -spec.L] for sx in (-1, 1) for sy in (-1, 1)])
         return cls(rep.steps, loc)
 
