@@ -96,8 +96,9 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     report = build_corner_report(spec, cp, C)
     rc = 0
     n, skipped = default_verify(request.verify)
+    trials: list = []  # the verification's trial records, for its figure
     if n:
-        rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n))
+        rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n), trials)
     else:
         report["status"]["verdict"] = report["status"]["verdict"].replace(
             "(run plan --verify N)", f"({skipped})")
@@ -109,6 +110,10 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
         spec, poses, rule, damping_metric)
     report = plain(report)
     with staged_output(out) as stage:
+        if request.figures:
+            from planner.spatial.corner.figures import corner_figures
+
+            report["figures"] = corner_figures(spec, report, cp, trials, stage)
         (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
     st = report["status"]
@@ -213,7 +218,7 @@ def _verification_summary(final: dict, seed: int, refined: bool) -> str:
             f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
 
 
-def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
+def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
     """Simulate the strategy; refine it with the simulator when it falls short."""
     from planner.feasibility.sim.refinement import ACCEPT_SEED, REQUIRED, VERIFY_SEED, rate, refine
     from planner.spatial.corner.strategy import strategy_steps
@@ -221,7 +226,8 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
     p, R, _ = cp.start.pose(spec)
     accepted = report["initial_condition"]["start_contacts_accepted"]
     n, w = request.verify, max(1, request.workers)
-    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w, request.progress)
+    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w, request.progress,
+                 keep=trials)
     ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
     params = cp.params
     final = first
@@ -230,8 +236,9 @@ def _verify_corner(spec, cp, report, request: PlanRequest) -> int:
         params, hist = refine(spec, (p, R), cp.params, accepted, w, request.progress)
         # accepted (or not) on fresh starts: the ones that triggered and guided the
         # refinement would flatter it
+        trials.clear()  # the figure shows the trials that accepted (or refused) it
         final = rate(spec, (p, R), params, n, ACCEPT_SEED, accepted, w, request.progress,
-                     "accepting on fresh starts")
+                     "accepting on fresh starts", keep=trials)
         ver["refined"] = {"parameters": params, "history": hist, "result": final,
                           "accepted_on_seed": ACCEPT_SEED}
     ok = final["success_rate_from_planned_starts"] >= REQUIRED

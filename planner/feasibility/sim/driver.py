@@ -83,6 +83,9 @@ class Trace:
     t: list[float] = field(default_factory=list)
     depth: list[float] = field(default_factory=list)
     step: list[int] = field(default_factory=list)
+    # (lean_x, lean_y) of the true pose, rad (atan2(a_x, a_z), atan2(a_y, a_z)): what the
+    # 3-D switches read, for the plan's lean figure; not written to the trial records
+    lean: list[tuple[float, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -407,6 +410,7 @@ class _RunLoop:
         self.trace.t.append(float(d.time))
         self.trace.depth.append(dep)
         self.trace.step.append(self.k_step)
+        self.trace.lean.append((math.atan2(R[0, 2], R[2, 2]), math.atan2(R[1, 2], R[2, 2])))
         if self.check_penetration and (self.nrec % self.penetration_every == 0 or (
                 d.ncon and d.contact.dist[:d.ncon].min() < self.cad.trigger)):
             self.max_pen = max(self.max_pen, penetration(g, p, R))

@@ -66,11 +66,15 @@ def _plan(spec, start, params, seed, accepted) -> TrialPlan:
 
 
 def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1,
-         progress: bool = False, what: str = "verifying in simulation") -> dict:
+         progress: bool = False, what: str = "verifying in simulation",
+         keep: list | None = None) -> dict:
     """The insertion rate of ``params`` over ``n`` trials at ``seed`` (overall and from
-    starts in the planned configuration); ``progress`` on stderr."""
+    starts in the planned configuration); ``progress`` on stderr; the trial records are
+    appended to ``keep`` when it is given (the plan's depth figure)."""
     plan = _plan(spec, start, params, seed, accepted)
     res = run_jobs([(plan, i) for i in range(n)], workers, progress, what)
+    if keep is not None:
+        keep.extend(res)
     ins = [r["runs"]["planner strategy"]["outcome"] == "inserted" for r in res]
     planned = [r.get("start_in_plan", True) for r in res]
     n_pl = sum(planned)

@@ -308,9 +308,22 @@ def corner_markdown(r: dict) -> str:
         v = r["verification"]
         lines += ["## Verification in simulation", "", f"{v['summary']}", ""]
     lines += _path_lines(r)
+    lines += _figure_lines(r)
     lines += [f"Units: lengths and M/F in {u}, angles in {au}; report.yaml keeps angles in rad, "
               "as its `units:` block says.", ""]
     return "\n".join(lines) + "\n"
+
+
+def _figure_lines(r: dict) -> list[str]:
+    """The plan's figures (planner.spatial.corner.figures), each with its caption."""
+    from planner.report_text import figure
+    from planner.spatial.corner.figures import CAPTIONS
+
+    files = r.get("figures") or []
+    out = ["## Figures", ""] if files else []
+    for f in files:
+        out += figure(f, CAPTIONS.get(f, f))
+    return out
 
 
 def _path_lines(r: dict) -> list[str]:
