@@ -58,3 +58,18 @@ def test_no_certified_strategy_is_exit_3_with_a_report(tmp_path, capsys):
     s = json.loads(capsys.readouterr().out)
     assert rc == s["exit_code"] == 3 and s["strategy"]["exists"] is False and s["strategy"]["why"]
     assert (tmp_path / "o" / "report.md").is_file()
+
+
+def test_help_is_plain_text_and_every_quiet_has_its_short_form(capsys):
+    """Issue 23 item 10: --help reads in a terminal (no reStructuredText) and names the exit
+    codes; -q is --quiet on every command that has it."""
+    import pytest
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert "``" not in text and "exit codes: 0" in text and "3 a complete run" in text
+    for command in ("plan", "check", "simulate", "export", "study", "enumerate", "sweep"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert "-q, --quiet" in capsys.readouterr().out, command

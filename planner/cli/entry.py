@@ -29,6 +29,15 @@ COMMAND_MODULES = (
 )
 
 
+# --help is read in a terminal: plain text, not the module docstring's reStructuredText
+DESCRIPTION = ("Plan force-controlled insertion of chamferless rectangular parts (after Caine, "
+               "1985):\nspecs in YAML, strategies, evidence and simulated trials out.")
+EPILOG = ("exit codes: 0 a working strategy or a complete answer; 2 bad input (one line on "
+          "stderr);\n3 a complete run that answers no (the report says why); 141 the reader "
+          "of stdout left.\n'chamferless COMMAND --help' for a command; docs/guide.md for "
+          "everything.")
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, no usage dump
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -37,7 +46,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from planner import __version__
 
-    parser = _Parser(prog="chamferless", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="chamferless", description=DESCRIPTION, epilog=EPILOG,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"chamferless {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMAND_MODULES:

@@ -51,7 +51,7 @@ def register(subparsers) -> None:
                         "spec (a file or a shipped name) instead of listing them")
     p.add_argument("--workers", type=int, default=1,
                    help="worker processes for --realizable (default 1)")
-    p.add_argument("--quiet", action="store_true", help="no progress output (--realizable)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output (--realizable)")
     p.set_defaults(func=run)
 
 

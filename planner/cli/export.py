@@ -27,7 +27,7 @@ def register(sub) -> None:
     p.add_argument("--policy", action="store_true",
                    help="the strategy as policy.json, for a controller (docs/policy.md)")
     p.add_argument("-o", "--out", default=None, help="folder for the files (default: the report's)")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
 
 

@@ -16,7 +16,7 @@ def register(sub) -> None:
                    "it defaults to the report's own spec")
     p.add_argument("-o", "--out", required=True, help="output directory (created; files replaced)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.add_argument("--weight", action="append", metavar="NAME=VALUE",
                    help="3-D only: override a heuristic weight (step, dof, corner, move, break, margin); "
                         "rejected for planar specs")

@@ -19,7 +19,7 @@ def register(sub) -> None:
     p.add_argument("--trials", type=int, default=20, help="number of perturbed trials (default 20)")
     p.add_argument("--seed", type=int, default=0, help="random seed (reported)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
                    help="run the trials on Dask: an existing scheduler, or 'local' for an embedded "
                         "cluster of --workers processes (needs the extra 'sweep')")

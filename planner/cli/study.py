@@ -30,7 +30,7 @@ def register(sub) -> None:
     p.add_argument("--vary", required=True,
                    help="PARAM=START:STOP:STEP with PARAM one of mu, clearance, L (STOP included)")
     p.add_argument("-o", "--out", required=True, help="output directory")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=run)
 
 
