@@ -107,3 +107,15 @@ def envelope_verdict(report: dict) -> str:
     return (f"**Robot envelope: NOT verified**: {', '.join(env.get('failing_conditions') or [])} "
             f"fall short (worst {worst['condition']}: {n}); see 'Robustness over the robot "
             "envelope'.")
+
+
+def rates_sentence(st: dict) -> str:
+    """The verification's rates with their denominators: over all its trials first, then
+    from the starts in the planned configuration (the one the exit code is decided on)."""
+    if "inserted" not in st:  # a report written before the counts were kept
+        return f"{100 * st['success_rate']:.0f} % from starts in the planned configuration"
+    return (f"inserted {st['inserted']} of {st['trials']} trials "
+            f"({100 * st['success_rate_all_starts']:.0f} %); from starts in the planned "
+            f"configuration {st['inserted_from_planned_starts']} of "
+            f"{st['starts_in_planned_configuration']} ({100 * st['success_rate']:.0f} %, "
+            "the rate the exit code is decided on)")

@@ -168,3 +168,15 @@ def test_the_api_checks_a_pose_feedback_plan(plans, tmp_path):
     cert = api.check(str(folder), samples=10)
     assert cert.verdict == "partly certified" and not cert.certified
     assert [s["certified_by"] for s in cert.segments][1:] == ["simulation only"] * 2
+
+
+def test_the_verification_names_both_denominators(plans, capsys):
+    """Issue 23 item 5: the rate over all the verification's trials first, then the one
+    from starts in the planned configuration, each with its n."""
+    from planner.report_text import rates_sentence
+
+    st = _read(plans["thesis-3d"])["status"]
+    said = rates_sentence(st)
+    assert said.startswith(f"inserted {st['inserted']} of {st['trials']} trials")
+    assert f"{st['inserted_from_planned_starts']} of {st['starts_in_planned_configuration']}" in said
+    assert said in (plans["thesis-3d"] / "report.md").read_text()

@@ -65,8 +65,8 @@ def _policy_writer(rep):
     """The writer of ``policy.json`` for a loaded report."""
     import json
 
+    from planner.policy import Policy
     from planner.policy.document import policy_document
-    from planner.policy.runtime import Policy
 
     text = json.dumps(policy_document(Policy.from_report(rep.path), rep.kind, rep.path.name),
                       indent=2, allow_nan=False) + "\n"

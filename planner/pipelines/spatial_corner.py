@@ -21,6 +21,7 @@ from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
 from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
+from planner.report_text import rates_sentence
 from planner.spatial.corner.starts import pivot_damping_range
 
 NO_WORKING_STRATEGY = 3
@@ -111,7 +112,7 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     report = plain(report)
     with staged_output(out) as stage:
         if request.figures:
-            from planner.spatial.corner.figures import corner_figures
+            from planner.feasibility.sim.corner_figures import corner_figures
 
             report["figures"] = corner_figures(spec, report, cp, trials, stage)
         (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
@@ -121,8 +122,7 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     say(f"start: {report['initial_condition']['configuration']} (tilt "
         f"{disp.ang(cp.start.tilt, 4)}, corner {cp.start.corner}); pivot margin "
         f"{cp.margin['margin']:.3g} per unit force")
-    say(f"status: {st['verdict']}" + (f"; success rate {100 * st['success_rate']:.0f} % "
-                                      f"({st['trials']} trials)" if st["success_rate"] is not None
+    say(f"status: {st['verdict']}" + (f"; {rates_sentence(st)}" if st["success_rate"] is not None
                                       else ""))
     say(f"report written to {out / 'report.md'} (and report.yaml)")
     return ExitCode(rc)
@@ -273,5 +273,8 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
     report["verification"] = ver
     report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate_from_planned_starts"],
-                        "success_rate_all_starts": final["success_rate"], "trials": n}
+                        "success_rate_all_starts": final["success_rate"], "trials": n,
+                        "inserted": final["inserted"],
+                        "starts_in_planned_configuration": final["starts_in_planned_configuration"],
+                        "inserted_from_planned_starts": final["inserted_from_planned_starts"]}
     return 0 if ok else NO_WORKING_STRATEGY

@@ -59,11 +59,11 @@ def _until(c) -> dict | None:
     return out
 
 
-def policy_from_document(doc: dict) -> Policy:
-    """The :class:`Policy` of a document (raises ValueError naming what is wrong)."""
+def policy_from_document(doc: dict, cls: type[Policy] = Policy) -> Policy:
+    """The policy (a ``cls``) of a document (raises ValueError naming what is wrong)."""
     if doc.get("schema") != SCHEMA or doc.get("version") != VERSION:
         raise ValueError(f"not a {SCHEMA} document of version {VERSION}")
-    return Policy([_read_step(s) for s in doc["steps"]], doc["bottom_corners"])
+    return cls([_read_step(s) for s in doc["steps"]], doc["bottom_corners"])
 
 
 def _read_step(s: dict) -> WrenchStep:

@@ -20,10 +20,10 @@ depth, contacts, tilt, and the 3-D pose switches on lean, yaw and depth), the wr
 rule evaluated when its step begins, and a continuous rule (the planar push's tilt
 feedback, the 3-D re-aim) re-evaluated at every sensing.
 
-At run time it needs only numpy: :meth:`Policy.from_report` reads the report with the
-planner's reader, the rest is the code of :mod:`planner.policy`.  The simulator
-(:mod:`planner.feasibility.sim.driver`) drives its trials through this class, so that
-what is verified is what is deployed.
+At run time it needs only numpy.  The simulator (:mod:`planner.feasibility.sim.driver`)
+drives its trials through this class, so that what is verified is what is deployed;
+:class:`planner.policy.Policy` is this class with its loaders (``from_report``, which
+reads the report with the planner's reader, and ``from_document``).
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -65,25 +64,6 @@ class Policy:
         self.k = 0
         self.current = self.steps[0]  # the step being applied, its wrench resolved
         self._rule = None  # the current step's continuous rule, if it has one
-
-    @classmethod
-    def from_document(cls, doc: dict) -> Policy:
-        """The policy of a ``policy.json`` document (:mod:`planner.policy.document`)."""
-        from planner.policy.document import policy_from_document
-
-        return policy_from_document(doc)
-
-    @classmethod
-    def from_report(cls, path: str | Path) -> Policy:
-        """The strategy of a report folder (or its report.yaml), as the simulator reads it."""
-        from planner.feasibility.sim.report_io import load_report
-
-        rep = load_report(str(path))
-        spec = rep.spec
-        # as the simulator's geometry has them (planar: a square section; its y is inert)
-        half = (spec.d / 2, spec.d / 2) if spec.kind == "planar" else (spec.l / 2, spec.w / 2)
-        loc = np.array([[sx * half[0], sy * half[1], -spec.L] for sx in (-1, 1) for sy in (-1, 1)])
-        return cls(rep.steps, loc)
 
     # -- the two calls a controller makes ------------------------------------------------
     def start(self, p: np.ndarray, R: np.ndarray, contacts: Contacts = None) -> Command:

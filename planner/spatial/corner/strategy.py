@@ -52,6 +52,19 @@ from planner.spatial.corner.starts import (
 PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
 
 
+# the captions of the figures planner.feasibility.sim.corner_figures draws
+CAPTIONS = {
+    "pivot.png": "The start (dark) and the pivot's end at its switch tilt (light): the peg's "
+                 "side edge in the hole corner, over the opening (dashed); the pivot turns the "
+                 "peg about that corner.",
+    "lean_vs_time.png": "The two lean components the switches read, in a simulated run from "
+                        "the nominal start; dashed: the switch thresholds, dotted: where the "
+                        "step changed.",
+    "verification_depth.png": "Depth of every verification trial over time, coloured by its "
+                              "outcome; dashed: the goal depth.",
+}
+
+
 def orientation_uncertainty(spec: SpatialSpec) -> float:
     """The spec's ``orientation_uncertainty`` (rad); default: the position uncertainty
     over the peg's smaller width (the simulation's default tilt perturbation)."""
@@ -198,8 +211,9 @@ def _measured(r: dict) -> str:
     """The measured success rate after the status (the verification's, else simulate's)."""
     st = r["status"]
     simulated = (r.get("simulation") or {}).get("summary", {}).get("planner strategy")
-    return (f" Measured success rate: {100 * st['success_rate']:.0f} % of {st['trials']} "
-            "simulated trials from starts in the planned configuration."
+    from planner.report_text import rates_sentence
+
+    return (f" Verification in simulation: {rates_sentence(st)}."
             if st.get("success_rate") is not None else
             f" `chamferless simulate`: {100 * simulated['success_rate']:.1f} % of "
             f"{simulated['trials']} trials inserted." if simulated else "")
@@ -317,7 +331,6 @@ def corner_markdown(r: dict) -> str:
 def _figure_lines(r: dict) -> list[str]:
     """The plan's figures (planner.spatial.corner.figures), each with its caption."""
     from planner.report_text import figure
-    from planner.spatial.corner.figures import CAPTIONS
 
     files = r.get("figures") or []
     out = ["## Figures", ""] if files else []

@@ -20,17 +20,7 @@ import numpy as np
 
 from contacts.spec import SpatialSpec
 from contacts.units import Display
-
-CAPTIONS = {
-    "pivot.png": "The start (dark) and the pivot's end at its switch tilt (light): the peg's "
-                 "side edge in the hole corner, over the opening (dashed); the pivot turns the "
-                 "peg about that corner.",
-    "lean_vs_time.png": "The two lean components the switches read, in a simulated run from "
-                        "the nominal start; dashed: the switch thresholds, dotted: where the "
-                        "step changed.",
-    "verification_depth.png": "Depth of every verification trial over time, coloured by its "
-                              "outcome; dashed: the goal depth.",
-}
+from planner.spatial.corner.strategy import CAPTIONS  # noqa: F401  (the report's captions)
 
 
 def corner_figures(spec: SpatialSpec, report: dict, cp, results: list | None, folder: Path) -> list[str]:
