@@ -73,3 +73,15 @@ def test_help_is_plain_text_and_every_quiet_has_its_short_form(capsys):
         with pytest.raises(SystemExit):
             main([command, "--help"])
         assert "-q, --quiet" in capsys.readouterr().out, command
+
+
+def test_planar_report_steps_count_from_1_as_report_md_does(tmp_path):
+    """Issue 23 item 10: report.yaml's (and the API's) steps[i]['step'] is the step number
+    report.md shows: 1 for the first."""
+    import yaml
+
+    out = tmp_path / "p"
+    main(["plan", "planar-mu05", "-o", str(out), "--no-figures", "--quiet"])
+    steps = yaml.safe_load((out / "report.yaml").read_text())["strategy"]["steps"]
+    assert [s["step"] for s in steps] == list(range(1, len(steps) + 1))
+    assert "| 1 (branch) |" in (out / "report.md").read_text()

@@ -85,7 +85,7 @@ def _step_dict(i: int, st: Step, o: ExactOptions, to: Callable[[float], float]) 
               "run_on_after_switch_rad": _r(st.switch["run_on"]),
               "residual_tilt_band_rad": [_r(x) for x in st.switch["residual_band"]],
               "push_certified_tilt_rad": _r(st.switch["residual_bound"])},
-        "step": i,
+        "step": i + 1,  # counted from 1, as report.md and every other report does
     }
 
 
@@ -222,7 +222,7 @@ def _md_step_table(st: dict, disp: Display, u: str) -> list[str]:
         if s["limit_binding"]:
             ivs += " (the moment limit binds)"
         ends = _ends(sw, disp, u)
-        L.append(f"| {s['step'] + 1}{' (branch)' if s.get('branch') else ''} | "
+        L.append(f"| {s['step']}{' (branch)' if s.get('branch') else ''} | "
                  f"{', '.join(s['segments'])} | "
                  f"{disp.angle_value(w['alpha']):.{4 if disp.angle == 'rad' else 2}f} | "
                  f"{w['m_over_f']:.6g} | {ivs} | {s['robust_margin_per_unit_load']:.4g} | "
@@ -279,7 +279,7 @@ def _md_drive(st: dict, u: str, disp: Display) -> list[str]:
     L = []
     per = 1.0 if disp.angle == "rad" else math.pi / 180.0  # the gain per displayed angle unit
     for s in st["steps"]:
-        w, n = s["wrench"], s["step"] + 1
+        w, n = s["wrench"], s["step"]
         if w.get("force_fraction", 1.0) != 1.0:
             L.append(f"- Step {n} is driven with **{w['force_fraction']:g} of the full force** (same "
                      "direction and M/F): slower, so that it runs on less after its tilt switch, "
@@ -329,15 +329,15 @@ def _md_sense(rep: dict, disp: Display, u: str) -> list[str]:
                 f"{disp.ang(pred['residual_tilt_band_rad'][1], 4)}] of upright (the next push "
                 f"is certified to bring back up to {disp.ang(pred['push_certified_tilt_rad'], 4)})")
             if "tilt_below" in sw:
-                L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: sense the peg's tilt (its "
+                L.append(f"- step {s['step']} → {s['step'] + 1}: sense the peg's tilt (its "
                          f"axis from the hole's axis); **switch when it falls below "
                          f"{disp.ang(sw['tilt_below'])}**{extra}.")
             else:
-                L.append(f"- step {s['step'] + 1} → {s['step'] + 2}: {_switch_text(sw, u, disp)[2:]}"
+                L.append(f"- step {s['step']} → {s['step'] + 1}: {_switch_text(sw, u, disp)[2:]}"
                          + (" (skipped when it already holds at the start)" if s.get("branch")
                             else "") + ".")
         else:
-            L.append(f"- step {s['step'] + 1}: hold the wrench until the peg is inserted "
+            L.append(f"- step {s['step']}: hold the wrench until the peg is inserted "
                      f"(its tip {rep['options']['goal_depth']:.6g} {u} deep).")
     L.append("")
     return L
