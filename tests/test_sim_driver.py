@@ -90,11 +90,16 @@ def test_branch_inserts_from_the_top_surface_and_is_skipped_from_configuration_3
     dr = trial_driver(plan)
     p0, R0, _ = perturbed_start(plan, three)
     dr.set_pose(p0, R0)
+    from planner.feasibility.sim.driver import peg_contacts, peg_pose
     from planner.feasibility.sim.geometry import bottom_corners
+    from planner.policy.runtime import Policy
 
     # the slide is skipped (the low corner is below the rim); the drop ends as soon as MuJoCo
     # reports FB on CL (the lifted start may touch at FR/CR only), and the trial inserts
-    assert dr._first_step(list(rep.steps), bottom_corners(geom)) >= 1
+    names = {c.name for c in peg_contacts(dr.model, dr.data, geom, dr.body, dr.peg_geom)}
+    first = Policy(rep.steps, bottom_corners(geom)).start(*peg_pose(dr.model, dr.data, dr.body),
+                                                          names)
+    assert first.step >= 2 and first.switched
     assert run_trial(plan, three)["runs"]["planned"]["outcome"] == "inserted"
 
 
