@@ -62,14 +62,8 @@ def _certify(rep, request: CheckRequest) -> tuple[dict, str]:
             result = check_planar(rep, request.samples or 400)
             return result, certification_markdown(result, rep.spec)
         from planner.feasibility.check.spatial import certify_spatial
-        from planner.progress import Progress
 
-        bar = Progress(request.progress)
-        try:
-            result = certify_spatial(rep.spec, rep.data, request.samples or 100, lambda done, n:
-                                     bar.update("certifying", done, n, "segments"))
-        finally:
-            bar.close()
+        result = _with_bar(request, certify_spatial, rep, "certifying", "segments")
         return result, spatial_markdown(result, rep.spec)
     except (KeyError, TypeError, AttributeError, IndexError) as exc:
         raise InputError("REPORT", str(rep.path), f"is damaged: its content cannot be certified "
@@ -80,15 +74,22 @@ def _certify_pose(rep, request: CheckRequest) -> tuple[dict, str]:
     """A pose-feedback strategy: its pivot by the mechanics, the rest by the report's
     verification (:mod:`planner.feasibility.check.pose`)."""
     from planner.feasibility.check.pose import certify_pose, pose_markdown
+
+    result = _with_bar(request, certify_pose, rep, "certifying the pivot", "poses")
+    return result, pose_markdown(result, rep.spec)
+
+
+def _with_bar(request: CheckRequest, certify, rep, label: str, unit: str) -> dict:
+    """``certify(spec, data, samples, progress)`` (3-D: 100 samples by default) with its
+    progress bar on stderr."""
     from planner.progress import Progress
 
     bar = Progress(request.progress)
     try:
-        result = certify_pose(rep.spec, rep.data, request.samples or 100, lambda done, n:
-                              bar.update("certifying the pivot", done, n, "poses"))
+        return certify(rep.spec, rep.data, request.samples or 100,
+                       lambda done, n: bar.update(label, done, n, unit))
     finally:
         bar.close()
-    return result, pose_markdown(result, rep.spec)
 
 
 def _summary(result: dict, spec, verbose: bool, folder) -> list[str]:

@@ -329,7 +329,7 @@ def corner_markdown(r: dict) -> str:
 
 
 def _figure_lines(r: dict) -> list[str]:
-    """The plan's figures (planner.spatial.corner.figures), each with its caption."""
+    """The plan's figures (planner.feasibility.sim.corner_figures), each with its caption."""
     from planner.report_text import figure
 
     files = r.get("figures") or []
