@@ -85,3 +85,15 @@ def test_planar_report_steps_count_from_1_as_report_md_does(tmp_path):
     steps = yaml.safe_load((out / "report.yaml").read_text())["strategy"]["steps"]
     assert [s["step"] for s in steps] == list(range(1, len(steps) + 1))
     assert "| 1 (branch) |" in (out / "report.md").read_text()
+
+
+def test_export_format_json_lists_what_it_wrote(tmp_path, capsys):
+    """Issue 23 item 10: export prints one JSON object with --format json."""
+    out = tmp_path / "p"
+    main(["plan", "planar-mu05", "-o", str(out), "--no-figures", "--quiet"])
+    capsys.readouterr()
+    assert main(["export", str(out), "--mjcf", "--policy", "-o", str(tmp_path / "x"),
+                 "--format", "json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["command"] == "export" and s["exit_code"] == 0
+    assert s["written"] == ["setup.xml", "policy.json"] and s["folder"] == str(tmp_path / "x")

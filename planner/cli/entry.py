@@ -60,7 +60,9 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    as_json = getattr(args, "format", None) == "json" and args.command in ("plan", "check", "simulate")
+    from planner.cli.summary import JSON_COMMANDS
+
+    as_json = getattr(args, "format", None) == "json" and args.command in JSON_COMMANDS
     try:
         if as_json:  # the text summary is replaced by one JSON object built from the files
             import contextlib

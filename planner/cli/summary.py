@@ -1,4 +1,4 @@
-"""``--format json`` for ``plan``, ``check`` and ``simulate``: one JSON object on
+"""``--format json`` for ``plan``, ``check``, ``simulate`` and ``export``: one JSON object on
 stdout instead of the text summary, built from the files the command wrote (so
 it says exactly what the report says), for scripts.
 
@@ -11,7 +11,8 @@ not certified / below ``--min-rate``), ``folder``, and per command:
   ``status`` when the report has one;
 * check: ``verdict`` and per segment ``configuration``, ``certified``;
 * simulate: ``summary`` (per strategy: trials, inserted, jammed, contact lost,
-  timeout, success_rate).
+  timeout, success_rate);
+* export: ``written``, the files it wrote into ``folder``.
 """
 
 from __future__ import annotations
@@ -37,12 +38,21 @@ def _report(folder: Path) -> dict:
     return yaml.load(path.read_text(encoding="utf-8"), Loader=loader) if path.is_file() else {}
 
 
+EXPORTS = (("mjcf", ("setup.xml",)), ("graphml", ("graph.graphml", "graph.png")),
+           ("policy", ("policy.json",)))
+JSON_COMMANDS = ("plan", "check", "simulate", "export")
+
+
 def summary(command: str, args, rc: int) -> dict:
     folder = Path(getattr(args, "out", None) or getattr(args, "report", ""))
     if folder.name == "report.yaml":
         folder = folder.parent
     rep = _report(folder)
     out: dict = {"command": command, "exit_code": rc, "folder": str(folder)}
+    if command == "export":
+        out["written"] = [f for flag, files in EXPORTS if getattr(args, flag, False)
+                          for f in files if (folder / f).is_file()]
+        return out
     if command == "plan":
         st = rep.get("strategy") or {}
         out["kind"] = rep.get("kind")
