@@ -163,7 +163,8 @@ def _run_points(o: SweepOptions, tasks, rows, part: Path, params, variations, me
     from planner.sweep.maps import all_maps
 
     figures = all_maps(df, params, base, o.sample is None, part,
-                       str(o.raw_spec.get("name") or Path(o.spec_path).stem))
+                       str(o.raw_spec.get("name") or Path(o.spec_path).stem),
+                       str(o.raw_spec.get("units", "")))
     summary = _summary(df, params)
     (part / "sweep.md").write_text(_markdown(meta, summary, figures, base), encoding="utf-8")
     _swap_in(part, o.out)
