@@ -37,9 +37,10 @@ def corner_graph(path: dict) -> nx.DiGraph:
         if isinstance(t.get("margin"), (int, float)):
             attrs["margin"] = float(t["margin"])
         G.add_edge(a, b, **attrs)
-    on = {str(c) for c in path.get("configurations") or []}
+    order = [str(c) for c in path.get("configurations") or []]
     for n in G.nodes:
-        G.nodes[n]["chosen"] = n in on
+        G.nodes[n]["chosen"] = n in set(order)
+    G.graph["path"] = " -> ".join(order)  # the order the drawing numbers (a string: GraphML)
     return G
 
 
@@ -73,6 +74,7 @@ def report_graph(data: dict) -> nx.DiGraph:
         G.add_edge(a, b, **attrs, chosen=(a, b) in on_path)
     for n in G.nodes:
         G.nodes[n]["chosen"] = n in path
+    G.graph["path"] = " -> ".join(path)
     return G
 
 
@@ -90,15 +92,35 @@ def _draw(G: nx.DiGraph, path: Path) -> None:
     nx.draw_networkx_edges(G, pos, edgelist=chosen_e, ax=ax, edge_color="#c0392b", width=2.5,
                            arrowsize=14)
     colors = ["#c0392b" if G.nodes[n]["chosen"] else "#9ab8d8" for n in G.nodes]
-    nx.draw_networkx_nodes(G, pos, ax=ax, node_color=colors, node_size=120 if len(G) > 40 else 400)
+    size = 120 if len(G) > 40 else 400
+    nx.draw_networkx_nodes(G, pos, ax=ax, node_color=colors, node_size=size)
+    order = [c for c in str(G.graph.get("path", "")).split(" -> ") if c in G]
+    if order:  # the start: a green ring around its node
+        nx.draw_networkx_nodes(G, pos, nodelist=order[:1], ax=ax, node_color="none",
+                               edgecolors="#1e8449", linewidths=3, node_size=size * 2.2)
     labels = {n: n for n in G.nodes if len(G) <= 40 or G.nodes[n]["chosen"]}
+    if order:
+        labels[order[0]] = f"start: {order[0]}"
     nx.draw_networkx_labels(G, pos, labels=labels, ax=ax, font_size=7)
+    nx.draw_networkx_edge_labels(G, pos, edge_labels=_step_numbers(order, G), ax=ax, font_size=7,
+                                 font_color="#c0392b")
     ax.set_title(f"Configuration graph: {len(G)} configurations, {G.number_of_edges()} transitions; "
-                 "red: the chosen path", fontsize=9)
+                 "red: the chosen path, its transitions numbered in order; green ring: the start",
+                 fontsize=9)
     ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _step_numbers(order: list[str], G: nx.DiGraph) -> dict:
+    """Each chosen transition's place on the path (1, 2, ...; several where the path
+    passes it again) with its event, e.g. ``2: contact made``."""
+    out: dict = {}
+    for i, (a, b) in enumerate(zip(order, order[1:], strict=False), 1):
+        if G.has_edge(a, b):
+            out.setdefault((a, b), []).append(str(i))
+    return {e: f"{','.join(n)}: {G.edges[e].get('kind', '')}".rstrip(": ") for e, n in out.items()}
 
 
 def graph_writers(data: dict) -> list[tuple[str, object]]:

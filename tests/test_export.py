@@ -127,3 +127,23 @@ def test_export_on_a_full_disk_leaves_nothing(exact_planar, tmp_path, capsys, mo
     assert main(["export", str(exact_planar), "--mjcf", "--out", str(out)]) == 2
     monkeypatch.undo()
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+
+
+def test_graph_png_marks_the_start_and_numbers_the_path(tmp_path):
+    """Issue 23 item 9: the drawing's labels come from the path's order (the GraphML keeps
+    it as the graph attribute ``path``)."""
+    import networkx as nx
+
+    from planner.graph_export import _step_numbers, corner_graph
+
+    path = {"explored": ["A -> B (contact made)", "B -> A (contact broken)", "A -> C (x)"],
+            "transitions": [{"from": "A", "to": "B", "kind": "contact made"},
+                            {"from": "B", "to": "A", "kind": "contact broken"},
+                            {"from": "A", "to": "B", "kind": "contact made"}],
+            "configurations": ["A", "B", "A", "B"]}
+    G = corner_graph(path)
+    assert G.graph["path"] == "A -> B -> A -> B"
+    assert _step_numbers(["A", "B", "A", "B"], G) == {("A", "B"): "1,3: contact made",
+                                                      ("B", "A"): "2: contact broken"}
+    nx.write_graphml(G, tmp_path / "g.graphml")
+    assert nx.read_graphml(tmp_path / "g.graphml").graph["path"] == "A -> B -> A -> B"
