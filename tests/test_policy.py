@@ -152,3 +152,61 @@ def test_policy_json_executed_by_plain_python_gives_the_policys_commands(name, t
             assert np.allclose(force, a.force, atol=1e-12) and np.allclose(moment, a.moment, atol=1e-12)
             assert (frac, step, switched) == (a.fraction, a.step, a.switched)
     assert len(seen) >= 3  # the sequence went through three steps (skip, tilt, lean switches)
+
+
+def _finite(lo=-2.0, hi=2.0):
+    from hypothesis import strategies as st
+
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+def _step_strategy():
+    from hypothesis import strategies as st
+
+    until = st.one_of(
+        st.none(),
+        st.builds(lambda d: SwitchCondition("depth", depth=d), _finite(0, 0.1)),
+        st.builds(lambda d: SwitchCondition("low_depth", depth=d), _finite(0, 0.1)),
+        st.builds(lambda t: SwitchCondition("tilt", tilt_below=t), _finite(0, 0.5)),
+        st.builds(lambda t: SwitchCondition("contacts", contacts=("FB/CL",), or_tilt_below=t),
+                  _finite(0, 0.5)),
+        st.builds(lambda a, b: PoseSwitch(lean_below=a, any_lean_below=b), _finite(0, 0.2),
+                  _finite(0, 0.2)))
+    rule = st.one_of(st.none(),
+                     st.builds(PoseRule, _finite(), _finite(0, 0.1), _finite(0, 0.1),
+                               _finite(0, 0.1), st.booleans()),
+                     st.builds(TiltFeedback, _finite(), _finite(-0.1, 0.1), _finite(0, 0.1)))
+    return st.builds(_any_step, _finite(), _finite(-0.1, 0.1), until, rule, st.booleans(),
+                     _finite(0.1, 1.0), st.text(max_size=8))
+
+
+def _any_step(alpha, m, until, rule, skip, fraction, name) -> WrenchStep:
+    import dataclasses
+
+    return dataclasses.replace(WrenchStep.planar(alpha, m, until), rule=rule, skip_at_start=skip,
+                               fraction=fraction, name=name)
+
+
+def test_a_policy_document_round_trips_to_the_same_steps():
+    """Hypothesis: any step list written as policy.json and read back is the same policy
+    (the steps compare equal, with their rules and switch conditions)."""
+    import json
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from planner.policy.document import policy_document, policy_from_document
+
+    @settings(max_examples=60, deadline=None)
+    @given(st.lists(_step_strategy(), min_size=1, max_size=4))
+    def check(steps):
+        pol = Policy(steps, LOC)
+        doc = json.loads(json.dumps(policy_document(pol, "planar")))
+        back = policy_from_document(doc)
+        for a, b in zip(pol.steps, back.steps, strict=True):
+            assert (a.until, a.rule, a.skip_at_start, a.fraction, a.name) == \
+                (b.until, b.rule, b.skip_at_start, b.fraction, b.name)
+            if a.rule is None:
+                assert np.allclose(a.force, b.force) and np.allclose(a.moment, b.moment)
+
+    check()
