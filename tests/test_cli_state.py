@@ -44,4 +44,5 @@ def test_state_text_says_what_its_numbers_are(capsys):
     assert "tx ty tz: roll-pitch-yaw, rad" in pose and "Rx Ry Rz: position, in" in pose
     forces = next(ln for ln in out.splitlines() if ln.startswith("normal forces"))
     assert "{" not in forces and "per unit force at alpha=0 rad, beta=0 rad" in forces
-    assert "f2 < 0: that contact breaks under this wrench" in forces
+    contact2 = next(ln for ln in out.splitlines() if ln.startswith("contact 2 ")).split()[2]
+    assert f"f2 < 0: contact 2 {contact2}: that contact breaks under this wrench" in forces

@@ -246,11 +246,12 @@ def _plain(x):
     return x
 
 
-def plot(state, out_dir, spec: SpatialSpec | None = None) -> None:
+def plot(state, out_dir, spec: SpatialSpec | None = None, contacts: list[str] | None = None) -> None:
     """``--plot DIR``: the breaking-contact curves and the sliding surfaces over the force
     direction, α (tilt from the peg axis) horizontally and β (azimuth) vertically as in the
     3-D report's strategy figures, angles in the spec's ``angle_units`` and M/F in its
-    length unit (the statics work in radians and metres)."""
+    length unit (the statics work in radians and metres); each force named with its contact
+    (``contacts``, in the order of the forces), the legend below the axes."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -273,7 +274,7 @@ def plot(state, out_dir, spec: SpatialSpec | None = None) -> None:
         ax.set_ylabel(f"β, force azimuth ({au})")
 
     with staged_output(out_dir, "--plot") as stage:
-        fig, ax = plt.subplots(figsize=(6.4, 5.2))
+        fig, ax = plt.subplots(figsize=(6.4, 6.2))
         # an opaque hatched patch with a legend entry of the same look (not a translucent fill)
         ax.contourf(A, B, reg.contact_kept.astype(float), levels=[0.5, 1.5], colors=["0.88"],
                     hatches=[".."])
@@ -281,9 +282,12 @@ def plot(state, out_dir, spec: SpatialSpec | None = None) -> None:
                          label="all contacts kept (every f ≥ 0)")]
         for i, lab in enumerate(state.labels):
             ax.contour(A, B, reg.forces[i], levels=[0.0], colors=f"C{i}")
-            handles.append(plt.Line2D([], [], color=f"C{i}", label=f"{lab} = 0"))
+            on = f" (contact {i + 1}, {contacts[i]})" if contacts and i < len(contacts) else ""
+            handles.append(plt.Line2D([], [], color=f"C{i}", label=f"{lab} = 0{on}"))
         labels(ax)
-        ax.legend(handles=handles, fontsize=8)
+        # below the axes: inside, it covered the curves
+        ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                  ncol=2, frameon=False)
         ax.set_title("Breaking-contact curves over the force direction", fontsize=10)
         fig.tight_layout()
         fig.savefig(stage / "breaking_contact.png"), plt.close(fig)
@@ -307,7 +311,7 @@ def run(args) -> int:
     if args.plot is not None:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
-        plot(res["state"], args.plot, res["spec"])
+        plot(res["state"], args.plot, res["spec"], [c["contact"] for c in rep["contacts"]])
     if args.format == "json":
         print(json.dumps(rep, indent=1))
     elif args.format == "yaml":
@@ -332,16 +336,18 @@ def run(args) -> int:
                   + (f" v {np.round(c['unit_velocity'], 6).tolist()}" if "unit_velocity" in c
                      else ""))
         if "normal_forces" in rep:
-            print(_forces_line(rep["normal_forces"]))
+            print(_forces_line(rep["normal_forces"], [c["contact"] for c in rep["contacts"]]))
     return 0
 
 
-def _forces_line(nf: dict) -> str:
-    """The normal forces per unit applied force, for the wrench direction (alpha, beta); a
-    negative one means that contact would break under that wrench."""
+def _forces_line(nf: dict, contacts: list[str]) -> str:
+    """The normal forces per unit applied force, for the wrench direction (alpha, beta), the
+    i-th on contact i; a negative one means that contact would break under that wrench."""
     forces = {k: v for k, v in nf.items() if k not in ("alpha", "beta")}
     text = "  ".join(f"{k}={float(v):.6g}" for k, v in forces.items())
-    neg = [k for k, v in forces.items() if isinstance(v, (int, float)) and v < 0]
-    note = f"  ({', '.join(neg)} < 0: that contact breaks under this wrench)" if neg else ""
+    on = dict(zip(forces, contacts, strict=False))
+    neg = [f"{k} < 0: contact {list(forces).index(k) + 1} {on.get(k, '')}".rstrip()
+           for k, v in forces.items() if isinstance(v, (int, float)) and v < 0]
+    note = f"  ({'; '.join(neg)}: that contact breaks under this wrench)" if neg else ""
     return (f"normal forces per unit force at alpha={nf.get('alpha', 0.0):.6g} rad, "
             f"beta={nf.get('beta', 0.0):.6g} rad: {text}{note}")
