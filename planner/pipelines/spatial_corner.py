@@ -77,7 +77,12 @@ def no_strategy_report(spec, why: str) -> dict:
 def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode:
     """Search the start, plan the pose-feedback steps, verify them (``request.verify``) and
     write the report into ``request.out``."""
-    from planner.spatial.corner.strategy import build_corner_report, corner_markdown, plan_corner
+    from planner.spatial.corner.strategy import (
+        build_corner_report,
+        corner_markdown,
+        plan_corner,
+        status_verdict,
+    )
     from planner.spatial.graph.route import Options
 
     Options.from_spec(spec)  # the planner:, tool: sections are refused here, as on every path
@@ -101,11 +106,10 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     if n:
         rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n), trials)
     else:
-        report["status"]["verdict"] = report["status"]["verdict"].replace(
-            "(run plan --verify N)", f"({skipped})")
         report["status"]["not_verified_because"] = skipped
     rule, poses = _final_pivot(spec, cp, report)
     dense = _dense_pivot(spec, cp, report, C, rule)
+    report["status"]["verdict"] = status_verdict(report["status"], rc == 0)
     report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses, dense)
     report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
         spec, poses, rule, damping_metric)
@@ -175,11 +179,8 @@ def _dense_pivot(spec, cp, report, C, rule) -> dict:
                             "contact is made")
     st["certified_steps"] = [k for k in st["certified_steps"] if k != 1]
     st["partly_certified_steps"] = [] if d["refuted"] else [1]
-    st["verdict"] = st["verdict"].replace(
-        "partly certified by the mechanics (step 1)",
-        "step 1 certified by the mechanics in part" if not d["refuted"] else
-        "not certified by the mechanics").replace(
-        "step(s) [1] certified by the mechanics", "step 1 certified by the mechanics in part")
+    if d["refuted"]:
+        st["simulation_only_steps"] = sorted({1, *st["simulation_only_steps"]})
     return d
 
 
@@ -264,14 +265,9 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
                                      damping_metric(spec), min(spec.l, spec.w) / 2)
     mech = [k + 1 for k, v in cert.items() if v == "mechanics"]
     sim = [k + 1 for k, v in cert.items() if v != "mechanics"]
-    if ok:
-        verdict = (f"works: step(s) {mech} certified by the mechanics, step(s) {sim} only by "
-                   f"simulation")
-    else:
-        verdict = "not at all: no working strategy (verification failed after refinement)"
     ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined)
     report["verification"] = ver
-    report["status"] = {"verdict": verdict, "certified_steps": mech, "simulation_only_steps": sim,
+    report["status"] = {"verdict": None, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate_from_planned_starts"],
                         "success_rate_all_starts": final["success_rate"], "trials": n,
                         "inserted": final["inserted"],

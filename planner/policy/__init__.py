@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from planner.policy import runtime
 from planner.policy.runtime import Command
 
@@ -33,11 +31,10 @@ class Policy(runtime.Policy):
     @classmethod
     def from_report(cls, path: str | Path) -> Policy:
         """The strategy of a report folder (or its report.yaml), as the simulator reads it."""
+        from planner.feasibility.sim.geometry import bottom_corners
+        from planner.feasibility.sim.model import geometry
         from planner.feasibility.sim.report_io import load_report
 
         rep = load_report(str(path))
-        spec = rep.spec
-        # as the simulator's geometry has them (planar: a square section; its y is inert)
-        half = (spec.d / 2, spec.d / 2) if spec.kind == "planar" else (spec.l / 2, spec.w / 2)
-        loc = np.array([[sx * half[0], sy * half[1], -spec.L] for sx in (-1, 1) for sy in (-1, 1)])
-        return cls(rep.steps, loc)
+        # the bottom corners exactly as the simulator has them
+        return cls(rep.steps, bottom_corners(geometry(rep.spec, rep.goal_depth)))

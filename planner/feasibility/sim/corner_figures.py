@@ -98,7 +98,7 @@ def _lean(spec: SpatialSpec, report: dict, cp, dest: Path) -> str:
     goal = min(spec.l, spec.w) / 2
     dr = Driver(geometry(spec, goal), settings_from_spec(spec))
     dr.set_pose(*cp.start.pose(spec)[:2])
-    res = dr.run(list(steps_of(params, spec)), goal)
+    res = dr.run(list(steps_of(params, spec)), goal, trace_lean=True)
     disp = Display.of_spec(spec)
     lean = np.array(res.trace.lean)
     t = np.array(res.trace.t)

@@ -84,7 +84,7 @@ class Trace:
     depth: list[float] = field(default_factory=list)
     step: list[int] = field(default_factory=list)
     # (lean_x, lean_y) of the true pose, rad (atan2(a_x, a_z), atan2(a_y, a_z)): what the
-    # 3-D switches read, for the plan's lean figure; not written to the trial records
+    # 3-D switches read, for the plan's lean figure (run(trace_lean=True) only)
     lean: list[tuple[float, float]] = field(default_factory=list)
 
 
@@ -217,7 +217,7 @@ class Driver:
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
             check_penetration: bool = True, certify=None, per_step: bool = False,
             penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,
-            noise_seed=None) -> RunResult:
+            noise_seed=None, trace_lean: bool = False) -> RunResult:
         """Integrate until inserted, jammed, contact lost or timeout.
 
         ``certify(contacts, step)`` is called when the peg has stopped moving
@@ -237,12 +237,15 @@ class Driver:
         continuous rule's update) takes effect ``latency`` later; the rotation the
         switches and rules read is the sensed one, turned by Gaussian noise of
         ``tilt_noise`` (rad, std) about the world's horizontal axes (planar: the hinge),
-        drawn at every record from ``numpy.random.default_rng(noise_seed)``.
+        drawn at every record from ``numpy.random.default_rng(noise_seed)``.  ``trace_lean``
+        also records the lean components in the trace (the plan's lean figure; trials do
+        not need them).
         """
         record_dt = self.settings.sensing_period if record_dt is None else record_dt
         loop = _RunLoop(self, list(steps), goal_depth, record_dt, check_penetration=check_penetration,
                         certify=certify, per_step=per_step, penetration_every=penetration_every,
-                        switch_every=switch_every, stall_every=stall_every, noise_seed=noise_seed)
+                        switch_every=switch_every, stall_every=stall_every, noise_seed=noise_seed,
+                        trace_lean=trace_lean)
         status = loop.integrate()
         m, d, g, body = self.model, self.data, self.geom, self.body
         p, R = peg_pose(m, d, body)
@@ -285,7 +288,7 @@ class _RunLoop:
     def __init__(self, dr: Driver, steps: list[WrenchStep], goal_depth: float, record_dt: float, *,
                  check_penetration: bool, certify: Callable[[list[SimContact], WrenchStep], bool] | None,
                  per_step: bool, penetration_every: int, switch_every: int, stall_every: int,
-                 noise_seed=None):
+                 noise_seed=None, trace_lean: bool = False):
         self.dr, self.mj, self.m, self.d = dr, dr.mj, dr.model, dr.data
         self.s, self.g, self.body, self.act = dr.settings, dr.geom, dr.body, dr.act
         self.F = self.s.force
@@ -296,7 +299,7 @@ class _RunLoop:
         self.penetration_every, self.switch_every = penetration_every, switch_every
         self.stall_every = stall_every
         self.trace = Trace()
-        self.steps = steps
+        self.trace_lean = trace_lean
         # wrench changes not yet in effect: (step count they take effect at, gear, Wp)
         self.pending: deque = deque()
         self.nlat = int(round(self.s.latency / self.s.dt))
@@ -410,7 +413,8 @@ class _RunLoop:
         self.trace.t.append(float(d.time))
         self.trace.depth.append(dep)
         self.trace.step.append(self.k_step)
-        self.trace.lean.append((math.atan2(R[0, 2], R[2, 2]), math.atan2(R[1, 2], R[2, 2])))
+        if self.trace_lean:
+            self.trace.lean.append((math.atan2(R[0, 2], R[2, 2]), math.atan2(R[1, 2], R[2, 2])))
         if self.check_penetration and (self.nrec % self.penetration_every == 0 or (
                 d.ncon and d.contact.dist[:d.ncon].min() < self.cad.trigger)):
             self.max_pen = max(self.max_pen, penetration(g, p, R))

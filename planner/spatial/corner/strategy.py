@@ -114,6 +114,24 @@ def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = Non
     ]
 
 
+def status_verdict(st: dict, ok: bool) -> str:
+    """The status line, from the status's step lists and its verification (none, passed
+    or failed; ``ok`` the exit code's verdict)."""
+    mech, part, sim = st["certified_steps"], st.get("partly_certified_steps") or [], \
+        st["simulation_only_steps"]
+    by_mech = (f"step(s) {mech} certified by the mechanics" if mech else
+               f"step {part[0]} certified by the mechanics in part" if part else
+               "no step certified by the mechanics")
+    if not st.get("trials"):
+        why = st.get("not_verified_because") or "run plan --verify N"
+        head = ("partly certified by the mechanics (step 1)" if mech == [1] else
+                by_mech if part else "not certified by the mechanics")
+        return f"{head}; not verified in simulation ({why})"
+    if not ok:
+        return "not at all: no working strategy (verification failed after refinement)"
+    return f"works: {by_mech}, step(s) {sim} only by simulation"
+
+
 def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dict:
     p, R, t = cp.start.pose(spec)
     tx, ty, tz = thesis_angles(R)
@@ -130,9 +148,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
         "spec": spec.echo(),
         "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
         "robot": robot_section(spec),
-        "status": {"verdict": "partly certified by the mechanics (step 1); not verified in "
-                              "simulation (run plan --verify N)",
-                   "certified_steps": [1], "simulation_only_steps": [2, 3],
+        "status": {"verdict": None, "certified_steps": [1], "simulation_only_steps": [2, 3],
                    "success_rate": None, "trials": 0},
         "options": {"goal_depth": spec.to_display(min(spec.l, spec.w) / 2),
                     "orientation_uncertainty": unc,
@@ -162,6 +178,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                                                              for k, v in cp.params.items()},
                      "steps": strategy_steps(cp.params, spec)},
     }
+    report["status"]["verdict"] = status_verdict(report["status"], True)
     report["path"] = corner_path(spec, cp, C, min(spec.l, spec.w) / 2)
     return report
 
