@@ -180,3 +180,22 @@ def test_the_verification_names_both_denominators(plans, capsys):
     assert said.startswith(f"inserted {st['inserted']} of {st['trials']} trials")
     assert f"{st['inserted_from_planned_starts']} of {st['starts_in_planned_configuration']}" in said
     assert said in (plans["thesis-3d"] / "report.md").read_text()
+
+
+@pytest.mark.parametrize("field, value, named", [
+    ("tilt", "x", "is damaged"), ("corner", "Z", "initial_condition.family.corner")])
+def test_a_damaged_pose_report_is_one_line_and_exit_2(plans, tmp_path, capsys, field, value, named):
+    """A report edited by hand with a start family that is no number or no corner: one line,
+    exit 2, no traceback, the report unchanged."""
+    folder = _copy(plans["industreal"], tmp_path)
+
+    def damage(d):
+        d["initial_condition"]["family"][field] = value
+
+    _edit(folder, damage)
+    before = (folder / "report.yaml").read_bytes()
+    assert main(["check", str(folder), "--samples", "10", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and named in err and "Traceback" not in err
+    assert (folder / "report.yaml").read_bytes() == before
+    assert not (folder / "certification.yaml").exists()

@@ -65,7 +65,11 @@ def _certify(rep, request: CheckRequest) -> tuple[dict, str]:
 
         result = _with_bar(request, certify_spatial, rep, "certifying", "segments")
         return result, spatial_markdown(result, rep.spec)
-    except (KeyError, TypeError, AttributeError, IndexError) as exc:
+    except InputError:
+        raise
+    except (KeyError, TypeError, AttributeError, IndexError, ValueError) as exc:
+        # a report edited by hand (its mark 'integrity: edited') can hold anything; a value
+        # that is no number (ValueError) is damage as a missing key is
         raise InputError("REPORT", str(rep.path), f"is damaged: its content cannot be certified "
                          f"({type(exc).__name__}: {str(exc)[:60]})") from None
 
