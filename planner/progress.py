@@ -11,11 +11,13 @@ phase ends, so that a log is neither filled with redrawn bars nor silent.
 
 from __future__ import annotations
 
+import logging
 import sys
 import time
 
 WIDTH = 30
 PIPE_EVERY = 10.0  # s: the longest a piped progress log stays silent while a count moves
+LOG = logging.getLogger(__name__)
 
 
 class Progress:
@@ -31,6 +33,18 @@ class Progress:
         self._t0 = time.monotonic()
         self._phase_t0 = self._t0  # when the current label's count began
         self._written = self._t0  # when a line was last written
+        self._timed: tuple[str, float] | None = None  # (phase, start) for -v's durations
+        self._unit = ""  # of the last count, for tick()
+
+    def _time_phase(self, label: str | None) -> None:
+        """``-v``: log how long the phase that ends now took (a new label ends it)."""
+        now = time.monotonic()
+        if self._timed is not None and self._timed[0] != label:
+            LOG.info("%s: %.1f s", self._timed[0], now - self._timed[1])
+        if label is not None and (self._timed is None or self._timed[0] != label):
+            self._timed = (label, now)
+        elif label is None:
+            self._timed = None
 
     def _write(self, text: str, end: str = "\n") -> None:
         print(text, end=end, file=self.stream, flush=True)
@@ -43,6 +57,7 @@ class Progress:
 
     def phase(self, text: str) -> None:
         """A step of the run, e.g. ``searching the configuration graph``."""
+        self._time_phase(text)
         if not self.enabled:
             return
         self._end_line()
@@ -50,10 +65,10 @@ class Progress:
 
     def update(self, label: str, done: int, total: int, unit: str = "") -> None:
         """``label [####......] done/total unit``; on a non-terminal only at the ends."""
+        self._time_phase(label)
         if not self.enabled:
             return
-        k = int(WIDTH * done / max(total, 1))
-        line = f"{label} [{'#' * k}{'.' * (WIDTH - k)}] {done}/{total}" + (f" {unit}" if unit else "")
+        line = _bar(label, done, total, unit)
         state = (label, done, total)
         if state == self._last:
             return  # nothing new to say
@@ -70,6 +85,22 @@ class Progress:
         elif (done == 0 and new_phase) or done >= total or now - self._written >= PIPE_EVERY:
             self._write(line)
         self._last = state
+        self._unit = unit
+
+    def tick(self) -> None:
+        """The run is alive but its count has not moved (a long item): on a terminal
+        redraw the time left; on a pipe repeat the count once :data:`PIPE_EVERY` has
+        passed since the last line, with the time spent so far."""
+        if not self.enabled or self._last is None:
+            return
+        label, done, total = self._last
+        now = time.monotonic()
+        line = _bar(label, done, total, self._unit)
+        if self.tty:
+            self._write("\r\x1b[K" + line + self._left(done, total, now), end="")
+            self._open = True
+        elif now - self._written >= PIPE_EVERY:
+            self._write(f"{line} ({now - self._phase_t0:.0f} s so far)")
 
     def _left(self, done: int, total: int, now: float) -> str:
         """`` ~12 s left`` from the pace of the count so far (nothing before it moves)."""
@@ -80,8 +111,14 @@ class Progress:
 
     def close(self) -> None:
         """End a redrawn line (the run is over or failed)."""
+        self._time_phase(None)
         if self.enabled:
             self._end_line()
 
     def elapsed(self) -> float:
         return time.monotonic() - self._t0
+
+
+def _bar(label: str, done: int, total: int, unit: str) -> str:
+    k = int(WIDTH * done / max(total, 1))
+    return f"{label} [{'#' * k}{'.' * (WIDTH - k)}] {done}/{total}" + (f" {unit}" if unit else "")

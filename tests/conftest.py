@@ -1,8 +1,16 @@
 """Shared fixtures helpers: planning a shipped spec once per test module."""
 
+import os
 from pathlib import Path
 
 from planner.cli import main
+
+# The suite already runs in parallel (pytest-xdist, one process per core): the commands it
+# runs keep to one worker process each unless a test asks for more, rather than the
+# command line's default of one per core (nested pools would only contend, and spawned
+# workers would not see a test's monkeypatches).  tests/test_cli_conventions.py tests
+# the default itself.
+os.environ.setdefault("CHAMFERLESS_WORKERS", "1")
 
 ROOT = Path(__file__).resolve().parent.parent
 

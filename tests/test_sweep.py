@@ -164,3 +164,65 @@ def test_resume_refuses_a_different_sweep(two_workers, tmp_path):
             "--out", str(out), "--resume", "--trials", "2"]
     r = subprocess.run(argv, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "different sweep" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_format_json_gives_every_point_of_the_table(two_workers, tmp_path):
+    import csv
+    import json
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(two_workers, out)  # --resume of a finished sweep: no point is run again
+    r = _sweep(out, "--resume", "--format", "json", "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    with (out / "table.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert doc["command"] == "sweep" and len(doc["points"]) == len(rows) == 6
+    assert sum(doc["by_status"].values()) == 6
+    for p, row in zip(doc["points"], rows, strict=True):
+        assert p["point"] == int(row["point"]) and p["mu"] == float(row["mu"])
+        assert p["trials"] == 2 and (p["planner_inserted"] is None or 0 <= p["planner_inserted"] <= 2)
+
+
+def test_a_long_point_keeps_the_piped_log_alive(monkeypatch):
+    """While no point finishes, the sweep says so at least every PIPE_EVERY seconds."""
+    import io
+
+    import distributed
+
+    from planner import progress
+    from planner.sweep import run
+
+    clock = [0.0]
+    monkeypatch.setattr(progress.time, "monotonic", lambda: clock[0])
+
+    class Done:
+        key = "chamferless-point-0-0"
+
+        def result(self):
+            return {"point": 0}
+
+        def release(self):
+            pass
+
+    calls = []
+
+    def wait(pending, timeout, return_when):
+        calls.append(timeout)
+        clock[0] += timeout
+        if len(calls) < 3:  # two silent intervals, then the point is done
+            raise TimeoutError
+        return set(pending), set()
+
+    monkeypatch.setattr(distributed, "wait", wait)
+    stream = io.StringIO()
+    bar = progress.Progress(True, stream=stream)
+    bar.update("sweep", 0, 1, "points")
+    got = []
+    run._collect([Done()], got.append, bar)
+    lines = stream.getvalue().splitlines()
+    assert got == [{"point": 0}] and calls == [progress.PIPE_EVERY] * 3
+    assert lines == ["sweep [..............................] 0/1 points",
+                     "sweep [..............................] 0/1 points (10 s so far)",
+                     "sweep [..............................] 0/1 points (20 s so far)"]

@@ -9,6 +9,7 @@ passed, 3 otherwise (:mod:`planner.feasibility.check.pose`).
 
 from __future__ import annotations
 
+from planner.cli.options import add_quiet_verbose
 from planner.cli.summary import add_format
 
 
@@ -17,7 +18,7 @@ def register(sub) -> None:
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--samples", type=int, default=None,
                    help="states per path segment (default 400 planar, 100 3-D)")
-    p.add_argument("-q", "--quiet", action="store_true", help="print the verdict line only")
+    add_quiet_verbose(p, "print the verdict line only")
     add_format(p)
     p.set_defaults(func=run)
 

@@ -14,6 +14,7 @@ import os
 import sys
 
 from contacts.errors import InputError, MechanicsError
+from planner.cli.verbose import verbose_logging
 
 # Sub-command modules, in the order ``--help`` lists them.
 COMMAND_MODULES = (
@@ -64,18 +65,8 @@ def main(argv: list[str] | None = None) -> int:
 
     as_json = getattr(args, "format", None) == "json" and args.command in JSON_COMMANDS
     try:
-        if as_json:  # the text summary is replaced by one JSON object built from the files
-            import contextlib
-            import io
-
-            from planner.cli.stdout import write_stdout
-            from planner.cli.summary import dumps, summary
-
-            with contextlib.redirect_stdout(io.StringIO()):
-                rc = int(args.func(args) or 0)
-            write_stdout(dumps(summary(args.command, args, rc)) + "\n")
-        else:
-            rc = args.func(args)
+        with verbose_logging(bool(getattr(args, "verbose", False))):
+            rc = _run(args, as_json)
         sys.stdout.flush()
     except (InputError, MechanicsError) as exc:
         print(f"chamferless: error: {exc}", file=sys.stderr)
@@ -95,6 +86,22 @@ def main(argv: list[str] | None = None) -> int:
         os.close(devnull)
         return 141
     return int(rc or 0)
+
+
+def _run(args, as_json: bool) -> int:
+    if not as_json:
+        return int(args.func(args) or 0)
+    # the text summary is replaced by one JSON object built from the files
+    import contextlib
+    import io
+
+    from planner.cli.stdout import write_stdout
+    from planner.cli.summary import dumps, summary
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        rc = int(args.func(args) or 0)
+    write_stdout(dumps(summary(args.command, args, rc)) + "\n")
+    return rc
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,6 +22,7 @@ import json
 from contacts.catalogue import CONTACT_KINDS, GROUP_BY
 from contacts.configurations import enumerate_configurations
 from contacts.errors import InputError
+from planner.cli.options import add_quiet_verbose, add_workers, resolve_workers
 from planner.cli.stdout import write_stdout
 from planner.output import dump_yaml
 from planner.spatial.graph.nodes import CATALOGUES
@@ -49,9 +50,8 @@ def register(subparsers) -> None:
     p.add_argument("--realizable", metavar="SPEC",
                    help="3-D: count by type the configurations with a witness pose for this "
                         "spec (a file or a shipped name) instead of listing them")
-    p.add_argument("--workers", type=int, default=1,
-                   help="worker processes for --realizable (default 1)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output (--realizable)")
+    add_workers(p, "--realizable")
+    add_quiet_verbose(p, "no progress output (--realizable)")
     p.set_defaults(func=run)
 
 
@@ -180,6 +180,7 @@ def _realizable(args, configs) -> int:
         raise InputError("--realizable", args.realizable, "must be a spatial spec (kind: spatial)")
     if args.group_by not in (None, "type"):
         raise InputError("--group-by", args.group_by, "--realizable counts by type only")
+    args.workers = resolve_workers(args.workers)
     if not 1 <= args.workers <= 64:
         raise InputError("--workers", args.workers, "must be an integer in 1..64")
     bar = Progress(not args.quiet)

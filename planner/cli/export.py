@@ -17,6 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from contacts.errors import InputError
+from planner.cli.options import add_quiet_verbose
 from planner.cli.summary import add_format
 
 
@@ -28,7 +29,7 @@ def register(sub) -> None:
     p.add_argument("--policy", action="store_true",
                    help="the strategy as policy.json, for a controller (docs/policy.md)")
     p.add_argument("-o", "--out", default=None, help="folder for the files (default: the report's)")
-    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    add_quiet_verbose(p, "print nothing on success")
     add_format(p)
     p.set_defaults(func=run)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_spec
-from planner.cli.options import weight_pairs
+from planner.cli.options import add_quiet_verbose, add_workers, resolve_workers, weight_pairs
 from planner.cli.summary import add_format
 
 
@@ -16,7 +16,7 @@ def register(sub) -> None:
                    "it defaults to the report's own spec")
     p.add_argument("-o", "--out", required=True, help="output directory (created; files replaced)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    add_quiet_verbose(p)
     p.add_argument("--weight", action="append", metavar="NAME=VALUE",
                    help="3-D only: override a heuristic weight (step, dof, corner, move, break, margin); "
                         "rejected for planar specs")
@@ -38,7 +38,7 @@ def register(sub) -> None:
                         "then says the strategy is not verified)")
     p.add_argument("--verify-rate", type=float, default=0.8,
                    help="planar, with --verify: the measured success rate the strategy must reach")
-    p.add_argument("--workers", type=int, default=1, help="worker processes for --verify")
+    add_workers(p, "--verify's trials and refinement")
     p.add_argument("--envelope", type=int, default=None, metavar="M",
                    help="with --verify: also M trials on every corner of the spec's robot "
                         "envelope and M joint draws (simulate --envelope); exit 3 unless it passes")
@@ -57,7 +57,7 @@ def request_of(args):
                        weights=weight_pairs(args.weight), formulation=args.formulation,
                        start=args.start, verify=_verify(args), verify_rate=args.verify_rate,
                        envelope=args.envelope,
-                       workers=args.workers,
+                       workers=resolve_workers(args.workers),
                        refine_from=args.refine_from)
 
 

@@ -10,6 +10,7 @@ and report.md.  Needs the optional extra ``sim`` (``pip install .[sim]``).
 
 from __future__ import annotations
 
+from planner.cli.options import add_quiet_verbose, add_workers, resolve_workers
 from planner.cli.summary import add_format
 
 
@@ -18,8 +19,8 @@ def register(sub) -> None:
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--trials", type=int, default=20, help="number of perturbed trials (default 20)")
     p.add_argument("--seed", type=int, default=0, help="random seed (reported)")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    add_workers(p, "the trials (or the size of --scheduler local)")
+    add_quiet_verbose(p, "no progress bar")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local",
                    help="run the trials on Dask: an existing scheduler, or 'local' for an embedded "
                         "cluster of --workers processes (needs the extra 'sweep')")
@@ -43,7 +44,7 @@ def run(args) -> int:
     from planner.pipelines.simulate import simulate
     from planner.pipelines.types import SimulateRequest
 
-    request = SimulateRequest(args.report, args.trials, args.seed, args.workers,
+    request = SimulateRequest(args.report, args.trials, args.seed, resolve_workers(args.workers),
                               progress=not args.quiet, scheduler=args.scheduler, batch=args.batch,
                               min_rate=args.min_rate, envelope=args.envelope, joint=args.joint)
     return int(simulate(request, echo=print).exit_code)

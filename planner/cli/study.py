@@ -19,6 +19,8 @@ from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_spec
 from planner import __version__
+from planner.cli.options import add_quiet_verbose
+from planner.cli.summary import add_format
 from planner.output import dump_yaml, out_path, staged_output
 
 PARAMS = {"mu": "mu", "clearance": "clearance", "L": "force_distance"}
@@ -30,7 +32,8 @@ def register(sub) -> None:
     p.add_argument("--vary", required=True,
                    help="PARAM=START:STOP:STEP with PARAM one of mu, clearance, L (STOP included)")
     p.add_argument("-o", "--out", required=True, help="output directory")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    add_quiet_verbose(p)
+    add_format(p)
     p.set_defaults(func=run)
 
 

@@ -1,4 +1,5 @@
-"""``--format json`` for ``plan``, ``check``, ``simulate`` and ``export``: one JSON object on
+"""``--format json`` for ``plan``, ``check``, ``simulate``, ``sweep``, ``study`` and ``export``
+(``enumerate`` has its own ``--format``): one JSON object on
 stdout instead of the text summary, built from the files the command wrote (so
 it says exactly what the report says), for scripts.
 
@@ -12,12 +13,19 @@ not certified / below ``--min-rate``), ``folder``, and per command:
 * check: ``verdict`` and per segment ``configuration``, ``certified``;
 * simulate: ``summary`` (per strategy: trials, inserted, jammed, contact lost,
   timeout, success_rate);
+* sweep: ``by_status`` (points per status) and ``points``, one object per row of
+  ``table.csv`` (the varied values, status, each strategy's inserted count and rate
+  of ``trials``, certified, message);
+* study: ``parameter``, ``units``, ``m_over_f_cap`` and ``values`` (per value: θc,
+  the α-limits and area of the overlap) as in ``study.yaml``;
 * export: ``written``, the files it wrote into ``folder``.
 """
 
 from __future__ import annotations
 
+import csv
 import json
+import math
 from pathlib import Path
 
 import yaml
@@ -32,15 +40,45 @@ def add_format(p) -> None:
                    help="text summary (default) or one JSON object on stdout (for scripts)")
 
 
-def _report(folder: Path) -> dict:
+def _yaml(path: Path) -> dict:
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    path = folder / "report.yaml" if folder.is_dir() else folder
     return yaml.load(path.read_text(encoding="utf-8"), Loader=loader) if path.is_file() else {}
+
+
+def _report(folder: Path) -> dict:
+    return _yaml(folder / "report.yaml" if folder.is_dir() else folder)
+
+
+def _cell(text: str):
+    """A CSV cell as JSON: empty is null, numbers are numbers, the rest text."""
+    if text == "":
+        return None
+    if text in ("True", "False"):
+        return text == "True"
+    for kind in (int, float):
+        try:
+            v = kind(text)
+        except ValueError:
+            continue
+        return v if kind is int or math.isfinite(v) else None
+    return text
+
+
+def _sweep(folder: Path) -> dict:
+    path = folder / "table.csv"
+    if not path.is_file():
+        return {"by_status": {}, "points": []}
+    with path.open(encoding="utf-8", newline="") as fh:
+        rows = [{k: _cell(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+    status: dict[str, int] = {}
+    for r in rows:
+        status[str(r.get("status"))] = status.get(str(r.get("status")), 0) + 1
+    return {"by_status": dict(sorted(status.items())), "points": rows}
 
 
 EXPORTS = (("mjcf", ("setup.xml",)), ("graphml", ("graph.graphml", "graph.png")),
            ("policy", ("policy.json",)))
-JSON_COMMANDS = ("plan", "check", "simulate", "export")
+JSON_COMMANDS = ("plan", "check", "simulate", "sweep", "study", "export")
 
 
 def summary(command: str, args, rc: int) -> dict:
@@ -49,6 +87,11 @@ def summary(command: str, args, rc: int) -> dict:
         folder = folder.parent
     rep = _report(folder)
     out: dict = {"command": command, "exit_code": rc, "folder": str(folder)}
+    if command == "sweep":
+        return {**out, **_sweep(folder)}
+    if command == "study":
+        doc = _yaml(folder / "study.yaml")
+        return {**out, **{k: doc.get(k) for k in ("parameter", "units", "m_over_f_cap", "values")}}
     if command == "export":
         out["written"] = [f for flag, files in EXPORTS if getattr(args, flag, False)
                           for f in files if (folder / f).is_file()]

@@ -12,6 +12,8 @@ from pathlib import Path
 from contacts.errors import InputError
 from contacts.shipped import resolve
 from contacts.spec import load_yaml
+from planner.cli.options import add_quiet_verbose, add_workers, resolve_workers
+from planner.cli.summary import add_format
 
 
 def register(sub) -> None:
@@ -26,12 +28,12 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the trials and of --sample")
     p.add_argument("--sample", type=int, default=None, metavar="N",
                    help="N seeded random points instead of the grid")
-    p.add_argument("--workers", type=int, default=None,
-                   help="local cluster worker processes (default: one per core)")
+    add_workers(p, "the local Dask cluster")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on an existing Dask scheduler instead of a local cluster")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    add_quiet_verbose(p, "no progress line")
+    add_format(p)
     p.set_defaults(func=run)
 
 
@@ -48,15 +50,16 @@ def run(args) -> int:
         raise InputError("--workers", args.workers, "sizes the local cluster; not with --scheduler")
     if not args.out:
         raise InputError("--out", args.out, "must be a directory name")
+    workers = None if args.scheduler is not None else resolve_workers(args.workers)
     raw = load_yaml(resolve(args.spec))
     res = run_sweep(SweepOptions(args.spec, raw, args.vary, Path(args.out), args.trials, args.samples,
-                                 args.seed, args.sample, args.workers, args.scheduler, args.resume,
+                                 args.seed, args.sample, workers, args.scheduler, args.resume,
                                  args.quiet))
     s = res["summary"]
     print(f"sweep: {s['points']} points (" + ", ".join(f"{k}: {v}" for k, v in s["by_status"].items())
           + f"), {res['new_points']} run now in {res['wall_s']:.1f} s")
     if s["mean_planner_rate"] is not None:
-        print(f"mean success rate: planner {100 * s['mean_planner_rate']:.1f} %, robot wrench "
+        print(f"mean success rate over {s['rated_points']} points of {args.trials} trials each: planner {100 * s['mean_planner_rate']:.1f} %, robot wrench "
               f"{100 * (s['mean_robot_rate'] or 0):.1f} %, straight push "
               f"{100 * (s['mean_push_rate'] or 0):.1f} %")
     print(f"table written to {Path(args.out) / 'table.csv'} (and table.parquet, sweep.md, "

@@ -13,9 +13,9 @@ seed comes from the sweep's seed and the point's index (``grid.point_seed``).
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,8 +23,11 @@ from pathlib import Path
 from contacts.errors import InputError
 from planner import __version__
 from planner.output import dump_yaml
+from planner.progress import PIPE_EVERY, Progress
 from planner.sweep import grid, table
 from planner.sweep.point import PointTask, run_point
+
+LOG = logging.getLogger(__name__)
 
 FLUSH_S = 2.0
 
@@ -83,21 +86,6 @@ def _prepare(o: SweepOptions, meta: dict) -> tuple[Path, list[dict]]:
     return part, []
 
 
-def _progress(done: int, total: int, started: float, n_new: int, new_done: int, quiet: bool):
-    if quiet:
-        return
-    el = time.perf_counter() - started
-    left = (el / new_done * (n_new - new_done)) if new_done else None
-    eta = "" if left is None else f", about {_hms(left)} left"
-    print(f"\rsweep: {done}/{total} points{eta}   ", end="", file=sys.stderr, flush=True)
-
-
-def _hms(s: float) -> str:
-    s = int(round(s))
-    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else \
-        (f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s")
-
-
 def run_sweep(o: SweepOptions) -> dict:
     from planner.cluster import validate
 
@@ -138,26 +126,19 @@ def _run_points(o: SweepOptions, tasks, rows, part: Path, params, variations, me
     done_ids = {r["point"] for r in rows}
     todo = [t for t in tasks if t.index not in done_ids]
     started = time.perf_counter()
-    if not todo:
-        _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
-    else:
-        from distributed import as_completed
-
-        with dask_client(o.scheduler, o.workers) as client:
-            # after the scheduler answered: a refusal is then the only line on stderr
-            _progress(len(rows), len(tasks), started, len(todo), 0, o.quiet)
-            futures = [client.submit(run_point, t, key=f"chamferless-point-{t.index}-{o.seed}",
-                                     pure=False) for t in todo]
-            last = time.perf_counter()
-            for k, fut in enumerate(as_completed(futures), 1):
-                rows.append(fut.result())
-                fut.release()
-                _progress(len(rows), len(tasks), started, len(todo), k, o.quiet)
-                if time.perf_counter() - last > FLUSH_S:
-                    table.write(part, rows, params)
-                    last = time.perf_counter()
-    if not o.quiet:
-        print(file=sys.stderr)
+    bar = Progress(not o.quiet)
+    label = "sweep" if not rows else f"sweep (resumed: {len(rows)} of {len(tasks)} points done before)"
+    try:
+        if todo:
+            with dask_client(o.scheduler, o.workers) as client:
+                # after the scheduler answered: a refusal is then the only line on stderr
+                bar.update(label, 0, len(todo), "points")
+                futures = [client.submit(run_point, t, key=f"chamferless-point-{t.index}-{o.seed}",
+                                         pure=False) for t in todo]
+                _collect(futures, _Rows(rows, part, params, bar, label, len(todo),
+                                        flushed=started).add, bar)
+    finally:
+        bar.close()
     df = table.write(part, rows, params)
     base = {v.name: grid.base_value(o.raw_spec, v) for v in variations}
     from planner.sweep.maps import all_maps
@@ -170,6 +151,59 @@ def _run_points(o: SweepOptions, tasks, rows, part: Path, params, variations, me
     _swap_in(part, o.out)
     return {"summary": summary, "figures": [f["file"] for f in figures],
             "wall_s": time.perf_counter() - started, "new_points": len(todo)}
+
+
+def _collect(futures: list, add, bar: Progress) -> None:
+    """``add(row)`` for each point as it finishes; while none does, ``bar.tick()`` at least
+    every :data:`planner.progress.PIPE_EVERY` s (a point can take minutes: the log must
+    not go silent)."""
+    from distributed import wait
+
+    pending = set(futures)
+    while pending:
+        try:
+            done, pending = wait(pending, timeout=PIPE_EVERY, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            bar.tick()
+            continue
+        for fut in sorted(done, key=lambda f: f.key):
+            add(fut.result())
+            fut.release()
+
+
+@dataclass
+class _Rows:
+    """The table as points arrive: counted on the bar, flushed to disk every
+    :data:`FLUSH_S` s (a kill loses at most that much)."""
+
+    rows: list[dict]
+    part: Path
+    params: list[str]
+    bar: Progress
+    label: str
+    todo: int
+    new: int = 0
+    flushed: float = 0.0
+
+    def add(self, row: dict) -> None:
+        self.rows.append(row)
+        self.new += 1
+        _log_point(row, self.params)
+        self.bar.update(self.label, self.new, self.todo, "points")
+        if time.perf_counter() - self.flushed > FLUSH_S:
+            table.write(self.part, self.rows, self.params)
+            self.flushed = time.perf_counter()
+
+
+def _log_point(row: dict, params: list[str]) -> None:
+    """``-v``: one line per finished point, with its status and the planner's rate and n."""
+    if not LOG.isEnabledFor(logging.INFO):
+        return
+    where = ", ".join(f"{p} = {row.get(p)}" for p in params)
+    rate = row.get("planner_inserted")
+    said = f", planner {rate}/{row.get('trials')} inserted" if rate is not None else ""
+    LOG.info("point %s (%s): %s%s%s", row.get("point"), where, row.get("status"), said,
+             f" ({row['message']})" if row.get("message") else "")
 
 
 def _check_first_spec(spec: dict) -> None:
@@ -199,6 +233,7 @@ def _summary(df, params: list[str]) -> dict:
     for col in ("planner_rate", "robot_rate", "push_rate"):
         vals = df[col].dropna()
         out[f"mean_{col}"] = float(vals.mean()) if len(vals) else None
+    out["rated_points"] = int(df["planner_rate"].notna().sum())
     cert = df["certified"].dropna()
     out["certified_points"] = int(cert.sum()) if len(cert) else 0
     beat = df.dropna(subset=["planner_rate", "robot_rate", "push_rate"])

@@ -16,6 +16,7 @@ do not depend on how trials are spread over workers.
 
 from __future__ import annotations
 
+import logging
 import math
 import multiprocessing as mp
 from dataclasses import dataclass
@@ -29,6 +30,8 @@ from planner.feasibility.sim.outcome import certifier
 from planner.feasibility.sim.plan_starts import start_matches
 from planner.feasibility.sim.settings import SimSettings
 from planner.progress import Progress
+
+LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -167,10 +170,12 @@ def run_jobs(jobs: list[tuple[TrialPlan, int]], workers: int = 1, progress: bool
         bar.update(what, done, n, "trials")
 
     show(0)
+    workers = min(workers, n)  # a process per trial at most: the rest would only start up
     try:
         if workers <= 1:
             for j, job in enumerate(jobs):
                 results[j] = _work(job)
+                _log_trial(results[j])
                 show(j + 1)
         else:
             ctx = mp.get_context("spawn")
@@ -178,10 +183,20 @@ def run_jobs(jobs: list[tuple[TrialPlan, int]], workers: int = 1, progress: bool
                 for j, (slot, r) in enumerate(pool.imap_unordered(_slot_work, list(enumerate(jobs)),
                                                                   chunksize=1)):
                     results[slot] = r
+                    _log_trial(r)
                     show(j + 1)
     finally:
         bar.close()
     return results
+
+
+def _log_trial(r: dict) -> None:
+    """``-v``: one line per finished trial (in completion order; the records keep index order)."""
+    if LOG.isEnabledFor(logging.INFO):
+        runs = ", ".join(f"{name} {x['outcome']} at {x['time']:.2f} s"
+                         for name, x in r["runs"].items())
+        LOG.info("trial %d (start %s%s): %s", r["index"], r.get("start_configuration"),
+                 "" if r.get("start_in_plan", True) else ", not the planned one", runs)
 
 
 OUTCOME_KEYS = ("inserted", "jammed", "contact lost", "timeout")
