@@ -143,6 +143,20 @@ def test_plan_avoids_the_wedging_zone_and_switches_on_tilt(exact_plan):
         assert abs(s.m) <= p.opts.m_limit
 
 
+def test_step_figures_mark_where_the_cap_cuts_the_region(exact_plan, tmp_path):
+    """planar-thesis: the turn's region reaches the robot's 12 in M/F cap and its figure says
+    so; the others lie inside the grid and are small, so they get a zoom panel instead."""
+    from planner.planar.exact.figures import all_figures, step_view
+
+    views = [step_view(exact_plan, i) for i in range(len(exact_plan.steps))]
+    assert [v.clipped for v in views] == [False, False, True, False]
+    assert views[2].at_cap and views[2].m[-1] == pytest.approx(12.0)
+    caps = [f["caption"] for f in all_figures(exact_plan, tmp_path)]
+    assert "by the robot's M/F cap (max_moment_over_force), not by the mechanics" in caps[2]
+    assert [("zooms in" in c) for c in caps] == [True, True, False, True]
+    assert all((tmp_path / f"step{i}_region.png").stat().st_size > 1000 for i in range(1, 5))
+
+
 def test_chosen_wrench_is_the_most_robust_sampled(exact_plan):
     """The chosen point's margin is at least that of every point on a coarse check grid."""
     from planner.planar.exact.steps import step_margin_fn
