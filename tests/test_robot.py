@@ -163,7 +163,7 @@ def test_tilt_noise_has_the_declared_deviation():
 def test_friction_factor_reaches_the_model_and_the_hold_lp():
     from contacts.robot import RobotCondition
     from planner.feasibility.sim.envelope import on_robot
-    from planner.feasibility.sim.model import geometry, model_xml
+    from planner.feasibility.sim.model import build_model, geometry
     from planner.feasibility.sim.settings import SimSettings
     from planner.feasibility.sim.trials import TrialPlan
 
@@ -173,7 +173,7 @@ def test_friction_factor_reaches_the_model_and_the_hold_lp():
     cond = RobotCondition(0.003, 0.002, 0.5, 1.3, 0.001)
     p2 = on_robot(plan, cond, spec.mu, 2)
     assert p2.geom.mu == pytest.approx(0.9 * 1.3)
-    assert f'friction="{0.9 * 1.3:.9g} 0 0"' in model_xml(p2.geom, p2.settings)
+    assert build_model(p2.geom, p2.settings).geom_friction[:, 0] == pytest.approx(0.9 * 1.3)
     assert p2.settings.latency == 0.003 and p2.settings.tau == 0.002
     assert p2.settings.tilt_noise == 0.001
     c0, a0 = SimSettings().damping(g.length_scale)

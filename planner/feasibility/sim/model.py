@@ -1,5 +1,8 @@
 """MuJoCo model of the peg and hole, built from a spec (SI units).
 
+The model is a ``mujoco.MjSpec`` (:func:`model_spec`): :func:`build_model` compiles it
+for the trials and ``export --mjcf`` writes its ``to_xml()``, so both are the one spec.
+
 World frame = the thesis's hole frame.  Planar: origin at the left top corner
 CL, x right, z up (the planar hole frame's x', y' are world x, z); the
 opening is 0 < x < D below z = 0, and the peg is a slab (thickness d in y)
@@ -25,11 +28,15 @@ small so that inertia is negligible against the heavy joint damping
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from contacts.spec import PlanarSpec, SpatialSpec
 from planner.feasibility.sim.settings import SimSettings
+
+if TYPE_CHECKING:  # mujoco is the optional extra ``sim``: imported where a model is built
+    import mujoco
 
 
 @dataclass(frozen=True)
@@ -97,55 +104,119 @@ def geometry(spec: PlanarSpec | SpatialSpec, goal_depth: float | None = None) ->
                     2 * (spec.L + width), spec.mu)
 
 
-def _v(a) -> str:
-    return " ".join(f"{float(x):.12g}" for x in a)
+def _g9(x: float) -> float:
+    """``x`` rounded to 9 significant digits.
+
+    Why: until the model was built with ``mujoco.MjSpec`` it was MJCF text, with the scalar
+    parameters (damping, mass, inertia, friction, solver settings) printed with ``%.9g`` and
+    positions and sizes with ``%.12g`` (:func:`_g12`).  Giving MjSpec the same rounded values
+    keeps every compiled array, and so every trial record, bit-identical to those models.
+    """
+    return float(f"{float(x):.9g}")
 
 
-def model_xml(geom: Geometry, settings: SimSettings) -> str:
-    c_lin, c_ang = settings.damping(geom.length_scale)
+def _g12(a) -> list[float]:
+    """The entries of ``a`` rounded to 12 significant digits (positions and sizes; see _g9)."""
+    return [float(f"{float(x):.12g}") for x in a]
+
+
+def model_spec(geom: Geometry, settings: SimSettings) -> mujoco.MjSpec:
+    """The peg-and-hole model as a ``mujoco.MjSpec`` (SI units, world = hole frame as in the
+    module docstring).  :func:`build_model` compiles it; ``export --mjcf`` writes its
+    ``to_xml()``, so the simulated model and the exported file come from this one spec."""
+    import mujoco
+
+    spec = mujoco.MjSpec()
+    spec.modelname = f"chamferless-{geom.kind}"
+    _set_options(spec, settings)
+    _set_geom_defaults(spec.default.geom, geom, settings)
+    # The hole is static: its boxes are world geoms.
+    for name, centre, half in geom.hole_boxes():
+        spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=_g12(centre),
+                                size=_g12(half))
+    _add_peg(spec.worldbody, geom, settings)
+    # The applied wrench: a site actuator at the force point whose gear is the 6-D wrench in
+    # the peg frame (the driver writes each step's wrench there; ctrl is the load ramp).  The
+    # placeholder is a unit push down the peg axis.
+    spec.add_actuator(name="wrench", trntype=mujoco.mjtTrn.mjTRN_SITE, target="force_point",
+                      gear=[0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+    return spec
+
+
+def _set_options(spec: mujoco.MjSpec, settings: SimSettings) -> None:
+    """The solver settings that resolve the clearance (values: :mod:`.settings`)."""
+    import mujoco
+
+    opt = spec.option
+    opt.timestep = _g9(settings.dt)  # s
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.impratio = _g9(settings.impratio)
+    opt.noslip_iterations = int(settings.noslip)
+    opt.gravity = [0.0, 0.0, 0.0]  # the thesis's peg is massless: the wrench is everything
+    opt.iterations = 100
+    opt.tolerance = 1e-10
+
+
+def _set_geom_defaults(g: mujoco.MjsGeom, geom: Geometry, settings: SimSettings) -> None:
+    """The contact model of every geom (the spec's main default class, set before any geom
+    is added, as each new geom copies it): point Coulomb contacts (condim 3) with friction mu
+    on both sides, no torsional or rolling friction."""
+    g.condim = 3
+    g.friction = [_g9(geom.mu), 0.0, 0.0]
+    g.solref = [_g9(v) for v in settings.solref]  # (s, dimensionless)
+    # (dmin, dmax, width m); MuJoCo's midpoint and power (the last two of five) stay default
+    g.solimp = [*_g12(settings.solimp), *list(g.solimp)[len(settings.solimp):]]
+    g.margin = _g9(settings.margin)  # m
+
+
+def _add_peg(world: mujoco.MjsBody, geom: Geometry, settings: SimSettings) -> None:
+    """The peg body: origin at the force point, peg frame axes (module docstring); the
+    inertial frame at the origin, so ``xfrc_applied`` acts at the force point."""
+    import mujoco
+
+    c_lin, c_ang = settings.damping(geom.length_scale)  # N s/m, N m s/rad
     centre, half = geom.peg_box_local()
     # Small mass: relaxation time m / c (8 ms at the defaults) well below the motion's time scale;
     # MuJoCo scales contact stiffness by mass, so a lighter peg penetrates more (measured).
-    mass = settings.tau * c_lin
-    inertia = mass * geom.length_scale ** 2 / 12
+    mass = settings.tau * c_lin  # kg
+    inertia = mass * geom.length_scale ** 2 / 12  # kg m^2
+    peg = world.add_body(name="peg", pos=[0.0, 0.0, 0.0])
+    slide, axes = mujoco.mjtJoint.mjJNT_SLIDE, {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
+    # Planar: slides x, z and a hinge about y; spatial: three slides and a ball (so linear and
+    # angular damping can differ).  The rotation joint sits at the compliance centre (m above
+    # the force point, body z).
+    for name in ("x", "z") if geom.kind == "planar" else ("x", "y", "z"):
+        _damped(peg.add_joint(name=name, type=slide, axis=[float(a) for a in axes[name]]), c_lin)
     if geom.kind == "planar":
-        joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'
-                  f'<joint name="z" type="slide" axis="0 0 1" damping="{c_lin:.9g}"/>'
-                  f'<joint name="q" type="hinge" axis="0 1 0" pos="0 0 {settings.centre:.12g}" '
-                  f'damping="{c_ang:.9g}"/>')
+        rot = peg.add_joint(name="q", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 1.0, 0.0])
     else:
-        joints = (f'<joint name="x" type="slide" axis="1 0 0" damping="{c_lin:.9g}"/>'
-                  f'<joint name="y" type="slide" axis="0 1 0" damping="{c_lin:.9g}"/>'
-                  f'<joint name="z" type="slide" axis="0 0 1" damping="{c_lin:.9g}"/>'
-                  f'<joint name="r" type="ball" pos="0 0 {settings.centre:.12g}" damping="{c_ang:.9g}"/>')
-    walls = "".join(f'<geom name="{n}" type="box" pos="{_v(c)}" size="{_v(h)}"/>'
-                    for n, c, h in geom.hole_boxes())
-    sr = settings.solref
-    return f"""<mujoco model="chamferless-{geom.kind}">
-  <option timestep="{settings.dt:.9g}" integrator="implicitfast" solver="Newton" cone="elliptic"
-          impratio="{settings.impratio:.9g}" noslip_iterations="{settings.noslip}" gravity="0 0 0"
-          iterations="100" tolerance="1e-10"/>
-  <default>
-    <geom condim="3" friction="{geom.mu:.9g} 0 0" solref="{sr[0]:.9g} {sr[1]:.9g}"
-          solimp="{_v(settings.solimp)}" margin="{settings.margin:.9g}"/>
-  </default>
-  <worldbody>
-    {walls}
-    <body name="peg" pos="0 0 0">
-      {joints}
-      <inertial pos="0 0 0" mass="{mass:.9g}" diaginertia="{inertia:.9g} {inertia:.9g} {inertia:.9g}"/>
-      <geom name="peg" type="box" pos="{_v(centre)}" size="{_v(half)}"/>
-      <site name="force_point" pos="0 0 0"/>
-    </body>
-  </worldbody>
-  <actuator>
-    <general name="wrench" site="force_point" gear="0 0 -1 0 0 0"/>
-  </actuator>
-</mujoco>
-"""
+        rot = peg.add_joint(name="r", type=mujoco.mjtJoint.mjJNT_BALL)
+    rot.pos = [0.0, 0.0, _g12([settings.centre])[0]]
+    _damped(rot, c_ang)
+    peg.explicitinertial = True
+    peg.ipos = [0.0, 0.0, 0.0]
+    peg.mass = _g9(mass)
+    peg.inertia = [_g9(inertia)] * 3
+    peg.add_geom(name="peg", type=mujoco.mjtGeom.mjGEOM_BOX, pos=_g12(centre), size=_g12(half))
+    peg.add_site(name="force_point", pos=[0.0, 0.0, 0.0])
 
 
-def build_model(geom: Geometry, settings: SimSettings):
-    import mujoco
+def _damped(joint: mujoco.MjsJoint, c: float) -> None:
+    """Set ``joint``'s viscous damping coefficient to ``c`` (N s/m or N m s/rad), rounded
+    as :func:`_g9` says.
 
-    return mujoco.MjModel.from_xml_string(model_xml(geom, settings))
+    MuJoCo 4 holds a joint's damping as an array of coefficients whose first entry is the one
+    MJCF's ``damping=`` sets (the viscous one), MuJoCo 3 as one number; only that one is set."""
+    if hasattr(joint.damping, "__len__"):
+        d = list(joint.damping)
+        d[0] = _g9(c)
+        joint.damping = d
+    else:
+        joint.damping = _g9(c)
+
+
+def build_model(geom: Geometry, settings: SimSettings) -> mujoco.MjModel:
+    """The compiled ``mujoco.MjModel`` of :func:`model_spec`."""
+    return model_spec(geom, settings).compile()
