@@ -124,3 +124,19 @@ def test_the_written_mjcf_loads_as_the_simulated_model(name):
     g, s = _case(name)
     loaded = mujoco.MjModel.from_xml_string(spec_xml(model_spec(g, s)))
     assert _mjb(loaded) == _mjb(build_model(g, s))
+
+
+def test_without_the_precision_setting_the_file_is_written_and_says_it_is_not_exact(monkeypatch):
+    """A MuJoCo without the private precision function still gets a loadable file, whose
+    first line says its numbers are MuJoCo's default precision (no error, no false claim)."""
+    from planner.feasibility.sim import export
+
+    g, s = _case(CASES[0])
+    exact = export.spec_xml(model_spec(g, s))
+    assert not exact.startswith("<!--")
+    monkeypatch.setattr(export, "_libmujoco", lambda: None)
+    rough = export.spec_xml(model_spec(g, s))
+    assert rough.startswith("<!-- MuJoCo ") and "not exactly" in rough.splitlines()[0]
+    loaded = mujoco.MjModel.from_xml_string(rough)
+    assert _mjb(loaded) != _mjb(build_model(g, s))
+    assert np.allclose(loaded.geom_size, build_model(g, s).geom_size, rtol=1e-5)

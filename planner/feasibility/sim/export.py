@@ -63,16 +63,18 @@ def spec_xml(spec: mujoco.MjSpec) -> str:
     Why: MuJoCo's XML writer prints 6 significant digits by default, which would make the file
     differ from the simulated model at ~1e-6 relative (the damping, the inertia, the 3-D hole's
     sizes).  Its precision is set through ``_mjPRIVATE__set_xml_precision``, exported by
-    libmujoco but not bound in Python; the check turns any change of that into an error instead
-    of a silently different file."""
+    libmujoco but not bound in Python.  Where a MuJoCo lacks it (the check finds the file is
+    not the simulated model) the file is still written, at MuJoCo's own precision, and its
+    first line says so: a model a user can load, and no silent claim that it is exact."""
     import mujoco
 
     model = spec.compile()  # MuJoCo 3.3 writes only a compiled spec
     with _xml_digits(XML_DIGITS):
         text = spec.to_xml()
     if _mjb(mujoco.MjModel.from_xml_string(text)) != _mjb(model):
-        raise RuntimeError(f"MuJoCo {mujoco.__version__} wrote an MJCF that does not load as the "
-                           "simulated model (its XML writer's precision could not be raised)")
+        text = (f"<!-- MuJoCo {mujoco.__version__} wrote this file's numbers to its default "
+                "precision: it matches the simulated model to about 6 significant digits, "
+                "not exactly -->\n" + text)
     return text
 
 
