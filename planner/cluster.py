@@ -129,8 +129,11 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             client.close()
         return
     n = workers or (os.cpu_count() or 1)
+    # No dashboard; the scheduler's health-check HTTP server, which distributed starts anyway,
+    # on a free local port: on its default 8787 it warns (4 lines) whenever that port is taken.
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None, silence_logs=logging.WARNING)
+                           host="127.0.0.1", dashboard_address=None, silence_logs=logging.WARNING,
+                           scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
     client = Client(cluster)
     try:
         yield client

@@ -178,6 +178,14 @@ def out_path(out_dir: str | Path, option: str = "--out") -> Path:
     return out
 
 
+def replaceable_out(out_dir: str | Path, option: str = "--out") -> Path:
+    """:func:`out_path`, and the folder holds only files chamferless writes (it will be
+    replaced whole): checked before a long run, not only when its output is written."""
+    out = out_path(out_dir, option)
+    _replaceable(out, option)
+    return out
+
+
 def _replaceable(out: Path, option: str) -> None:
     if not out.is_dir():
         return

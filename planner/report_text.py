@@ -119,3 +119,8 @@ def rates_sentence(st: dict) -> str:
             f"configuration {st['inserted_from_planned_starts']} of "
             f"{st['starts_in_planned_configuration']} ({100 * st['success_rate']:.0f} %, "
             "the rate the exit code is decided on)")
+
+
+def figures_said(n: int) -> str:
+    """``, 3 figures`` / ``, 1 figure`` / nothing, for a 'report written to' line."""
+    return "" if n == 0 else f", {n} figure" + ("" if n == 1 else "s")

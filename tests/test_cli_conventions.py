@@ -99,3 +99,50 @@ def test_tick_repeats_a_stalled_count_on_a_pipe_and_redraws_on_a_terminal(monkey
     clock[0] += 3
     bar.tick()
     assert tty.getvalue().count("\r\x1b[K") == 2 and tty.getvalue().endswith("~9 s left")
+
+
+def test_the_heartbeat_keeps_a_piped_log_alive_and_only_the_innermost_bar_speaks(monkeypatch):
+    """No line for PIPE_EVERY s while the run is alive: the newest line again, from the
+    innermost open bar only (a plan's phase bar is quiet while its trial bar counts)."""
+    import time
+
+    from planner import progress
+
+    monkeypatch.setattr(progress, "PIPE_EVERY", 1.5)  # writes once a line is 0.5 s old
+    monkeypatch.setattr(progress, "BEAT_POLL", 0.05)
+    outer_s, inner_s = io.StringIO(), io.StringIO()
+    outer = progress.Progress(True, stream=outer_s, heartbeat=True)
+    outer.phase("verifying in simulation")
+    time.sleep(1.2)
+    beats = outer_s.getvalue().splitlines()[1:]
+    assert beats and all(b.startswith("verifying in simulation (still working: ") for b in beats)
+    inner = progress.Progress(True, stream=inner_s, heartbeat=True)
+    inner.update("simulating", 0, 3, "trials")
+    inner.update("simulating", 1, 3, "trials")
+    n_outer = len(outer_s.getvalue().splitlines())
+    time.sleep(1.2)
+    assert len(outer_s.getvalue().splitlines()) == n_outer  # the inner bar speaks
+    assert any(ln.startswith("simulating [##########") and "still working" in ln
+               for ln in inner_s.getvalue().splitlines())
+    inner.close()
+    time.sleep(1.2)
+    assert len(outer_s.getvalue().splitlines()) > n_outer  # the outer one again
+    outer.close()
+    n = len(outer_s.getvalue().splitlines())
+    time.sleep(0.8)
+    assert len(outer_s.getvalue().splitlines()) == n  # closed: silent
+
+
+def test_every_option_of_every_command_has_help_text():
+    missing = [f"{name} {'/'.join(a.option_strings) or a.dest}"
+               for name, p in _subparsers().items() for a in p._actions
+               if not a.help and a.dest != "help"]
+    assert missing == []
+
+
+def test_a_foreign_output_folder_is_refused_before_any_planning(tmp_path, capsys):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert main(["plan", "planar-thesis", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "notes.txt" in err and "did not write" in err and err.count("\n") == 1  # nothing ran
+    assert (tmp_path / "notes.txt").read_text() == "mine"

@@ -97,6 +97,29 @@ def test_the_documented_loop_inserts_in_the_exported_model(tmp_path):
     assert "step 2 (re-aim)" in r.stdout and "inserted at t =" in r.stdout
 
 
+def test_the_documented_loop_refuses_a_folder_without_its_files_in_one_line(tmp_path):
+    """A report with no exported model, or no report at all: one line naming the file and
+    the command that makes it, exit 2, no traceback; a planar report is refused too (the
+    loop senses the pose only, docs/policy.md)."""
+    script = ROOT / "docs" / "examples" / "policy_loop.py"
+
+    def run(folder):
+        return subprocess.run([sys.executable, str(script), str(folder)], capture_output=True,
+                              text=True, timeout=120)
+
+    r = run(tmp_path / "nowhere")
+    assert r.returncode == 2 and "report.yaml: no such file" in r.stderr
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+    out = tmp_path / "p"
+    (out).mkdir()
+    (out / "report.yaml").write_text("kind: planar\n")
+    r = run(out)
+    assert r.returncode == 2 and "export" in r.stderr and "--mjcf" in r.stderr
+    (out / "setup.xml").write_text("<mujoco/>")
+    r = run(out)
+    assert r.returncode == 2 and "planar report" in r.stderr and r.stderr.count("\n") == 1
+
+
 def _poses(p0, R0, n=240):
     """A pose sequence from (p0, R0): the peg turned upright about its lean axis and lowered
     by 1.5 x its length over n sensings (exercises tilt, lean and depth switches)."""

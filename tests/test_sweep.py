@@ -226,3 +226,28 @@ def test_a_long_point_keeps_the_piped_log_alive(monkeypatch):
     assert lines == ["sweep [..............................] 0/1 points",
                      "sweep [..............................] 0/1 points (10 s so far)",
                      "sweep [..............................] 0/1 points (20 s so far)"]
+
+
+def test_the_local_cluster_starts_no_dashboard_and_no_warning_when_8787_is_taken():
+    """distributed hosts its scheduler's HTTP server on 8787 by default and warns in 4 lines on
+    stderr when that port is taken (any other Dask user on the machine): ours takes a free port."""
+    import socket
+    import warnings
+
+    from planner.cluster import dask_client
+
+    held = socket.socket()
+    try:
+        held.bind(("127.0.0.1", 8787))
+        held.listen()
+    except OSError:
+        pass  # someone else holds it already: the case itself
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with dask_client(None, 1) as client:
+                assert client.submit(sum, [20, 22]).result() == 42
+                info = client.scheduler_info()
+                assert "bokeh" not in str(info.get("services", {}))
+    finally:
+        held.close()

@@ -9,7 +9,11 @@ loop senses the peg's pose, asks the policy for the wrench and commands it, as a
 controller would.  The model stands in for the robot and the parts: its actuator
 ``wrench`` applies a 6-D wrench at the force point in the peg frame (its ``gear``), and the
 compliant controller's damping is in its joints.  Exit 0 when the peg reaches the goal
-depth.
+depth, 1 when it does not in 20 s, 2 when the folder is not a 3-D report with its model.
+
+The loop senses the pose only.  A planar strategy also tests contacts at the start (is the
+peg already in configuration 3?) and in its drop step; see docs/policy.md for passing
+``contacts=`` from the robot's contact sensing.  This loop is written for 3-D reports.
 """
 
 import sys
@@ -28,7 +32,16 @@ SENSING = 0.001  # s: the robot's sensing period (report.yaml robot.sensing_peri
 
 def main(folder: str) -> int:
     out = Path(folder)
+    for name, how in (("report.yaml", "chamferless plan SPEC -o DIR"),
+                      ("setup.xml", f"chamferless export {folder} --mjcf")):
+        if not (out / name).is_file():
+            print(f"policy_loop: {out / name}: no such file (run `{how}` first)", file=sys.stderr)
+            return 2
     report = yaml.safe_load((out / "report.yaml").read_text())
+    if report.get("kind") != "spatial":
+        print(f"policy_loop: {folder}: a {report.get('kind')} report; this loop senses the pose "
+              "only and is written for 3-D reports (docs/policy.md)", file=sys.stderr)
+        return 2
     metres = {"m": 1.0, "mm": 1e-3, "in": 0.0254}[report["units"]["length"]]
     goal = report["options"]["goal_depth"] * metres
     model = mujoco.MjModel.from_xml_path(str(out / "setup.xml"))
@@ -66,4 +79,6 @@ def main(folder: str) -> int:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python docs/examples/policy_loop.py REPORT_FOLDER")
     sys.exit(main(sys.argv[1]))

@@ -12,7 +12,8 @@ from contacts.spec import load_spec, load_yaml
 
 def register(sub) -> None:
     p = sub.add_parser("configs", help="list the shipped part specs (usable by name)")
-    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--format", choices=("table", "json"), default="table",
+                   help="table (default) or json")
     p.add_argument("--path", metavar="NAME", help="print the file path of one shipped spec")
     p.set_defaults(func=run)
 

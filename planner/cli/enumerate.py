@@ -33,8 +33,11 @@ FORMATS = ("table", "json", "csv", "yaml")
 def register(subparsers) -> None:
     p = subparsers.add_parser("enumerate", help="list the contact configurations of peg and hole")
     p.add_argument("--dim", type=int, choices=(2, 3), default=3, help="planar (2) or spatial (3)")
-    p.add_argument("--format", choices=FORMATS, default="table")
-    p.add_argument("--group-by", choices=GROUP_BY, default=None, dest="group_by")
+    p.add_argument("--format", choices=FORMATS, default="table",
+                   help="table (default), json, csv or yaml")
+    p.add_argument("--group-by", choices=GROUP_BY, default=None, dest="group_by",
+                   help="count the configurations by type, dof, number of contacts or symmetry "
+                        "orbit instead of listing them")
     p.add_argument("--rules", default="thesis",
                    help="thesis (geometric interpretation, default) or literal")
     p.add_argument("--max-contacts", type=int, default=None, dest="max_contacts",

@@ -22,7 +22,8 @@ from planner.cli.summary import add_format
 
 
 def register(sub) -> None:
-    p = sub.add_parser("export", help="write a report's MuJoCo model (MJCF) or its graph (GraphML)")
+    p = sub.add_parser("export", help="write a report's MuJoCo model (MJCF), its graph (GraphML) "
+                       "or its strategy for a robot (policy.json)")
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--mjcf", action="store_true", help="the simulated set-up as MuJoCo MJCF")
     p.add_argument("--graphml", action="store_true", help="the configuration graph as GraphML")

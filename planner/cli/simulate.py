@@ -18,7 +18,8 @@ def register(sub) -> None:
     p = sub.add_parser("simulate", help="physics-simulated trials of a report's strategy (MuJoCo)")
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--trials", type=int, default=20, help="number of perturbed trials (default 20)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (reported)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="random seed of the perturbed starts (default 0; reported)")
     add_workers(p, "the trials (or the size of --scheduler local)")
     add_quiet_verbose(p, "no progress bar")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local",

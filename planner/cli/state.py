@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -54,8 +55,11 @@ def register(subparsers) -> None:
                    help="force direction angle alpha (rad, in [-pi, pi])")
     p.add_argument("--beta", type=finite_float(-math.pi, math.pi), default=0.0,
                    help="force direction angle beta (rad, in [-pi, pi])")
-    p.add_argument("--format", choices=("text", "yaml", "json"), default="text")
-    p.add_argument("--plot", metavar="DIR")
+    p.add_argument("--format", choices=("text", "yaml", "json"), default="text",
+                   help="text (default, YAML with units and comments), yaml or json")
+    p.add_argument("--plot", metavar="DIR",
+                   help="with --rates or --thesis-case: write breaking_contact.png and "
+                        "sliding_surfaces.png (the state's curves over α, β) into DIR")
     p.set_defaults(func=run)
 
 
@@ -312,6 +316,9 @@ def run(args) -> int:
         if res["state"] is None:
             raise InputError("--plot", args.plot, "needs --rates (or --thesis-case)")
         plot(res["state"], args.plot, res["spec"], [c["contact"] for c in rep["contacts"]])
+        # on stderr: stdout is the state itself, which scripts parse
+        print(f"figures written to {args.plot} (breaking_contact.png, sliding_surfaces.png)",
+              file=sys.stderr)
     if args.format == "json":
         print(json.dumps(rep, indent=1))
     elif args.format == "yaml":

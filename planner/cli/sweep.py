@@ -23,7 +23,8 @@ def register(sub) -> None:
                    help="a numeric spec field (mu, force_distance, peg.width, ...; aliases L, eps, "
                         "clearance) over START..STOP (included) or a list V1,V2,...; repeat for a grid")
     p.add_argument("-o", "--out", required=True, help="output directory (replaced whole when done)")
-    p.add_argument("--trials", type=int, default=20, help="simulated trials per point (0: none)")
+    p.add_argument("--trials", type=int, default=20,
+                   help="simulated trials per point and strategy (default 20; 0: none)")
     p.add_argument("--samples", type=int, default=None, help="check's states per segment")
     p.add_argument("--seed", type=int, default=0, help="seed of the trials and of --sample")
     p.add_argument("--sample", type=int, default=None, metavar="N",
@@ -59,9 +60,10 @@ def run(args) -> int:
     print(f"sweep: {s['points']} points (" + ", ".join(f"{k}: {v}" for k, v in s["by_status"].items())
           + f"), {res['new_points']} run now in {res['wall_s']:.1f} s")
     if s["mean_planner_rate"] is not None:
-        print(f"mean success rate over {s['rated_points']} points of {args.trials} trials each: planner {100 * s['mean_planner_rate']:.1f} %, robot wrench "
+        print(f"mean success rate over {s['rated_points']} points of {args.trials} trials each: "
+              f"planner {100 * s['mean_planner_rate']:.1f} %, robot wrench "
               f"{100 * (s['mean_robot_rate'] or 0):.1f} %, straight push "
               f"{100 * (s['mean_push_rate'] or 0):.1f} %")
     print(f"table written to {Path(args.out) / 'table.csv'} (and table.parquet, sweep.md, "
-          f"{len(res['figures'])} maps)")
+          f"{len(res['figures'])} map{'' if len(res['figures']) == 1 else 's'})")
     return 0

@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from contacts.errors import InputError
-from planner.output import out_path
+from planner.output import replaceable_out
 from planner.pipelines.types import (
     ExitCode,
     Formulation,
@@ -111,7 +111,7 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
         from planner.feasibility.refine import load_refinement
 
         spec, refinement = load_refinement(str(request.refine_from), spec)
-    out_path(request.out)
+    replaceable_out(request.out)  # before any work: a refusal after minutes of planning wastes them
     _validate(request)
     say = Transcript(echo)
     kind = pipeline_of(spec, request, refinement)

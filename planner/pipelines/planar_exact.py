@@ -21,6 +21,7 @@ from planner.pipelines.types import CheckRequest, ExitCode, PlanRequest, Simulat
 from planner.planar.exact.envelope import certified_envelope
 from planner.planar.exact.report import build_exact_markdown, build_exact_report
 from planner.planar.exact.steps import NO_CERTIFIED_PATH, plan_exact
+from planner.report_text import figures_said
 
 VERIFY_FAILED = 3  # as NO_CERTIFIED_PATH: no working strategy
 ENVELOPE_NOT_MET = 3  # a strategy, certified at the nominal robot only: not one the spec asks for
@@ -91,7 +92,7 @@ def write_plan(spec, plan, request: PlanRequest, say: Transcript) -> int:
     say(f"strategy: {len(parts)} steps: " + "; then ".join(parts)
         + f" along {' -> '.join(report['chosen_path']['segments'])}")
     say(envelope_line(report.get("robot_envelope")))
-    say(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
+    say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(len(figures))})")
     return 0
 
 

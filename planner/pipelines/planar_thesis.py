@@ -9,6 +9,7 @@ from pathlib import Path
 from contacts.units import Display
 from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
+from planner.report_text import figures_said
 
 
 def _progress(show: bool):
@@ -48,5 +49,5 @@ def plan_planar_thesis(spec, request: PlanRequest, say: Transcript,
             f"along {path}")
     else:
         say("strategy: no single wrench exists (see report.md for why)")
-    say(f"report written to {out / 'report.md'} (and report.yaml, {len(figures)} figures)")
+    say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(len(figures))})")
     return ExitCode.OK

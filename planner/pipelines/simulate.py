@@ -117,6 +117,16 @@ def _envelope_line(sec: dict) -> str:
             f"bound {100 * worst['lower_bound_95']:.0f} %); envelope.md")
 
 
+def _where(configuration: str) -> str:
+    """A start configuration's key as words: planar keys are configuration numbers; 3-D
+    trials name theirs ``start`` or say where the corner is (``corner on top surface``)."""
+    key = str(configuration)
+    if key[:1].isdigit():
+        return f"configuration {key}"
+    return {"start": "the planned start contacts", "unknown": "no classified configuration"}.get(
+        key, f"'{key}'")
+
+
 def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[list[str], ExitCode]:
     """One line per strategy, where the files went, and the --min-rate verdict."""
     from planner.feasibility.sim.envelope import wilson_lower
@@ -125,9 +135,9 @@ def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[lis
     for name, row in s.items():
         ip = row.get("in_plan_start")
         other = "" if ip is None else (
-            f"; starts in the plan's configuration {row['plan_start_configuration']}: "
+            f"; starts in {_where(row['plan_start_configuration'])} (the plan's): "
             f"{ip['inserted']}/{ip['trials']}, other starts: "
-            + (", ".join(f"{k} {c['inserted']}/{c['trials']}" for k, c in
+            + (", ".join(f"in {_where(k)} {c['inserted']}/{c['trials']}" for k, c in
                          row["by_start_configuration"].items()
                          if k != row["plan_start_configuration"]) or "none"))
         lines.append(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
@@ -139,8 +149,9 @@ def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[lis
                         f"contacts: {row['inserted_from_planned_starts']} inserted"))
     lines.append(f"results written to {folder} ({', '.join(files)})")
     if need is not None and s[PLANNER]["success_rate"] < need:
-        lines.append(f"the planner strategy inserted in {100 * s[PLANNER]['success_rate']:.0f} % of "
-                     f"the trials, below --min-rate {100 * need:.0f} %")
+        lines.append(f"the planner strategy inserted in {s[PLANNER]['inserted']} of "
+                     f"{s[PLANNER]['trials']} trials ({100 * s[PLANNER]['success_rate']:.0f} %), "
+                     f"below --min-rate {100 * need:.0f} %")
         return lines, ExitCode.NO_STRATEGY
     return lines, ExitCode.OK
 

@@ -21,7 +21,7 @@ from contacts.units import Display
 from planner.feasibility.check.spatial import damping_metric
 from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
-from planner.report_text import rates_sentence
+from planner.report_text import figures_said, rates_sentence
 from planner.spatial.corner.starts import pivot_damping_range
 
 NO_WORKING_STRATEGY = 3
@@ -128,7 +128,8 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
         f"{cp.margin['margin']:.3g} per unit force")
     say(f"status: {st['verdict']}" + (f"; {rates_sentence(st)}" if st["success_rate"] is not None
                                       else ""))
-    say(f"report written to {out / 'report.md'} (and report.yaml)")
+    say(f"report written to {out / 'report.md'} (and report.yaml"
+        + figures_said(len(report.get("figures") or [])) + ")")
     return ExitCode(rc)
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from planner.output import dump_report, staged_output
 from planner.pipelines.types import ExitCode, PlanRequest, Transcript
 from planner.progress import Progress
+from planner.report_text import figures_said
 
 
 def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
@@ -66,7 +67,7 @@ def _summary(report: dict, opts, out: Path, n_figures: int, say: Transcript) -> 
                 st["why_no_single_step"][-1:] or ["no reason recorded"]))
     say(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
         f"{len(st['steps'])} step(s), complete: {st['complete']}")
-    say(f"report written to {out / 'report.md'} (and report.yaml, {n_figures} figures)")
+    say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(n_figures)})")
 
 
 def verify_graph(request: PlanRequest, say: Transcript) -> ExitCode:

@@ -346,8 +346,12 @@ def _md_sense(rep: dict, disp: Display, u: str) -> list[str]:
 def _md_strategy(rep: dict, disp: Display, u: str) -> list[str]:
     """The verdict of a certified strategy, its wrenches, its controller, what to sense."""
     st = rep["strategy"]
+    rob = rep.get("robot_envelope") or {}
+    robot = ("" if rob.get("covers_declared") is not False else
+             "  **At the nominal robot only:** the mechanics does not certify it over the "
+             "spec's whole declared robot envelope (see 'Robot envelope'), so `plan` exits 3.")
     L = ["**Verdict:** certified by the exact damped Coulomb model at every planned state "
-         "(contacts kept, motion toward the goal, no hold).  That is a model's verdict: "
+         "(contacts kept, motion toward the goal, no hold)." + robot + "  That is a model's verdict: "
          "`chamferless check` re-tests it densely and simulation measures it.  "
          + measured(rep) + "\n"]
     L.append("## The wrench to command\n")

@@ -441,7 +441,8 @@ def build_markdown(report: dict) -> str:
     L.append("**Verdict:** not certified to insert.  This wrench passes the thesis's sliding "
              "test (δ ≥ 0, the only model this formulation uses), which is necessary but not "
              "sufficient.  On the thesis's peg `chamferless check` refuses it and it inserts in "
-             "0 % of simulated trials; run `chamferless check` and `chamferless simulate` on "
+             "0 of 30 simulated trials (29 jammed; docs/simulation.md); run `chamferless check` "
+             "and `chamferless simulate` on "
              "this report to measure it on yours.  The default exact formulation plans "
              "strategies that insert (README).  " + measured(report) + "\n")
     L += _md_wrench(report, disp, u)

@@ -21,7 +21,8 @@ THESIS_VERDICT = (
     "this strategy is certified only by the thesis's sliding model (the delta test), which is "
     "necessary for a wrench to work but not sufficient.  Run `chamferless check` (the exact "
     "damped Coulomb mode) and `chamferless simulate` before trusting it: on the thesis's own "
-    "peg from Case 1, check refuses it and it inserts in 0 % of simulated trials.  For a "
+    "peg from Case 1, check refuses it and it inserts in 0 of 100 simulated trials (100 contact "
+    "lost).  For a "
     "strategy that inserts, plan without --start thesis (the planner's corner-first start).")
 
 
