@@ -97,3 +97,11 @@ def test_export_format_json_lists_what_it_wrote(tmp_path, capsys):
     s = json.loads(capsys.readouterr().out)
     assert s["command"] == "export" and s["exit_code"] == 0
     assert s["written"] == ["setup.xml", "policy.json"] and s["folder"] == str(tmp_path / "x")
+
+
+def test_plan_json_says_why_it_exits_3(tmp_path, capsys):
+    out = tmp_path / "p"
+    assert main(["plan", "planar-thesis", "-o", str(out), "--quiet", "--no-figures",
+                 "--format", "json"]) == 3
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["exit_code"] == 3 and "declared envelope" in doc["why"]

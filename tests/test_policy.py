@@ -233,3 +233,18 @@ def test_a_policy_document_round_trips_to_the_same_steps():
                 assert np.allclose(a.force, b.force) and np.allclose(a.moment, b.moment)
 
     check()
+
+
+def test_policy_json_says_whether_the_strategy_works(tmp_path, capsys):
+    """A controller can tell: policy.json carries the report's verdict, and exporting a
+    strategy the plan did not accept warns on stderr (here the planar-thesis plan, which
+    the mechanics certifies at the nominal robot only: plan exits 3)."""
+    import json
+
+    out = tmp_path / "p"
+    assert main(["plan", "planar-thesis", "-o", str(out), "--quiet", "--no-figures"]) == 3
+    capsys.readouterr()
+    assert main(["export", str(out), "--policy", "--quiet"]) == 0
+    doc = json.loads((out / "policy.json").read_text())
+    assert doc["status"]["works"] is False and "nominal robot only" in doc["status"]["verdict"]
+    assert "warning" in capsys.readouterr().err

@@ -14,6 +14,7 @@ the report's folder unless ``--out`` names another, each written atomically.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from contacts.errors import InputError
@@ -69,11 +70,16 @@ def _policy_writer(rep):
     """The writer of ``policy.json`` for a loaded report."""
     import json
 
+    from planner.cli.summary import report_status
     from planner.policy import Policy
     from planner.policy.document import policy_document
 
-    text = json.dumps(policy_document(Policy.from_report(rep.path), rep.kind, rep.path.name),
-                      indent=2, allow_nan=False) + "\n"
+    status = report_status(rep.data)
+    if not status["works"]:  # written all the same (to study it), but never silently
+        print(f"chamferless: warning: {rep.path.parent.name}'s strategy is not a working one "
+              f"({status['verdict']}); policy.json says so in its status", file=sys.stderr)
+    text = json.dumps(policy_document(Policy.from_report(rep.path), rep.kind, rep.path.name,
+                                      status), indent=2, allow_nan=False) + "\n"
     return lambda p: p.write_text(text, encoding="utf-8")
 
 

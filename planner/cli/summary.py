@@ -9,7 +9,7 @@ not certified / below ``--min-rate``), ``folder``, and per command:
 * plan: ``kind``, ``strategy`` (``exists``, ``steps``: each step's ``wrench`` and
   ``switch_condition``; a 3-D pose-feedback step has its ``name`` and ``rule``, the
   command the wrench is computed from at every sensing, and ``wrench`` null),
-  ``status`` when the report has one;
+  ``status`` when the report has one, and ``why`` when the exit code is 3;
 * check: ``verdict`` and per segment ``configuration``, ``certified``;
 * simulate: ``summary`` (per strategy: trials, inserted, jammed, contact lost,
   timeout, success_rate);
@@ -107,6 +107,8 @@ def summary(command: str, args, rc: int) -> dict:
         }
         if st.get("why"):
             out["strategy"]["why"] = st["why"]
+        if rc == 3:  # why the answer is no, in the report's words
+            out["why"] = st.get("why") or report_status(rep)["verdict"]
     elif command == "check":
         cert = rep.get("certification") or {}
         out["verdict"] = cert.get("verdict")
@@ -117,6 +119,18 @@ def summary(command: str, args, rc: int) -> dict:
         out["summary"] = {n: {k: row.get(k) for k in keys}
                           for n, row in ((rep.get("simulation") or {}).get("summary") or {}).items()}
     return out
+
+
+def report_status(data: dict) -> dict:
+    """``works`` (the plan's exit 0: a strategy exists and, in 3-D, its verification did not
+    fail) and the report's own verdict words."""
+    st = data.get("status") or {}
+    verdict = st.get("verdict") or (data.get("certification") or {}).get("verdict")
+    works = strategy_exists(data) and not str(verdict or "").startswith("not at all")
+    rob = data.get("robot_envelope") or {}
+    if works and rob.get("covers_declared") is False:
+        works, verdict = False, "certified at the nominal robot only, not over the declared envelope"
+    return {"works": works, "verdict": verdict or ("a strategy" if works else "no working strategy")}
 
 
 def dumps(data: dict) -> str:

@@ -20,12 +20,18 @@ _CONDITION_KEYS = ("depth", "contacts", "tilt_below", "or_tilt_below")
 _POSE_KEYS = ("lean_below", "any_lean_below", "depth", "yaw_below", "contacts")
 
 
-def policy_document(policy: Policy, kind: str, source: str = "") -> dict:
-    """The document of ``policy`` (``kind`` planar or spatial; ``source`` the report)."""
-    return {"schema": SCHEMA, "version": VERSION, "kind": kind, "source": source,
-            "units": {"length": "m", "angle": "rad", "moment_over_force": "m"},
-            "bottom_corners": [[float(v) for v in row] for row in policy.loc],
-            "steps": [_step(s) for s in policy.steps]}
+def policy_document(policy: Policy, kind: str, source: str = "",
+                    status: dict | None = None) -> dict:
+    """The document of ``policy`` (``kind`` planar or spatial; ``source`` the report;
+    ``status`` what the report says of the strategy: ``works`` and its ``verdict``, so that a
+    controller can refuse one its plan did not accept)."""
+    doc = {"schema": SCHEMA, "version": VERSION, "kind": kind, "source": source,
+           "units": {"length": "m", "angle": "rad", "moment_over_force": "m"},
+           "bottom_corners": [[float(v) for v in row] for row in policy.loc],
+           "steps": [_step(s) for s in policy.steps]}
+    if status is not None:
+        doc["status"] = status
+    return doc
 
 
 def _step(s: WrenchStep) -> dict:

@@ -119,17 +119,23 @@ def status_verdict(st: dict, ok: bool) -> str:
     or failed; ``ok`` the exit code's verdict)."""
     mech, part, sim = st["certified_steps"], st.get("partly_certified_steps") or [], \
         st["simulation_only_steps"]
-    by_mech = (f"step(s) {mech} certified by the mechanics" if mech else
-               f"step {part[0]} certified by the mechanics in part" if part else
+    by_mech = (f"{steps_words(mech)} certified by the mechanics" if mech else
+               f"{steps_words(part)} certified by the mechanics in part" if part else
                "no step certified by the mechanics")
     if not st.get("trials"):
         why = st.get("not_verified_because") or "run plan --verify N"
-        head = ("partly certified by the mechanics (step 1)" if mech == [1] else
-                by_mech if part else "not certified by the mechanics")
-        return f"{head}; not verified in simulation ({why})"
+        return f"{by_mech}; {steps_words(sim)} not verified in simulation ({why})"
     if not ok:
         return "not at all: no working strategy (verification failed after refinement)"
-    return f"works: {by_mech}, step(s) {sim} only by simulation"
+    return f"works: {by_mech}, {steps_words(sim)} only by simulation"
+
+
+def steps_words(steps: list[int]) -> str:
+    """``step 1``, ``steps 2 and 3``, ``steps 1, 2 and 3`` (not a Python list)."""
+    if len(steps) == 1:
+        return f"step {steps[0]}"
+    return "steps " + ", ".join(str(s) for s in steps[:-1]) + f" and {steps[-1]}" if steps \
+        else "no step"
 
 
 def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dict:
