@@ -1,0 +1,141 @@
+"""Outcomes on generated specs: plan each of N seeded random pegs (contacts/specgen.py) as a
+user would, then measure its strategy in simulation on a seed no planning step used.
+
+    python benchmarks/generated.py --kind planar -n 20 --seed 0 --trials 30 -o gen-planar
+
+For spec i: ``chamferless plan SPEC -o DIR`` with its defaults (a 3-D plan verifies itself
+on seeds 1, 2 and 7), then, when a strategy was written, ``chamferless simulate DIR
+--trials T --seed 1000+i``: starts that neither selection nor verification saw.  Writes
+``generated.md`` (one row per spec: its parts, plan's exit code and why, inserted of n
+with the one-sided 95 % Wilson lower bound, all starts and the planned configuration's
+starts apart) and ``generated.yaml`` into the output folder, and prints the table.
+
+Not a speed benchmark: it prints no ratio.  It lives here beside them because, like
+them, it is run by hand and its numbers go into the docs (docs/generated.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from contacts.specgen import clearance_fraction, generated_specs  # noqa: E402
+from planner.feasibility.sim.envelope import wilson_lower  # noqa: E402
+
+FRESH_SEED = 1000  # + the spec's index: above every seed plan uses (1, 2, 7, 11)
+
+
+def _cli(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "planner.cli", *args], capture_output=True,
+                          text=True, timeout=timeout, cwd=ROOT)
+
+
+def _why(out: Path, stderr: str) -> str:
+    path = out / "report.yaml"
+    if not path.is_file():
+        return stderr.strip().splitlines()[-1][:160] if stderr.strip() else "no report"
+    rep = yaml.safe_load(path.read_text())
+    st = rep.get("strategy") or {}
+    rob = rep.get("robot_envelope") or {}
+    if st.get("why"):
+        return str(st["why"])[:160]
+    if rob.get("covers_declared") is False:
+        return "certified at the nominal robot, not over the whole declared envelope"
+    return str((rep.get("status") or {}).get("verdict") or "")[:160]
+
+
+def run_one(data: dict, index: int, folder: Path, trials: int, workers: int) -> dict:
+    name = data["name"]
+    spec = folder / "specs" / f"{name}.yaml"
+    spec.parent.mkdir(parents=True, exist_ok=True)
+    spec.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = folder / name
+    t0 = time.monotonic()
+    plan = _cli("plan", str(spec), "-o", str(out), "-q", "--no-figures", "--workers", str(workers),
+                timeout=3600)
+    row = {"spec": name, "plan_exit": plan.returncode, "plan_s": round(time.monotonic() - t0, 1),
+           "why": _why(out, plan.stderr), **_parts(data)}
+    rep = yaml.safe_load((out / "report.yaml").read_text()) if (out / "report.yaml").is_file() else {}
+    st = rep.get("strategy") or {}
+    if not st.get("exists", st.get("complete", False)):
+        return row
+    sim = _cli("simulate", str(out), "--trials", str(trials), "--seed", str(FRESH_SEED + index),
+               "-q", "--workers", str(workers), timeout=7200)
+    row["simulate_exit"] = sim.returncode
+    summary = (yaml.safe_load((out / "report.yaml").read_text()).get("simulation") or {}).get("summary")
+    planner = (summary or {}).get("planner strategy") or {}
+    if planner:
+        ip = planner.get("in_plan_start") or {}
+        row.update(inserted=planner["inserted"], trials=planner["trials"],
+                   lower_bound_95=round(wilson_lower(planner["inserted"], planner["trials"]), 3),
+                   in_plan_inserted=ip.get("inserted"), in_plan_trials=ip.get("trials"),
+                   jammed=planner["jammed"], contact_lost=planner["contact lost"],
+                   timeout=planner["timeout"])
+    return row
+
+
+def _parts(d: dict) -> dict:
+    w = d["peg"]["width"]
+    c = d["hole"]["width"] - w
+    return {"units": d["units"], "width": w,
+            "aspect": round(d["peg"].get("length", w) / w, 3),
+            "clearance_pct": round(100 * clearance_fraction(d), 3), "mu": d["mu"],
+            "L_over_w": round(d["force_distance"] / w, 2), "eps_over_c": round(d["uncertainty"] / c, 2)}
+
+
+def markdown(rows: list[dict], args) -> str:
+    lines = [f"# Generated {args.kind} specs: seed {args.seed}, {len(rows)} specs, "
+             f"{args.trials} trials each on seed 1000 + index\n",
+             "| spec | units | width | l/w | clearance % of w | μ | L/w | ε/clearance | plan exit | "
+             "why (exit 3) | inserted / n (95 % lower bound) | from the planned configuration |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        rate = (f"{r['inserted']}/{r['trials']} ({100 * r['lower_bound_95']:.0f} %)"
+                if "inserted" in r else "not simulated")
+        ip = (f"{r['in_plan_inserted']}/{r['in_plan_trials']}" if r.get("in_plan_trials") else "—")
+        why = r["why"].replace("|", "/") if r["plan_exit"] != 0 else ""
+        lines.append(f"| {r['spec']} | {r['units']} | {r['width']:g} | {r['aspect']:g} | "
+                     f"{r['clearance_pct']:g} | {r['mu']:g} | {r['L_over_w']:g} | "
+                     f"{r['eps_over_c']:g} | {r['plan_exit']} | {why} | {rate} | {ip} |")
+    ok = [r for r in rows if r["plan_exit"] == 0]
+    good = [r for r in ok if "inserted" in r and r["inserted"] >= math.ceil(0.9 * r["trials"])]
+    lines += ["", f"plan exit 0 on {len(ok)} of {len(rows)}; of those, {len(good)} insert in at "
+                  f"least 90 % of their {args.trials} fresh trials."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--kind", choices=("planar", "spatial"), default="planar")
+    p.add_argument("-n", type=int, default=20)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--trials", type=int, default=30)
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("-o", "--out", required=True)
+    args = p.parse_args(argv)
+    folder = Path(args.out)
+    folder.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for i, data in enumerate(generated_specs(args.kind, args.n, args.seed)):
+        rows.append(run_one(data, i, folder, args.trials, args.workers))
+        print(f"[{i + 1}/{args.n}] {rows[-1]['spec']}: plan exit {rows[-1]['plan_exit']}"
+              + (f", {rows[-1]['inserted']}/{rows[-1]['trials']} inserted" if "inserted" in rows[-1]
+                 else ""), file=sys.stderr, flush=True)
+        (folder / "generated.yaml").write_text(yaml.safe_dump(rows, sort_keys=False))
+    text = markdown(rows, args)
+    (folder / "generated.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
