@@ -1,0 +1,72 @@
+"""The seeded spec generator (contacts/specgen.py): every draw is a valid spec inside the
+declared ranges, a function of (seed, index) only; and the planner answers on one it
+was never tuned on (exit 0 or 3 with a report, never a traceback)."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from contacts.spec import spec_from_dict
+from contacts.specgen import WIDTHS, Ranges, clearance_fraction, generated_spec, generated_specs
+from planner.cli import main
+
+R = Ranges()
+
+
+def _inside(x: float, lo_hi: tuple[float, float], rel: float = 1e-4) -> bool:
+    lo, hi = lo_hi
+    return lo * (1 - rel) <= x <= hi * (1 + rel)  # six-digit rounding of the written values
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(["planar", "spatial"]), st.integers(0, 2**31 - 1), st.integers(0, 10**6))
+def test_every_draw_is_a_valid_spec_inside_the_ranges(kind, seed, index):
+    d = generated_spec(kind, seed, index)
+    spec = spec_from_dict(yaml.safe_load(yaml.safe_dump(d)), d["name"])  # as a file holds it
+    assert spec.kind == kind and d["units"] in WIDTHS
+    w = d["peg"]["width"]
+    c = d["hole"]["width"] - w
+    assert _inside(w, WIDTHS[d["units"]]) and _inside(d["mu"], R.mu)
+    assert _inside(clearance_fraction(d), R.clearance_fraction, 1e-2)  # c has ~3 digits left
+    assert _inside(d["force_distance"] / w, R.force_distance_widths)
+    assert _inside(d["uncertainty"] / c, R.uncertainty_clearances, 1e-2)
+    if kind == "spatial":
+        assert _inside(d["peg"]["length"] / w, R.aspect)
+        assert d["hole"]["length"] - d["peg"]["length"] == pytest.approx(c, rel=1e-2)
+    else:
+        assert _inside(d["initial_tilt"], R.initial_tilt)
+
+
+@given(st.integers(0, 10**6), st.integers(1, 8))
+@settings(max_examples=20, deadline=None)
+def test_spec_i_of_a_seed_does_not_depend_on_how_many_are_drawn(seed, n):
+    many = generated_specs("spatial", n + 2, seed)
+    assert generated_specs("spatial", n, seed) == many[:n]
+    assert many[0] != generated_specs("spatial", 1, seed + 1)[0]
+
+
+def test_the_ranges_are_spanned():
+    """Over 200 draws each range is used from near its bottom to near its top (a generator
+    stuck in a corner would test nothing new)."""
+    ds = generated_specs("spatial", 200, 5)
+    aspects = [d["peg"]["length"] / d["peg"]["width"] for d in ds]
+    clear = [clearance_fraction(d) for d in ds]
+    mus = [d["mu"] for d in ds]
+    assert min(aspects) < 1.5 and max(aspects) > 6
+    assert min(clear) < 0.0015 and max(clear) > 0.013
+    assert min(mus) < 0.15 and max(mus) > 0.75
+    assert {d["units"] for d in ds} == {"mm", "in"}
+
+
+def test_the_planner_answers_on_a_generated_planar_spec(tmp_path, capsys):
+    data = generated_spec("planar", 0, 0)
+    path = tmp_path / "gen.yaml"
+    path.write_text(yaml.safe_dump(data))
+    rc = main(["plan", str(path), "-o", str(tmp_path / "p"), "--quiet", "--no-figures"])
+    err = capsys.readouterr().err
+    assert rc in (0, 3) and "Traceback" not in err
+    rep = yaml.safe_load((tmp_path / "p" / "report.yaml").read_text())
+    assert rep["spec"]["name"] == data["name"] and "strategy" in rep
