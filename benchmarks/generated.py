@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shutil
 import subprocess
 import sys
 import time
@@ -121,16 +122,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--trials", type=int, default=30)
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("-o", "--out", required=True)
+    p.add_argument("--only", default=None, metavar="I,J",
+                   help="re-run these indices only, into the folder's generated.yaml")
     args = p.parse_args(argv)
     folder = Path(args.out)
     folder.mkdir(parents=True, exist_ok=True)
-    rows = []
+    table = folder / "generated.yaml"
+    only = None if args.only is None else {int(x) for x in args.only.split(",")}
+    rows: list = yaml.safe_load(table.read_text()) if only and table.is_file() else []
+    rows += [None] * (args.n - len(rows))
     for i, data in enumerate(generated_specs(args.kind, args.n, args.seed)):
-        rows.append(run_one(data, i, folder, args.trials, args.workers))
-        print(f"[{i + 1}/{args.n}] {rows[-1]['spec']}: plan exit {rows[-1]['plan_exit']}"
-              + (f", {rows[-1]['inserted']}/{rows[-1]['trials']} inserted" if "inserted" in rows[-1]
+        if only is not None and i not in only:
+            continue
+        if (folder / data["name"]).exists():
+            shutil.rmtree(folder / data["name"])
+        rows[i] = run_one(data, i, folder, args.trials, args.workers)
+        print(f"[{i + 1}/{args.n}] {rows[i]['spec']}: plan exit {rows[i]['plan_exit']}"
+              + (f", {rows[i]['inserted']}/{rows[i]['trials']} inserted" if "inserted" in rows[i]
                  else ""), file=sys.stderr, flush=True)
-        (folder / "generated.yaml").write_text(yaml.safe_dump(rows, sort_keys=False))
+        table.write_text(yaml.safe_dump(rows, sort_keys=False))
+    rows = [r for r in rows if r is not None]
     text = markdown(rows, args)
     (folder / "generated.md").write_text(text)
     print(text)

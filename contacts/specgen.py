@@ -10,7 +10,9 @@ The ranges are those the planner is meant to handle (issue 21, "Any rectangular 
 * force point L above the tip 1 to 10 × the peg's width;
 * units mm (width 4 to 40 mm) or in (0.15 to 1.5 in), chosen at random;
 * position uncertainty ε 1 to 4 × the clearance (the shipped specs lie in that band:
-  industreal 1.1 ×, thesis-3d 4 ×); planar initial tilt 0.1 to 0.3 rad.
+  industreal 1.1 ×, thesis-3d 4 ×); planar initial tilt 0.1 to 0.3 rad, and at least
+  0.02 rad above the corner-crossing tilt θc = arccos(d/D) (``plan`` refuses a start at or
+  below it; a draw below is redrawn in [θc + 0.02, θc + 0.12]).
 
 Log-uniform where the range spans a factor of ten or more (clearance, aspect, L), uniform
 otherwise.  Every spec is a plain mapping, as a YAML file would hold it, and is validated
@@ -31,6 +33,7 @@ from contacts.spec import spec_from_dict
 
 MAX_DRAWS = 20
 WIDTHS = {"mm": (4.0, 40.0), "in": (0.15, 1.5)}  # peg width range per unit
+TILT_ABOVE_CROSSING = 0.02  # rad: the planar start tilt's least excess over θc = arccos(d/D)
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,11 @@ def draw(kind: str, rng: np.random.Generator, ranges: Ranges = Ranges(), name: s
     if kind == "planar":
         out["peg"] = {"width": _round(w)}
         out["hole"] = {"width": _round(w + c)}
-        out["initial_tilt"] = _round(rng.uniform(*ranges.initial_tilt))
+        tilt = rng.uniform(*ranges.initial_tilt)
+        crossing = math.acos(w / (w + c))  # θc: the start must be the two-point contact above it
+        if tilt < crossing + TILT_ABOVE_CROSSING:  # redrawn above it (the other draws unchanged)
+            tilt = crossing + TILT_ABOVE_CROSSING + rng.uniform(0.0, 0.1)
+        out["initial_tilt"] = _round(tilt)
     else:
         length = w * _log_uniform(rng, *ranges.aspect) if ranges.aspect[1] > 1 else w
         out["peg"] = {"length": _round(length), "width": _round(w)}

@@ -37,7 +37,11 @@ def test_every_draw_is_a_valid_spec_inside_the_ranges(kind, seed, index):
         assert _inside(d["peg"]["length"] / w, R.aspect)
         assert d["hole"]["length"] - d["peg"]["length"] == pytest.approx(c, rel=1e-2)
     else:
-        assert _inside(d["initial_tilt"], R.initial_tilt)
+        import math
+
+        crossing = math.acos(w / (w + c))
+        assert d["initial_tilt"] >= crossing + 0.02 - 1e-5
+        assert _inside(d["initial_tilt"], R.initial_tilt) or d["initial_tilt"] <= crossing + 0.12 + 1e-5
 
 
 @given(st.integers(0, 10**6), st.integers(1, 8))
@@ -61,8 +65,9 @@ def test_the_ranges_are_spanned():
     assert {d["units"] for d in ds} == {"mm", "in"}
 
 
-def test_the_planner_answers_on_a_generated_planar_spec(tmp_path, capsys):
-    data = generated_spec("planar", 0, 0)
+@pytest.mark.parametrize("index", [0, 7])  # 7 drew a start tilt below θc before the redraw
+def test_the_planner_answers_on_a_generated_planar_spec(tmp_path, capsys, index):
+    data = generated_spec("planar", 0, index)
     path = tmp_path / "gen.yaml"
     path.write_text(yaml.safe_dump(data))
     rc = main(["plan", str(path), "-o", str(tmp_path / "p"), "--quiet", "--no-figures"])
@@ -70,3 +75,21 @@ def test_the_planner_answers_on_a_generated_planar_spec(tmp_path, capsys):
     assert rc in (0, 3) and "Traceback" not in err
     rep = yaml.safe_load((tmp_path / "p" / "report.yaml").read_text())
     assert rep["spec"]["name"] == data["name"] and "strategy" in rep
+
+
+def test_a_step_on_the_region_boundary_is_not_a_certificate(tmp_path, capsys):
+    """Generated planar spec 1 of seed 0 (μ 0.14, L 9 w, clearance 1.1 % of w): its best
+    3 → 5 wrench clears the exact tests by ~1e-8 per unit load, and that strategy inserted 0 of
+    30 fresh trials (benchmarks/generated.py, docs/generated.md).  Below the floor
+    planner.min_step_margin it is refused, with why; a spec that sets the floor to 0 gets it."""
+    data = generated_spec("planar", 0, 1)
+    path = tmp_path / "gen.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["plan", str(path), "-o", str(tmp_path / "p"), "--quiet", "--no-figures"]) == 3
+    rep = yaml.safe_load((tmp_path / "p" / "report.yaml").read_text())
+    assert not rep["strategy"]["exists"] and "min_step_margin" in rep["strategy"]["why"]
+    path.write_text(yaml.safe_dump({**data, "planner": {"min_step_margin": 0}}))
+    assert main(["plan", str(path), "-o", str(tmp_path / "q"), "--quiet", "--no-figures"]) == 0
+    rep = yaml.safe_load((tmp_path / "q" / "report.yaml").read_text())
+    margins = [s["robust_margin_per_unit_load"] for s in rep["strategy"]["steps"]]
+    assert 0 < min(margins) < 1e-6

@@ -46,6 +46,7 @@ def _options(o: ExactOptions, to: Callable[[float], float], tg: float) -> dict:
             "initial_tilt": _r(o.initial_tilt), "start_tilt_uncertainty": _r(o.eps_tilt),
             "max_moment_over_force": _r(to(o.m_limit)),
             "contact_margin": _r(o.contact_margin),
+            "min_step_margin": _r(o.min_step_margin),
             "switch_tilt": _r(o.switch_tilt),
             "switch_tilt_rule": SWITCH_TILT_RULE,
             "min_push_depth": _r(to(o.min_push_depth)),

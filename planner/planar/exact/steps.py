@@ -91,6 +91,7 @@ from planner.planar.thesis.strategy import goal_tilt
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
+MIN_STEP_MARGIN = 1e-3  # per unit load; the shipped specs' smallest step margin is 0.0032
 @dataclass(frozen=True)
 class ExactOptions:
     """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""
@@ -111,6 +112,10 @@ class ExactOptions:
     conditions: tuple[tuple[float, float], ...] = ((1.0, 1.0),)
     push_gain: float = 0.0  # m/rad: the push's M/F is m − push_gain·θ (θ the sensed signed tilt)
     gain_jitter: float = 0.0  # rad: the sensed tilt the feedback reads is off by up to ± this
+    # A step's certificate must clear this margin per unit load: one of 1e-9 (measured on a
+    # generated peg, benchmarks/generated.py: inserted 0 of 30) is the region's boundary, within
+    # the grid's refinement and the solver's tolerance, and no robot stays on it.
+    min_step_margin: float = MIN_STEP_MARGIN
 
     @staticmethod
     def from_spec(spec: PlanarSpec) -> ExactOptions:
@@ -146,9 +151,10 @@ class ExactOptions:
                 raise InputError("controller.rotational_damping_length_range", rng,
                                  "must be [low, high] lengths > 0 with low < high")
             lengths = tuple(float(x) * spec.scale for x in np.linspace(rng[0], rng[1], 5))
+        floor = raw.get("min_step_margin", MIN_STEP_MARGIN) if isinstance(raw, dict) else MIN_STEP_MARGIN
         return ExactOptions(m_limit, float(cm), goal, popts.initial_tilt, spec.uncertainty / spec.d,
                             theta_s, 0.5 * math.sqrt(spec.D ** 2 - spec.d ** 2),
-                            damping_lengths=lengths)
+                            damping_lengths=lengths, min_step_margin=float(floor))
 
 
 # ----------------------------------------------------------------------------- plan
@@ -451,6 +457,10 @@ def _main_step(i: int, step_segs: list[list[str]], spec: PlanarSpec, opts: Exact
                           "already measured not to work")
     a, m, val = _step_wrench(segnames, margin, g, switch_args, avoid[i] if i < len(avoid) else (),
                              spec, opts, adm)
+    if val < opts.min_step_margin:
+        return None, (f"the best wrench of step {', '.join(segnames)} clears its tests by only "
+                      f"{val:.3g} per unit load, below planner.min_step_margin "
+                      f"{opts.min_step_margin:g}: it sits on the certified region's boundary")
     iv = _interval(segnames, spec, opts, adm, a, m)
     switch = tilt_switch(a, m, spec, opts, adm, *switch_args) if switch_args else None
     gain = opts.push_gain if "upright push" in segnames else 0.0
@@ -519,7 +529,8 @@ def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, p
     for i in range(len(step_segs)):
         step, why = _main_step(i, step_segs, spec, opts, adm, lat, renv, segs, grid, grids, avoid)
         if step is None:
-            kind = "switch" if "switch" in why else "mechanics" if "corner crossing" in why else "avoid"
+            kind = ("switch" if "switch" in why else
+                    "mechanics" if "corner crossing" in why or "min_step_margin" in why else "avoid")
             return ExactPlan(spec, opts, adm, segs, paths_out, None, None, why, failed_on=kind)
         steps_out.append(step)
     return ExactPlan(spec, opts, adm, segs, paths_out, steps_out, path, None)

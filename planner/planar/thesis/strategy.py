@@ -55,7 +55,7 @@ class PlannerOptions:
     def from_spec(spec: PlanarSpec) -> PlannerOptions:
         opts = dict(spec.extra.get("planner", {}))
         allowed = ("mf_cap", "mf_scale", "goal_depth", "tol_m", "tol_alpha", "k_paths", "costs",
-                   "contact_margin")  # the last is the exact formulation's (planner.planar.exact.steps)
+                   "contact_margin", "min_step_margin")  # the exact formulation's (planar/exact/steps)
         for k in opts:
             if k not in allowed:
                 raise InputError(f"planner.{k}", opts[k],
