@@ -54,15 +54,20 @@ def _why(out: Path, stderr: str) -> str:
     return str((rep.get("status") or {}).get("verdict") or "")[:160]
 
 
-def run_one(data: dict, index: int, folder: Path, trials: int, workers: int) -> dict:
+def run_one(data: dict, index: int, folder: Path, trials: int, workers: int,
+            plan_timeout: float = 3600) -> dict:
     name = data["name"]
     spec = folder / "specs" / f"{name}.yaml"
     spec.parent.mkdir(parents=True, exist_ok=True)
     spec.write_text(yaml.safe_dump(data, sort_keys=False))
     out = folder / name
     t0 = time.monotonic()
-    plan = _cli("plan", str(spec), "-o", str(out), "-q", "--no-figures", "--workers", str(workers),
-                timeout=3600)
+    try:
+        plan = _cli("plan", str(spec), "-o", str(out), "-q", "--no-figures", "--workers",
+                    str(workers), timeout=plan_timeout)
+    except subprocess.TimeoutExpired:
+        return {"spec": name, "plan_exit": "timeout", "plan_s": plan_timeout,
+                "why": f"plan still running after {plan_timeout:g} s (stopped)", **_parts(data)}
     row = {"spec": name, "plan_exit": plan.returncode, "plan_s": round(time.monotonic() - t0, 1),
            "why": _why(out, plan.stderr), **_parts(data)}
     rep = yaml.safe_load((out / "report.yaml").read_text()) if (out / "report.yaml").is_file() else {}
@@ -96,21 +101,25 @@ def _parts(d: dict) -> dict:
 def markdown(rows: list[dict], args) -> str:
     lines = [f"# Generated {args.kind} specs: seed {args.seed}, {len(rows)} specs, "
              f"{args.trials} trials each on seed 1000 + index\n",
-             "| spec | units | width | l/w | clearance % of w | μ | L/w | ε/clearance | plan exit | "
+             "| spec | units | width | l/w | clearance % of w | μ | L/w | ε/clearance | plan exit (time) | "
              "why (exit 3) | inserted / n (95 % lower bound) | from the planned configuration |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         rate = (f"{r['inserted']}/{r['trials']} ({100 * r['lower_bound_95']:.0f} %)"
                 if "inserted" in r else "not simulated")
         ip = (f"{r['in_plan_inserted']}/{r['in_plan_trials']}" if r.get("in_plan_trials") else "—")
-        why = r["why"].replace("|", "/") if r["plan_exit"] != 0 else ""
+        why = str(r["why"]).replace("|", "/") if r["plan_exit"] != 0 else ""
         lines.append(f"| {r['spec']} | {r['units']} | {r['width']:g} | {r['aspect']:g} | "
                      f"{r['clearance_pct']:g} | {r['mu']:g} | {r['L_over_w']:g} | "
-                     f"{r['eps_over_c']:g} | {r['plan_exit']} | {why} | {rate} | {ip} |")
+                     f"{r['eps_over_c']:g} | {r['plan_exit']} ({r['plan_s']:.0f} s) | {why} | "
+                     f"{rate} | {ip} |")
     ok = [r for r in rows if r["plan_exit"] == 0]
     good = [r for r in ok if "inserted" in r and r["inserted"] >= math.ceil(0.9 * r["trials"])]
+    sim = [r for r in rows if "inserted" in r]
+    good_all = [r for r in sim if r["inserted"] >= math.ceil(0.9 * r["trials"])]
     lines += ["", f"plan exit 0 on {len(ok)} of {len(rows)}; of those, {len(good)} insert in at "
-                  f"least 90 % of their {args.trials} fresh trials."]
+                  f"least 90 % of their {args.trials} fresh trials.  Of the {len(sim)} with a "
+                  f"strategy to simulate (exit 0 or 3), {len(good_all)} reach 90 %."]
     return "\n".join(lines) + "\n"
 
 
@@ -122,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--trials", type=int, default=30)
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("-o", "--out", required=True)
+    p.add_argument("--plan-timeout", type=float, default=3600, metavar="S",
+                   help="stop a plan after S seconds and record it as such")
     p.add_argument("--only", default=None, metavar="I,J",
                    help="re-run these indices only, into the folder's generated.yaml")
     args = p.parse_args(argv)
@@ -136,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         if (folder / data["name"]).exists():
             shutil.rmtree(folder / data["name"])
-        rows[i] = run_one(data, i, folder, args.trials, args.workers)
+        rows[i] = run_one(data, i, folder, args.trials, args.workers, args.plan_timeout)
         print(f"[{i + 1}/{args.n}] {rows[i]['spec']}: plan exit {rows[i]['plan_exit']}"
               + (f", {rows[i]['inserted']}/{rows[i]['trials']} inserted" if "inserted" in rows[i]
                  else ""), file=sys.stderr, flush=True)
