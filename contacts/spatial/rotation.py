@@ -2,6 +2,14 @@
 
 The peg's orientation is R = Rz(tz) Ry(ty) Rx(tx) (angles in radians, the hole frame
 fixed): the convention of every pose in :mod:`contacts.spatial.kinematics`.
+
+Why not ``scipy.spatial.transform.Rotation.from_euler("ZYX", (tz, ty, tx))``, which is the
+same rotation (tests/test_rotation_scipy.py holds the two equal to 1e-15, and the partials
+below to scipy's central differences): the Newton solves of the pose need these exact
+partials, which Rotation does not give; a 3x3 product of numpy matrices is 2.7 x faster per
+call than building a Rotation (11 against 30 us, measured) in the graph search's inner loops;
+and its last-bit differences (1e-16) would change tie-breaks of that search, and with them
+reports that are compared byte for byte.  The quaternions of the MuJoCo export do use scipy.
 """
 
 from __future__ import annotations
