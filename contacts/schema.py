@@ -183,7 +183,7 @@ PLANAR = Map("planar (tab-and-slot) spec, thesis Chapter 2", {
         "contact_margin": Num("exact formulation: smallest normal force kept, per unit applied "
                               "force (default 0.02)", ge=0, le=1),
         "min_step_margin": Num("exact formulation: smallest robust margin per unit load a step's "
-                               "wrench must have to count as certified (default 0.001)", ge=0, le=1),
+                               "wrench must have to count as certified (default 1e-6)", ge=0, le=1),
     }),
     "passive": Map("the passive linkage of thesis §4.1", {
         "l1": _len("linkage length l1", gt=0),

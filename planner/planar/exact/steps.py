@@ -91,7 +91,11 @@ from planner.planar.thesis.strategy import goal_tilt
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
-MIN_STEP_MARGIN = 1e-3  # per unit load; the shipped specs' smallest step margin is 0.0032
+# Per unit load: a thousand times the exact tests' tolerance (1e-9), so a margin below it is the
+# certified region's boundary to numerical precision.  Not a robustness margin: the envelope
+# is (robust.py).  Measured: a generated peg's 9e-9 step inserted 0 of 30; steps of 8e-5 and
+# 6e-4 inserted 30 of 30 (docs/generated.md); the shipped specs' least is 0.0032.
+MIN_STEP_MARGIN = 1e-6
 @dataclass(frozen=True)
 class ExactOptions:
     """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""
@@ -112,10 +116,7 @@ class ExactOptions:
     conditions: tuple[tuple[float, float], ...] = ((1.0, 1.0),)
     push_gain: float = 0.0  # m/rad: the push's M/F is m − push_gain·θ (θ the sensed signed tilt)
     gain_jitter: float = 0.0  # rad: the sensed tilt the feedback reads is off by up to ± this
-    # A step's certificate must clear this margin per unit load: one of 1e-9 (measured on a
-    # generated peg, benchmarks/generated.py: inserted 0 of 30) is the region's boundary, within
-    # the grid's refinement and the solver's tolerance, and no robot stays on it.
-    min_step_margin: float = MIN_STEP_MARGIN
+    min_step_margin: float = MIN_STEP_MARGIN  # a step's certificate must clear it (see above)
 
     @staticmethod
     def from_spec(spec: PlanarSpec) -> ExactOptions:
