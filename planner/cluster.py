@@ -9,6 +9,7 @@ to the loopback interface only and starts no dashboard.
 
 from __future__ import annotations
 
+import logging
 import os
 import re
 from collections.abc import Iterator
@@ -87,6 +88,13 @@ def _tcp_open(scheduler: str, timeout: float) -> None:
         raise InputError("--scheduler", scheduler, f"cannot be reached ({why})") from None
 
 
+# distributed's own log records stay off stderr: a worker's missed heartbeat on a loaded
+# machine logs an ERROR with a traceback though the sweep goes on and finishes (measured in
+# CI).  What the user must know arrives another way: each point's errors are in its row, a
+# refused scheduler is one line, and a task that fails raises at its result.
+QUIET = logging.CRITICAL + 1
+
+
 def max_workers() -> int:
     return (os.cpu_count() or 1) * 4
 
@@ -111,11 +119,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     except ImportError:
         raise InputError("--scheduler" if scheduler else "sweep", "dask",
                          "needs the optional extra: pip install .[sweep]") from None
-    import logging
-
-    # The scheduler's and workers' own INFO logs would bury the progress line.
+    # The scheduler's and workers' own logs would bury the progress line (and see QUIET).
     for name in ("distributed", "distributed.scheduler", "distributed.worker", "distributed.nanny"):
-        logging.getLogger(name).setLevel(logging.WARNING)
+        logging.getLogger(name).setLevel(QUIET)
     if scheduler is not None:
         probe(scheduler)
         try:
@@ -132,7 +138,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     # No dashboard; the scheduler's health-check HTTP server, which distributed starts anyway,
     # on a free local port: on its default 8787 it warns (4 lines) whenever that port is taken.
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None, silence_logs=logging.WARNING,
+                           host="127.0.0.1", dashboard_address=None, silence_logs=QUIET,
                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
     client = Client(cluster)
     try:
