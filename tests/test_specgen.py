@@ -93,3 +93,15 @@ def test_a_step_on_the_region_boundary_is_not_a_certificate(tmp_path, capsys):
     rep = yaml.safe_load((tmp_path / "q" / "report.yaml").read_text())
     margins = [s["robust_margin_per_unit_load"] for s in rep["strategy"]["steps"]]
     assert 0 < min(margins) < 1e-6
+
+
+def test_a_vertex_leaving_a_face_is_no_traceback(tmp_path, capsys):
+    """Generated 3-D spec 3 of seed 0 (34 x 26 mm, μ 0.11): the corner path met a vertex on
+    the top surface reaching the surface's bound, an event the graph search named as if the
+    face were an edge, and plan ended in a ValueError traceback (exit 1)."""
+    data = generated_spec("spatial", 0, 3)
+    path = tmp_path / "gen.yaml"
+    path.write_text(yaml.safe_dump(data))
+    rc = main(["plan", str(path), "-o", str(tmp_path / "p"), "--quiet", "--no-figures",
+               "--no-verify"])
+    assert rc in (0, 3) and "Traceback" not in capsys.readouterr().err

@@ -123,6 +123,12 @@ class BoundEvents:
                            ) -> list[Transition]:
         c = cfg.contacts[i]
         el = c.peg if side == "peg" else c.hole
+        if el.dim != 1:
+            # A point on a face (a vertex on the top surface) reaching one of the face's bounds
+            # reaches an edge, not a vertex or corner: the transitions below name the end of an
+            # edge.  That event is not modelled; the search takes no transition from it (met
+            # on a generated 34 x 26 mm peg, mu 0.11: it raised before).
+            return []
         pe, he = c.peg.name, c.hole.name
         end = _element_end(el, j, bound, self.spec)
         sense = -1.0 if bound == el.lower[j] else 1.0
