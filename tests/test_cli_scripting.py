@@ -105,3 +105,13 @@ def test_plan_json_says_why_it_exits_3(tmp_path, capsys):
                  "--format", "json"]) == 3
     doc = json.loads(capsys.readouterr().out)
     assert doc["exit_code"] == 3 and "declared envelope" in doc["why"]
+
+
+def test_study_format_json_is_study_yaml(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert main(["study", "planar-thesis", "--vary", "mu=0.3:0.5:0.1", "-o", str(out), "-q",
+                 "--format", "json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    on_disk = yaml.safe_load((out / "study.yaml").read_text())
+    assert doc["command"] == "study" and doc["exit_code"] == 0 and doc["parameter"] == "mu"
+    assert doc["values"] == on_disk["values"] and [v["mu"] for v in doc["values"]] == [0.3, 0.4, 0.5]

@@ -66,7 +66,8 @@ def _summary(report: dict, opts, out: Path, n_figures: int, say: Transcript) -> 
             "with) certifies no wrench for the whole path; " + "; ".join(
                 st["why_no_single_step"][-1:] or ["no reason recorded"]))
     say(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
-        f"{len(st['steps'])} step(s), complete: {st['complete']}")
+        f"{len(st['steps'])} step{'' if len(st['steps']) == 1 else 's'}, "
+        f"{'complete' if st['complete'] else 'not complete'}")
     say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(n_figures)})")
 
 
