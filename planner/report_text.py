@@ -110,15 +110,16 @@ def envelope_verdict(report: dict) -> str:
 
 
 def rates_sentence(st: dict) -> str:
-    """The verification's rates with their denominators: over all its trials first, then
-    from the starts in the planned configuration (the one the exit code is decided on)."""
+    """The verification's rates with their denominators: over all its trials first (the one
+    the exit code is decided on), then from the starts in the planned configuration."""
     if "inserted" not in st:  # a report written before the counts were kept
         return f"{100 * st['success_rate']:.0f} % from starts in the planned configuration"
+    planned = st["starts_in_planned_configuration"]
+    part = st["inserted_from_planned_starts"] / planned if planned else 0.0
     return (f"inserted {st['inserted']} of {st['trials']} trials "
-            f"({100 * st['success_rate_all_starts']:.0f} %); from starts in the planned "
-            f"configuration {st['inserted_from_planned_starts']} of "
-            f"{st['starts_in_planned_configuration']} ({100 * st['success_rate']:.0f} %, "
-            "the rate the exit code is decided on)")
+            f"({100 * st['success_rate_all_starts']:.0f} %, the rate the exit code is decided "
+            f"on); from starts in the planned configuration {st['inserted_from_planned_starts']} "
+            f"of {planned} ({100 * part:.0f} %)")
 
 
 def figures_said(n: int) -> str:

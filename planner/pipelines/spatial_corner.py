@@ -4,8 +4,8 @@ simulated trials (:data:`DEFAULT_VERIFY` unless the request says otherwise) and,
 fall short, the simulator-guided refinement.
 
 Exit codes: 0 a strategy was planned and inserted in at least
-:data:`planner.feasibility.sim.refinement.REQUIRED` of the verification trials from
-starts in the planned configuration (or the verification was skipped: ``--no-verify``, or
+:data:`planner.feasibility.sim.refinement.REQUIRED` of the verification trials, over every
+start they drew (or the verification was skipped: ``--no-verify``, or
 MuJoCo is not installed; the status says so); **3** the planner has no working strategy
 (no start family is valid, or the verification failed even after the simulator-guided
 refinement); bad input raises InputError.
@@ -213,10 +213,10 @@ def _verification_summary(final: dict, seed: int, refined: bool) -> str:
     """The verification's result in one sentence, with its n and 95 % lower bound."""
     from planner.feasibility.sim.envelope import wilson_lower
 
-    return (f"{final['inserted_from_planned_starts']} of {final['starts_in_planned_configuration']} "
-            f"trials from starts in the planned configuration inserted ({final['inserted']} of "
-            f"{final['trials']} in all; seed {seed}; 95 % lower bound "
-            f"{100 * wilson_lower(final['inserted'], final['trials']):.0f} % over all starts)"
+    return (f"{final['inserted']} of {final['trials']} trials inserted (seed {seed}; 95 % lower "
+            f"bound {100 * wilson_lower(final['inserted'], final['trials']):.0f} %); from starts "
+            f"in the planned configuration {final['inserted_from_planned_starts']} of "
+            f"{final['starts_in_planned_configuration']}"
             f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
 
 
@@ -233,7 +233,10 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
     ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
     params = cp.params
     final = first
-    if first["success_rate_from_planned_starts"] < REQUIRED:
+    # Decided on every start the uncertainty drew: those outside the planned configuration
+    # are starts the strategy must cover too, not ones to excuse (a generated peg accepted on
+    # its planned starts inserted in 19 of 30 fresh trials, docs/generated.md).
+    if first["success_rate"] < REQUIRED:
         _say(request, "verification failed; refining the step parameters with the simulator")
         params, hist = refine(spec, (p, R), cp.params, accepted, w, request.progress)
         # accepted (or not) on fresh starts: the ones that triggered and guided the
@@ -243,7 +246,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
                      "accepting on fresh starts", keep=trials)
         ver["refined"] = {"parameters": params, "history": hist, "result": final,
                           "accepted_on_seed": ACCEPT_SEED}
-    ok = final["success_rate_from_planned_starts"] >= REQUIRED
+    ok = final["success_rate"] >= REQUIRED
     refined = ver["refined"] is not None
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
             1: "simulation only", 2: "simulation only"}
@@ -269,8 +272,10 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
     ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined)
     report["verification"] = ver
     report["status"] = {"verdict": None, "certified_steps": mech, "simulation_only_steps": sim,
-                        "success_rate": final["success_rate_from_planned_starts"],
-                        "success_rate_all_starts": final["success_rate"], "trials": n,
+                        "success_rate": final["success_rate"],
+                        "success_rate_all_starts": final["success_rate"],
+                        "success_rate_from_planned_starts": final["success_rate_from_planned_starts"],
+                        "trials": n,
                         "inserted": final["inserted"],
                         "starts_in_planned_configuration": final["starts_in_planned_configuration"],
                         "inserted_from_planned_starts": final["inserted_from_planned_starts"]}
