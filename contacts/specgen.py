@@ -14,11 +14,14 @@ The ranges are those the planner is meant to handle (issue 21, "Any rectangular 
   0.02 rad above the corner-crossing tilt θc = arccos(d/D) (``plan`` refuses a start at or
   below it; a draw below is redrawn in [θc + 0.02, θc + 0.12]).
 
-Log-uniform where the range spans a factor of ten or more (clearance, aspect, L), uniform
-otherwise.  Every spec is a plain mapping, as a YAML file would hold it, and is validated
-by :func:`contacts.spec.spec_from_dict` before it is returned; a draw the spec rules refuse
-(none in these ranges so far) is drawn again, at most :data:`MAX_DRAWS` times.  The draws
-depend only on ``(seed, index)``, so spec ``i`` of a seed is the same whatever ``n``.
+Log-uniform where the range spans a factor of ten or more (clearance, aspect, L),
+uniform otherwise.  Lengths are written to six significant digits, as a person writes a
+spec, so the clearance is exact only to 1e-5 of the length it is a difference of (on a
+long peg's long axis a percent or two of itself).  Every spec is a plain mapping, as a
+YAML file would hold it, and is validated by :func:`contacts.spec.spec_from_dict` before
+it is returned; a draw the spec rules refuse (none in these ranges so far) is drawn
+again, at most :data:`MAX_DRAWS` times.  The draws depend only on ``(seed, index)``, so
+spec ``i`` of a seed is the same whatever ``n``.
 """
 
 from __future__ import annotations

@@ -46,7 +46,8 @@ def test_every_schema_key_of_the_planner_sections_is_one_the_planner_reads():
 
     base = load_spec(ROOT / "configs" / "planar-thesis.yaml").echo()
     valid = {"mf_cap": 6.0, "mf_scale": 3.0, "goal_depth": 0.9, "tol_m": 0.03, "tol_alpha": 0.002,
-             "k_paths": 3, "costs": {"contact made": 2.0}, "contact_margin": 0.05}
+             "k_paths": 3, "costs": {"contact made": 2.0}, "contact_margin": 0.05,
+             "min_step_margin": 1e-5}
     assert set(valid) == set(schema.PLANAR.keys["planner"].keys)
     for k, v in valid.items():
         PlannerOptions.from_spec(spec_from_dict({**base, "planner": {k: v}}))

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 import yaml
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from contacts.spec import spec_from_dict
@@ -23,19 +23,25 @@ def _inside(x: float, lo_hi: tuple[float, float], rel: float = 1e-4) -> bool:
 
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from(["planar", "spatial"]), st.integers(0, 2**31 - 1), st.integers(0, 10**6))
+@example("spatial", 557, 187)  # a 261 mm long peg: its long-axis clearance is 1.5 % off
 def test_every_draw_is_a_valid_spec_inside_the_ranges(kind, seed, index):
     d = generated_spec(kind, seed, index)
     spec = spec_from_dict(yaml.safe_load(yaml.safe_dump(d)), d["name"])  # as a file holds it
     assert spec.kind == kind and d["units"] in WIDTHS
     w = d["peg"]["width"]
     c = d["hole"]["width"] - w
+    # every length is written to six significant digits: a difference of two of them (the
+    # clearance) is exact to 1e-5 of the larger, not to a fraction of itself
+    tol = lambda x: 1e-5 * x  # noqa: E731
     assert _inside(w, WIDTHS[d["units"]]) and _inside(d["mu"], R.mu)
-    assert _inside(clearance_fraction(d), R.clearance_fraction, 1e-2)  # c has ~3 digits left
+    lo, hi = R.clearance_fraction
+    assert lo - tol(w + c) / w <= clearance_fraction(d) <= hi + tol(w + c) / w
     assert _inside(d["force_distance"] / w, R.force_distance_widths)
-    assert _inside(d["uncertainty"] / c, R.uncertainty_clearances, 1e-2)
+    assert _inside(d["uncertainty"] / c, R.uncertainty_clearances, 1e-4 + tol(w + c) / c)
     if kind == "spatial":
-        assert _inside(d["peg"]["length"] / w, R.aspect)
-        assert d["hole"]["length"] - d["peg"]["length"] == pytest.approx(c, rel=1e-2)
+        length = d["peg"]["length"]
+        assert _inside(length / w, R.aspect)
+        assert abs(d["hole"]["length"] - length - c) <= tol(length + c) + tol(w + c)
     else:
         import math
 
