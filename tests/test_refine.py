@@ -76,3 +76,19 @@ def test_refine_from_bad_inputs_exit_2(simulated, tmp_path):
         assert r.returncode == 2, argv
         assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
         assert not (tmp_path / argv[-1]).exists() or not any(Path(argv[-1]).iterdir())
+
+
+def test_refine_from_on_a_planar_report_says_it_plans_with_the_thesis_formulation(tmp_path, capsys):
+    """The default exact formulation takes no refinement data, so --refine-from switches to
+    the thesis's δ model; the run says so instead of switching silently."""
+    from planner.cli import main
+
+    out = tmp_path / "p"
+    assert main(["plan", "planar-thesis", "-o", str(out), "--quiet", "--no-figures",
+                 "--formulation", "thesis"]) == 0
+    assert main(["simulate", str(out), "--trials", "2", "-q"]) == 0
+    capsys.readouterr()
+    main(["plan", "--refine-from", str(out), "-o", str(tmp_path / "r"), "--quiet",
+          "--no-figures"])
+    said = capsys.readouterr().out
+    assert "plans with the thesis formulation" in said and "--formulation" in said

@@ -115,6 +115,11 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     _validate(request)
     say = Transcript(echo)
     kind = pipeline_of(spec, request, refinement)
+    if kind == Pipeline.PLANAR_THESIS and refinement is not None and request.formulation is None:
+        # said, not silent: the refined plan is the thesis's δ wrench, not the default exact one
+        say("--refine-from on a planar spec plans with the thesis formulation (--formulation "
+            "thesis: the δ model, which check may refuse); the default exact formulation "
+            "takes no refinement data")
     code = _run(kind, spec, request, say, refinement)
     from planner.feasibility.sim.report_io import report_file
 
