@@ -30,6 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from contacts.specgen import clearance_fraction, generated_specs  # noqa: E402
+from planner.cli.summary import report_status  # noqa: E402
 from planner.feasibility.sim.envelope import wilson_lower  # noqa: E402
 
 FRESH_SEED = 1000  # + the spec's index: above every seed plan uses (1, 2, 7, 11)
@@ -45,13 +46,8 @@ def _why(out: Path, stderr: str) -> str:
     if not path.is_file():
         return stderr.strip().splitlines()[-1][:160] if stderr.strip() else "no report"
     rep = yaml.safe_load(path.read_text())
-    st = rep.get("strategy") or {}
-    rob = rep.get("robot_envelope") or {}
-    if st.get("why"):
-        return str(st["why"])[:160]
-    if rob.get("covers_declared") is False:
-        return "certified at the nominal robot, not over the whole declared envelope"
-    return str((rep.get("status") or {}).get("verdict") or "")[:160]
+    why = (rep.get("strategy") or {}).get("why") or report_status(rep)["verdict"]
+    return str(why)[:160]
 
 
 def run_one(data: dict, index: int, folder: Path, trials: int, workers: int,

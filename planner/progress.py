@@ -63,7 +63,7 @@ class Progress:
         with self._lock:
             now = time.monotonic()
             if self._said is not None and now - _LAST_WRITE[0] >= PIPE_EVERY - 1.0:
-                self._write(f"{self._said} (still working: {now - self._phase_t0:.0f} s)")
+                self._write(self._stalled(self._said, now))
 
     def _time_phase(self, label: str | None) -> None:
         """``-v``: log how long the phase that ends now took (a new label ends it)."""
@@ -138,7 +138,11 @@ class Progress:
             self._write("\r\x1b[K" + line + self._left(done, total, now), end="")
             self._open = True
         elif now - self._written >= PIPE_EVERY:
-            self._write(f"{line} ({now - self._phase_t0:.0f} s so far)")
+            self._write(self._stalled(line, now))
+
+    def _stalled(self, line: str, now: float) -> str:
+        """A line repeated because nothing moved (tick and the heartbeat say it alike)."""
+        return f"{line} ({now - self._phase_t0:.0f} s so far)"
 
     def _left(self, done: int, total: int, now: float) -> str:
         """`` ~12 s left`` from the pace of the count so far (nothing before it moves)."""

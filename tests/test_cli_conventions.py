@@ -115,14 +115,15 @@ def test_the_heartbeat_keeps_a_piped_log_alive_and_only_the_innermost_bar_speaks
     outer.phase("verifying in simulation")
     time.sleep(1.2)
     beats = outer_s.getvalue().splitlines()[1:]
-    assert beats and all(b.startswith("verifying in simulation (still working: ") for b in beats)
+    assert beats and all(b.startswith("verifying in simulation (") and b.endswith(" s so far)")
+                         for b in beats)
     inner = progress.Progress(True, stream=inner_s, heartbeat=True)
     inner.update("simulating", 0, 3, "trials")
     inner.update("simulating", 1, 3, "trials")
     n_outer = len(outer_s.getvalue().splitlines())
     time.sleep(1.2)
     assert len(outer_s.getvalue().splitlines()) == n_outer  # the inner bar speaks
-    assert any(ln.startswith("simulating [##########") and "still working" in ln
+    assert any(ln.startswith("simulating [##########") and ln.endswith(" s so far)")
                for ln in inner_s.getvalue().splitlines())
     inner.close()
     time.sleep(1.2)
