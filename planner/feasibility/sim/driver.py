@@ -214,6 +214,51 @@ class Driver:
             d.qpos[3:7] = quat
         mj.mj_forward(self.model, d)
 
+    # -- the engine primitives the run loop calls (planner.feasibility.sim.drake.engine has
+    # the same ones on Drake) ----------------------------------------------------------------
+    name = "mujoco"
+    per_step_supported = True
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The force point (world, m) and the peg axes (columns of R) now."""
+        return self.data.xpos[self.body].copy(), self.data.xmat[self.body].reshape(3, 3).copy()
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def set_gear(self, gear: np.ndarray) -> None:
+        """The wrench in the peg frame (N, N m about the force point) at full load: the site
+        actuator's gear (ctrl carries the load)."""
+        self.model.actuator_gear[self.act][:] = gear
+
+    def step(self, k: int, load: float) -> None:
+        """Advance ``k`` time steps with the wrench at ``load`` (the ramp's fraction)."""
+        self.data.ctrl[self.act] = load
+        self.mj.mj_step(self.model, self.data, k)
+
+    def step_per_step(self, Wp: np.ndarray, ramp: float) -> None:
+        """The reference mode: one step with the wrench ``Wp`` (peg frame, columns force and
+        moment) rotated into the world at the pose ``mj_step1`` has just computed."""
+        mj, m, d, body = self.mj, self.model, self.data, self.body
+        mj.mj_step1(m, d)
+        r = d.time / ramp
+        w = d.xmat[body].reshape(3, 3) @ (Wp * r if r < 1.0 else Wp)
+        d.xfrc_applied[body] = w.T.ravel()
+        mj.mj_step2(m, d)
+
+    def in_contact(self) -> bool:
+        return self.data.ncon > 0
+
+    def deep_contact(self, trigger: float) -> bool:
+        """Whether a contact overlaps by more than ``-trigger`` (m; trigger < 0)."""
+        d = self.data
+        return bool(d.ncon and d.contact.dist[:d.ncon].min() < trigger)
+
+    def contacts(self) -> list[SimContact]:
+        """The peg's contacts now (peg frame, named by :func:`contact_name`)."""
+        return peg_contacts(self.model, self.data, self.geom, self.body, self.peg_geom)
+
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
             check_penetration: bool = True, certify=None, per_step: bool = False,
             penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,
@@ -241,16 +286,30 @@ class Driver:
         also records the lean components in the trace (the plan's lean figure; trials do
         not need them).
         """
-        record_dt = self.settings.sensing_period if record_dt is None else record_dt
-        loop = _RunLoop(self, list(steps), goal_depth, record_dt, check_penetration=check_penetration,
-                        certify=certify, per_step=per_step, penetration_every=penetration_every,
-                        switch_every=switch_every, stall_every=stall_every, noise_seed=noise_seed,
-                        trace_lean=trace_lean)
-        status = loop.integrate()
-        m, d, g, body = self.model, self.data, self.geom, self.body
-        p, R = peg_pose(m, d, body)
-        return RunResult(status, float(d.time), depth(g, p, R), loop.k_step, p, R,
-                         peg_contacts(m, d, g, body, self.peg_geom), loop.trace, loop.max_pen, loop.n)
+        return run_strategy(self, steps, goal_depth, record_dt=record_dt,
+                            check_penetration=check_penetration, certify=certify, per_step=per_step,
+                            penetration_every=penetration_every, switch_every=switch_every,
+                            stall_every=stall_every, noise_seed=noise_seed, trace_lean=trace_lean)
+
+
+def run_strategy(eng, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
+                 check_penetration: bool = True, certify=None, per_step: bool = False,
+                 penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,
+                 noise_seed=None, trace_lean: bool = False) -> RunResult:
+    """:meth:`Driver.run` on any engine ``eng`` with the primitives of :class:`Driver`
+    (MuJoCo) or :class:`planner.feasibility.sim.drake.engine.DrakeEngine`: one run loop, one
+    policy runtime and one set of outcome tests whatever the physics."""
+    if per_step and not eng.per_step_supported:
+        raise ValueError(f"per_step is a MuJoCo reference mode, not available on {eng.name}")
+    record_dt = eng.settings.sensing_period if record_dt is None else record_dt
+    loop = _RunLoop(eng, list(steps), goal_depth, record_dt, check_penetration=check_penetration,
+                    certify=certify, per_step=per_step, penetration_every=penetration_every,
+                    switch_every=switch_every, stall_every=stall_every, noise_seed=noise_seed,
+                    trace_lean=trace_lean)
+    status = loop.integrate()
+    p, R = eng.pose()
+    return RunResult(status, eng.time, depth(eng.geom, p, R), loop.k_step, p, R, eng.contacts(),
+                     loop.trace, loop.max_pen, loop.n)
 
 
 @dataclass(frozen=True)
@@ -285,12 +344,12 @@ class _RunLoop:
     """One :meth:`Driver.run` under way: the step being applied and its wrench, the stall
     window, the trace, and the step and record counts."""
 
-    def __init__(self, dr: Driver, steps: list[WrenchStep], goal_depth: float, record_dt: float, *,
+    def __init__(self, eng, steps: list[WrenchStep], goal_depth: float, record_dt: float, *,
                  check_penetration: bool, certify: Callable[[list[SimContact], WrenchStep], bool] | None,
                  per_step: bool, penetration_every: int, switch_every: int, stall_every: int,
                  noise_seed=None, trace_lean: bool = False):
-        self.dr, self.mj, self.m, self.d = dr, dr.mj, dr.model, dr.data
-        self.s, self.g, self.body, self.act = dr.settings, dr.geom, dr.body, dr.act
+        self.eng = eng  # the engine (Driver, DrakeEngine): pose, step, set_gear, contacts
+        self.s, self.g = eng.settings, eng.geom
         self.F = self.s.force
         self.F_now = self.F  # the current step's force (fraction × F)
         self.cad = _Cadence.of(self.s, self.g, record_dt, min((st.fraction for st in steps), default=1.0))
@@ -308,18 +367,14 @@ class _RunLoop:
         # the strategy runs as the robot runs it (planner.policy.runtime); the start pose is
         # read exactly (the noise is the sensing's, from the first record on)
         self.policy = Policy(steps, self.loc)
-        self.gear = self.m.actuator_gear[self.act]
         if per_step:
-            self.gear[:] = 0.0
-        p0, R0 = peg_pose(self.m, self.d, self.body)
+            eng.set_gear(np.zeros(6))
+        p0, R0 = eng.pose()
         self._issue(self.policy.start(p0, R0, self._contact_names), now=True)
-        self.ctrl = self.d.ctrl
-        self.ctrl[self.act] = 0.0
         self.hist_p: list[np.ndarray] = []
         self.hist_R: list[np.ndarray] = []
         self.no_contact = 0
         self.max_pen = 0.0
-        self.xfrc, self.xmat, self.xpos = self.d.xfrc_applied, self.d.xmat, self.d.xpos
         self.n = 0
         self.nrec = 0
         self.ls = self.g.length_scale
@@ -349,7 +404,7 @@ class _RunLoop:
 
     def _apply(self, gear: np.ndarray, Wp: np.ndarray) -> None:
         if not self.per_step:
-            self.gear[:] = gear
+            self.eng.set_gear(gear)
         self.Wp = Wp
 
     def _due(self) -> int:
@@ -379,57 +434,51 @@ class _RunLoop:
 
     def _advance(self) -> None:
         """One step (per-step wrench, or during the ramp), else the steps up to the next record."""
-        mj, m, d, s, c, body = self.mj, self.m, self.d, self.s, self.cad, self.body
+        eng, s, c = self.eng, self.s, self.cad
         until_due = self._due()
         if self.per_step:
-            mj.mj_step1(m, d)
-            ramp = d.time / s.ramp
-            w = self.xmat[body].reshape(3, 3) @ (self.Wp * ramp if ramp < 1.0 else self.Wp)
-            self.xfrc[body] = w.T.ravel()
-            mj.mj_step2(m, d)
+            eng.step_per_step(self.Wp, s.ramp)
             self.n += 1
         elif self.n < c.nramp:
-            self.ctrl[self.act] = min(1.0, d.time / s.ramp)
-            mj.mj_step(m, d)
+            eng.step(1, min(1.0, eng.time / s.ramp))
             self.n += 1
         else:
-            self.ctrl[self.act] = 1.0
             k = min(c.every - self.n % c.every, c.nmax - self.n, until_due)
-            mj.mj_step(m, d, k)
+            eng.step(k, 1.0)
             self.n += k
 
     def _record(self) -> str | None:
         """A record: the trace, the penetration check and the outcome tests; the outcome
         reached, if any."""
         self.nrec += 1
-        d, g, body = self.d, self.g, self.body
-        p = self.xpos[body].copy()
-        R = self.xmat[body].reshape(3, 3).copy()
+        eng, g = self.eng, self.g
+        p, R = eng.pose()
         dep = float(-(p[2] + self.loc @ R[2]).max())
         Rs = self._sensed_rotation(R)
         cmd = self.policy.continuous(Rs)
         if cmd is not None:
             self._issue(cmd)
-        self.trace.t.append(float(d.time))
+        now = eng.time
+        self.trace.t.append(now)
         self.trace.depth.append(dep)
         self.trace.step.append(self.k_step)
         if self.trace_lean:
             self.trace.lean.append((math.atan2(R[0, 2], R[2, 2]), math.atan2(R[1, 2], R[2, 2])))
-        if self.check_penetration and (self.nrec % self.penetration_every == 0 or (
-                d.ncon and d.contact.dist[:d.ncon].min() < self.cad.trigger)):
+        if self.check_penetration and (self.nrec % self.penetration_every == 0
+                                       or eng.deep_contact(self.cad.trigger)):
             self.max_pen = max(self.max_pen, penetration(g, p, R))
         # Inserted only when the goal depth is reached with every bottom corner below the
         # rim inside the opening: depth alone would count a peg that slipped off the block.
         if dep >= self.goal_depth and corners_inside_opening(g, p, R, self.loc):
             return TrialStatus.INSERTED
         self._switch(p, Rs, dep)
-        if d.time > self.s.ramp:
+        if now > self.s.ramp:
             return self._lost_or_stopped(p, R, dep)
         return None
 
     def _contacts(self) -> list[SimContact]:
         """The peg's contacts now."""
-        return peg_contacts(self.m, self.d, self.g, self.body, self.dr.peg_geom)
+        return self.eng.contacts()
 
     def _switch(self, p: np.ndarray, R: np.ndarray, dep: float) -> None:
         """The next step begins when the current step's switch condition holds (the
@@ -454,7 +503,7 @@ class _RunLoop:
         # no bottom corner below the rim inside the opening.  A peg free inside the
         # clearance, or dropping into the hole past a rim corner, is moving on, not
         # lost.  (The hole's geoms are all static: every contact is the peg's.)
-        has = self.d.ncon > 0 or dep >= 0.0 or corner_in_opening(self.g, p, R, self.loc)
+        has = self.eng.in_contact() or dep >= 0.0 or corner_in_opening(self.g, p, R, self.loc)
         self.no_contact = 0 if has else self.no_contact + 1
         if self.no_contact >= c.nlost:
             return TrialStatus.CONTACT_LOST
