@@ -15,7 +15,7 @@ from planner.cli.summary import add_format
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="physics-simulated trials of a report's strategy (MuJoCo)")
+    p = sub.add_parser("simulate", help="physics-simulated trials of a report's strategy (MuJoCo, Drake)")
     p.add_argument("report", help="report folder (or its report.yaml) from 'chamferless plan'")
     p.add_argument("--trials", type=int, default=20, help="number of perturbed trials (default 20)")
     p.add_argument("--seed", type=int, default=0,
@@ -37,6 +37,11 @@ def register(sub) -> None:
     p.add_argument("--joint", type=int, default=None, metavar="M",
                    help="with --envelope: M trials with every robot factor drawn at random "
                         "(default N)")
+    p.add_argument("--engine", choices=("mujoco", "drake", "both"), default="mujoco",
+                   help="physics engine: mujoco (default, extra 'sim'), drake (extra 'drake'), or "
+                        "both: every strategy in MuJoCo and the planner's in Drake too, on the same "
+                        "starts, side by side with the trials they disagree on (--min-rate then "
+                        "holds in both)")
     add_format(p)
     p.set_defaults(func=run)
 
@@ -47,5 +52,6 @@ def run(args) -> int:
 
     request = SimulateRequest(args.report, args.trials, args.seed, resolve_workers(args.workers),
                               progress=not args.quiet, scheduler=args.scheduler, batch=args.batch,
-                              min_rate=args.min_rate, envelope=args.envelope, joint=args.joint)
+                              min_rate=args.min_rate, envelope=args.envelope, joint=args.joint,
+                              engine=args.engine)
     return int(simulate(request, echo=print).exit_code)

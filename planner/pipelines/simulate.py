@@ -1,4 +1,9 @@
-"""``simulate``: MuJoCo trials of a report's strategy beside the two baselines.
+"""``simulate``: physics-simulated trials of a report's strategy beside the two baselines.
+
+The engine is MuJoCo (extra ``sim``) by default, Drake (extra ``drake``) with
+``engine=drake``; ``engine=both`` runs every strategy in MuJoCo and the planner's strategy
+in Drake too, from the same starts, and reports the two side by side with the trials on
+which they disagree.
 
 Runs the report's strategy and the two baselines (thesis robot wrench, straight push)
 from the same N perturbed starts, and adds to the report folder: ``simulation.yaml``
@@ -16,7 +21,15 @@ from collections.abc import Callable
 from contacts.errors import InputError
 from contacts.units import Display
 from planner.output import dump_yaml
-from planner.pipelines.types import ExitCode, RunResult, SimulateRequest, fraction, whole
+from planner.pipelines.types import (
+    EngineChoice,
+    ExitCode,
+    RunResult,
+    SimulateRequest,
+    enum_value,
+    fraction,
+    whole,
+)
 from planner.report_text import figure
 
 PLANNER = "planner strategy"
@@ -39,6 +52,7 @@ def validate(request: SimulateRequest) -> None:
         from planner.cluster import validate as validate_scheduler
 
         validate_scheduler(request.scheduler, None)
+    enum_value(EngineChoice, request.engine, "--engine")
     if request.envelope is not None:
         whole(request.envelope, "--envelope", 1, 10000)
         if request.scheduler is not None:
@@ -56,10 +70,11 @@ def validate(request: SimulateRequest) -> None:
 def simulate(request: SimulateRequest, echo: Callable[[str], None] | None = None) -> RunResult:
     """Run the trials and add their results to the report's folder."""
     validate(request)
-    try:
-        import mujoco  # noqa: F401
-    except ImportError:
-        raise InputError("simulate", "mujoco", "needs the optional extra: pip install .[sim]") from None
+    from planner.feasibility.sim.engines import require
+
+    choice = EngineChoice(request.engine)
+    for engine in choice.engines:
+        require(engine)
     from planner.feasibility.sim.report_io import add_to_report, load_report
     from planner.output import updated_folder
     from planner.pipelines.report_head import refresh_head
@@ -71,16 +86,18 @@ def simulate(request: SimulateRequest, echo: Callable[[str], None] | None = None
         try:
             section, table_md, files = simulate_report(
                 rep, request.trials, request.seed, request.workers, progress=request.progress,
-                scheduler=request.scheduler, batch=request.batch)
+                scheduler=request.scheduler, batch=request.batch, engine=choice)
         except (KeyError, TypeError, AttributeError, IndexError) as exc:
             raise InputError("REPORT", str(folder / rep.path.name),
                              f"is damaged: its content cannot be simulated "
                              f"({type(exc).__name__}: {str(exc)[:60]})") from None
-        add_to_report(rep, "simulation", section, "Simulated trials (MuJoCo)", table_md)
+        add_to_report(rep, "simulation", section, f"Simulated trials ({_titles(choice)})", table_md)
         env_section = _envelope(rep, request) if request.envelope is not None else None
         refresh_head(rep)  # the measured rate in the verdict at the top
     rep.path = folder / rep.path.name
     lines, code = _summary(section["summary"], rep.kind, folder, files, request.min_rate)
+    if section.get("second_engine"):
+        code = _second_line(section["second_engine"], lines, request.min_rate, code)
     if env_section is not None:
         lines.insert(-1, _envelope_line(env_section))
         if not env_section["verified_over_declared_envelope"]:
@@ -99,9 +116,10 @@ def _envelope(rep, request: SimulateRequest) -> dict:
     env = robot_from_spec(rep.spec)
     n = request.envelope
     joint = n if request.joint is None else request.joint
-    section, md = envelope_report(rep, _trial_plan(rep, request.seed), env, n, joint,
-                                  request.workers, request.progress)
-    add_to_report(rep, "envelope", section, "Robustness over the robot envelope (MuJoCo)", md)
+    engine = EngineChoice(request.engine).engines[0]  # the envelope runs on the first engine only
+    section, md = envelope_report(rep, _trial_plan(rep, request.seed, EngineChoice(engine.value)), env,
+                                  n, joint, request.workers, request.progress)
+    add_to_report(rep, "envelope", section, f"Robustness over the robot envelope ({engine.title})", md)
     return section
 
 
@@ -156,7 +174,7 @@ def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[lis
     return lines, ExitCode.OK
 
 
-def _trial_plan(rep, seed: int):
+def _trial_plan(rep, seed: int, choice: EngineChoice = EngineChoice.MUJOCO):
     """The trials' plan: geometry, settings, the three strategies and the start box."""
     from planner.feasibility.sim.baselines import baselines
     from planner.feasibility.sim.model import geometry
@@ -172,8 +190,10 @@ def _trial_plan(rep, seed: int):
     strategies = ((PLANNER, tuple(rep.steps)),) + tuple((k, tuple(v)) for k, v in
                                                         baselines(spec.kind).items())
     accepted = (rep.data.get("initial_condition") or {}).get("start_contacts_accepted")
+    engines = choice.engines
     return TrialPlan(geom, settings, strategies, rep.start, rep.goal_depth, spec.uncertainty,
-                     eps_t, seed, start_configuration=",".join(accepted) if accepted else None)
+                     eps_t, seed, start_configuration=",".join(accepted) if accepted else None,
+                     engine=engines[0], also=engines[1] if len(engines) > 1 else None)
 
 
 def _run(plan, trials: int, workers: int, progress: bool, scheduler, batch) -> tuple[list, float]:
@@ -231,8 +251,18 @@ def _failures(rep, results: list) -> list[dict]:
     return failures
 
 
-def _settings(spec, settings, eps_t: float) -> dict:
-    """The simulation settings as the section states them."""
+def _settings(spec, plan, eps_t: float) -> dict:
+    """The simulation settings as the section states them (the MuJoCo solver's, and Drake's
+    contact model where Drake runs)."""
+    out = _mujoco_settings(spec, plan.settings, eps_t)
+    if "drake" in (plan.engine, plan.also):
+        from planner.feasibility.sim.drake.model import settings_section
+
+        out["drake"] = settings_section(plan.geom, plan.settings)
+    return out
+
+
+def _mujoco_settings(spec, settings, eps_t: float) -> dict:
     return {"force_N": settings.force, "free_speed_m_per_s": settings.speed,
             "dt_s": settings.dt, "timeout_s": settings.timeout, "ramp_s": settings.ramp,
             "integrator": "implicitfast", "solver": "Newton", "cone": "elliptic",
@@ -247,14 +277,16 @@ def _settings(spec, settings, eps_t: float) -> dict:
 
 
 def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = True,
-                    scheduler: str | None = None, batch: int | None = None):
-    """The trials of ``rep``: (the ``simulation`` section, its markdown, the files written
-    into the report's folder)."""
+                    scheduler: str | None = None, batch: int | None = None,
+                    engine: EngineChoice = EngineChoice.MUJOCO):
+    """The trials of ``rep`` on ``engine``: (the ``simulation`` section, its markdown, the
+    files written into the report's folder)."""
     from planner.feasibility.sim.plots import depth_plot
     from planner.feasibility.sim.report_io import write_atomic
+    from planner.feasibility.sim.trials import summarise_also
 
     spec = rep.spec
-    plan = _trial_plan(rep, seed)
+    plan = _trial_plan(rep, seed, engine)
     results, wall = _run(plan, trials, workers, progress, scheduler, batch)
     names = [n for n, _ in plan.strategies]
     summary, plan_start = _summarise(rep, results, names)
@@ -263,9 +295,11 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     for f in failures:
         attribution[f["assumption"]] = attribution.get(f["assumption"], 0) + 1
     section = {
-        "command": f"simulate --trials {trials} --seed {seed} --workers {workers}",
+        "command": f"simulate --trials {trials} --seed {seed} --workers {workers}"
+        + ("" if engine == EngineChoice.MUJOCO else f" --engine {engine}"),
         "seed": seed, "trials": trials, "model": spec.kind,
-        "settings": _settings(spec, plan.settings, plan.eps_tilt),
+        **({} if engine == EngineChoice.MUJOCO else {"engine": str(plan.engine)}),
+        "settings": _settings(spec, plan, plan.eps_tilt),
         "goal_depth": spec.to_display(rep.goal_depth),
         "strategies": {n: [s.label for s in st] for n, st in plan.strategies},
         "summary": summary,
@@ -276,6 +310,10 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         "wall_time_s": wall, "time_per_trial_s": wall / trials,
         "files": ["simulation.yaml", "simulation.md", "depth_vs_time.png"],
     }
+    second = summarise_also(results)
+    if second is not None:
+        second["max_penetration_fraction_of_clearance"] = second.pop("max_penetration") / plan.geom.clearance
+        section["second_engine"] = second
     md = _markdown(rep, section, plan_start, failures, attribution)
     folder = rep.path.parent
     depth_png = folder / "depth_vs_time.png"
@@ -326,8 +364,68 @@ def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: 
         for f in failures[:5]:
             lines.append(f"- trial {f['trial']}: {f['outcome']} at depth {f['depth']:.4g} {spec.units}, "
                          f"contacts {f['contacts']}; {f['assumption']}: {f['evidence']}")
+    if section.get("second_engine"):
+        lines += _second_markdown(section, spec)
     lines += [""] + figure("depth_vs_time.png", DEPTH_CAPTION.format(units=spec.units))
     return "\n".join(lines)
+
+
+def _titles(choice: EngineChoice) -> str:
+    return " and ".join(e.title for e in choice.engines)
+
+
+def _second_line(sec: dict, lines: list[str], need: float | None, code: ExitCode) -> ExitCode:
+    """The second engine's line (before the files line) and the --min-rate verdict on it."""
+    from planner.feasibility.sim.engines import Engine
+    from planner.feasibility.sim.envelope import wilson_lower
+
+    title = Engine(sec["engine"]).title
+    first = sec["first_engine_on_the_same_starts"]
+    lines.insert(-1, f"{title:>22}: {sec['inserted']}/{sec['trials']} inserted "
+                     f"({100 * sec['success_rate']:.0f} %, 95 % lower bound "
+                     f"{100 * wilson_lower(sec['inserted'], sec['trials']):.0f} %) on the same starts "
+                     f"(MuJoCo {first['inserted']}/{first['trials']}); the engines agree on "
+                     f"{sec['same_outcome']} of {sec['trials']} trials")
+    if need is not None and sec["success_rate"] < need:
+        lines.append(f"in {title} the planner strategy inserted in {sec['inserted']} of {sec['trials']} "
+                     f"trials ({100 * sec['success_rate']:.0f} %), below --min-rate {100 * need:.0f} %")
+        return ExitCode.NO_STRATEGY
+    return code
+
+
+def _second_markdown(section: dict, spec) -> list[str]:
+    """The two engines side by side on the planner's strategy, and where they disagree."""
+    from planner.feasibility.sim.engines import Engine
+    from planner.feasibility.sim.envelope import wilson_lower
+
+    sec = section["second_engine"]
+    title = Engine(sec["engine"]).title
+    rows = [("MuJoCo", sec["first_engine_on_the_same_starts"]), (title, sec)]
+    lines = ["", f"## The planner's strategy in two engines (MuJoCo and {title}), on the same starts",
+             "", "| engine | inserted | jammed | contact lost | timeout | success rate (n) | 95 % lower "
+             "bound |", "|---|---|---|---|---|---|---|"]
+    for name, row in rows:
+        lines.append(f"| {name} | {row['inserted']} | {row['jammed']} | {row['contact lost']} | "
+                     f"{row['timeout']} | {100 * row['success_rate']:.1f} % ({row['trials']}) | "
+                     f"{100 * wilson_lower(row['inserted'], row['trials']):.1f} % |")
+    lines += ["", f"Same outcome in {sec['same_outcome']} of {sec['trials']} trials.  {title}'s "
+              f"largest penetration (geometric check): "
+              f"{100 * sec['max_penetration_fraction_of_clearance']:.2f} % of the clearance."]
+    if sec["disagreements"]:
+        lines += ["", "Trials on which the engines disagree (outcome, step, depth and the contacts "
+                  "at the end; *holds*: the static-hold LP on those contacts held the wrench):", ""]
+        for d in sec["disagreements"][:20]:
+            a, b = d["first"], d["second"]
+            lines.append(f"- trial {d['trial']} (start {d['start_configuration']}): MuJoCo "
+                         f"{_end(a, spec)}; {title} {_end(b, spec)}")
+    return lines
+
+
+def _end(run: dict, spec) -> str:
+    held = {True: ", holds", False: ", does not hold", None: ""}[run["hold_lp_holds"]]
+    return (f"{run['outcome']} at {run['time']:.3f} s in step {run['step']}, depth "
+            f"{spec.to_display(run['depth']):.4g} {spec.units}, contacts "
+            f"{', '.join(run['contacts']) or 'none'}{held}")
 
 
 def _by_start(rep, summary: dict, plan_start: str) -> list[str]:

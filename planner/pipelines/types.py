@@ -21,6 +21,7 @@ from typing import Any
 
 from contacts.errors import InputError
 from contacts.spec import PlanarSpec, SpatialSpec
+from planner.feasibility.sim.engines import EngineChoice
 
 Spec = PlanarSpec | SpatialSpec
 
@@ -141,6 +142,7 @@ class SimulateRequest:
     min_rate: float | None = None
     envelope: int | None = None  # trials per corner of the robot envelope (None: not run)
     joint: int | None = None  # joint random robot draws (None: as many as ``envelope``)
+    engine: EngineChoice | str = "mujoco"  # mujoco, drake, or both on the same starts
 
 
 @dataclass(frozen=True)

@@ -259,6 +259,11 @@ class Driver:
         """The peg's contacts now (peg frame, named by :func:`contact_name`)."""
         return peg_contacts(self.model, self.data, self.geom, self.body, self.peg_geom)
 
+    def touching_contacts(self) -> list[SimContact]:
+        """The contacts of a pose that touches without overlap (a start): MuJoCo reports
+        them (margin 0, distance 0)."""
+        return self.contacts()
+
     def run(self, steps: list[WrenchStep], goal_depth: float, *, record_dt: float | None = None,
             check_penetration: bool = True, certify=None, per_step: bool = False,
             penetration_every: int = 10, switch_every: int = 2, stall_every: int = 5,

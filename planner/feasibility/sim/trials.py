@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.feasibility.sim.driver import Driver, TrialStatus, WrenchStep, peg_contacts
+from planner.feasibility.sim.driver import TrialStatus, WrenchStep
+from planner.feasibility.sim.engines import Engine, make_engine
 from planner.feasibility.sim.geometry import lift_to_contact, planar_from_world, start_configuration
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.outcome import certifier
@@ -51,6 +52,8 @@ class TrialPlan:
     # 0: trial i draws from default_rng([seed, i]); else from default_rng([seed, i, stream]),
     # a stream of starts no other use of the same seed draws (the envelope check's)
     stream: int = 0
+    engine: Engine = Engine.MUJOCO  # runs every strategy
+    also: Engine | None = None  # a second engine, run on the planner's strategy (the first)
 
     def rng(self, index: int, sub: int = 0) -> np.random.Generator:
         """Trial ``index``'s generator (``sub`` 1: its sensing noise, apart from its start)."""
@@ -90,13 +93,15 @@ def perturbed_start(plan: TrialPlan, index: int) -> tuple[np.ndarray, np.ndarray
 _DRIVERS: dict = {}
 
 
-def trial_driver(plan: TrialPlan) -> Driver:
-    """The driver of the plan's model, built once per process and reused across trials."""
-    key = (plan.geom, plan.settings)
+def trial_driver(plan: TrialPlan, engine: Engine | None = None):
+    """The engine (default: the plan's) on the plan's model, built once per process and
+    reused across trials."""
+    engine = plan.engine if engine is None else engine
+    key = (plan.geom, plan.settings, engine)
     if key not in _DRIVERS:
         if len(_DRIVERS) >= 16:  # joint envelope draws: a model per trial, not kept
             _DRIVERS.clear()
-        _DRIVERS[key] = Driver(plan.geom, plan.settings)
+        _DRIVERS[key] = make_engine(engine, plan.geom, plan.settings)
     return _DRIVERS[key]
 
 
@@ -117,31 +122,39 @@ def run_trial(plan: TrialPlan, index: int) -> dict:
            "start_configuration": start_configuration(plan.geom, p0, R0), "runs": {}}
     dr.set_pose(p0, R0)
     # the contacts of the perturbed, lowered start: is it the planned configuration?
-    out["start_contacts"] = sorted({c.name for c in peg_contacts(dr.model, dr.data, dr.geom, dr.body,
-                                                                 dr.peg_geom)})
+    out["start_contacts"] = sorted({c.name for c in dr.touching_contacts()})
     out["start_in_plan"] = start_matches(set(out["start_contacts"]), plan.start_configuration)
     for name, steps in plan.strategies:
-        dr.set_pose(p0, R0)
-        log: list = []
-        res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log),
-                     noise_seed=plan.rng(index, 1) if plan.settings.tilt_noise > 0 else None)
-        status = TrialStatus.TIMEOUT if res.status == TrialStatus.STALLED else res.status
-        every = max(1, round(plan.trace_dt / 1e-3))
-        out["runs"][name] = {
-            "outcome": status,
-            "time": res.time,
-            "depth": res.depth,
-            "step": res.step_index,
-            "final_pose": pose_summary(plan.geom, res.p, res.R),
-            "contacts": sorted({c.name for c in res.contacts}),
-            "contact_points": [[*map(float, c.point), *map(float, c.normal)] for c in res.contacts],
-            "hold_lp": log[-1] if log else None,
-            "uncertified_stops": sum(1 for x in log if not x["holds"]),
-            "max_penetration": res.max_penetration,
-            "trace": [res.trace.t[::every], res.trace.depth[::every]],
-            "steps_simulated": res.nsteps,
-        }
+        out["runs"][name] = run_record(plan, dr, steps, p0, R0, index)
+    if plan.also is not None:
+        name, steps = plan.strategies[0]
+        out["also"] = {"engine": str(plan.also), "strategy": name,
+                       "run": run_record(plan, trial_driver(plan, plan.also), steps, p0, R0, index)}
     return out
+
+
+def run_record(plan: TrialPlan, dr, steps, p0: np.ndarray, R0: np.ndarray, index: int) -> dict:
+    """One strategy's run on engine ``dr`` from the start (p0, R0) of trial ``index``."""
+    dr.set_pose(p0, R0)
+    log: list = []
+    res = dr.run(list(steps), plan.goal_depth, certify=certifier(plan.geom.kind, plan.geom.mu, log),
+                 noise_seed=plan.rng(index, 1) if plan.settings.tilt_noise > 0 else None)
+    status = TrialStatus.TIMEOUT if res.status == TrialStatus.STALLED else res.status
+    every = max(1, round(plan.trace_dt / 1e-3))
+    return {
+        "outcome": status,
+        "time": res.time,
+        "depth": res.depth,
+        "step": res.step_index,
+        "final_pose": pose_summary(plan.geom, res.p, res.R),
+        "contacts": sorted({c.name for c in res.contacts}),
+        "contact_points": [[*map(float, c.point), *map(float, c.normal)] for c in res.contacts],
+        "hold_lp": log[-1] if log else None,
+        "uncertified_stops": sum(1 for x in log if not x["holds"]),
+        "max_penetration": res.max_penetration,
+        "trace": [res.trace.t[::every], res.trace.depth[::every]],
+        "steps_simulated": res.nsteps,
+    }
 
 
 def _work(args):
@@ -232,3 +245,29 @@ def summarise(results: list[dict], names: list[str], plan_start: str | None = No
             row["in_plan_start"] = _counts(by.get(plan_start, []))
         out[name] = row
     return out
+
+
+def summarise_also(results: list[dict]) -> dict | None:
+    """The second engine's counts on the planner's strategy, beside the first engine's on the
+    same starts, and the trials on which the two disagree (None without a second engine)."""
+    pairs = [(r, r["also"]) for r in results if r.get("also")]
+    if not pairs:
+        return None
+    name = pairs[0][1]["strategy"]
+    runs = [a["run"] for _, a in pairs]
+    first = [r["runs"][name] for r, _ in pairs]
+    disagree = [{"trial": r["index"], "start_configuration": r.get("start_configuration"),
+                 "first": _brief(r["runs"][name]), "second": _brief(a["run"])}
+                for r, a in pairs if r["runs"][name]["outcome"] != a["run"]["outcome"]]
+    return {"engine": pairs[0][1]["engine"], "strategy": name, **_counts(runs),
+            "first_engine_on_the_same_starts": _counts(first),
+            "same_outcome": len(pairs) - len(disagree),
+            "max_penetration": float(max(x["max_penetration"] for x in runs)),
+            "disagreements": disagree}
+
+
+def _brief(run: dict) -> dict:
+    """A run's outcome, where and when it ended, and its contacts there."""
+    return {"outcome": run["outcome"], "time": run["time"], "depth": run["depth"],
+            "step": run["step"] + 1, "contacts": run["contacts"],
+            "hold_lp_holds": (run.get("hold_lp") or {}).get("holds")}
