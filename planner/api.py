@@ -37,6 +37,7 @@ from contacts.spec import load_spec as _load_spec
 from contacts.thesis_labels import thesis_label
 from planner.pipelines.types import (
     CheckRequest,
+    EngineChoice,
     ExitCode,
     Formulation,
     PlanRequest,
@@ -153,6 +154,11 @@ class Simulation:
         95 % lower bound, and the verdict; None when it was not run (a copy)."""
         return copy.deepcopy(self._envelope)
 
+    def second_engine(self) -> dict | None:
+        """With ``engine="both"``: Drake's counts of the planner's strategy on the same
+        starts, MuJoCo's beside them and the trials they disagree on; else None (a copy)."""
+        return copy.deepcopy(self._data.get("second_engine"))
+
     def success_rate(self, strategy: str = "planner strategy") -> float:
         try:
             return float(self.summary[strategy]["success_rate"])
@@ -190,7 +196,7 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
          verify: int | None = None, verify_rate: float = 0.8,
          weights: Mapping[str, float] | None = None, workers: int = 1,
          refine_from: str | Path | None = None, envelope: int | None = None,
-         progress: bool = False) -> Plan:
+         verify_engine: str = "mujoco", progress: bool = False) -> Plan:
     """Plan a strategy (``chamferless plan``).
 
     Args:
@@ -210,6 +216,9 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         refine_from: a simulated report whose failed trials become constraints.
         envelope: with ``verify``: also this many trials on every corner of the spec's robot
             envelope (``plan --envelope``); exit code 3 unless it passes.
+        verify_engine: with ``verify``: ``"both"`` also runs the verified strategy in Drake
+            on the same starts and accepts it only if both engines reach the required rate
+            (``plan --verify-engine both``; needs the 'drake' extra).
         progress: show progress on stderr.
 
     Returns:
@@ -223,7 +232,7 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
     from planner.pipelines.plan import plan as run_plan
 
     request = _plan_request(spec, out, figures, formulation, start, verify, verify_rate,
-                            weights, workers, refine_from, progress, envelope)
+                            weights, workers, refine_from, progress, envelope, verify_engine)
     tmp = None
     if request.out == "":
         tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")
@@ -234,7 +243,7 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
 
 
 def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, weights, workers,
-                  refine_from, progress, envelope=None) -> PlanRequest:
+                  refine_from, progress, envelope=None, verify_engine="mujoco") -> PlanRequest:
     """The arguments of :func:`plan`, checked, as a request ("" for a temporary out)."""
     if out is not None and (not isinstance(out, str | Path) or out == ""):
         raise InputError("out", out, "must be a folder path")
@@ -248,7 +257,8 @@ def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, w
         verify=_optional_int(verify, "verify", 0, 10000),
         verify_rate=fraction(verify_rate, "verify_rate"),
         workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from,
-        envelope=_optional_int(envelope, "envelope", 1, 10000))
+        envelope=_optional_int(envelope, "envelope", 1, 10000),
+        verify_engine=enum_value(EngineChoice, verify_engine, "verify_engine"))
 
 
 def _with_out(request: PlanRequest, out: Path) -> PlanRequest:
@@ -305,9 +315,9 @@ def check(p: Plan | str | Path, samples: int | None = None) -> Certification:
 
 def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int = 1, *,
              scheduler: str | None = None, batch: int | None = None,
-             envelope: int | None = None, joint: int | None = None,
+             envelope: int | None = None, joint: int | None = None, engine: str = "mujoco",
              progress: bool = False) -> Simulation:
-    """MuJoCo trials of the strategy and both baselines (``chamferless simulate``).
+    """Simulated trials of the strategy and both baselines (``chamferless simulate``).
 
     Args:
         p: a :class:`Plan`, or a report folder (or its report.yaml).
@@ -319,6 +329,8 @@ def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int
         envelope: also run this many trials on every single-factor corner of the spec's
             robot envelope (``simulate --envelope``).
         joint: with ``envelope``: joint random robot draws (default ``envelope``).
+        engine: ``"mujoco"`` (default), ``"drake"``, or ``"both"``: the planner's strategy
+            in Drake too, on the same starts (:meth:`Simulation.second_engine`).
         progress: show progress on stderr.
 
     Returns:
@@ -326,7 +338,8 @@ def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int
         ``envelope`` section: :meth:`Simulation.envelope`).
 
     Raises:
-        InputError: a bad argument, a damaged report, or the 'sim' extra not installed.
+        InputError: a bad argument, a damaged report, or the engine's extra ('sim',
+        'drake') not installed.
     """
     from planner.pipelines.simulate import simulate as run_simulate
 
@@ -342,7 +355,8 @@ def simulate(p: Plan | str | Path, trials: int = 20, seed: int = 0, workers: int
     _optional_int(joint, "joint", 0, 100000)
     result = run_simulate(SimulateRequest(str(folder), trials, seed, workers, progress=bool(progress),
                                           scheduler=scheduler, batch=batch, envelope=envelope,
-                                          joint=joint))
+                                          joint=joint,
+                                          engine=enum_value(EngineChoice, engine, "engine")))
     if plan_ is not None:
         plan_.refresh()
     section = result.report["simulation"]

@@ -1,7 +1,8 @@
 """The CI case of issue 5: a straight push (alpha = 0, M = 0) on the planar thesis peg
 (d = 0.995 in, D = 1.000 in) from the two-point contact outside the hole
 (configuration 3) at a tilt of 0.2 rad.  Coulomb statics: it jams at mu = 0.9
-and slides at mu = 0.6.  Checked with the planar LPs first, then in MuJoCo."""
+and slides at mu = 0.6.  Checked with the planar LPs first, then in each simulator
+(MuJoCo, Drake): the forced-jam check of both engines, with their penetration."""
 
 from __future__ import annotations
 
@@ -36,8 +37,12 @@ def test_no_consistent_sliding_at_09(mu, slides):
     assert any(m["slides"] for m in modes) is slides
 
 
-def _run(mu: float, timeout: float):
-    from planner.feasibility.sim.driver import Driver, WrenchStep
+ENGINES = [pytest.param("mujoco", id="mujoco"), pytest.param("drake", id="drake")]
+
+
+def _run(mu: float, timeout: float, engine: str = "mujoco"):
+    from planner.feasibility.sim.driver import WrenchStep
+    from planner.feasibility.sim.engines import Engine, make_engine
     from planner.feasibility.sim.geometry import planar_from_world, planar_state_world
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.outcome import certifier
@@ -46,7 +51,7 @@ def _run(mu: float, timeout: float):
     s = SPEC.replace(mu=mu)
     g = geometry(s)
     p, R = planar_state_world(planar_state("3", 0.2, s))
-    dr = Driver(g, SimSettings(timeout=timeout))
+    dr = make_engine(Engine(engine), g, SimSettings(timeout=timeout))
     dr.set_pose(p, R)
     log: list = []
     res = dr.run([WrenchStep.planar(0.0, 0.0)], goal_depth=s.d, certify=certifier("planar", mu, log))
@@ -55,19 +60,28 @@ def _run(mu: float, timeout: float):
     return res, tilt1 - tilt0, log, g
 
 
-def test_simulation_jams_at_mu_09():
-    pytest.importorskip("mujoco")
-    res, dtilt, log, g = _run(0.9, 0.4)
+def _needs(engine: str) -> None:
+    pytest.importorskip({"mujoco": "mujoco", "drake": "pydrake"}[engine])
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_simulation_jams_at_mu_09(engine):
+    _needs(engine)
+    res, dtilt, log, g = _run(0.9, 0.4, engine)
     assert res.status == "jammed"
     assert log and log[-1]["holds"]
-    assert abs(dtilt) < 1e-4
+    # Drake's compliant point contacts settle into their penetration (0.6 % of the clearance)
+    # as the load ramps in, which turns the peg by 1.6e-4 rad about its lower contact before
+    # it holds; both bounds are below 1/15 of what the sliding run turns (5e-3).
+    assert abs(dtilt) < (1e-4 if engine == "mujoco" else 3e-4)
     assert {c.name for c in res.contacts} >= {"FB/CL", "FR/CR"}
     assert res.max_penetration < 0.05 * g.clearance
 
 
-def test_simulation_slides_at_mu_06():
-    pytest.importorskip("mujoco")
-    res, dtilt, log, g = _run(0.6, 0.3)
+@pytest.mark.parametrize("engine", ENGINES)
+def test_simulation_slides_at_mu_06(engine):
+    _needs(engine)
+    res, dtilt, log, g = _run(0.6, 0.3, engine)
     assert res.status != "jammed"
     # It slides in the sense the sliding test finds consistent: tilt increasing
     # (signed CCW tilt more negative), the peg turning further over CL.

@@ -42,6 +42,10 @@ def register(sub) -> None:
     p.add_argument("--envelope", type=int, default=None, metavar="M",
                    help="with --verify: also M trials on every corner of the spec's robot "
                         "envelope and M joint draws (simulate --envelope); exit 3 unless it passes")
+    p.add_argument("--verify-engine", choices=("mujoco", "both"), default="mujoco",
+                   help="with --verify: both also runs the verified strategy in Drake on the same "
+                        "starts (simulate --engine both) and exits 3 unless both engines reach "
+                        "the required rate (needs the extra 'drake')")
     p.add_argument("--refine-from", metavar="REPORT",
                    help="a simulated report: take its failed trials back as constraints")
     add_format(p)
@@ -56,7 +60,7 @@ def request_of(args):
     return PlanRequest(spec, args.out, figures=not args.no_figures, progress=not args.quiet,
                        weights=weight_pairs(args.weight), formulation=args.formulation,
                        start=args.start, verify=_verify(args), verify_rate=args.verify_rate,
-                       envelope=args.envelope,
+                       envelope=args.envelope, verify_engine=args.verify_engine,
                        workers=resolve_workers(args.workers),
                        refine_from=args.refine_from)
 

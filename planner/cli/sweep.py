@@ -33,6 +33,10 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on an existing Dask scheduler instead of a local cluster")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep")
+    p.add_argument("--engine", choices=("mujoco", "drake", "both"), default="mujoco",
+                   help="the trials' physics engine (simulate --engine); both: the columns "
+                        "drake_inserted and drake_rate give Drake's count of the planner's "
+                        "strategy on the same starts")
     add_quiet_verbose(p, "no progress line")
     add_format(p)
     p.set_defaults(func=run)
@@ -52,10 +56,15 @@ def run(args) -> int:
     if not args.out:
         raise InputError("--out", args.out, "must be a directory name")
     workers = None if args.scheduler is not None else resolve_workers(args.workers)
+    if args.trials:
+        from planner.feasibility.sim.engines import EngineChoice, require
+
+        for engine in EngineChoice(args.engine).engines:
+            require(engine)  # refused here, not once per point
     raw = load_yaml(resolve(args.spec))
     res = run_sweep(SweepOptions(args.spec, raw, args.vary, Path(args.out), args.trials, args.samples,
                                  args.seed, args.sample, workers, args.scheduler, args.resume,
-                                 args.quiet))
+                                 args.quiet, args.engine))
     s = res["summary"]
     print(f"sweep: {s['points']} points (" + ", ".join(f"{k}: {v}" for k, v in s["by_status"].items())
           + f"), {res['new_points']} run now in {res['wall_s']:.1f} s")

@@ -19,6 +19,7 @@ from pathlib import Path
 from contacts.errors import InputError
 from planner.output import replaceable_out
 from planner.pipelines.types import (
+    EngineChoice,
     ExitCode,
     Formulation,
     Pipeline,
@@ -100,6 +101,16 @@ def _validate(request: PlanRequest) -> None:
             raise InputError("--envelope", request.envelope, "needs --verify N")
     fraction(request.verify_rate, "--verify-rate", "must be a success rate from 0 to 1")
     whole(request.workers, "--workers", 1, 4096)
+    engine = enum_value(EngineChoice, request.verify_engine, "--verify-engine")
+    if engine is EngineChoice.DRAKE:
+        raise InputError("--verify-engine", str(engine), "must be mujoco or both (the strategy is "
+                         "chosen and refined in MuJoCo; both also verifies it in Drake)")
+    if engine is EngineChoice.BOTH:
+        if not request.verify:
+            raise InputError("--verify-engine", str(engine), "needs --verify N")
+        from planner.feasibility.sim.engines import Engine, require
+
+        require(Engine.DRAKE, "--verify-engine")
 
 
 def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> RunResult:
@@ -124,10 +135,11 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     from planner.feasibility.sim.report_io import report_file
 
     report = _read(report_file(str(request.out)))
-    if request.envelope is not None and (code == ExitCode.OK or _verified(report)):
+    both = EngineChoice(request.verify_engine) is EngineChoice.BOTH
+    if (request.envelope is not None or both) and (code == ExitCode.OK or _verified(report)):
         # measured even where the mechanics does not certify the declared envelope (exit 3
         # then stays): the measurement is what the option asks for
-        env_code = _verify_envelope(request, say)
+        env_code = _verify_envelope(request, say, kind)
         code = code if code != ExitCode.OK else env_code
         report = _read(report_file(str(request.out)))
     return RunResult(code, Path(request.out), report, tuple(say.lines))
@@ -140,18 +152,25 @@ def _verified(report: dict) -> bool:
     return strategy_exists(report) and ver.get("verdict") == "works"
 
 
-def _verify_envelope(request: PlanRequest, say: Transcript) -> ExitCode:
+def _verify_envelope(request: PlanRequest, say: Transcript, kind: Pipeline) -> ExitCode:
     """``--verify N --envelope M``: the verified strategy on every corner of the declared robot
     envelope (M trials each, M joint draws) on starts its selection never saw; exit 3 unless
     it passes (``simulate --envelope``).  The nominal trials are the verification's own seed,
-    so that the report's simulation section repeats them rather than mixing in others."""
-    from planner.feasibility.sim.refinement import VERIFY_SEED
+    so that the report's simulation section repeats them rather than mixing in others.
+    ``--verify-engine both``: those nominal trials run in Drake too, and the strategy is
+    accepted only if Drake also reaches the required rate (``simulate --engine both
+    --min-rate``)."""
+    from planner.feasibility.sim.refinement import REQUIRED, VERIFY_SEED
     from planner.pipelines.simulate import simulate
     from planner.pipelines.types import SimulateRequest
 
+    choice = EngineChoice(request.verify_engine)
+    need = None
+    if choice is EngineChoice.BOTH:
+        need = request.verify_rate if kind in (Pipeline.PLANAR_EXACT, Pipeline.PLANAR_THESIS) else REQUIRED
     res = simulate(SimulateRequest(str(request.out), request.verify, VERIFY_SEED, request.workers,
-                                   progress=request.progress, envelope=request.envelope),
-                   echo=say)
+                                   progress=request.progress, envelope=request.envelope,
+                                   engine=choice, min_rate=need), echo=say)
     return res.exit_code
 
 

@@ -115,6 +115,9 @@ class PlanRequest:
     refine_from: str | Path | None = None
     avoid: tuple = ()  # planar fallback: main-step alphas already measured not to work
     envelope: int | None = None  # with verify: trials per corner of the robot envelope
+    # with verify: "both" also runs the verified strategy in Drake on the same starts and
+    # accepts it only if both engines reach the required rate
+    verify_engine: EngineChoice | str = "mujoco"
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ class PointTask:
     trials: int
     samples: int | None  # check's states per segment (None: its default)
     seed: int  # this point's simulation seed (grid.point_seed)
+    engine: str = "mujoco"  # the trials' engine (simulate --engine)
 
 
 def _call(job, request) -> tuple[int, str]:
@@ -69,8 +70,9 @@ def _strategy(report: dict) -> dict:
 def empty_row(task: PointTask) -> dict:
     row = {"point": task.index, **task.params, "seed": task.seed, "status": "", "message": "",
            "path": "", "strategy_found": False, "steps": 0, "margin": None,
-           "certified": None, "trials": task.trials}
-    for short in STRATEGY_NAMES.values():
+           "certified": None, "trials": task.trials,
+           "engine": "drake" if task.engine == "drake" else "mujoco"}
+    for short in (*STRATEGY_NAMES.values(), "drake"):
         row[f"{short}_inserted"] = None
         row[f"{short}_rate"] = None
     row.update({"plan_s": 0.0, "check_s": 0.0, "simulate_s": 0.0})
@@ -152,13 +154,18 @@ def _simulate(task: PointTask, out: Path, row: dict) -> None:
 
     t0 = time.perf_counter()
     rc_sim, msg_sim = _call(simulate, SimulateRequest(str(out), task.trials, task.seed, 1,
-                                                      progress=False))
+                                                      progress=False, engine=task.engine))
     row["simulate_s"] = time.perf_counter() - t0
-    summary = (_load(out / "report.yaml").get("simulation") or {}).get("summary") or {}
+    section = _load(out / "report.yaml").get("simulation") or {}
+    summary = section.get("summary") or {}
     for name, short in STRATEGY_NAMES.items():
         s = summary.get(name)
         if s:
             row[f"{short}_inserted"] = int(s["inserted"])
             row[f"{short}_rate"] = float(s["success_rate"])
+    second = section.get("second_engine")
+    if second:  # --engine both: Drake's count of the planner's strategy on the same starts
+        row["drake_inserted"] = int(second["inserted"])
+        row["drake_rate"] = float(second["success_rate"])
     if rc_sim == 2 and not row["message"]:
         row["message"] = msg_sim

@@ -46,6 +46,7 @@ class SweepOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
+    engine: str = "mujoco"  # the trials' engine: mujoco, drake, or both (Drake beside MuJoCo)
 
 
 def _meta(o: SweepOptions, variations: list[grid.Variation], n: int) -> dict:
@@ -53,7 +54,9 @@ def _meta(o: SweepOptions, variations: list[grid.Variation], n: int) -> dict:
     return {"chamferless_version": __version__, "spec": o.raw_spec,
             "vary": [{"name": v.name, "field": v.path, "values": list(v.values)} for v in variations],
             "mode": "grid" if o.sample is None else f"random sample of {o.sample}",
-            "seed": o.seed, "trials": o.trials, "check_samples": o.samples, "points": n}
+            "seed": o.seed, "trials": o.trials, "check_samples": o.samples, "points": n,
+            # named only when it is not the default, so that earlier sweeps still resume
+            **({} if o.engine == "mujoco" else {"engine": o.engine})}
 
 
 def _partial(out: Path) -> Path:
@@ -94,7 +97,7 @@ def run_sweep(o: SweepOptions) -> dict:
     pts = grid.points(variations, o.sample, o.seed)
     params = [v.name for v in variations]
     tasks = [PointTask(i, p, grid.point_spec(o.raw_spec, variations, p), o.trials, o.samples,
-                       grid.point_seed(o.seed, i)) for i, p in enumerate(pts)]
+                       grid.point_seed(o.seed, i), o.engine) for i, p in enumerate(pts)]
     _check_first_spec(tasks[0].spec)
     meta = _meta(o, variations, len(tasks))
     fresh = not _partial(o.out).exists()

@@ -15,13 +15,16 @@ from planner.output import write_file_atomically
 FIXED = {
     "point": "Int64", "seed": "Int64", "status": "string", "message": "string", "path": "string",
     "strategy_found": "boolean", "steps": "Int64", "margin": "Float64", "certified": "boolean",
-    "trials": "Int64",
+    "trials": "Int64", "engine": "string",
     "planner_inserted": "Int64", "planner_rate": "Float64",
     "robot_inserted": "Int64", "robot_rate": "Float64",
     "push_inserted": "Int64", "push_rate": "Float64",
+    "drake_inserted": "Int64", "drake_rate": "Float64",
     "plan_s": "Float64", "check_s": "Float64", "simulate_s": "Float64",
 }
 TIMES = ("plan_s", "check_s", "simulate_s")
+# columns added after sweeps were first written: a table without them still resumes (null)
+LATER = ("engine", "drake_inserted", "drake_rate")
 CSV, PARQUET = "table.csv", "table.parquet"
 
 
@@ -50,7 +53,7 @@ def read(folder: Path, params: list[str]) -> list[dict]:
         df = pd.read_parquet(path, engine="pyarrow")
     except Exception as exc:  # a damaged table is the user's to remove, not a traceback
         raise InputError("--resume", str(path), f"cannot be read ({type(exc).__name__})") from None
-    missing = [c for c in ["point", *params, *FIXED] if c not in df.columns]
+    missing = [c for c in ["point", *params, *FIXED] if c not in df.columns and c not in LATER]
     if missing:
         raise InputError("--resume", str(path), f"lacks columns {', '.join(missing[:5])}")
     out = []
