@@ -101,6 +101,19 @@ def test_tick_repeats_a_stalled_count_on_a_pipe_and_redraws_on_a_terminal(monkey
     assert tty.getvalue().count("\r\x1b[K") == 2 and tty.getvalue().endswith("~9 s left")
 
 
+def _within(condition, seconds: float = 20.0) -> bool:
+    """Whether ``condition()`` comes true within ``seconds`` (polled): a beat is awaited, not
+    expected at a fixed sleep, so that a slow shared machine delays the test, not fails it."""
+    import time
+
+    end = time.monotonic() + seconds
+    while not condition():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
+
+
 def test_the_heartbeat_keeps_a_piped_log_alive_and_only_the_innermost_bar_speaks(monkeypatch):
     """No line for PIPE_EVERY s while the run is alive: the newest line again, from the
     innermost open bar only (a plan's phase bar is quiet while its trial bar counts)."""
@@ -113,24 +126,21 @@ def test_the_heartbeat_keeps_a_piped_log_alive_and_only_the_innermost_bar_speaks
     outer_s, inner_s = io.StringIO(), io.StringIO()
     outer = progress.Progress(True, stream=outer_s, heartbeat=True)
     outer.phase("verifying in simulation")
-    time.sleep(1.2)
+    assert _within(lambda: len(outer_s.getvalue().splitlines()) > 1)
     beats = outer_s.getvalue().splitlines()[1:]
-    assert beats and all(b.startswith("verifying in simulation (") and b.endswith(" s so far)")
-                         for b in beats)
+    assert all(b.startswith("verifying in simulation (") and b.endswith(" s so far)") for b in beats)
     inner = progress.Progress(True, stream=inner_s, heartbeat=True)
     inner.update("simulating", 0, 3, "trials")
     inner.update("simulating", 1, 3, "trials")
     n_outer = len(outer_s.getvalue().splitlines())
-    time.sleep(1.2)
-    assert len(outer_s.getvalue().splitlines()) == n_outer  # the inner bar speaks
-    assert any(ln.startswith("simulating [##########") and ln.endswith(" s so far)")
-               for ln in inner_s.getvalue().splitlines())
+    assert _within(lambda: any(ln.startswith("simulating [##########") and ln.endswith(" s so far)")
+                               for ln in inner_s.getvalue().splitlines()))
+    assert len(outer_s.getvalue().splitlines()) == n_outer  # only the inner bar spoke
     inner.close()
-    time.sleep(1.2)
-    assert len(outer_s.getvalue().splitlines()) > n_outer  # the outer one again
+    assert _within(lambda: len(outer_s.getvalue().splitlines()) > n_outer)  # the outer one again
     outer.close()
     n = len(outer_s.getvalue().splitlines())
-    time.sleep(0.8)
+    time.sleep(0.8)  # more than the 0.5 s a beat needs: a closed bar would have spoken by now
     assert len(outer_s.getvalue().splitlines()) == n  # closed: silent
 
 

@@ -41,7 +41,7 @@ def test_simulate_engine_both_reports_the_engines_side_by_side(planar_report, tm
     mujoco_row = sim["summary"]["planner strategy"]
     assert second["first_engine_on_the_same_starts"]["inserted"] == mujoco_row["inserted"]
     assert second["same_outcome"] + len(second["disagreements"]) == 2
-    assert sim["settings"]["drake"]["discrete_contact_approximation"] == "similar"
+    assert sim["settings"]["drake"]["discrete_contact_approximation"] == "lagged"
     assert "--engine both" in sim["command"]
     md = (out / "simulation.md").read_text()
     assert "two engines (MuJoCo and Drake)" in md and "| Drake |" in md

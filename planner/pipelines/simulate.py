@@ -98,6 +98,8 @@ def simulate(request: SimulateRequest, echo: Callable[[str], None] | None = None
     lines, code = _summary(section["summary"], rep.kind, folder, files, request.min_rate)
     if section.get("second_engine"):
         code = _second_line(section["second_engine"], lines, request.min_rate, code)
+    if choice is EngineChoice.DRAKE:
+        lines.insert(0, "engine: Drake (every strategy; MuJoCo did not run)")
     if env_section is not None:
         lines.insert(-1, _envelope_line(env_section))
         if not env_section["verified_over_declared_envelope"]:

@@ -41,7 +41,7 @@ class DrakeContact:
 
     stiffness_fraction: float = 0.005
     dissipation: float = 50.0
-    approximation: str = "similar"
+    approximation: str = "lagged"
     stiction_tolerance: float = 1e-6  # m/s
 
     def stiffness(self, geom: Geometry, settings: SimSettings) -> float:
