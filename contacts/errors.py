@@ -90,11 +90,22 @@ class InputError(ValueError):
 
     @property
     def message(self) -> str:
+        if self.value is None and self.rule.startswith(("is required", "top level")):
+            # no value to show: "mu: is required", not "mu: None: is required"
+            return f"{self.field}: {self.rule}".replace("\n", " ")
         return f"{self.field}: {short(self.value)}: {self.rule}".replace("\n", " ")
 
 
 class SpecError(InputError):
     """A part spec (YAML) is malformed or physically impossible."""
+
+
+def kind_of(data: object) -> str:
+    """What a parsed YAML document is, in words (for "top level must be a mapping")."""
+    if data is None:
+        return "an empty document"
+    return {list: "a list", str: "a string", int: "a number", float: "a number",
+            bool: "a boolean"}.get(type(data), f"a {type(data).__name__}")
 
 
 class MechanicsError(ValueError):

@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from contacts.errors import SpecError
+from contacts.errors import SpecError, kind_of
 from contacts.units import TO_METRE
 
 MIN_LENGTH_M = 1e-6  # 1 µm
@@ -365,7 +365,7 @@ def _mapping(v: Any, node: Map, path: str, scale: float | None) -> None:
 def validate(data: Any) -> None:
     """Check a parsed spec against the schema of its kind (raises SpecError)."""
     if not isinstance(data, dict):
-        raise SpecError("spec", type(data).__name__, "top level must be a mapping")
+        raise SpecError("spec", None, f"top level must be a mapping (the file holds {kind_of(data)})")
     kind = data.get("kind")
     if "kind" not in data:
         raise SpecError("kind", None, "is required (one of planar, spatial)")

@@ -53,7 +53,7 @@ from pathlib import Path
 from typing import Any
 
 from contacts import ids, schema, yaml_strict
-from contacts.errors import InputError, SpecError
+from contacts.errors import InputError, SpecError, kind_of
 from contacts.units import ANGLE_UNITS, TO_METRE
 
 # Sections owned by other components (validated there, echoed here).
@@ -125,7 +125,7 @@ def load_yaml(path: str | Path) -> dict:
     parsing, duplicate keys and aliases refused, depth limit, YAML 1.2 numbers."""
     data = yaml_strict.load_file(path, what="spec")
     if not isinstance(data, dict):
-        raise SpecError("spec", type(data).__name__, "top level must be a mapping")
+        raise SpecError("spec", None, f"top level must be a mapping (the file holds {kind_of(data)})")
     return data
 
 

@@ -54,10 +54,10 @@ def test_options_change_the_count(capsys):
     assert len(lit) > len(thesis)
 
 
-@pytest.mark.parametrize("argv,field", [(["--rules", "loose"], "rules"),
-                                        (["--kinds", "glue"], "kinds"),
-                                        (["--max-contacts", "0"], "max_contacts"),
-                                        (["--dim", "2", "--columns", "all"], "columns")])
+@pytest.mark.parametrize("argv,field", [(["--rules", "loose"], "--rules"),
+                                        (["--kinds", "glue"], "--kinds"),
+                                        (["--max-contacts", "0"], "--max-contacts"),
+                                        (["--dim", "2", "--columns", "all"], "--columns")])
 def test_bad_options_are_input_errors(capsys, argv, field):
     parser = argparse.ArgumentParser()
     cmd_enumerate.register(parser.add_subparsers())

@@ -115,3 +115,16 @@ def test_study_format_json_is_study_yaml(tmp_path, capsys):
     on_disk = yaml.safe_load((out / "study.yaml").read_text())
     assert doc["command"] == "study" and doc["exit_code"] == 0 and doc["parameter"] == "mu"
     assert doc["values"] == on_disk["values"] and [v["mu"] for v in doc["values"]] == [0.3, 0.4, 0.5]
+
+
+def test_check_json_names_the_pose_steps_that_have_no_configuration():
+    # a 3-D pose plan's steps 2-3 (re-aim, free push) have no contact configuration: the
+    # summary says which step each is and what certifies it, not a bare null
+    from planner.cli.summary import _segment
+
+    pose = {"step": 2, "name": "re-aim", "configuration": None, "certified_by": "simulation only",
+            "certified": None, "verified_in_simulation": True, "samples": [1, 2, 3]}
+    assert _segment(pose) == {"configuration": None, "certified": None, "step": 2, "name": "re-aim",
+                              "certified_by": "simulation only", "verified_in_simulation": True}
+    planar = {"configuration": "3", "certified": True, "states": [0, 399], "margins": {}}
+    assert _segment(planar) == {"configuration": "3", "certified": True}

@@ -186,3 +186,29 @@ def test_staging_left_by_a_killed_run_is_reclaimed_by_the_next(tmp_path, capsys)
     pytest.importorskip("mujoco")
     assert main(["simulate", str(out), "--trials", "1", "--quiet"]) == 0
     assert not stale.exists() and (out / "simulation.yaml").is_file()
+
+
+@pytest.mark.parametrize("text, line", [
+    ("", "spec: top level must be a mapping (the file holds an empty document)"),
+    ("- 1\n- 2\n", "spec: top level must be a mapping (the file holds a list)"),
+    ("kind: planar\nunits: in\npeg: {width: 0.995}\nhole: {width: 1.0}\nforce_distance: 2\n",
+     "mu: is required"),
+])
+def test_a_spec_error_speaks_of_the_file_not_of_python(text, line, tmp_path, capsys):
+    # no Python names in a user's message: not 'NoneType', not "mu: None: is required"
+    spec = tmp_path / "s.yaml"
+    spec.write_text(text, encoding="utf-8")
+    assert main(["plan", str(spec), "-o", str(tmp_path / "o"), "--quiet"]) == 2
+    err = _one_line(capsys, line)
+    assert "NoneType" not in err and "None" not in err
+
+
+@pytest.mark.parametrize("argv, line", [
+    (["--max-contacts", "0"], "--max-contacts: 0: must be between 1 and 8"),
+    (["--shape", "circle"], "--shape: 'circle': must be one of rectangle, square"),
+    (["--rules", "foo"], "--rules: 'foo': must be one of thesis, literal"),
+    (["--dim", "2", "--columns", "all"], "--columns: 'all': planar contacts have no notation columns"),
+])
+def test_enumerate_names_its_options_as_they_are_typed(argv, line, capsys):
+    assert main(["enumerate", *argv]) == 2
+    _one_line(capsys, line)

@@ -83,13 +83,22 @@ def catalogue_options(args) -> dict:
                                  f"is fixed by --catalogue {catalogue}")
             options[name] = value
     if args.dim == 2 and args.columns != "thesis":
-        raise InputError("columns", args.columns, "planar contacts have no notation columns")
+        raise InputError("--columns", args.columns, "planar contacts have no notation columns")
     return options
+
+
+OPTION_FIELDS = ("max_contacts", "kinds", "shape", "rules", "columns", "catalogue")
 
 
 def run(args) -> int:
     options = catalogue_options(args)
-    configs = enumerate_configurations(dim=args.dim, **options)
+    try:
+        configs = enumerate_configurations(dim=args.dim, **options)
+    except InputError as exc:
+        # the library names its keyword arguments; the command line names its options
+        if exc.field not in OPTION_FIELDS:
+            raise
+        raise InputError(f"--{exc.field.replace('_', '-')}", exc.value, exc.rule) from None
     if getattr(args, "realizable", None) is not None:
         return _realizable(args, configs)
     items = list(configs)

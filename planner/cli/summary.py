@@ -112,12 +112,21 @@ def summary(command: str, args, rc: int) -> dict:
     elif command == "check":
         cert = rep.get("certification") or {}
         out["verdict"] = cert.get("verdict")
-        out["segments"] = [{"configuration": s.get("configuration"), "certified": s.get("certified")}
-                           for s in cert.get("segments") or []]
+        out["segments"] = [_segment(s) for s in cert.get("segments") or []]
     elif command == "simulate":
         keys = ("trials", "inserted", "jammed", "contact lost", "timeout", "success_rate")
         out["summary"] = {n: {k: row.get(k) for k in keys}
                           for n, row in ((rep.get("simulation") or {}).get("summary") or {}).items()}
+    return out
+
+
+def _segment(seg: dict) -> dict:
+    """A checked segment as the summary states it: its configuration, its verdict and, for
+    a 3-D pose step (no configuration of its own), its step, name and what certifies it."""
+    out = {"configuration": seg.get("configuration"), "certified": seg.get("certified")}
+    for key in ("step", "name", "certified_by", "verified_in_simulation"):
+        if key in seg:
+            out[key] = seg[key]
     return out
 
 

@@ -168,9 +168,17 @@ def _verify_envelope(request: PlanRequest, say: Transcript, kind: Pipeline) -> E
     need = None
     if choice is EngineChoice.BOTH:
         need = request.verify_rate if kind in (Pipeline.PLANAR_EXACT, Pipeline.PLANAR_THESIS) else REQUIRED
+    said = set(say.lines)
+
+    def say_new(line: str) -> None:
+        # the nominal trials repeat the verification's own (same seed, same records): their
+        # lines were said already; only what is new (Drake's line, the envelope's) is said
+        if line not in said:
+            say(line)
+
     res = simulate(SimulateRequest(str(request.out), request.verify, VERIFY_SEED, request.workers,
                                    progress=request.progress, envelope=request.envelope,
-                                   engine=choice, min_rate=need), echo=say)
+                                   engine=choice, min_rate=need), echo=say_new)
     return res.exit_code
 
 
