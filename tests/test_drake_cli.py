@@ -45,6 +45,7 @@ def test_simulate_engine_both_reports_the_engines_side_by_side(planar_report, tm
     assert "--engine both" in sim["command"]
     md = (out / "simulation.md").read_text()
     assert "two engines (MuJoCo and Drake)" in md and "| Drake |" in md
+    assert "the last panel the planner's strategy in Drake" in md  # the depth plot's Drake panel
     assert "## Simulated trials (MuJoCo and Drake)" in (out / "report.md").read_text()
     # every trial record carries Drake's run of the planner's strategy from its start
     recs = yaml.safe_load((out / "simulation.yaml").read_text())["trial_records"]

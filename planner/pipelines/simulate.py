@@ -35,6 +35,9 @@ from planner.report_text import figure
 PLANNER = "planner strategy"
 DEPTH_CAPTION = ("Depth of the peg below the rim ({units}) against time (s) in every trial, one "
                  "panel per strategy, coloured by outcome; dashed: the goal depth.")
+DEPTH_CAPTION_TWO = ("Depth of the peg below the rim ({units}) against time (s) in every trial, "
+                     "one panel per strategy in {first}, and the last panel the planner's strategy "
+                     "in {second} from the same starts; coloured by outcome; dashed: the goal depth.")
 
 
 def validate(request: SimulateRequest) -> None:
@@ -321,7 +324,7 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
     depth_png = folder / "depth_vs_time.png"
     tmp_png = folder / f".depth_vs_time.{os.getpid()}.png"
     try:
-        depth_plot(results, names, rep.goal_depth, spec.scale, spec.units, tmp_png)
+        depth_plot(*_panels(results, names, second), rep.goal_depth, spec.scale, spec.units, tmp_png)
         write_atomic(folder / "simulation.yaml", dump_yaml({**section, "all_failures": failures,
                                                             "trial_records": results}, "simulation"))
         write_atomic(folder / "simulation.md", "# Simulated trials\n\n" + md)
@@ -368,8 +371,23 @@ def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: 
                          f"contacts {f['contacts']}; {f['assumption']}: {f['evidence']}")
     if section.get("second_engine"):
         lines += _second_markdown(section, spec)
-    lines += [""] + figure("depth_vs_time.png", DEPTH_CAPTION.format(units=spec.units))
+    second = section.get("second_engine")
+    caption = DEPTH_CAPTION.format(units=spec.units) if not second else DEPTH_CAPTION_TWO.format(
+        units=spec.units, first="MuJoCo", second=_titles(EngineChoice(second["engine"])))
+    lines += [""] + figure("depth_vs_time.png", caption)
     return "\n".join(lines)
+
+
+def _panels(results: list, names: list[str], second: dict | None) -> tuple[list, list[str]]:
+    """The depth plot's trials and panels: one panel per strategy, and with a second engine
+    a last one of its runs of the planner's strategy from the same starts."""
+    if second is None:
+        return results, names
+    from planner.feasibility.sim.engines import Engine
+
+    panel = f"{second['strategy']} ({Engine(second['engine']).title})"
+    return ([{**r, "runs": {**r["runs"], panel: r["also"]["run"]}} for r in results],
+            [*names, panel])
 
 
 def _titles(choice: EngineChoice) -> str:
