@@ -114,3 +114,16 @@ def test_sweep_engine_both_fills_the_drake_columns(tmp_path):
     assert row["engine"] == "mujoco" and row["drake_inserted"] in (0, 1)
     assert row["drake_rate"] == row["drake_inserted"] / row["trials"]
     assert yaml.safe_load((out / "sweep.yaml").read_text())["engine"] == "both"
+
+
+def test_simulate_format_json_gives_the_second_engine(planar_report, tmp_path, capsys):
+    import json
+
+    out = _copy(planar_report, tmp_path)
+    assert main(["simulate", str(out), "--trials", "1", "--engine", "both", "--quiet", "--workers", "1",
+                 "--format", "json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["engine"] == "mujoco"
+    second = data["second_engine"]
+    assert second["engine"] == "drake" and second["trials"] == 1
+    assert second["same_outcome"] + len(second["disagreeing_trials"]) == 1

@@ -115,8 +115,16 @@ def summary(command: str, args, rc: int) -> dict:
         out["segments"] = [_segment(s) for s in cert.get("segments") or []]
     elif command == "simulate":
         keys = ("trials", "inserted", "jammed", "contact lost", "timeout", "success_rate")
+        sim = rep.get("simulation") or {}
         out["summary"] = {n: {k: row.get(k) for k in keys}
-                          for n, row in ((rep.get("simulation") or {}).get("summary") or {}).items()}
+                          for n, row in (sim.get("summary") or {}).items()}
+        out["engine"] = sim.get("engine", "mujoco")
+        second = sim.get("second_engine")
+        if second:  # --engine both: Drake's counts of the planner's strategy, same starts
+            out["second_engine"] = {"engine": second["engine"], "strategy": second["strategy"],
+                                    **{k: second.get(k) for k in keys},
+                                    "same_outcome": second["same_outcome"],
+                                    "disagreeing_trials": [d["trial"] for d in second["disagreements"]]}
     return out
 
 
