@@ -103,7 +103,7 @@ def test_api_simulate_engine_both_gives_the_second_engine(planar_report, tmp_pat
     assert "engine" in str(e.value) and "mujoco, drake, both" in str(e.value)
 
 
-def test_sweep_engine_both_fills_the_drake_columns(tmp_path):
+def test_sweep_engine_both_fills_the_drake_columns(tmp_path, capsys):
     import pandas as pd
 
     out = tmp_path / "sw"
@@ -114,6 +114,8 @@ def test_sweep_engine_both_fills_the_drake_columns(tmp_path):
     assert row["engine"] == "mujoco" and row["drake_inserted"] in (0, 1)
     assert row["drake_rate"] == row["drake_inserted"] / row["trials"]
     assert yaml.safe_load((out / "sweep.yaml").read_text())["engine"] == "both"
+    said = capsys.readouterr().out
+    assert f"planner in Drake {100 * row['drake_rate']:.1f} %" in said
 
 
 def test_simulate_format_json_gives_the_second_engine(planar_report, tmp_path, capsys):

@@ -72,7 +72,8 @@ def run(args) -> int:
         print(f"mean success rate over {s['rated_points']} points of {args.trials} trials each: "
               f"planner {100 * s['mean_planner_rate']:.1f} %, robot wrench "
               f"{100 * (s['mean_robot_rate'] or 0):.1f} %, straight push "
-              f"{100 * (s['mean_push_rate'] or 0):.1f} %")
+              f"{100 * (s['mean_push_rate'] or 0):.1f} %"
+              + (f"; planner in Drake {100 * s['mean_drake_rate']:.1f} %" if "mean_drake_rate" in s else ""))
     print(f"table written to {Path(args.out) / 'table.csv'} (and table.parquet, sweep.md, "
           f"{len(res['figures'])} map{'' if len(res['figures']) == 1 else 's'})")
     return 0

@@ -237,6 +237,9 @@ def _summary(df, params: list[str]) -> dict:
         vals = df[col].dropna()
         out[f"mean_{col}"] = float(vals.mean()) if len(vals) else None
     out["rated_points"] = int(df["planner_rate"].notna().sum())
+    drake = df["drake_rate"].dropna() if "drake_rate" in df else []
+    if len(drake):  # --engine both: Drake's mean over the same points, beside MuJoCo's
+        out["mean_drake_rate"] = float(drake.mean())
     cert = df["certified"].dropna()
     out["certified_points"] = int(cert.sum()) if len(cert) else 0
     beat = df.dropna(subset=["planner_rate", "robot_rate", "push_rate"])
