@@ -57,6 +57,8 @@ class DrakeEngine:
 
             j.SetPose(self.ctx, RigidTransform(RotationMatrix(R), c))
         self._steps = 0
+        self.load = 0.0  # as MuJoCo's reset zeroes ctrl: no wrench until the run ramps it in
+        self._write()
         self.sim.Initialize()
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
