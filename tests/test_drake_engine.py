@@ -114,13 +114,13 @@ def test_summarise_also_lists_the_trials_the_engines_disagree_on():
     results = [{"index": i, "start_configuration": "3", "runs": {"s": run},
                 "also": {"engine": "drake", "strategy": "s", "run": jam if i == 1 else run}}
                for i in range(3)]
-    out = summarise_also(results)
+    out = summarise_also(results, 1e-4)
     assert out["inserted"] == 2 and out["jammed"] == 1 and out["trials"] == 3
     assert out["first_engine_on_the_same_starts"]["inserted"] == 3
     assert out["same_outcome"] == 2
     [d] = out["disagreements"]
     assert d["trial"] == 1 and d["second"]["outcome"] == "jammed" and d["second"]["hold_lp_holds"]
-    assert summarise_also([{**r, "also": None} for r in results]) is None
+    assert summarise_also([{**r, "also": None} for r in results], 1e-4) is None
 
 
 def test_a_missing_extra_is_one_line_naming_it(monkeypatch):

@@ -57,10 +57,9 @@ def run(args) -> int:
         raise InputError("--out", args.out, "must be a directory name")
     workers = None if args.scheduler is not None else resolve_workers(args.workers)
     if args.trials:
-        from planner.feasibility.sim.engines import EngineChoice, require
+        from planner.feasibility.sim.engines import EngineChoice
 
-        for engine in EngineChoice(args.engine).engines:
-            require(engine)  # refused here, not once per point
+        EngineChoice(args.engine).require()  # refused here, not once per point
     raw = load_yaml(resolve(args.spec))
     res = run_sweep(SweepOptions(args.spec, raw, args.vary, Path(args.out), args.trials, args.samples,
                                  args.seed, args.sample, workers, args.scheduler, args.resume,

@@ -139,7 +139,7 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     if (request.envelope is not None or both) and (code == ExitCode.OK or _verified(report)):
         # measured even where the mechanics does not certify the declared envelope (exit 3
         # then stays): the measurement is what the option asks for
-        env_code = _verify_envelope(request, say, kind)
+        env_code = _verify_again(request, say, kind)
         code = code if code != ExitCode.OK else env_code
         report = _read(report_file(str(request.out)))
     return RunResult(code, Path(request.out), report, tuple(say.lines))
@@ -152,7 +152,7 @@ def _verified(report: dict) -> bool:
     return strategy_exists(report) and ver.get("verdict") == "works"
 
 
-def _verify_envelope(request: PlanRequest, say: Transcript, kind: Pipeline) -> ExitCode:
+def _verify_again(request: PlanRequest, say: Transcript, kind: Pipeline) -> ExitCode:
     """``--verify N --envelope M``: the verified strategy on every corner of the declared robot
     envelope (M trials each, M joint draws) on starts its selection never saw; exit 3 unless
     it passes (``simulate --envelope``).  The nominal trials are the verification's own seed,

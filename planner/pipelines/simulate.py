@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 from contacts.errors import InputError
 from contacts.units import Display
+from planner.feasibility.sim.engines import Engine
 from planner.output import dump_yaml
 from planner.pipelines.types import (
     EngineChoice,
@@ -73,11 +74,8 @@ def validate(request: SimulateRequest) -> None:
 def simulate(request: SimulateRequest, echo: Callable[[str], None] | None = None) -> RunResult:
     """Run the trials and add their results to the report's folder."""
     validate(request)
-    from planner.feasibility.sim.engines import require
-
     choice = EngineChoice(request.engine)
-    for engine in choice.engines:
-        require(engine)
+    choice.require()
     from planner.feasibility.sim.report_io import add_to_report, load_report
     from planner.output import updated_folder
     from planner.pipelines.report_head import refresh_head
@@ -122,7 +120,7 @@ def _envelope(rep, request: SimulateRequest) -> dict:
     n = request.envelope
     joint = n if request.joint is None else request.joint
     engine = EngineChoice(request.engine).engines[0]  # the envelope runs on the first engine only
-    section, md = envelope_report(rep, _trial_plan(rep, request.seed, EngineChoice(engine.value)), env,
+    section, md = envelope_report(rep, _trial_plan(rep, request.seed, EngineChoice(engine)), env,
                                   n, joint, request.workers, request.progress)
     add_to_report(rep, "envelope", section, f"Robustness over the robot envelope ({engine.title})", md)
     return section
@@ -152,7 +150,6 @@ def _where(configuration: str) -> str:
 
 def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[list[str], ExitCode]:
     """One line per strategy, where the files went, and the --min-rate verdict."""
-    from planner.feasibility.sim.envelope import wilson_lower
 
     lines = []
     for name, row in s.items():
@@ -163,9 +160,7 @@ def _summary(s: dict, kind: str, folder, files, need: float | None) -> tuple[lis
             + (", ".join(f"in {_where(k)} {c['inserted']}/{c['trials']}" for k, c in
                          row["by_start_configuration"].items()
                          if k != row["plan_start_configuration"]) or "none"))
-        lines.append(f"{name:>22}: {row['inserted']}/{row['trials']} inserted "
-                     f"({100 * row['success_rate']:.0f} %, 95 % lower bound "
-                     f"{100 * wilson_lower(row['inserted'], row['trials']):.0f} %), {row['jammed']} jammed, "
+        lines.append(f"{name:>22}: {_inserted(row)}, {row['jammed']} jammed, "
                      f"{row['contact lost']} contact lost, {row['timeout']} timeout{other}"
                      + ("" if kind == "planar" else
                         f"; from the {row['starts_in_planned_configuration']} starts in the planned "
@@ -315,9 +310,8 @@ def simulate_report(rep, trials: int, seed: int, workers: int, progress: bool = 
         "wall_time_s": wall, "time_per_trial_s": wall / trials,
         "files": ["simulation.yaml", "simulation.md", "depth_vs_time.png"],
     }
-    second = summarise_also(results)
+    second = summarise_also(results, plan.geom.clearance)
     if second is not None:
-        second["max_penetration_fraction_of_clearance"] = second.pop("max_penetration") / plan.geom.clearance
         section["second_engine"] = second
     md = _markdown(rep, section, plan_start, failures, attribution)
     folder = rep.path.parent
@@ -369,11 +363,11 @@ def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: 
         for f in failures[:5]:
             lines.append(f"- trial {f['trial']}: {f['outcome']} at depth {f['depth']:.4g} {spec.units}, "
                          f"contacts {f['contacts']}; {f['assumption']}: {f['evidence']}")
-    if section.get("second_engine"):
-        lines += _second_markdown(section, spec)
     second = section.get("second_engine")
+    if second:
+        lines += _second_markdown(section, spec)
     caption = DEPTH_CAPTION.format(units=spec.units) if not second else DEPTH_CAPTION_TWO.format(
-        units=spec.units, first="MuJoCo", second=_titles(EngineChoice(second["engine"])))
+        units=spec.units, first="MuJoCo", second=Engine(second["engine"]).title)
     lines += [""] + figure("depth_vs_time.png", caption)
     return "\n".join(lines)
 
@@ -383,8 +377,6 @@ def _panels(results: list, names: list[str], second: dict | None) -> tuple[list,
     a last one of its runs of the planner's strategy from the same starts."""
     if second is None:
         return results, names
-    from planner.feasibility.sim.engines import Engine
-
     panel = f"{second['strategy']} ({Engine(second['engine']).title})"
     return ([{**r, "runs": {**r["runs"], panel: r["also"]["run"]}} for r in results],
             [*names, panel])
@@ -394,16 +386,19 @@ def _titles(choice: EngineChoice) -> str:
     return " and ".join(e.title for e in choice.engines)
 
 
-def _second_line(sec: dict, lines: list[str], need: float | None, code: ExitCode) -> ExitCode:
-    """The second engine's line (before the files line) and the --min-rate verdict on it."""
-    from planner.feasibility.sim.engines import Engine
+def _inserted(row: dict) -> str:
+    """``k/n inserted (r %, 95 % lower bound b %)`` of a row of counts."""
     from planner.feasibility.sim.envelope import wilson_lower
 
+    return (f"{row['inserted']}/{row['trials']} inserted ({100 * row['success_rate']:.0f} %, 95 % "
+            f"lower bound {100 * wilson_lower(row['inserted'], row['trials']):.0f} %)")
+
+
+def _second_line(sec: dict, lines: list[str], need: float | None, code: ExitCode) -> ExitCode:
+    """The second engine's line (before the files line) and the --min-rate verdict on it."""
     title = Engine(sec["engine"]).title
     first = sec["first_engine_on_the_same_starts"]
-    lines.insert(-1, f"{title:>22}: {sec['inserted']}/{sec['trials']} inserted "
-                     f"({100 * sec['success_rate']:.0f} %, 95 % lower bound "
-                     f"{100 * wilson_lower(sec['inserted'], sec['trials']):.0f} %) on the same starts "
+    lines.insert(-1, f"{title:>22}: {_inserted(sec)} on the same starts "
                      f"(MuJoCo {first['inserted']}/{first['trials']}); the engines agree on "
                      f"{sec['same_outcome']} of {sec['trials']} trials")
     if need is not None and sec["success_rate"] < need:
@@ -415,7 +410,6 @@ def _second_line(sec: dict, lines: list[str], need: float | None, code: ExitCode
 
 def _second_markdown(section: dict, spec) -> list[str]:
     """The two engines side by side on the planner's strategy, and where they disagree."""
-    from planner.feasibility.sim.engines import Engine
     from planner.feasibility.sim.envelope import wilson_lower
 
     sec = section["second_engine"]

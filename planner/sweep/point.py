@@ -67,11 +67,18 @@ def _strategy(report: dict) -> dict:
             "path": " -> ".join(str(c) for c in path)}
 
 
+def _first_engine(choice: str) -> str:
+    """The engine whose counts fill the strategy columns (the first of ``--engine``)."""
+    from planner.feasibility.sim.engines import EngineChoice
+
+    return str(EngineChoice(choice).engines[0])
+
+
 def empty_row(task: PointTask) -> dict:
     row = {"point": task.index, **task.params, "seed": task.seed, "status": "", "message": "",
            "path": "", "strategy_found": False, "steps": 0, "margin": None,
            "certified": None, "trials": task.trials,
-           "engine": "drake" if task.engine == "drake" else "mujoco"}
+           "engine": _first_engine(task.engine)}
     for short in (*STRATEGY_NAMES.values(), "drake"):
         row[f"{short}_inserted"] = None
         row[f"{short}_rate"] = None

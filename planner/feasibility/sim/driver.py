@@ -221,7 +221,7 @@ class Driver:
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The force point (world, m) and the peg axes (columns of R) now."""
-        return self.data.xpos[self.body].copy(), self.data.xmat[self.body].reshape(3, 3).copy()
+        return peg_pose(self.model, self.data, self.body)
 
     @property
     def time(self) -> float:

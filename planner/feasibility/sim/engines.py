@@ -22,11 +22,15 @@ class Engine(enum.StrEnum):
 
     @property
     def title(self) -> str:
-        return {"mujoco": "MuJoCo", "drake": "Drake"}[self.value]
+        return _ABOUT[self.value][0]
 
     @property
     def extra(self) -> str:
-        return {"mujoco": "sim", "drake": "drake"}[self.value]
+        return _ABOUT[self.value][1]
+
+
+# engine -> (its name in words, the package extra that installs it, the module it imports)
+_ABOUT = {"mujoco": ("MuJoCo", "sim", "mujoco"), "drake": ("Drake", "drake", "pydrake")}
 
 
 class EngineChoice(enum.StrEnum):
@@ -42,12 +46,16 @@ class EngineChoice(enum.StrEnum):
         """The primary engine first, then the second one if any."""
         return (Engine.MUJOCO, Engine.DRAKE) if self is EngineChoice.BOTH else (Engine(self.value),)
 
+    def require(self, option: str = "--engine") -> None:
+        """Refuse, in one line, a choice whose engines' extras are not all installed."""
+        for engine in self.engines:
+            require(engine, option)
+
 
 def require(engine: Engine, option: str = "--engine") -> None:
     """Refuse, in one line, an engine whose extra is not installed."""
-    module = {"mujoco": "mujoco", "drake": "pydrake"}[engine.value]
     try:
-        __import__(module)
+        __import__(_ABOUT[engine.value][2])
     except ImportError:
         raise InputError(option, engine.value,
                          f"needs the optional extra: pip install .[{engine.extra}]") from None

@@ -247,9 +247,10 @@ def summarise(results: list[dict], names: list[str], plan_start: str | None = No
     return out
 
 
-def summarise_also(results: list[dict]) -> dict | None:
+def summarise_also(results: list[dict], clearance: float) -> dict | None:
     """The second engine's counts on the planner's strategy, beside the first engine's on the
-    same starts, and the trials on which the two disagree (None without a second engine)."""
+    same starts, its largest penetration as a fraction of ``clearance`` (m), and the trials on
+    which the two disagree (None without a second engine)."""
     pairs = [(r, r["also"]) for r in results if r.get("also")]
     if not pairs:
         return None
@@ -262,7 +263,8 @@ def summarise_also(results: list[dict]) -> dict | None:
     return {"engine": pairs[0][1]["engine"], "strategy": name, **_counts(runs),
             "first_engine_on_the_same_starts": _counts(first),
             "same_outcome": len(pairs) - len(disagree),
-            "max_penetration": float(max(x["max_penetration"] for x in runs)),
+            "max_penetration_fraction_of_clearance":
+                float(max(x["max_penetration"] for x in runs)) / clearance,
             "disagreements": disagree}
 
 

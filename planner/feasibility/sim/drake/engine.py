@@ -46,6 +46,14 @@ class DrakeEngine:
         """Reset to rest at the force point ``p`` with peg axes ``R`` (world)."""
         self.root.SetTime(0.0)
         self.m.plant.SetDefaultContext(self.ctx)
+        self._place(p, R)
+        self._steps = 0
+        self.load = 0.0  # as MuJoCo's reset zeroes ctrl: no wrench until the run ramps it in
+        self._write()
+        self.sim.Initialize()
+
+    def _place(self, p: np.ndarray, R: np.ndarray) -> None:
+        """Put the peg's force point at ``p`` with axes ``R`` (the joint's pose only)."""
         R = np.asarray(R, float)
         c = np.asarray(p, float) + self.m.centre * R[:, 2]  # the compliance centre, world
         j = self.m.joint
@@ -56,10 +64,6 @@ class DrakeEngine:
             from pydrake.math import RigidTransform, RotationMatrix
 
             j.SetPose(self.ctx, RigidTransform(RotationMatrix(R), c))
-        self._steps = 0
-        self.load = 0.0  # as MuJoCo's reset zeroes ctrl: no wrench until the run ramps it in
-        self._write()
-        self.sim.Initialize()
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         X = self.m.plant.EvalBodyPoseInWorld(self.ctx, self.m.peg)
@@ -133,8 +137,8 @@ class DrakeEngine:
         contact reports only overlapping pairs, so they are read with the peg lowered by
         ``PROBE`` of the clearance, and the pose is then restored."""
         p, R = self.pose()
-        self.set_pose(p - np.array([0.0, 0.0, PROBE * self.geom.clearance]), R)
+        self._place(p - np.array([0.0, 0.0, PROBE * self.geom.clearance]), R)
         try:
             return self.contacts()
         finally:
-            self.set_pose(p, R)
+            self._place(p, R)

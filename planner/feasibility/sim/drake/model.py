@@ -24,6 +24,7 @@ same forced-jam test as the MuJoCo model (tests/test_drake_engine.py).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,6 +169,7 @@ def _add_joint(plant, peg, geom: Geometry, settings: SimSettings):
                                                   translational_damping=c_lin))
 
 
+@functools.cache
 def _wrench_source_class():
     """:class:`WrenchSource`, defined once pydrake is imported (it is an optional extra)."""
     from pydrake.common.value import AbstractValue
@@ -204,11 +206,6 @@ def _wrench_source_class():
     return _WrenchSource
 
 
-_WRENCH_SOURCE: list = []
-
-
 def WrenchSource(body_index):  # noqa: N802  (a class, made on first use)
     """A new :class:`_WrenchSource` for the peg body ``body_index``."""
-    if not _WRENCH_SOURCE:
-        _WRENCH_SOURCE.append(_wrench_source_class())
-    return _WRENCH_SOURCE[0](body_index)
+    return _wrench_source_class()(body_index)
