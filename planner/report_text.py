@@ -116,10 +116,14 @@ def rates_sentence(st: dict) -> str:
         return f"{100 * st['success_rate']:.0f} % from starts in the planned configuration"
     planned = st["starts_in_planned_configuration"]
     part = st["inserted_from_planned_starts"] / planned if planned else 0.0
+    corners = st.get("on_envelope_corners")
+    on_corners = "" if not corners else (
+        f"; on the robot envelope's corners {corners['inserted']} of {corners['trials']} "
+        f"({100 * corners['success_rate']:.0f} %, decided on too)")
     return (f"inserted {st['inserted']} of {st['trials']} trials "
             f"({100 * st['success_rate_all_starts']:.0f} %, the rate the exit code is decided "
             f"on); from starts in the planned configuration {st['inserted_from_planned_starts']} "
-            f"of {planned} ({100 * part:.0f} %)")
+            f"of {planned} ({100 * part:.0f} %){on_corners}")
 
 
 def figures_said(n: int) -> str:

@@ -135,6 +135,21 @@ def test_a_default_3d_plan_is_verified_in_simulation(plans):
     assert st["trials"] == 20 and st["success_rate"] >= REQUIRED
     assert rep["verification"]["seed"] == VERIFY_SEED
     assert st["verdict"].startswith("works:")
+    assert "on the robot envelope's corners" in st["verdict"]
+    # issue 20: over the declared envelope, twice as many trials cycle over its corners,
+    # and the parameters are chosen by the refinement over the envelope, then accepted on
+    # fresh starts (seed 2), both rates at least REQUIRED
+    from planner.feasibility.sim.refinement import ACCEPT_SEED, CORNER_TRIALS
+
+    ver = rep["verification"]
+    assert ver["first_on_envelope_corners"]["trials"] == CORNER_TRIALS * 20
+    assert ver["refined"]["accepted_on_seed"] == ACCEPT_SEED
+    corners = ver["refined"]["result_on_envelope_corners"]
+    assert st["on_envelope_corners"]["trials"] == corners["trials"] == CORNER_TRIALS * 20
+    assert corners["success_rate"] >= REQUIRED and st["verified_at_nominal"]
+    assert "on the robot envelope's single-factor corners (cycled)" in ver["summary"]
+    steps = rep["strategy"]["steps"]
+    assert steps[1]["rule"]["k_yaw"] == steps[1]["rule"]["k_lean"] > 0
     skipped = _read(plans["industreal"])["status"]
     assert skipped["trials"] == 0 and skipped["not_verified_because"] == "--no-verify"
     assert "not verified in simulation (--no-verify)" in skipped["verdict"]

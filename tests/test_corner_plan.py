@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -205,3 +206,49 @@ def test_verdicts_side_by_side_for_the_pivot(tmp_path):
     assert th["verdict"].startswith("not applicable")
     assert "Verdicts side by side" in (out / "report.md").read_text()
     assert main(["simulate", str(out), "--trials", "1", "--quiet"]) in (0, 3)  # still readable
+
+
+def test_corner_robots_cycle_over_every_corner_and_keep_the_nominal_share():
+    """Issue 20: the verification's and the refinement's corner trials visit every
+    single-factor corner of the declared envelope as evenly as n allows; every
+    ``nominal_every``-th trial is the nominal robot; a one-robot envelope has none."""
+    from collections import Counter
+
+    from contacts.robot import robot_from_spec
+    from planner.feasibility.sim.refinement import corner_robots
+
+    corners = [c for name, c in robot_from_spec(SPEC).corners() if name != "nominal"]
+    assert len(corners) == 10  # latency 5, 10 ms; tau 1, 16 ms; l, mu x2 ends; noise 2
+    for n, every in ((40, 0), (40, 4), (23, 3), (7, 0)):
+        robots = corner_robots(SPEC, n, nominal_every=every)
+        assert len(robots) == n
+        nominal = [i for i, r in enumerate(robots) if r is None]
+        assert nominal == (list(range(0, n, every)) if every else [])
+        seen = Counter(corners.index(r) for r in robots if r is not None)
+        k = n - len(nominal)
+        assert max(seen.values()) - min(seen.get(j, 0) for j in range(len(corners))) <= 1
+        assert sum(seen.values()) == k
+    one = {"latency": 0.0, "response_time": 0.008, "damping_length_factor": 1.0,
+           "friction_factor": 1.0, "tilt_noise": 0.0}
+    fixed = dataclasses.replace(SPEC, extra={**SPEC.extra, "robot": one})
+    assert corner_robots(fixed, 40) is None
+
+
+def test_corner_trials_draw_starts_no_other_check_draws():
+    """The corner trials' starts (ROBOT_STREAM) are neither the nominal verification's nor
+    the envelope check's (streams 2-4) for the same seed and index."""
+    from planner.feasibility.sim import refinement as oracle
+    from planner.feasibility.sim.trials import perturbed_start
+    from planner.spatial.corner.strategy import plan_corner
+
+    cp = plan_corner(SPEC, C)
+    start = cp.start.pose(SPEC)[:2]
+    robots = oracle.corner_robots(SPEC, 1)
+    base = oracle._plan(SPEC, start, cp.params, oracle.VERIFY_SEED, [])
+    mine = oracle._plans(SPEC, start, cp.params, oracle.VERIFY_SEED, [], robots,
+                         oracle.ROBOT_STREAM)[0]
+    assert mine.stream == oracle.ROBOT_STREAM and mine.settings != base.settings
+    p_mine = perturbed_start(mine, 0)[0]
+    for stream in (0, 2, 3, 4):
+        other = dataclasses.replace(base, stream=stream)
+        assert not np.allclose(perturbed_start(other, 0)[0], p_mine)

@@ -209,44 +209,94 @@ def _exact_verdict(margin: float, dense: dict) -> str:
         "certified in part (pivot_check: another contact is made at some tilts)"
 
 
-def _verification_summary(final: dict, seed: int, refined: bool) -> str:
+def _verification_summary(final: dict, seed: int, refined: bool, corners: dict | None) -> str:
     """The verification's result in one sentence, with its n and 95 % lower bound."""
     from planner.feasibility.sim.envelope import wilson_lower
 
-    return (f"{final['inserted']} of {final['trials']} trials inserted (seed {seed}; 95 % lower "
-            f"bound {100 * wilson_lower(final['inserted'], final['trials']):.0f} %); from starts "
-            f"in the planned configuration {final['inserted_from_planned_starts']} of "
-            f"{final['starts_in_planned_configuration']}"
+    on_corners = "" if corners is None else (
+        f"; on the robot envelope's single-factor corners (cycled) {corners['inserted']} of "
+        f"{corners['trials']} (95 % lower bound "
+        f"{100 * wilson_lower(corners['inserted'], corners['trials']):.0f} %)")
+    return (f"{final['inserted']} of {final['trials']} trials inserted at the nominal robot (seed "
+            f"{seed}; 95 % lower bound {100 * wilson_lower(final['inserted'], final['trials']):.0f}"
+            f" %); from starts in the planned configuration {final['inserted_from_planned_starts']}"
+            f" of {final['starts_in_planned_configuration']}{on_corners}"
             f"{'; after simulator-guided refinement, on starts it never saw' if refined else ''}.")
 
 
+def _rates(spec, start, params, request: PlanRequest, seed: int, accepted, robots,
+           trials: list, what: str) -> tuple[dict, dict | None]:
+    """The verification's rates at ``seed``: at the nominal robot, and on the envelope's
+    corners (``robots``; None when the envelope is one robot)."""
+    from planner.feasibility.sim.refinement import rate
+
+    n, w = request.verify, max(1, request.workers)
+    nominal = rate(spec, start, params, n, seed, accepted, w, request.progress, what, keep=trials)
+    corners = None if robots is None else rate(
+        spec, start, params, len(robots), seed, accepted, w, request.progress,
+        what + " on the robot envelope's corners", robots=robots)
+    if corners is not None:
+        corners["robots"] = "trial i on single-factor corner i mod m of the declared envelope"
+    return nominal, corners
+
+
+def _passes(nominal: dict, corners: dict | None) -> bool:
+    """Both rates at least REQUIRED."""
+    from planner.feasibility.sim.refinement import REQUIRED
+
+    return nominal["success_rate"] >= REQUIRED and (corners is None or
+                                                   corners["success_rate"] >= REQUIRED)
+
+
 def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
-    """Simulate the strategy; refine it with the simulator when it falls short."""
-    from planner.feasibility.sim.refinement import ACCEPT_SEED, REQUIRED, VERIFY_SEED, rate, refine
-    from planner.spatial.corner.strategy import strategy_steps
+    """Simulate the strategy at the nominal robot and on the envelope's corners; refine it
+    with the simulator when either falls short."""
+    from planner.feasibility.sim.refinement import (
+        ACCEPT_SEED,
+        CORNER_TRIALS,
+        VERIFY_SEED,
+        corner_robots,
+        refine,
+    )
 
     p, R, _ = cp.start.pose(spec)
     accepted = report["initial_condition"]["start_contacts_accepted"]
-    n, w = request.verify, max(1, request.workers)
-    first = rate(spec, (p, R), cp.params, n, VERIFY_SEED, accepted, w, request.progress,
-                 keep=trials)
-    ver = {"seed": VERIFY_SEED, "first": first, "refined": None}
+    n = request.verify
+    robots = corner_robots(spec, CORNER_TRIALS * n)
+    first, first_c = _rates(spec, (p, R), cp.params, request, VERIFY_SEED, accepted, robots,
+                            trials, "verifying in simulation")
+    ver = {"seed": VERIFY_SEED, "first": first, "first_on_envelope_corners": first_c,
+           "refined": None}
     params = cp.params
-    final = first
+    final, final_c = first, first_c
     # Decided on every start the uncertainty drew: those outside the planned configuration
     # are starts the strategy must cover too, not ones to excuse (a generated peg accepted on
     # its planned starts inserted in 19 of 30 fresh trials, docs/generated.md).
-    if first["success_rate"] < REQUIRED:
-        _say(request, "verification failed; refining the step parameters with the simulator")
-        params, hist = refine(spec, (p, R), cp.params, accepted, w, request.progress)
+    # Over an envelope the parameters are always chosen by the refinement: the corner
+    # trials are too few to see one bad corner (refinement.CORNER_TRIALS).
+    if robots is not None or not _passes(first, first_c):
+        _say(request, "choosing the step parameters over the robot envelope with the simulator"
+             if robots is not None else
+             "verification failed; refining the step parameters with the simulator")
+        params, hist = refine(spec, (p, R), cp.params, accepted, max(1, request.workers),
+                              request.progress, envelope=robots is not None)
         # accepted (or not) on fresh starts: the ones that triggered and guided the
         # refinement would flatter it
         trials.clear()  # the figure shows the trials that accepted (or refused) it
-        final = rate(spec, (p, R), params, n, ACCEPT_SEED, accepted, w, request.progress,
-                     "accepting on fresh starts", keep=trials)
+        final, final_c = _rates(spec, (p, R), params, request, ACCEPT_SEED, accepted, robots,
+                                trials, "accepting on fresh starts")
         ver["refined"] = {"parameters": params, "history": hist, "result": final,
-                          "accepted_on_seed": ACCEPT_SEED}
-    ok = final["success_rate"] >= REQUIRED
+                          "result_on_envelope_corners": final_c, "accepted_on_seed": ACCEPT_SEED}
+    _record(spec, cp, report, params, ver, final, final_c, n)
+    return 0 if _passes(final, final_c) else NO_WORKING_STRATEGY
+
+
+def _record(spec, cp, report, params, ver, final, final_c, n: int) -> None:
+    """The verified (possibly refined) strategy, its certificates, verification and status
+    into the report."""
+    from planner.feasibility.sim.refinement import ACCEPT_SEED, VERIFY_SEED
+    from planner.spatial.corner.strategy import strategy_steps
+
     refined = ver["refined"] is not None
     cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
             1: "simulation only", 2: "simulation only"}
@@ -269,7 +319,8 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
                                      damping_metric(spec), min(spec.l, spec.w) / 2)
     mech = [k + 1 for k, v in cert.items() if v == "mechanics"]
     sim = [k + 1 for k, v in cert.items() if v != "mechanics"]
-    ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined)
+    ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined,
+                                           final_c)
     report["verification"] = ver
     report["status"] = {"verdict": None, "certified_steps": mech, "simulation_only_steps": sim,
                         "success_rate": final["success_rate"],
@@ -278,5 +329,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
                         "trials": n,
                         "inserted": final["inserted"],
                         "starts_in_planned_configuration": final["starts_in_planned_configuration"],
-                        "inserted_from_planned_starts": final["inserted_from_planned_starts"]}
-    return 0 if ok else NO_WORKING_STRATEGY
+                        "inserted_from_planned_starts": final["inserted_from_planned_starts"],
+                        "verified_at_nominal": _passes(final, None),
+                        "on_envelope_corners": None if final_c is None else
+                        {k: final_c[k] for k in ("trials", "inserted", "success_rate")}}

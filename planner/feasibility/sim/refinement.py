@@ -18,6 +18,19 @@ when it fails, refine its parameters with the simulator as the oracle.
 
   It stops as soon as a candidate fails at most ``STOP_FAILURES`` refinement starts;
   the best candidate is then re-verified on the verification trials.
+
+* **Over the declared robot envelope** (:func:`corner_robots`): when the spec's
+  ``robot:`` envelope is not a single robot, verification runs its trials twice, at the
+  nominal robot and, ``CORNER_TRIALS`` times as many, with trial ``i`` on single-factor
+  corner ``i mod m`` of the envelope (its starts from a stream of their own,
+  ``ROBOT_STREAM``), and both must reach ``REQUIRED``.  The refinement then always runs
+  (its first candidate is the planner's own parameters, kept when they fail at most
+  ``STOP_FAILURES`` of its starts) and scores every candidate on ``K_ENVELOPE`` starts, a
+  quarter at the nominal robot and the rest cycling over the corners, so the
+  parameters are chosen
+  for the whole envelope, not for the nominal robot; acceptance again uses seeds that
+  neither the trigger nor the refinement saw.  ``simulate --envelope`` then measures
+  each corner on its own, on streams none of these use.
 """
 
 from __future__ import annotations
@@ -43,6 +56,31 @@ ELITE = 3
 ITERATIONS = 3
 K_STARTS = 24
 REQUIRED = 0.9  # the success rate a strategy must reach to count as working
+# Over the envelope: the corner trials are CORNER_TRIALS x the verification's n (4 per
+# corner at n = 20 and 10 corners).  Too few to see one bad corner (thesis-3d at l x 2,
+# 67 %, passed 39 of 40), so over an envelope the parameters are always chosen by the
+# refinement, on K_ENVELOPE starts: a quarter at the nominal robot, the rest cycling over
+# the corners (3 per corner).
+CORNER_TRIALS = 2
+K_ENVELOPE = 40
+ROBOT_STREAM = 5  # the starts of the corner trials (the envelope check uses streams 2-4)
+
+
+def corner_robots(spec, n: int, nominal_every: int = 0) -> list | None:
+    """The robot of each of ``n`` trials, cycling over the declared envelope's single-factor
+    corners (:meth:`contacts.robot.RobotEnvelope.corners`, the nominal left out), except
+    that every ``nominal_every``-th trial from 0 (when given) is ``None``, the nominal
+    robot; ``None`` when the envelope is one robot (nothing to cycle over)."""
+    from contacts.robot import robot_from_spec
+
+    corners = [c for name, c in robot_from_spec(spec).corners() if name != "nominal"]
+    if not corners:
+        return None
+    out: list = []
+    for i in range(n):
+        nominal = bool(nominal_every) and i % nominal_every == 0
+        out.append(None if nominal else corners[(len(out) - out.count(None)) % len(corners)])
+    return out
 
 
 def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
@@ -55,24 +93,41 @@ def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
     return tuple(out)
 
 
-def _plan(spec, start, params, seed, accepted) -> TrialPlan:
+def _plan(spec, start, params, seed, accepted, robot=None, stream: int = 0) -> TrialPlan:
+    """The trials' plan at the nominal robot, or on ``robot`` (a RobotCondition) with the
+    starts from ``stream``."""
+    from planner.feasibility.sim.envelope import on_robot
+
     goal = min(spec.l, spec.w) / 2
     settings = settings_from_spec(spec)
     eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
         else orientation_uncertainty(spec)
-    return TrialPlan(geometry(spec, goal), settings, (("planner strategy", steps_of(params, spec)),),
+    plan = TrialPlan(geometry(spec, goal), settings, (("planner strategy", steps_of(params, spec)),),
                      start, goal, spec.uncertainty, eps_t, seed,
-                     start_configuration=",".join(accepted))
+                     start_configuration=",".join(accepted), stream=stream)
+    return plan if robot is None else on_robot(plan, robot, plan.geom.mu, stream)
+
+
+def _plans(spec, start, params, seed, accepted, robots, stream: int) -> list[TrialPlan]:
+    """One plan per trial: nominal where ``robots[i]`` is None, else on that robot."""
+    nominal = _plan(spec, start, params, seed, accepted)
+    return [nominal if r is None else _plan(spec, start, params, seed, accepted, r, stream)
+            for r in robots]
 
 
 def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1,
          progress: bool = False, what: str = "verifying in simulation",
-         keep: list | None = None) -> dict:
+         keep: list | None = None, robots: list | None = None) -> dict:
     """The insertion rate of ``params`` over ``n`` trials at ``seed`` (overall and from
     starts in the planned configuration); ``progress`` on stderr; the trial records are
-    appended to ``keep`` when it is given (the plan's depth figure)."""
-    plan = _plan(spec, start, params, seed, accepted)
-    res = run_jobs([(plan, i) for i in range(n)], workers, progress, what)
+    appended to ``keep`` when it is given (the plan's depth figure).  With ``robots``
+    (:func:`corner_robots`), trial ``i`` runs on ``robots[i]``, its start from
+    ``ROBOT_STREAM``."""
+    if robots is None:
+        plans = [_plan(spec, start, params, seed, accepted)] * n
+    else:
+        plans = _plans(spec, start, params, seed, accepted, robots, ROBOT_STREAM)
+    res = run_jobs([(plans[i], i) for i in range(n)], workers, progress, what)
     if keep is not None:
         keep.extend(res)
     ins = [r["runs"]["planner strategy"]["outcome"] == "inserted" for r in res]
@@ -84,12 +139,12 @@ def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1,
             "success_rate_from_planned_starts": ins_pl / n_pl if n_pl else 0.0, "seed": seed}
 
 
-def _raced(plan: TrialPlan, n: int, max_fail: int) -> int:
+def _raced(plans: list[TrialPlan], n: int, max_fail: int) -> int:
     from planner.feasibility.sim.trials import run_trial
 
     ins = fails = 0
     for i in range(n):
-        if run_trial(plan, i)["runs"]["planner strategy"]["outcome"] == "inserted":
+        if run_trial(plans[i], i)["runs"]["planner strategy"]["outcome"] == "inserted":
             ins += 1
         else:
             fails += 1
@@ -98,15 +153,16 @@ def _raced(plan: TrialPlan, n: int, max_fail: int) -> int:
     return ins
 
 
-def _max_fail(full: list[int]) -> int:
+def _max_fail(full: list[int], k: int) -> int:
     """Failures after which a candidate cannot reach the elite of the complete scores
-    ``full`` seen so far: its complete score would be below the ELITE-th best."""
+    ``full`` seen so far (of ``k`` starts): its complete score would be below the ELITE-th
+    best."""
     top = sorted(full, reverse=True)
-    return K_STARTS if len(top) < ELITE else K_STARTS - top[ELITE - 1]
+    return k if len(top) < ELITE else k - top[ELITE - 1]
 
 
 def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
-                      tick=lambda done: None) -> list[int]:
+                      tick=lambda done: None, robots: list | None = None) -> list[int]:
     """Raced insertion counts of every candidate (in population order), on ``pool``'s
     workers when one is given.
 
@@ -114,15 +170,17 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
     raced (stopped) count is below the ELITE-th best complete score, so the elite and the
     best are the same for any number of workers and any completion order; only the
     stopped counts themselves may differ."""
-    plans = [_plan(spec, start, dict(zip(PARAMS, map(float, x), strict=True)), REFINE_SEED,
-                   accepted) for x in pop]
+    robots = robots or [None] * K_STARTS
+    k_starts = len(robots)
+    plans = [_plans(spec, start, dict(zip(PARAMS, map(float, x), strict=True)), REFINE_SEED,
+                    accepted, robots, ROBOT_STREAM) for x in pop]
     scores: list[int | None] = [None] * len(plans)
     full: list[int] = []
     if pool is None:
         for k, plan in enumerate(plans):
-            mf = _max_fail(full)
-            scores[k] = _raced(plan, K_STARTS, mf)
-            if K_STARTS - scores[k] <= mf:
+            mf = _max_fail(full, k_starts)
+            scores[k] = _raced(plan, k_starts, mf)
+            if k_starts - scores[k] <= mf:
                 full.append(scores[k])
             tick(k + 1)
         return scores
@@ -130,8 +188,8 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
     nxt = 0
     while nxt < len(plans) or pending:
         while nxt < len(plans) and len(pending) < workers:
-            mf = _max_fail(full)
-            pending[nxt] = (pool.apply_async(_raced, (plans[nxt], K_STARTS, mf)), mf)
+            mf = _max_fail(full, k_starts)
+            pending[nxt] = (pool.apply_async(_raced, (plans[nxt], k_starts, mf)), mf)
             nxt += 1
         done = [k for k, (r, _) in pending.items() if r.ready()]
         if not done:
@@ -140,7 +198,7 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
         for k in done:
             r, mf = pending.pop(k)
             scores[k] = r.get()
-            if K_STARTS - scores[k] <= mf:
+            if k_starts - scores[k] <= mf:
                 full.append(scores[k])
             tick(sum(s is not None for s in scores))
     return scores
@@ -173,11 +231,12 @@ def _tick(bar, label: str, total: int, done: int) -> None:
 
 
 def refine(spec, start, params: dict, accepted, workers: int = 1,
-           progress: bool = False) -> tuple[dict, list]:
+           progress: bool = False, envelope: bool = False) -> tuple[dict, list]:
     """Refinement (module docstring): the pivot-rule lattice first (:func:`lattice`), then
     cross-entropy iterations from its elite, stopped as soon as a candidate fails at most
     ``STOP_FAILURES`` of the refinement starts; returns the best parameters and the
-    history (best score per iteration)."""
+    history (best score per iteration).  With ``envelope``, the odd refinement starts run
+    on the envelope's corners (:func:`corner_robots`)."""
     import contextlib
     import multiprocessing as mp
 
@@ -186,7 +245,9 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
     lo = np.array([0.0, 0.0, 0.005, 0.0, 0.0, 1e-3])
     hi = np.array([1.4, 3 * max(params["m_1"], 1e-3), 0.15, 1.2, 3 * max(params["m_1"], 1e-3), 0.05])
     mean, sd = x0.copy(), np.maximum(0.25 * np.abs(x0), 0.1 * (hi - lo))
-    stop = (K_STARTS - STOP_FAILURES) / K_STARTS - 1e-12
+    robots = corner_robots(spec, K_ENVELOPE, nominal_every=4) if envelope else None
+    k_starts = len(robots) if robots else K_STARTS
+    stop = (k_starts - STOP_FAILURES) / k_starts - 1e-12
     best = (-1.0, x0.copy())
     hist = []
     pool_cm = (mp.get_context("spawn").Pool(workers) if workers > 1
@@ -203,8 +264,8 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
             label = f"refining: population {it + 1} of at most {ITERATIONS + 1}"
             bar.update(label, 0, len(pop), "candidates")
             tick = functools.partial(_tick, bar, label, len(pop))
-            counts = _score_population(spec, start, pop, accepted, pool, workers, tick)
-            scores = [c / K_STARTS for c in counts]
+            counts = _score_population(spec, start, pop, accepted, pool, workers, tick, robots)
+            scores = [c / k_starts for c in counts]
             # stable: ties keep population order, whatever the raced counts below the elite
             order = np.argsort(-np.asarray(scores), kind="stable")
             elite = pop[order[:ELITE]]

@@ -18,8 +18,9 @@ when it begins):
    sensing interval (continuous feedback): the upright-turning axis follows the
    remaining lean, and the moment, ``m_2`` at the switch lean ``switch_1``, falls in
    proportion to the sensed tilt (``k_lean = m_2 / switch_1``), so that the peg does
-   not over-rotate into an in-hole wedge; seeded with a third of the pivot's force
-   angle and a quarter of its moment; ends when
+   not over-rotate into an in-hole wedge; the sensed yaw is turned back with the same
+   gain (``k_yaw = k_lean``); seeded with a third of the pivot's force
+   angle and half its moment; ends when
    both lean components are below ``switch_2`` (the clearance angle).  Certified
    only by simulation (``plan --verify``).
 3. **free push** -- straight down the peg axis, no moment, the peg nearly free in
@@ -104,9 +105,14 @@ def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = Non
         # Continuous feedback: the upright-turning moment m_2 at the switch lean switch_1,
         # scaled down with the sensed tilt at every sensing interval, so the peg cannot
         # over-rotate into an in-hole wedge (measured: thesis-3d 87 % -> 92 %, docs/planner.md).
+        # k_yaw = k_lean: the rotational damping is isotropic (damping_metric), so yaw is
+        # corrected with the bandwidth the lean loop is verified at.  Without it a start's
+        # yaw is never taken out, and a peg yawed by 0.01 rad sits on the rim (measured:
+        # thesis-3d nominal 54/60 -> 58/60, docs/simulation.md).
         {"name": "re-aim", "rule": {"alpha": params["alpha_2"], "m_right": 0.0,
                                     "k_lean": params["m_2"] / sc / params["switch_1"],
-                                    "k_yaw": 0.0, "continuous": True},
+                                    "k_yaw": params["m_2"] / sc / params["switch_1"],
+                                    "continuous": True},
          "switch_condition": {"lean_below": params["switch_2"]},
          "certified_by": cert.get(1, "simulation only")},
         {"name": "free push", "rule": {"alpha": 0.0, "m_right": 0.0, "k_yaw": 0.0},
@@ -125,9 +131,15 @@ def status_verdict(st: dict, ok: bool) -> str:
     if not st.get("trials"):
         why = st.get("not_verified_because") or "run plan --verify N"
         return f"{by_mech}; {steps_words(sim)} not verified in simulation ({why})"
+    corners = st.get("on_envelope_corners")
+    if not ok and st.get("verified_at_nominal") and corners is not None:
+        return ("works at the nominal robot only: not verified over the declared robot "
+                f"envelope (its corners inserted {corners['inserted']} of {corners['trials']} "
+                "after refinement; simulate --envelope N names the factors)")
     if not ok:
         return "not at all: no working strategy (verification failed after refinement)"
-    return f"works: {by_mech}, {steps_words(sim)} only by simulation"
+    where = "" if corners is None else ", at the nominal robot and on the robot envelope's corners"
+    return f"works: {by_mech}, {steps_words(sim)} only by simulation{where}"
 
 
 def steps_words(steps: list[int]) -> str:
