@@ -60,9 +60,9 @@ REQUIRED = 0.9  # the success rate a strategy must reach to count as working
 # corner at n = 20 and 10 corners).  Too few to see one bad corner (thesis-3d at l x 2,
 # 67 %, passed 39 of 40), so over an envelope the parameters are always chosen by the
 # refinement, on K_ENVELOPE starts: a quarter at the nominal robot, the rest cycling over
-# the corners (3 per corner).
+# the corners (6 per corner): at 40 a 93 % candidate passed 40 of 40 by luck (square-peg).
 CORNER_TRIALS = 2
-K_ENVELOPE = 40
+K_ENVELOPE = 80
 ROBOT_STREAM = 5  # the starts of the corner trials (the envelope check uses streams 2-4)
 
 
