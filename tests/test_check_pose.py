@@ -70,6 +70,22 @@ def test_a_passing_verification_makes_the_check_exit_0_and_a_failing_one_3(plans
     _edit(folder, verified(0.5))
     assert main(["check", str(folder), "--samples", "10", "--quiet"]) == 3
 
+    # issue 20: a verification that passed at the nominal robot but not on the robot
+    # envelope's corners has not passed
+    def on_corners(rate):
+        def change(d):
+            d["status"].update(success_rate=0.95, trials=20,
+                               on_envelope_corners={"trials": 40, "inserted": round(40 * rate),
+                                                    "success_rate": rate})
+        return change
+
+    _edit(folder, on_corners(0.95))
+    assert main(["check", str(folder), "--samples", "10", "--quiet"]) == 0
+    _edit(folder, on_corners(0.8))
+    assert main(["check", str(folder), "--samples", "10", "--quiet"]) == 3
+    why = _read(folder)["certification"]["verification"]["why"]
+    assert "80 % of 40 on the robot envelope's corners" in why
+
 
 def test_a_pivot_the_mechanics_refutes_is_not_certified_even_when_verified(plans, tmp_path, capsys):
     folder = _copy(plans["industreal"], tmp_path)

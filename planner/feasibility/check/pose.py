@@ -71,7 +71,8 @@ def _start(spec: SpatialSpec, family: dict):
 
 def verification(data: dict) -> dict:
     """Whether the report's own verification in simulation (``plan --verify N``) passed:
-    its rate from starts in the planned configuration against the one it needs."""
+    its rate over every start it drew, and on the robot envelope's corners where it ran
+    them, against the rate it needs."""
     from planner.feasibility.sim.refinement import REQUIRED
 
     st = data.get("status") or {}
@@ -80,9 +81,14 @@ def verification(data: dict) -> dict:
         return {"passed": False, "trials": 0, "required": REQUIRED,
                 "why": "not verified in simulation (run plan --verify N)"}
     rate = float(rate)
-    return {"passed": rate >= REQUIRED, "trials": n, "required": REQUIRED, "success_rate": rate,
-            "why": f"plan --verify measured {100 * rate:.0f} % of {n} trials from starts in the "
-                   f"planned configuration (needs {100 * REQUIRED:.0f} %)"}
+    corners = st.get("on_envelope_corners") or None
+    c_rate = None if corners is None else float(corners["success_rate"])
+    on_corners = "" if corners is None else (
+        f" and {100 * c_rate:.0f} % of {corners['trials']} on the robot envelope's corners")
+    return {"passed": rate >= REQUIRED and (c_rate is None or c_rate >= REQUIRED), "trials": n,
+            "required": REQUIRED, "success_rate": rate, "success_rate_on_envelope_corners": c_rate,
+            "why": f"plan --verify measured {100 * rate:.0f} % of {n} trials, every start "
+                   f"counted{on_corners} (needs {100 * REQUIRED:.0f} %)"}
 
 
 def pose_markdown(result: dict, spec: SpatialSpec) -> str:
