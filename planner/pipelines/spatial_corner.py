@@ -273,19 +273,24 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
     # are starts the strategy must cover too, not ones to excuse (a generated peg accepted on
     # its planned starts inserted in 19 of 30 fresh trials, docs/generated.md).
     # Over an envelope the parameters are always chosen by the refinement: the corner
-    # trials are too few to see one bad corner (refinement.CORNER_TRIALS).
-    if robots is not None or not _passes(first, first_c):
+    # trials are too few to see one bad corner (refinement.CORNER_TRIALS).  A strategy
+    # that fails at the nominal robot is refined there first, on the smaller set of
+    # starts: over the envelope every candidate of a peg that nothing inserts ran all 80
+    # (a generated spec's plan passed 300 s).
+    nominal_ok = _passes(first, None)
+    if robots is not None or not nominal_ok:
+        over = robots is not None and nominal_ok
         _say(request, "choosing the step parameters over the robot envelope with the simulator"
-             if robots is not None else
-             "verification failed; refining the step parameters with the simulator")
+             if over else "verification failed; refining the step parameters with the simulator")
         params, hist = refine(spec, (p, R), cp.params, accepted, max(1, request.workers),
-                              request.progress, envelope=robots is not None)
+                              request.progress, envelope=over)
         # accepted (or not) on fresh starts: the ones that triggered and guided the
         # refinement would flatter it
         trials.clear()  # the figure shows the trials that accepted (or refused) it
         final, final_c = _rates(spec, (p, R), params, request, ACCEPT_SEED, accepted, robots,
                                 trials, "accepting on fresh starts")
-        ver["refined"] = {"parameters": params, "history": hist, "result": final,
+        ver["refined"] = {"over": "robot envelope" if over else "nominal robot",
+                          "parameters": params, "history": hist, "result": final,
                           "result_on_envelope_corners": final_c, "accepted_on_seed": ACCEPT_SEED}
     _record(spec, cp, report, params, ver, final, final_c, n)
     return 0 if _passes(final, final_c) else NO_WORKING_STRATEGY
