@@ -252,3 +252,51 @@ def test_corner_trials_draw_starts_no_other_check_draws():
     for stream in (0, 2, 3, 4):
         other = dataclasses.replace(base, stream=stream)
         assert not np.allclose(perturbed_start(other, 0)[0], p_mine)
+
+
+@pytest.mark.parametrize("nominal_ok, corners_ok, over, code", [
+    (True, True, "robot envelope", 0),
+    (True, False, "robot envelope", 3),
+    (False, True, "nominal robot", 0),
+])
+def test_verify_chooses_over_the_envelope_only_once_the_nominal_robot_passes(
+        monkeypatch, nominal_ok, corners_ok, over, code):
+    """Issue 20: over a declared envelope the parameters are always chosen by the
+    refinement -- over the envelope when the planner's own pass at the nominal robot, at
+    the nominal robot (the cheaper 24 starts) when they do not -- and accepted only when
+    both the nominal and the corner trials pass on the fresh seed.  The simulator is
+    replaced by a table of rates, so this tests the decisions, not the physics."""
+    from planner.feasibility.sim import refinement as oracle
+    from planner.pipelines import spatial_corner
+    from planner.pipelines.types import PlanRequest
+    from planner.spatial.corner.strategy import build_corner_report, plan_corner
+
+    cp = plan_corner(SPEC, C)
+    report = build_corner_report(SPEC, cp, C)
+    chosen = dict(cp.params)
+    seen = {}
+
+    def fake_rate(spec, start, params, n, seed, accepted, w=1, progress=False, what="",
+                  keep=None, robots=None):
+        ok = (nominal_ok if robots is None else True) if seed == oracle.VERIFY_SEED else \
+            (True if robots is None else corners_ok)
+        seen.setdefault(seed, []).append(n)
+        k = n if ok else n // 2
+        return {"trials": n, "inserted": k, "success_rate": k / n,
+                "starts_in_planned_configuration": n, "inserted_from_planned_starts": k,
+                "success_rate_from_planned_starts": k / n, "seed": seed}
+
+    def fake_refine(spec, start, params, accepted, workers=1, progress=False, envelope=False):
+        seen["envelope"] = envelope
+        return chosen, [{"iteration": 0, "population": "pivot lattice", "best": 1.0,
+                         "elite_mean": 1.0}]
+
+    monkeypatch.setattr(oracle, "rate", fake_rate)
+    monkeypatch.setattr(oracle, "refine", fake_refine)
+    req = PlanRequest(SPEC, "unused", figures=False, progress=False, verify=20)
+    assert spatial_corner._verify_corner(SPEC, cp, report, req, []) == code
+    assert seen["envelope"] == (over == "robot envelope")
+    assert report["verification"]["refined"]["over"] == over
+    assert seen[oracle.VERIFY_SEED] == [20, oracle.CORNER_TRIALS * 20]
+    assert seen[oracle.ACCEPT_SEED] == [20, oracle.CORNER_TRIALS * 20]
+    assert report["status"]["on_envelope_corners"]["trials"] == oracle.CORNER_TRIALS * 20
