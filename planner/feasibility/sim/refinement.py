@@ -25,12 +25,13 @@ when it fails, refine its parameters with the simulator as the oracle.
   corner ``i mod m`` of the envelope (its starts from a stream of their own,
   ``ROBOT_STREAM``), and both must reach ``REQUIRED``.  The refinement then always runs
   (its first candidate is the planner's own parameters, kept when they fail at most
-  ``STOP_FAILURES`` of its starts) and scores every candidate on ``K_ENVELOPE`` starts, a
-  quarter at the nominal robot and the rest cycling over the corners, so the
-  parameters are chosen
-  for the whole envelope, not for the nominal robot; acceptance again uses seeds that
-  neither the trigger nor the refinement saw.  ``simulate --envelope`` then measures
-  each corner on its own, on streams none of these use.
+  ``STOP_FAILURES`` of its starts).  When those parameters pass at the nominal robot it
+  scores every candidate on ``K_ENVELOPE`` starts, a quarter at the nominal robot and the
+  rest cycling over the corners, so the parameters are chosen for the whole envelope, not
+  for the nominal robot; when they do not, it refines them at the nominal robot as above
+  (``plan_spatial_corner``).  Acceptance again uses seeds that neither the trigger nor
+  the refinement saw.  ``simulate --envelope`` then measures each corner on its own, on
+  streams none of these use.
 """
 
 from __future__ import annotations
@@ -235,8 +236,9 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
     """Refinement (module docstring): the pivot-rule lattice first (:func:`lattice`), then
     cross-entropy iterations from its elite, stopped as soon as a candidate fails at most
     ``STOP_FAILURES`` of the refinement starts; returns the best parameters and the
-    history (best score per iteration).  With ``envelope``, the odd refinement starts run
-    on the envelope's corners (:func:`corner_robots`)."""
+    history (best score per iteration).  With ``envelope``, it scores on ``K_ENVELOPE``
+    starts, every fourth at the nominal robot and the others on the envelope's corners in
+    turn (:func:`corner_robots`)."""
     import contextlib
     import multiprocessing as mp
 
