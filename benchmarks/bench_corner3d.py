@@ -1,8 +1,12 @@
-"""Benchmark: the 3-D plan with start search (thesis-3d), and what --verify 20 adds.
+"""Benchmark: the 3-D plan with start search (thesis-3d), and what its default verification adds.
 
-Prints each time as a ratio against its target (10 s each, issue 11) and against a
-baseline measured in the same run: the thesis-pipeline plan (`--start thesis`).  Run:
-``python benchmarks/bench_corner3d.py`` (2 workers for the verification).
+Prints each time as a ratio against its target and against a baseline measured in the
+same run, the thesis-pipeline plan (`--start thesis`): the plan without verification
+(`--no-verify`) against 10 s (issue 11), and the plan with its default verification (20
+trials at the nominal robot, 40 on the robot envelope's corners, the parameters chosen
+over the envelope and accepted on fresh starts; 2 workers) against 120 s (issues 20 and
+21: every 3-D plan, verification included, under 2 minutes).  Run:
+``python benchmarks/bench_corner3d.py``.
 """
 
 from __future__ import annotations
@@ -29,12 +33,11 @@ if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as d:
         base, _ = timed(["plan", spec, "--out", f"{d}/t", "--start", "thesis", "--formulation",
                          "thesis", "--no-figures", "--quiet"])
-        plan, _ = timed(["plan", spec, "--out", f"{d}/c", "--quiet"])
-        ver, rc = timed(["plan", spec, "--out", f"{d}/v", "--quiet", "--verify", "20",
-                         "--workers", "2"])
+        plan, _ = timed(["plan", spec, "--out", f"{d}/c", "--quiet", "--no-verify"])
+        ver, rc = timed(["plan", spec, "--out", f"{d}/v", "--quiet", "--workers", "2"])
     print(f"baseline (thesis pipeline plan): {base:.2f} s")
-    print(f"plan with start search: {plan:.2f} s = {plan / 10:.2f} x target 10 s "
+    print(f"plan with start search, --no-verify: {plan:.2f} s = {plan / 10:.2f} x target 10 s "
           f"= {plan / base:.2f} x baseline")
-    add = ver - plan
-    print(f"--verify 20 adds {add:.2f} s = {add / 10:.2f} x target 10 s (exit code {rc}; "
-          "a failed first verification adds the refinement)")
+    print(f"plan with its default verification: {ver:.2f} s = {ver / 120:.2f} x target 120 s "
+          f"= {ver / base:.2f} x baseline (exit code {rc}); the verification adds "
+          f"{ver - plan:.2f} s")
