@@ -241,11 +241,10 @@ def _rates(spec, start, params, request: PlanRequest, seed: int, accepted, robot
 
 
 def _passes(nominal: dict, corners: dict | None) -> bool:
-    """Both rates at least REQUIRED."""
-    from planner.feasibility.sim.refinement import REQUIRED
+    """Both rates (rate dicts) pass (:func:`planner.feasibility.sim.refinement.passes`)."""
+    from planner.feasibility.sim.refinement import passes
 
-    return nominal["success_rate"] >= REQUIRED and (corners is None or
-                                                   corners["success_rate"] >= REQUIRED)
+    return passes(nominal["success_rate"], None if corners is None else corners["success_rate"])
 
 
 def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:

@@ -73,7 +73,7 @@ def verification(data: dict) -> dict:
     """Whether the report's own verification in simulation (``plan --verify N``) passed:
     its rate over every start it drew, and on the robot envelope's corners where it ran
     them, against the rate it needs."""
-    from planner.feasibility.sim.refinement import REQUIRED
+    from planner.feasibility.sim.refinement import REQUIRED, passes
 
     st = data.get("status") or {}
     rate, n = st.get("success_rate"), int(st.get("trials") or 0)
@@ -85,7 +85,7 @@ def verification(data: dict) -> dict:
     c_rate = None if corners is None else float(corners["success_rate"])
     on_corners = "" if corners is None else (
         f" and {100 * c_rate:.0f} % of {corners['trials']} on the robot envelope's corners")
-    return {"passed": rate >= REQUIRED and (c_rate is None or c_rate >= REQUIRED), "trials": n,
+    return {"passed": passes(rate, c_rate), "trials": n,
             "required": REQUIRED, "success_rate": rate, "success_rate_on_envelope_corners": c_rate,
             "why": f"plan --verify measured {100 * rate:.0f} % of {n} trials, every start "
                    f"counted{on_corners} (needs {100 * REQUIRED:.0f} %)"}

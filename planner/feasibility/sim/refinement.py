@@ -57,6 +57,13 @@ ELITE = 3
 ITERATIONS = 3
 K_STARTS = 24
 REQUIRED = 0.9  # the success rate a strategy must reach to count as working
+
+
+def passes(nominal_rate: float, corner_rate: float | None) -> bool:
+    """A verification passes: its nominal rate, and its corner rate where the envelope has
+    corners, at least REQUIRED (``plan --verify`` decides with it, and ``check`` reads it)."""
+    return nominal_rate >= REQUIRED and (corner_rate is None or corner_rate >= REQUIRED)
+
 # Over the envelope: the corner trials are CORNER_TRIALS x the verification's n (4 per
 # corner at n = 20 and 10 corners).  Too few to see one bad corner (thesis-3d at l x 2,
 # 67 %, passed 39 of 40), so over an envelope the parameters are always chosen by the
@@ -78,9 +85,13 @@ def corner_robots(spec, n: int, nominal_every: int = 0) -> list | None:
     if not corners:
         return None
     out: list = []
+    k = 0  # corner trials so far
     for i in range(n):
-        nominal = bool(nominal_every) and i % nominal_every == 0
-        out.append(None if nominal else corners[(len(out) - out.count(None)) % len(corners)])
+        if nominal_every and i % nominal_every == 0:
+            out.append(None)
+        else:
+            out.append(corners[k % len(corners)])
+            k += 1
     return out
 
 
@@ -94,26 +105,29 @@ def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
     return tuple(out)
 
 
-def _plan(spec, start, params, seed, accepted, robot=None, stream: int = 0) -> TrialPlan:
-    """The trials' plan at the nominal robot, or on ``robot`` (a RobotCondition) with the
-    starts from ``stream``."""
-    from planner.feasibility.sim.envelope import on_robot
-
+def _plan(spec, start, params, seed, accepted) -> TrialPlan:
+    """The trials' plan at the nominal robot."""
     goal = min(spec.l, spec.w) / 2
     settings = settings_from_spec(spec)
     eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
         else orientation_uncertainty(spec)
-    plan = TrialPlan(geometry(spec, goal), settings, (("planner strategy", steps_of(params, spec)),),
+    return TrialPlan(geometry(spec, goal), settings, (("planner strategy", steps_of(params, spec)),),
                      start, goal, spec.uncertainty, eps_t, seed,
-                     start_configuration=",".join(accepted), stream=stream)
-    return plan if robot is None else on_robot(plan, robot, plan.geom.mu, stream)
+                     start_configuration=",".join(accepted))
 
 
 def _plans(spec, start, params, seed, accepted, robots, stream: int) -> list[TrialPlan]:
-    """One plan per trial: nominal where ``robots[i]`` is None, else on that robot."""
+    """One plan per trial: nominal where ``robots[i]`` is None, else the nominal plan on that
+    robot with its starts from ``stream`` (one plan per distinct robot, so that a
+    candidate's 80 trials pickle as a few plans)."""
+    from planner.feasibility.sim.envelope import on_robot
+
     nominal = _plan(spec, start, params, seed, accepted)
-    return [nominal if r is None else _plan(spec, start, params, seed, accepted, r, stream)
-            for r in robots]
+    on: dict = {}
+    for r in robots:
+        if r is not None and r not in on:
+            on[r] = on_robot(nominal, r, nominal.geom.mu, stream)
+    return [nominal if r is None else on[r] for r in robots]
 
 
 def rate(spec, start, params, n: int, seed: int, accepted, workers: int = 1,
