@@ -411,25 +411,28 @@ def check_validity(config: Configuration3D, x: np.ndarray, tol: float | None = N
 
 
 def _penetration(spec: SpatialSpec, C: np.ndarray, r0: np.ndarray, tol: float) -> list[str]:
-    # Peg vertices and edge crossings of z' = 0, in hole coordinates.  The part of
-    # the (convex) peg below z' = 0 is convex, so it lies inside the (convex)
-    # opening prism iff all of its vertices do.
+    # Peg vertices and edge crossings of the plane z' = -tol, in hole coordinates.  The
+    # part of the (convex) peg below it is convex, so it lies inside the (convex) opening
+    # prism iff all of its vertices do.  The plane is tol below the rim, not at it: a
+    # vertex *on* the top face (V/T, within tol of z' = 0) touches the material, it does
+    # not penetrate it, wherever it is outside the opening.
     l, w, L = spec.l, spec.w, spec.L
+    lev = -tol
     bottom = np.array([[sx * l / 2, sy * w / 2, -L] for sx in (1, -1) for sy in (1, -1)])
     to_hole = lambda p: C.T @ (p - r0)  # noqa: E731
     hb = np.array([to_hole(p) for p in bottom])
     up = C.T @ _Z  # peg axis in hole coordinates
-    pts = [p for p in hb if p[2] < tol]
+    pts = [p for p in hb if p[2] < lev]
     if up[2] <= 1e-12:
         return ["the peg axis points down into the hole's top plane"]
     for p in hb:  # side edges going up from the bottom vertices
-        if p[2] < 0:
-            pts.append(p + up * (-p[2] / up[2]))
+        if p[2] < lev:
+            pts.append(p + up * ((lev - p[2]) / up[2]))
     order = [0, 1, 3, 2]  # around the bottom face
     for a, b in zip(order, order[1:] + order[:1], strict=False):
         pa, pb = hb[a], hb[b]
-        if (pa[2] < 0) != (pb[2] < 0):
-            u = pa[2] / (pa[2] - pb[2])
+        if (pa[2] < lev) != (pb[2] < lev):
+            u = (pa[2] - lev) / (pa[2] - pb[2])
             pts.append(pa + u * (pb - pa))
     for p in pts:
         if p[0] < -tol or p[0] > spec.lp + tol or p[1] < -tol or p[1] > spec.wp + tol:
