@@ -37,6 +37,11 @@ def _read(folder):
     return yaml.safe_load((folder / "report.yaml").read_text(encoding="utf-8"))
 
 
+def _step(report: dict, name: str) -> dict:
+    """The report's step called ``name``."""
+    return next(s for s in report["strategy"]["steps"] if s["name"] == name)
+
+
 def _edit(folder, change):
     data = _read(folder)
     change(data)
@@ -49,11 +54,16 @@ def test_an_unverified_plan_checks_as_partly_certified_with_exit_3(plans, tmp_pa
     line = capsys.readouterr().out.splitlines()[0]
     assert line.startswith("verdict: partly certified: the pivot is certified by the mechanics at all")
     cert = yaml.safe_load((folder / "certification.yaml").read_text())
-    by = [s["certified_by"] for s in cert["segments"]]
-    assert by == ["mechanics", "simulation only", "simulation only"]
-    assert cert["segments"][0]["certified"] is True and cert["segments"][0]["refuted"] is False
+    by = [(s["name"], s["certified_by"]) for s in cert["segments"]]
+    # industreal's start box reaches past its start's offset: the slide branch comes first,
+    # and the check re-certifies it at V/T as it does the pivot
+    assert by == [("slide", "mechanics"), ("pivot", "mechanics"), ("re-aim", "simulation only"),
+                  ("free push", "simulation only")]
+    for seg in cert["segments"][:2]:
+        assert seg["certified"] is True and seg["refuted"] is False
     assert cert["verification"]["why"].startswith("not verified in simulation")
-    assert "| 2 re-aim | simulation only |" in (folder / "report.md").read_text()
+    md = (folder / "report.md").read_text()
+    assert "| 3 re-aim | simulation only |" in md and "| 1 slide (V--/T) | mechanics |" in md
     assert _read(folder)["certification"]["verdict"] == "partly certified"
 
 
@@ -93,7 +103,7 @@ def test_a_pivot_the_mechanics_refutes_is_not_certified_even_when_verified(plans
     def bad(d):
         d["status"].update(success_rate=1.0, trials=20)
         # pushing the peg away from the corner: the corner contact breaks
-        d["strategy"]["steps"][0]["rule"].update(alpha=-1.2, m_right=0.0)
+        _step(d, "pivot")["rule"].update(alpha=-1.2, m_right=0.0)
 
     _edit(folder, bad)
     assert main(["check", str(folder), "--samples", "10"]) == 3
@@ -112,8 +122,9 @@ def test_where_the_pivot_meets_the_far_wall_the_plan_and_check_say_so(plans, tmp
     pc = rep["pivot_check"]
     assert not pc["certified"] and not pc["refuted"]
     lo, hi = pc["other_contact_tilts"]
-    assert rep["status"]["certified_steps"] == [] and rep["status"]["partly_certified_steps"] == [1]
-    assert rep["strategy"]["steps"][0]["certified_by"].startswith("mechanics in part")
+    # step 1 is the slide branch (certified), step 2 the pivot
+    assert rep["status"]["certified_steps"] == [1] and rep["status"]["partly_certified_steps"] == [2]
+    assert _step(rep, "pivot")["certified_by"].startswith("mechanics in part")
     assert "in part" in rep["status"]["verdict"]
     spec = load_spec(resolve("thesis-3d"))
     fam = rep["initial_condition"]["family"]
@@ -137,7 +148,8 @@ def test_where_the_pivot_meets_the_far_wall_the_plan_and_check_say_so(plans, tmp
     # plan && check: the default plan was verified, so the check exits 0 although only part
     # of the pivot is certified by the mechanics (the rest is simulation only)
     assert main(["check", str(folder), "--samples", "30", "--quiet"]) == 0
-    seg = yaml.safe_load((folder / "certification.yaml").read_text())["segments"][0]
+    seg = next(s for s in yaml.safe_load((folder / "certification.yaml").read_text())["segments"]
+               if s["name"] == "pivot")
     assert seg["other_contact_tilts"][0] < (lo + hi) / 2 < seg["other_contact_tilts"][1]
 
 
@@ -164,8 +176,7 @@ def test_a_default_3d_plan_is_verified_in_simulation(plans):
     assert st["on_envelope_corners"]["trials"] == corners["trials"] == CORNER_TRIALS * 20
     assert corners["success_rate"] >= REQUIRED and st["verified_at_nominal"]
     assert "on the robot envelope's single-factor corners (cycled)" in ver["summary"]
-    steps = rep["strategy"]["steps"]
-    assert steps[1]["rule"]["k_yaw"] == steps[1]["rule"]["k_lean"] > 0
+    assert _step(rep, "re-aim")["rule"]["k_yaw"] == _step(rep, "re-aim")["rule"]["k_lean"] > 0
     skipped = _read(plans["industreal"])["status"]
     assert skipped["trials"] == 0 and skipped["not_verified_because"] == "--no-verify"
     assert "not verified in simulation (--no-verify)" in skipped["verdict"]
@@ -198,7 +209,8 @@ def test_the_api_checks_a_pose_feedback_plan(plans, tmp_path):
     folder = _copy(plans["industreal"], tmp_path)
     cert = api.check(str(folder), samples=10)
     assert cert.verdict == "partly certified" and not cert.certified
-    assert [s["certified_by"] for s in cert.segments][1:] == ["simulation only"] * 2
+    assert [s["certified_by"] for s in cert.segments if s["name"] in ("re-aim", "free push")] \
+        == ["simulation only"] * 2
 
 
 def test_the_verification_names_both_denominators(plans, capsys):

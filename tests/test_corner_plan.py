@@ -142,10 +142,12 @@ def test_plan_chooses_a_corner_start_and_reports_status(tmp_path):
                  "--no-verify"]) == 0
     rep = yaml.safe_load((out / "report.yaml").read_text())
     assert rep["initial_condition"]["chosen_by"].startswith("start search")
-    # the pivot leaves the corner contact mid-way on thesis-3d (test_check_pose): step 1 is
-    # certified by the mechanics in part
-    assert rep["status"]["certified_steps"] + rep["status"]["partly_certified_steps"] == [1]
-    assert rep["strategy"]["steps"][0]["certified_by"].startswith("mechanics")
+    # the pivot leaves the corner contact mid-way on thesis-3d (test_check_pose): it is
+    # certified in part; the slide branch before it (its start box reaches past the
+    # start's offset) by the mechanics
+    assert [s["name"] for s in rep["strategy"]["steps"]][:2] == ["slide", "pivot"]
+    assert rep["status"]["certified_steps"] == [1] and rep["status"]["partly_certified_steps"] == [2]
+    assert all(s["certified_by"].startswith("mechanics") for s in rep["strategy"]["steps"][:2])
     assert "not verified" in rep["status"]["verdict"]
     assert (out / "report.md").read_text().startswith("# 3-D insertion plan")
     # report.md in the spec's angle unit (the same report shown for a degree spec)

@@ -77,7 +77,9 @@ def test_from_report_names_the_steps_as_the_report_does(tmp_path):
     assert main(["plan", "industreal", "-o", str(out), "--quiet", "--no-figures",
                  "--no-verify"]) == 0
     pol = Policy.from_report(out)
-    assert [s.name for s in pol.steps] == ["pivot", "re-aim", "free push"]
+    # industreal's start box can put the low corner on the top face: the slide branch first
+    assert [s.name for s in pol.steps] == ["slide", "pivot", "re-aim", "free push"]
+    assert [s.skip_at_start for s in pol.steps] == [True, False, False, False]
     assert pol.loc.shape == (4, 3)
 
 
@@ -94,7 +96,8 @@ def test_the_documented_loop_inserts_in_the_exported_model(tmp_path):
     r = subprocess.run([sys.executable, str(script), str(out)], capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "step 2 (re-aim)" in r.stdout and "inserted at t =" in r.stdout
+    # the nominal start is in the opening: the slide (step 1) is skipped, the pivot runs
+    assert "step 3 (re-aim)" in r.stdout and "inserted at t =" in r.stdout
 
 
 def test_the_documented_loop_refuses_a_folder_without_its_files_in_one_line(tmp_path):

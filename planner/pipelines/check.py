@@ -118,9 +118,19 @@ def _pose_summary(result: dict, disp, verbose: bool, folder) -> list[str]:
     """A pose-feedback strategy's verdict: the pivot's, then what the rest rests on."""
     from planner.spatial.corner.dense import pivot_sentence
 
-    pivot, rest = result["segments"][0], result["segments"][1:]
-    lines = [f"verdict: {result['verdict']}: {pivot_sentence(pivot, lambda v: disp.ang(v, 3))}"]
+    segs = result["segments"]
+    pivot = next(s for s in segs if s["name"] == "pivot" or s.get("kind") != "slide")
+    slide = [s for s in segs if s.get("kind") == "slide"]
+    said = pivot_sentence(pivot, lambda v: disp.ang(v, 3))
+    if slide and not slide[0]["certified"]:
+        said = (f"the mechanics refutes the slide branch (step {slide[0]['step']}, margin "
+                f"{slide[0]['margins']['margin']:.3g}); " + said)
+    lines = [f"verdict: {result['verdict']}: {said}"]
     if verbose:
+        if slide and slide[0]["certified"]:
+            lines.append(f"  step {slide[0]['step']} (slide): certified by the mechanics at "
+                         f"{slide[0]['states_checked']} poses of {slide[0]['configuration']}")
+        rest = [s for s in segs if s["certified_by"] != "mechanics"]
         names = ", ".join(f"{s['step']} ({s['name']})" for s in rest)
         lines += [f"  steps {names}: simulation only; {result['verification']['why']}",
                   f"written to {folder / 'certification.yaml'} and the report"]

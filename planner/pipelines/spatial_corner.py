@@ -172,16 +172,20 @@ def _dense_pivot(spec, cp, report, C, rule) -> dict:
                              "certified_down_to": d["certified_down_to"],
                              "other_contact_tilts": d["other_contact_tilts"],
                              "first_failure": d["first_failure"], "summary": pivot_sentence(d)}
-    st, step = report["status"], report["strategy"]["steps"][0]
-    if d["certified"] or 1 not in st["certified_steps"]:
+    from planner.spatial.corner.strategy import step_index
+
+    st = report["status"]
+    k = step_index(report["strategy"]["steps"], "pivot") + 1  # the report's step number
+    step = report["strategy"]["steps"][k - 1]
+    if d["certified"] or k not in st["certified_steps"]:
         return d
     step["certified_by"] = ("simulation only (the mechanics refutes it)" if d["refuted"] else
                             "mechanics in part (pivot_check), simulation only where another "
                             "contact is made")
-    st["certified_steps"] = [k for k in st["certified_steps"] if k != 1]
-    st["partly_certified_steps"] = [] if d["refuted"] else [1]
+    st["certified_steps"] = [j for j in st["certified_steps"] if j != k]
+    st["partly_certified_steps"] = [] if d["refuted"] else [k]
     if d["refuted"]:
-        st["simulation_only_steps"] = sorted({1, *st["simulation_only_steps"]})
+        st["simulation_only_steps"] = sorted({k, *st["simulation_only_steps"]})
     return d
 
 
@@ -194,11 +198,16 @@ def _side_by_side(spec, cp, report, C, rule, poses, dense: dict) -> dict:
     # one of a rule refined by --verify
     refined = (report.get("verification") or {}).get("refined")
     margin = float(refined["pivot_margin"] if refined else cp.margin["margin"])
-    return {"step": 1, "exact": {"model": "damped Coulomb, complementarity mode",
+    from planner.spatial.corner.strategy import step_index
+
+    steps = report["strategy"]["steps"]
+    k = step_index(steps, "pivot") + 1
+    return {"step": k, "later_steps": list(range(k + 1, len(steps) + 1)),
+            "exact": {"model": "damped Coulomb, complementarity mode",
                                  "margin_per_unit_force": margin,
                                  "verdict": _exact_verdict(margin, dense)},
             "thesis": thesis_beside_pivot(spec, poses, rule, C),
-            "steps_2_3": "no model verdict in either formulation: certified only by simulation"}
+            "steps_after": "no model verdict in either formulation: certified only by simulation"}
 
 
 def _exact_verdict(margin: float, dense: dict) -> str:
@@ -299,30 +308,26 @@ def _record(spec, cp, report, params, ver, final, final_c, n: int) -> None:
     """The verified (possibly refined) strategy, its certificates, verification and status
     into the report."""
     from planner.feasibility.sim.refinement import ACCEPT_SEED, VERIFY_SEED
-    from planner.spatial.corner.strategy import strategy_steps
+    from planner.spatial.corner.strategy import certified_lists, display_params, strategy_steps
 
     refined = ver["refined"] is not None
-    cert = {0: "mechanics" + (" (rule refined by simulation: re-certify)" if refined else ""),
-            1: "simulation only", 2: "simulation only"}
+    cert = {"pivot": "mechanics" + (" (rule refined by simulation: re-certify)" if refined else "")}
     if refined:
         from planner.policy.pose import PoseRule
         from planner.spatial.corner.starts import pivot_margin, pivot_poses
 
         mg = pivot_margin(spec, pivot_poses(spec, cp.start, report["options"]["orientation_uncertainty"]),
                           PoseRule(params["alpha_1"], params["m_1"]), damping_metric(spec))
-        cert[0] = "mechanics" if mg["margin"] > 0 else "simulation only"
+        cert["pivot"] = "mechanics" if mg["margin"] > 0 else "simulation only"
         ver["refined"]["pivot_margin"] = float(mg["margin"])
-    sc = spec.scale
-    report["strategy"]["parameters"] = {k: (v / sc if k.startswith("m_") else v)
-                                        for k, v in params.items()}
+    report["strategy"]["parameters"] = display_params(params, spec.scale)
     report["strategy"]["steps"] = strategy_steps(params, spec, cert)
     if refined:  # the corner search again, under the refined rules
         from planner.spatial.corner.strategy import corner_path
 
         report["path"] = corner_path(spec, dataclasses.replace(cp, params=params),
                                      damping_metric(spec), min(spec.l, spec.w) / 2)
-    mech = [k + 1 for k, v in cert.items() if v == "mechanics"]
-    sim = [k + 1 for k, v in cert.items() if v != "mechanics"]
+    mech, sim = certified_lists(report["strategy"]["steps"])
     ver["summary"] = _verification_summary(final, ACCEPT_SEED if refined else VERIFY_SEED, refined,
                                            final_c)
     report["verification"] = ver

@@ -9,6 +9,9 @@ must keep it, not slide down the corner and turn the peg upright; at a tilt wher
 peg turning about its sticking corner would meet the far wall, another contact is made
 and the one-contact model says nothing (simulation only there).
 
+A slide branch (for starts with the low corner on the top face) is re-certified at
+``V/T`` over the orientation box (:mod:`planner.spatial.corner.slide`).
+
 The re-aim and the free push have no model verdict in either formulation: they are
 *simulation only*, and the check reads whether the report's own verification
 (``plan --verify N``) passed.
@@ -38,24 +41,50 @@ def certify_pose(spec: SpatialSpec, data: dict, samples: int, progress=None) -> 
     from planner.feasibility.check.spatial import damping_metric
     from planner.feasibility.sim.feedback import rule_from_report
     from planner.spatial.corner.dense import dense_pivot
+    from planner.spatial.corner.strategy import step_index
 
     steps = data["strategy"]["steps"]
-    rule = rule_from_report(steps[0]["rule"], spec.scale)
-    switch = float(steps[0]["switch_condition"]["any_lean_below"])
+    k = step_index(steps, "pivot") or 0
+    rule = rule_from_report(steps[k]["rule"], spec.scale)
+    switch = float(steps[k]["switch_condition"]["any_lean_below"])
     start = _start(spec, data["initial_condition"]["family"])
     unc = float(data["options"]["orientation_uncertainty"])
-    pivot = dense_pivot(spec, start, unc, switch, rule, damping_metric(spec), samples, progress)
-    pivot.update(step=1, name=str(steps[0].get("name", "pivot")),
+    C = damping_metric(spec)
+    pivot = dense_pivot(spec, start, unc, switch, rule, C, samples, progress)
+    pivot.update(step=k + 1, name=str(steps[k].get("name", "pivot")),
                  configuration=start.configuration(), certified_by="mechanics")
     ver = verification(data)
-    segments = [pivot] + [{"step": i + 1, "name": str(s.get("name", "")), "configuration": None,
-                           "certified_by": "simulation only", "certified": None,
-                           "verified_in_simulation": ver["passed"]}
-                          for i, s in enumerate(steps) if i > 0]
-    return {"verdict": "not certified" if pivot["refuted"] else "partly certified",
+    segments = []
+    for i, s in enumerate(steps):
+        if i == k:
+            segments.append(pivot)
+        elif s.get("name") == "slide":
+            segments.append(_slide_segment(spec, s, start, unc, C, i + 1))
+        else:
+            segments.append({"step": i + 1, "name": str(s.get("name", "")), "configuration": None,
+                             "certified_by": "simulation only", "certified": None,
+                             "verified_in_simulation": ver["passed"]})
+    refuted = pivot["refuted"] or any(g.get("kind") == "slide" and not g["certified"]
+                                      for g in segments)
+    return {"verdict": "not certified" if refuted else "partly certified",
             "method": METHOD.format(n=pivot["states_checked"], k=samples),
             "segments": segments, "verification": ver,
-            "working": bool(not pivot["refuted"] and ver["passed"])}
+            "working": bool(not refuted and ver["passed"])}
+
+
+def _slide_segment(spec: SpatialSpec, step: dict, start, unc: float, C, number: int) -> dict:
+    """The slide branch re-certified at ``V/T`` over the orientation box
+    (:func:`planner.spatial.corner.slide.slide_margin`)."""
+    from planner.feasibility.sim.feedback import rule_from_report
+    from planner.spatial.corner.slide import LOW_VERTEX, slide_margin, slide_poses
+
+    poses = slide_poses(spec, start, unc)
+    mg = slide_margin(spec, poses, rule_from_report(step["rule"], spec.scale), C, start, unc)
+    return {"step": number, "name": "slide", "kind": "slide",
+            "configuration": f"{LOW_VERTEX[start.corner]}/T", "certified_by": "mechanics",
+            "states_checked": len(poses), "certified": bool(mg["margin"] > 0),
+            "refuted": bool(mg["margin"] <= 0),
+            "margins": {k: float(mg[k]) for k in ("normal", "slide", "drift", "margin")}}
 
 
 def _start(spec: SpatialSpec, family: dict):
@@ -104,6 +133,13 @@ def pose_markdown(result: dict, spec: SpatialSpec) -> str:
         if s["certified_by"] != "mechanics":
             lines.append(f"| {s['step']} {s['name']} | simulation only | — | — | — | — | — | — |")
             continue
+        if s.get("kind") == "slide":
+            mg = s["margins"]
+            lines.append(f"| {s['step']} slide ({s['configuration']}) | mechanics | "
+                         f"{s['states_checked']} | {'yes' if s['certified'] else 'no'} | — | "
+                         f"{_cell(mg['normal'])} | slide {_cell(mg['slide'])} | "
+                         f"tilt drift {_cell(mg['drift'])} |")
+            continue
         ff, mg = s["first_failure"], s["margins"]
         fail = "—" if ff is None else f"{ff['state']} at tilt {disp.ang(ff['tilt'], 4)}: " \
                                       f"{', '.join(ff['failed'])}"
@@ -111,7 +147,7 @@ def pose_markdown(result: dict, spec: SpatialSpec) -> str:
                      f"{s['states_checked']} | {_yes(s)} | {fail} | {_cell(mg['normal'])} | "
                      f"{_cell(mg['edge'])} | {_cell(mg['righting'])} |")
     for s in result["segments"]:
-        if s["certified_by"] == "mechanics":
+        if s["certified_by"] == "mechanics" and s.get("kind") != "slide":
             lines += ["", f"Step {s['step']}: {pivot_sentence(s, lambda v: disp.ang(v, 3))}."]
     lines += ["", f"Simulation: {result['verification']['why']}.",
               "Margins per unit force; righting is the upright-turning rate x the damping length."]

@@ -92,9 +92,10 @@ def _lean(spec: SpatialSpec, report: dict, cp, dest: Path) -> str:
     from planner.feasibility.sim.model import geometry
     from planner.feasibility.sim.refinement import steps_of
     from planner.feasibility.sim.settings import settings_from_spec
+    from planner.spatial.corner.strategy import si_params
 
     par = dict(report["strategy"]["parameters"])
-    params = {k: (v * spec.scale if k.startswith("m_") else v) for k, v in par.items()}
+    params = si_params(par, spec.scale)
     goal = min(spec.l, spec.w) / 2
     dr = Driver(geometry(spec, goal), settings_from_spec(spec))
     dr.set_pose(*cp.start.pose(spec)[:2])

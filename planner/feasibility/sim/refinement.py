@@ -45,6 +45,7 @@ from planner.feasibility.sim.feedback import rule_from_report, switch_from_repor
 from planner.feasibility.sim.model import geometry
 from planner.feasibility.sim.settings import settings_from_spec
 from planner.feasibility.sim.trials import TrialPlan, run_jobs
+from planner.policy.steps import SwitchCondition, SwitchKind
 from planner.spatial.corner.strategy import PARAMS, orientation_uncertainty, strategy_steps
 
 VERIFY_SEED = 1
@@ -96,12 +97,16 @@ def corner_robots(spec, n: int, nominal_every: int = 0) -> list | None:
 
 
 def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
+    """The steps of a parameter set as the simulator runs them (the slide a branch)."""
     out = []
     for s in strategy_steps(params, spec):
         sw = s["switch_condition"]
-        out.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0),
-                              switch_from_report(sw, spec.scale) if sw else None, dict(s["rule"]),
-                              rule=rule_from_report(s["rule"], spec.scale)))
+        until = (None if not sw else
+                 SwitchCondition(SwitchKind.LOW_DEPTH, depth=sw["low_corner_depth"] * spec.scale)
+                 if "low_corner_depth" in sw else switch_from_report(sw, spec.scale))
+        out.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(s["rule"]),
+                              rule=rule_from_report(s["rule"], spec.scale),
+                              skip_at_start=bool(s.get("branch")), name=s["name"]))
     return tuple(out)
 
 
@@ -177,7 +182,8 @@ def _max_fail(full: list[int], k: int) -> int:
 
 
 def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
-                      tick=lambda done: None, robots: list | None = None) -> list[int]:
+                      tick=lambda done: None, robots: list | None = None,
+                      fixed: dict | None = None) -> list[int]:
     """Raced insertion counts of every candidate (in population order), on ``pool``'s
     workers when one is given.
 
@@ -186,9 +192,10 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
     best are the same for any number of workers and any completion order; only the
     stopped counts themselves may differ."""
     robots = robots or [None] * K_STARTS
+    fixed = fixed or {}  # the parameters the refinement keeps (the slide's)
     k_starts = len(robots)
-    plans = [_plans(spec, start, dict(zip(PARAMS, map(float, x), strict=True)), REFINE_SEED,
-                    accepted, robots, ROBOT_STREAM) for x in pop]
+    plans = [_plans(spec, start, {**fixed, **dict(zip(PARAMS, map(float, x), strict=True))},
+                    REFINE_SEED, accepted, robots, ROBOT_STREAM) for x in pop]
     scores: list[int | None] = [None] * len(plans)
     full: list[int] = []
     if pool is None:
@@ -258,6 +265,7 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
 
     rng = np.random.default_rng(REFINE_SEED)
     x0 = np.array([params[k] for k in PARAMS])
+    fixed = {k: v for k, v in params.items() if k not in PARAMS}
     lo = np.array([0.0, 0.0, 0.005, 0.0, 0.0, 1e-3])
     hi = np.array([1.4, 3 * max(params["m_1"], 1e-3), 0.15, 1.2, 3 * max(params["m_1"], 1e-3), 0.05])
     mean, sd = x0.copy(), np.maximum(0.25 * np.abs(x0), 0.1 * (hi - lo))
@@ -280,7 +288,8 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
             label = f"refining: population {it + 1} of at most {ITERATIONS + 1}"
             bar.update(label, 0, len(pop), "candidates")
             tick = functools.partial(_tick, bar, label, len(pop))
-            counts = _score_population(spec, start, pop, accepted, pool, workers, tick, robots)
+            counts = _score_population(spec, start, pop, accepted, pool, workers, tick, robots,
+                                       fixed)
             scores = [c / k_starts for c in counts]
             # stable: ties keep population order, whatever the raced counts below the elite
             order = np.argsort(-np.asarray(scores), kind="stable")
@@ -293,4 +302,4 @@ def refine(spec, start, params: dict, accepted, workers: int = 1,
                          "elite_mean": float(np.mean([scores[k] for k in order[:ELITE]]))})
             if best[0] >= stop:
                 break
-    return dict(zip(PARAMS, map(float, best[1]), strict=True)), hist
+    return {**fixed, **dict(zip(PARAMS, map(float, best[1]), strict=True))}, hist

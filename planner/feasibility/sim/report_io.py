@@ -114,8 +114,12 @@ def _wrench_step(st: dict, i: int, spec: PlanarSpec | SpatialSpec) -> WrenchStep
 
         for k in ("alpha", "m_right"):
             _num(st["rule"], k, f"strategy.steps[{i}].rule")
+        branch = st.get("branch") is True
+        if branch and until is None:
+            raise InputError(f"strategy.steps[{i}].switch_condition", None,
+                             "a branch step must have a switch condition")
         return WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(st["rule"]),
-                          rule=rule_from_report(st["rule"], spec.scale))
+                          rule=rule_from_report(st["rule"], spec.scale), skip_at_start=branch)
     if kind == "planar":
         branch = isinstance(st, dict) and st.get("branch") is True
         if branch and until is None:

@@ -7,6 +7,13 @@ Used by ``chamferless plan`` for a spatial spec without a ``start:`` section (gi
 Steps (rules of :mod:`planner.policy.pose`, each evaluated from the pose sensed
 when it begins):
 
+0. **slide** (a branch, only when the start box can put the low corner on the top
+   face: :mod:`planner.spatial.corner.slide`) -- the pivot's rule form with the force
+   angle negative, toward the hole; skipped at the start when the low corner is
+   already below the rim, it ends when the low corner has dropped over the rim.
+   Certified by the mechanics at ``V/T`` over the orientation box; the hand-over to
+   the pivot is verified by simulation only.  The report numbers it step 1 and the
+   others after it.
 1. **pivot** -- the rule of :func:`planner.spatial.corner.starts.choose_start`: a force into
    the corner the peg leans over and an upright-turning moment; the side edge
    pivots in the hole corner (SE/C).  Certified by the mechanics
@@ -51,6 +58,25 @@ from planner.spatial.corner.starts import (
 )
 
 PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
+# The slide's parameters (present when the plan has a slide): chosen by the mechanics and
+# kept as they are by the refinement, which tunes PARAMS only.
+SLIDE_PARAMS = ("alpha_0", "m_0", "slide_depth")
+LENGTH_PARAMS = ("m_0", "m_1", "m_2", "slide_depth")  # metres inside, spec units in reports
+
+
+def display_params(params: dict, scale: float) -> dict:
+    """Parameters (SI) as a report writes them: lengths in the spec's unit."""
+    return {k: (v / scale if k in LENGTH_PARAMS else v) for k, v in params.items()}
+
+
+def si_params(par: dict, scale: float) -> dict:
+    """A report's parameters back in SI (lengths in metres)."""
+    return {k: (float(v) * scale if k in LENGTH_PARAMS else float(v)) for k, v in par.items()}
+
+
+def step_index(steps: list[dict], name: str) -> int | None:
+    """The 0-based index of the report step called ``name`` (None: there is none)."""
+    return next((i for i, s in enumerate(steps) if s.get("name") == name), None)
 
 
 # the captions of the figures planner.feasibility.sim.corner_figures draws
@@ -76,9 +102,11 @@ def orientation_uncertainty(spec: SpatialSpec) -> float:
 @dataclass
 class CornerPlan:
     start: CornerStart
-    params: dict  # PARAMS, lengths in metres
+    params: dict  # PARAMS (and SLIDE_PARAMS with a slide), lengths in metres
     margin: dict
     candidates: list
+    # the slide's report section (None: the start box keeps the low corner in the opening)
+    slide: dict | None = None
 
 
 def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan | None:
@@ -90,18 +118,53 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan |
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
               "switch_1": PIVOT_END_TILT, "alpha_2": float(ch.rule.alpha) / 3,
               "m_2": float(ch.rule.m_right) / 2, "switch_2": max(clear, 1e-3)}
-    return CornerPlan(ch.start, params, ch.margin, ch.candidates)
+    slide = plan_slide(spec, ch.start, unc, C)
+    if slide is not None and slide["certified"]:
+        params.update(slide.pop("params"))
+    return CornerPlan(ch.start, params, ch.margin, ch.candidates, slide)
+
+
+def plan_slide(spec: SpatialSpec, start: CornerStart, unc: float, C: np.ndarray) -> dict | None:
+    """The slide branch (:mod:`planner.spatial.corner.slide`) where the start box can put
+    the low corner on the top face: its report section, and its SI parameters under
+    ``params`` when the mechanics certifies one (None: no start needs it)."""
+    from planner.spatial.corner.slide import best_slide, low_corner_depth, needs_slide, reach
+
+    if not needs_slide(spec, start, unc):
+        return None
+    sp = best_slide(spec, start, unc, C, low_corner_depth(spec, start))
+    past, inside = spec.to_display(reach(spec, unc) / 2 ** 0.5), spec.to_display(start.offset)
+    out = {"needed_because": f"the start box reaches {past:.4g} {spec.units} past the hole "
+                             f"corner's walls, the start's low corner is {inside:.4g} "
+                             f"{spec.units} inside them",
+           "configuration": f"V{CORNERS[start.corner][2][2:]}/T",
+           "certified": sp is not None}
+    if sp is None:
+        out["why_not"] = ("no rule on the slide grid keeps the corner on the top face, slides "
+                          "it into the opening and holds the tilt at every pose of the box")
+        return out
+    out["margin"] = {k: float(v) for k, v in sp.margin.items() if isinstance(v, float)}
+    out["params"] = {"alpha_0": float(sp.rule.alpha), "m_0": float(sp.rule.m_right),
+                     "slide_depth": float(sp.end_depth)}
+    return out
 
 
 def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = None) -> list[dict]:
-    """The report's ``strategy.steps`` for a parameter set (lengths in spec units)."""
+    """The report's ``strategy.steps`` for a parameter set (lengths in spec units);
+    ``certified`` maps a step's name to its ``certified_by`` (default: the slide and the
+    pivot by the mechanics, the others by simulation only)."""
     sc = spec.scale
     cert = certified or {}
-    return [
+    steps = [] if "alpha_0" not in params else [
+        {"name": "slide", "branch": True,
+         "rule": {"alpha": params["alpha_0"], "m_right": params["m_0"] / sc, "k_yaw": 0.0},
+         "switch_condition": {"low_corner_depth": params["slide_depth"] / sc},
+         "certified_by": cert.get("slide", "mechanics")}]
+    return steps + [
         {"name": "pivot", "rule": {"alpha": params["alpha_1"], "m_right": params["m_1"] / sc,
                                    "k_yaw": 0.0},
          "switch_condition": {"any_lean_below": params["switch_1"]},
-         "certified_by": cert.get(0, "mechanics")},
+         "certified_by": cert.get("pivot", "mechanics")},
         # Continuous feedback: the upright-turning moment m_2 at the switch lean switch_1,
         # scaled down with the sensed tilt at every sensing interval, so the peg cannot
         # over-rotate into an in-hole wedge (measured: thesis-3d 87 % -> 92 %, docs/planner.md).
@@ -114,10 +177,16 @@ def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = Non
                                     "k_yaw": params["m_2"] / sc / params["switch_1"],
                                     "continuous": True},
          "switch_condition": {"lean_below": params["switch_2"]},
-         "certified_by": cert.get(1, "simulation only")},
+         "certified_by": cert.get("re-aim", "simulation only")},
         {"name": "free push", "rule": {"alpha": 0.0, "m_right": 0.0, "k_yaw": 0.0},
-         "switch_condition": None, "certified_by": cert.get(2, "simulation only")},
+         "switch_condition": None, "certified_by": cert.get("free push", "simulation only")},
     ]
+
+
+def certified_lists(steps: list[dict]) -> tuple[list[int], list[int]]:
+    """The 1-based numbers of the steps certified by the mechanics, and of the others."""
+    mech = [k for k, s in enumerate(steps, 1) if s["certified_by"] == "mechanics"]
+    return mech, [k for k in range(1, len(steps) + 1) if k not in mech]
 
 
 def status_verdict(st: dict, ok: bool) -> str:
@@ -125,9 +194,10 @@ def status_verdict(st: dict, ok: bool) -> str:
     or failed; ``ok`` the exit code's verdict)."""
     mech, part, sim = st["certified_steps"], st.get("partly_certified_steps") or [], \
         st["simulation_only_steps"]
-    by_mech = (f"{steps_words(mech)} certified by the mechanics" if mech else
-               f"{steps_words(part)} certified by the mechanics in part" if part else
-               "no step certified by the mechanics")
+    by_mech = ", ".join(
+        ([f"{steps_words(mech)} certified by the mechanics"] if mech else [])
+        + ([f"{steps_words(part)} certified by the mechanics in part"] if part else [])
+    ) or "no step certified by the mechanics"
     if not st.get("trials"):
         why = st.get("not_verified_because") or "run plan --verify N"
         return f"{by_mech}; {steps_words(sim)} not verified in simulation ({why})"
@@ -166,7 +236,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
         "spec": spec.echo(),
         "units": {"length": spec.units, "angle": "rad", "m_over_f": spec.units},
         "robot": robot_section(spec),
-        "status": {"verdict": None, "certified_steps": [1], "simulation_only_steps": [2, 3],
+        "status": {"verdict": None, "certified_steps": None, "simulation_only_steps": None,
                    "success_rate": None, "trials": 0},
         "options": {"goal_depth": spec.to_display(min(spec.l, spec.w) / 2),
                     "orientation_uncertainty": unc,
@@ -192,10 +262,13 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                             "margin_per_unit_wrench": float(mg["per_wrench"])}
                            for s, r, mg in cp.candidates]},
         "strategy": {"exists": True, "kind": "pose feedback", "formulation": "exact (damped Coulomb "
-                     "complementarity mode)", "parameters": {k: (v / sc if k.startswith("m_") else v)
-                                                             for k, v in cp.params.items()},
+                     "complementarity mode)", "parameters": display_params(cp.params, sc),
                      "steps": strategy_steps(cp.params, spec)},
     }
+    if cp.slide is not None:
+        report["slide"] = cp.slide
+    st = report["status"]
+    st["certified_steps"], st["simulation_only_steps"] = certified_lists(report["strategy"]["steps"])
     report["status"]["verdict"] = status_verdict(report["status"], True)
     report["path"] = corner_path(spec, cp, C, min(spec.l, spec.w) / 2)
     return report
@@ -235,11 +308,14 @@ _SWITCH_WORDS = {"any_lean_below": "either lean component falls below",
                  "lean_below": "the lean falls below"}
 
 
-def _switch_text(sc: dict, disp: Display) -> str:
-    """A step's switch condition in words (lean angles in the display's unit)."""
-    return ", ".join(
-        f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
-        for a, b in sc.items())
+def _switch_text(sc: dict, disp: Display, u: str = "") -> str:
+    """A step's switch condition in words (lean angles in the display's unit, depths in
+    the spec's length unit ``u``)."""
+    def one(a, b) -> str:
+        if a == "low_corner_depth":
+            return f"the low corner is {b:.4g} {u} below the rim"
+        return f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
+    return ", ".join(one(a, b) for a, b in sc.items())
 
 
 def _measured(r: dict) -> str:
@@ -266,7 +342,7 @@ def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
-        when = "inserted" if not sc else _switch_text(sc, disp)
+        when = "inserted" if not sc else _switch_text(sc, disp, u)
         ru = s["rule"]
         lines.append(f"| {k} {s['name']} | {disp.ang_num(ru['alpha'])} | "
                      f"{ru['m_right']:.4g} | {ru.get('k_lean', 0.0):.4g} | "
@@ -281,12 +357,17 @@ def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
               "(measure it over the robot envelope: `simulate --envelope N`).", "",
               "## What to sense", "",
               "The peg's lean, from its sensed axis a (world): the two components atan2(a_x, a_z) "
-              f"and atan2(a_y, a_z), in {au} below.", ""]
+              f"and atan2(a_y, a_z), in {au} below"
+              + ("; and for the slide the depth of the peg's lowest bottom corner below the rim, "
+                 "from the robot's kinematics." if (r.get("slide") or {}).get("certified") else "."),
+              ""]
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
         if sc:
-            lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when " + _switch_text(sc, disp)
-                         + ".")
+            skip = (" (a branch: skipped at the start when this already holds)"
+                    if s.get("branch") else "")
+            lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when "
+                         + _switch_text(sc, disp, u) + skip + ".")
         else:
             lines.append(f"- step {k} ({s['name']}): hold until inserted.")
     return lines
@@ -326,7 +407,23 @@ def _start_lines(r: dict, disp: Display, u: str) -> list[str]:
             f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
             f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
             f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
-            ""]
+            ""] + _slide_lines(r.get("slide"))
+
+
+def _slide_lines(sl: dict | None) -> list[str]:
+    """Why the plan has a slide branch, or why it needs one and has none."""
+    if not sl:
+        return []
+    if not sl["certified"]:
+        return [f"Starts with the low corner on the top face (`{sl['configuration']}`): "
+                f"{sl['needed_because']}, and {sl['why_not']}; such starts have no step.", ""]
+    return [f"Starts with the low corner on the top face (`{sl['configuration']}`): "
+            f"{sl['needed_because']}, so the plan begins with the slide, a branch the robot "
+            "skips when the low corner is already below the rim.  The mechanics certifies it "
+            f"at every pose of the orientation box (margin {sl['margin']['margin']:.3g} per "
+            "unit force: the corner keeps the face, slides into the opening and the tilt "
+            "changes by at most half); the hand-over to the pivot is verified by simulation "
+            "only.", ""]
 
 
 def corner_markdown(r: dict) -> str:
@@ -338,12 +435,13 @@ def corner_markdown(r: dict) -> str:
     lines = _steps_lines(r, disp, u)
     sbs = r.get("verdicts_side_by_side")
     if sbs:
-        lines += ["", "## Verdicts side by side (step 1, the pivot)", "",
+        lines += ["", f"## Verdicts side by side (step {sbs['step']}, the pivot)", "",
                   "| model | verdict |", "|---|---|",
                   f"| exact damped Coulomb (complementarity mode) | {sbs['exact']['verdict']}, "
                   f"margin {sbs['exact']['margin_per_unit_force']:.3g} per unit force |",
                   f"| the thesis's δ test (eq. 3.66) | {sbs['thesis']['verdict']} |", "",
-                  f"Steps 2 and 3: {sbs['steps_2_3']}."]
+                  f"{steps_words(sbs.get('later_steps', [2, 3])).capitalize()}: "
+                  f"{sbs.get('steps_after', sbs.get('steps_2_3'))}."]
     if r.get("pivot_check"):
         pc = r["pivot_check"]
         from planner.spatial.corner.dense import pivot_sentence
