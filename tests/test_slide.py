@@ -30,6 +30,7 @@ from planner.spatial.corner.slide import (
 )
 from planner.spatial.corner.starts import CornerStart, thesis_angles
 from planner.spatial.corner.strategy import (
+    SKIP_FRACTION,
     SLIDE_PARAMS,
     orientation_uncertainty,
     plan_corner,
@@ -130,6 +131,18 @@ def test_the_policy_skips_the_slide_in_the_opening_and_runs_it_on_the_face():
     assert pol.start(*_start(WIDE, p, R, 0.0, 0.0)).step == 2  # the planned start: the pivot
     off = 2 * cp.start.offset  # the low corner past both walls, on the top face
     assert pol.start(*_start(WIDE, p, R, -off, -off)).step == 1
+    # in the opening but shallower than the slide's end depth: skipped all the same (the
+    # slide is certified on the top face only); on the rim plane within 1 % of its skip
+    # depth: not skipped
+    end = cp.params["slide_depth"]
+    depth = low_corner_depth(WIDE, cp.start)
+    for below, step in ((0.5 * end, 2), (0.01 * SKIP_FRACTION * end, 1)):
+        assert pol.start(p + np.array([0.0, 0.0, depth - below]), R).step == step
+    # the robot's document keeps the skip condition
+    from planner.policy.document import policy_document, policy_from_document
+
+    back = policy_from_document(policy_document(pol, "spatial"))
+    assert back.steps[0].skip_when == sim[0].skip_when and sim[0].skip_when is not None
 
 
 @pytest.mark.parametrize("dx, dy", [(-0.12, -0.12), (-0.1, 0.0), (0.0, -0.1)])
@@ -177,3 +190,21 @@ def test_a_report_slide_reads_back_as_a_branch(tmp_path):
 
     with pytest.raises(InputError, match="branch step must have a switch condition"):
         _wrench_step({**st, "switch_condition": None}, 0, WIDE)
+
+
+def test_the_report_says_which_starts_of_the_box_have_a_step():
+    """Coverage by geometry (issue 21 item 4): the tripled box puts many starts' low corner
+    on the top face; with the slide every class has a step, without it those are named as
+    uncovered, and the fractions add up to the samples drawn."""
+    from planner.feasibility.sim.coverage import spatial_start_coverage
+
+    cp = _plan()
+    p, R, _ = cp.start.pose(WIDE)
+    unc = orientation_uncertainty(WIDE)
+    cov = spatial_start_coverage(WIDE, (p, R), unc, True, n=120)
+    assert sum(cov["by_configuration"].values()) == 120
+    assert cov["by_configuration"]["corner on top surface"] > 20 and cov["covered_fraction"] == 1
+    bare = spatial_start_coverage(WIDE, (p, R), unc, False, n=120)
+    top = bare["by_configuration"]["corner on top surface"]
+    assert bare["uncovered_fraction"] == pytest.approx(top / 120, abs=1e-9)
+    assert list(bare["uncovered"]) == ["corner on top surface"]

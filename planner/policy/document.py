@@ -47,6 +47,8 @@ def _step(s: WrenchStep) -> dict:
     else:
         out["wrench"] = {"force": list(map(float, s.force)), "moment": list(map(float, s.moment))}
     out["until"] = _until(s.until)
+    if s.skip_when is not None:
+        out["skip_when"] = _until(s.skip_when)
     return out
 
 
@@ -82,7 +84,8 @@ def _read_step(s: dict) -> WrenchStep:
         r = TiltFeedback(rule["alpha"], rule["m0"], rule["k"], rule["continuous"])
     w = s.get("wrench") or {"force": (0.0, 0.0, -1.0), "moment": (0.0, 0.0, 0.0)}
     return WrenchStep(tuple(w["force"]), tuple(w["moment"]), _read_until(s["until"]), rule=r,
-                      skip_at_start=s["skip_at_start"], fraction=s["fraction"], name=s["name"])
+                      skip_at_start=s["skip_at_start"], skip_when=_read_until(s.get("skip_when")),
+                      fraction=s["fraction"], name=s["name"])
 
 
 def _read_until(u: dict | None):

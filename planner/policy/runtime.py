@@ -70,9 +70,10 @@ class Policy:
         """The first command: branch steps whose switch condition already holds at the start
         pose are skipped, as a robot goes straight to the step that applies."""
         self.k = 0
-        while (self.k + 1 < len(self.steps) and self.steps[self.k].skip_at_start
-               and self.steps[self.k].until is not None):
-            if not condition_met(self.steps[self.k].until, p, R, self.loc, _names(contacts)):
+        while self.k + 1 < len(self.steps) and self.steps[self.k].skip_at_start:
+            step = self.steps[self.k]
+            cond = step.skip_when if step.skip_when is not None else step.until
+            if cond is None or not condition_met(cond, p, R, self.loc, _names(contacts)):
                 break
             self.k += 1
         return self._begin(R)

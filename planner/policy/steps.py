@@ -82,6 +82,10 @@ class WrenchStep:
     # A branch step (planar, for starts in configuration 1): skipped when its switch condition
     # already holds at the start, as a robot would go straight to the step that applies.
     skip_at_start: bool = False
+    # A branch step may be skipped on a condition of its own instead of its switch condition
+    # (the 3-D slide: skipped once the low corner is below the rim at all, ended only when
+    # it is well below it).
+    skip_when: SwitchCondition | None = None
     # The fraction of the full force the step is applied with (same direction and M/F): a
     # slower turn runs on less after its switch (planner.planar.exact.robust).
     fraction: float = 1.0
@@ -93,7 +97,8 @@ class WrenchStep:
             return self
         f, m = self.rule.wrench(R)
         return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label,
-                          skip_at_start=self.skip_at_start, fraction=self.fraction, name=self.name)
+                          skip_at_start=self.skip_at_start, skip_when=self.skip_when,
+                          fraction=self.fraction, name=self.name)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,

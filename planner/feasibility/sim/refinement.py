@@ -100,14 +100,20 @@ def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
     """The steps of a parameter set as the simulator runs them (the slide a branch)."""
     out = []
     for s in strategy_steps(params, spec):
-        sw = s["switch_condition"]
-        until = (None if not sw else
-                 SwitchCondition(SwitchKind.LOW_DEPTH, depth=sw["low_corner_depth"] * spec.scale)
-                 if "low_corner_depth" in sw else switch_from_report(sw, spec.scale))
+        until, skip = (_condition(s.get(k), spec.scale) for k in ("switch_condition", "skip_when"))
         out.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(s["rule"]),
                               rule=rule_from_report(s["rule"], spec.scale),
-                              skip_at_start=bool(s.get("branch")), name=s["name"]))
+                              skip_at_start=bool(s.get("branch")), skip_when=skip, name=s["name"]))
     return tuple(out)
+
+
+def _condition(sw: dict | None, scale: float):
+    """A step's switch (or skip) condition as the policy tests it (depths in spec units)."""
+    if not sw:
+        return None
+    if "low_corner_depth" in sw:
+        return SwitchCondition(SwitchKind.LOW_DEPTH, depth=sw["low_corner_depth"] * scale)
+    return switch_from_report(sw, scale)
 
 
 def _plan(spec, start, params, seed, accepted) -> TrialPlan:

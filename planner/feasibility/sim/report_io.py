@@ -118,8 +118,11 @@ def _wrench_step(st: dict, i: int, spec: PlanarSpec | SpatialSpec) -> WrenchStep
         if branch and until is None:
             raise InputError(f"strategy.steps[{i}].switch_condition", None,
                              "a branch step must have a switch condition")
+        skip = (_switch(st["skip_when"], spec, f"strategy.steps[{i}].skip_when")
+                if branch and st.get("skip_when") is not None else None)
         return WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(st["rule"]),
-                          rule=rule_from_report(st["rule"], spec.scale), skip_at_start=branch)
+                          rule=rule_from_report(st["rule"], spec.scale), skip_at_start=branch,
+                          skip_when=skip)
     if kind == "planar":
         branch = isinstance(st, dict) and st.get("branch") is True
         if branch and until is None:

@@ -61,7 +61,13 @@ PARAMS = ("alpha_1", "m_1", "switch_1", "alpha_2", "m_2", "switch_2")
 # The slide's parameters (present when the plan has a slide): chosen by the mechanics and
 # kept as they are by the refinement, which tunes PARAMS only.
 SLIDE_PARAMS = ("alpha_0", "m_0", "slide_depth")
-LENGTH_PARAMS = ("m_0", "m_1", "m_2", "slide_depth")  # metres inside, spec units in reports
+LENGTH_PARAMS = ("m_0", "m_1", "m_2", "slide_depth")
+# The slide is skipped at a start whose low corner is this fraction of its end depth below
+# the rim: in the opening, not on the top face (well above a robot's z resolution; a start
+# on the face has its corner on the rim plane).  Measured: skipped only at its end depth,
+# starts in the opening with the corner shallower ran the slide, and industreal at
+# damping length x 0.5 lost 5 of 30 of them.
+SKIP_FRACTION = 0.05  # metres inside, spec units in reports
 
 
 def display_params(params: dict, scale: float) -> dict:
@@ -159,6 +165,9 @@ def strategy_steps(params: dict, spec: SpatialSpec, certified: dict | None = Non
         {"name": "slide", "branch": True,
          "rule": {"alpha": params["alpha_0"], "m_right": params["m_0"] / sc, "k_yaw": 0.0},
          "switch_condition": {"low_corner_depth": params["slide_depth"] / sc},
+         # skipped once the low corner is below the rim at all: a start in the opening,
+         # however shallow, goes to the pivot (the slide's mechanics is the top face's)
+         "skip_when": {"low_corner_depth": SKIP_FRACTION * params["slide_depth"] / sc},
          "certified_by": cert.get("slide", "mechanics")}]
     return steps + [
         {"name": "pivot", "rule": {"alpha": params["alpha_1"], "m_right": params["m_1"] / sc,
@@ -267,11 +276,24 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
     }
     if cp.slide is not None:
         report["slide"] = cp.slide
+    report["start_coverage"] = _coverage(spec, cp, (R, p), unc)
     st = report["status"]
     st["certified_steps"], st["simulation_only_steps"] = certified_lists(report["strategy"]["steps"])
     report["status"]["verdict"] = status_verdict(report["status"], True)
     report["path"] = corner_path(spec, cp, C, min(spec.l, spec.w) / 2)
     return report
+
+
+def _coverage(spec: SpatialSpec, cp: CornerPlan, start_RP, unc: float) -> dict:
+    """Which start classes of the box the plan has a step for (geometry only, sampled as
+    the trials draw their starts)."""
+    from planner.feasibility.sim.coverage import spatial_start_coverage
+    from planner.feasibility.sim.settings import settings_from_spec
+
+    tilt = settings_from_spec(spec).tilt_uncertainty
+    R, p = start_RP
+    return spatial_start_coverage(spec, (p, R), unc if tilt is None else tilt,
+                                  "alpha_0" in cp.params)
 
 
 def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: float) -> dict:
@@ -364,8 +386,9 @@ def _steps_lines(r: dict, disp: Display, u: str) -> list[str]:
     for k, s in enumerate(r["strategy"]["steps"], 1):
         sc = s["switch_condition"]
         if sc:
-            skip = (" (a branch: skipped at the start when this already holds)"
-                    if s.get("branch") else "")
+            skip = ("" if not s.get("branch") else
+                    " (a branch: skipped at the start when "
+                    + _switch_text(s.get("skip_when") or sc, disp, u) + ")")
             lines.append(f"- step {k} ({s['name']}) → {k + 1}: switch when "
                          + _switch_text(sc, disp, u) + skip + ".")
         else:
@@ -407,7 +430,21 @@ def _start_lines(r: dict, disp: Display, u: str) -> list[str]:
             f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
             f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
             f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
-            ""] + _slide_lines(r.get("slide"))
+            ""] + _slide_lines(r.get("slide")) + _coverage_lines(r.get("start_coverage"))
+
+
+def _coverage_lines(cov: dict | None) -> list[str]:
+    """The start box's classes and which step each has."""
+    if not cov:
+        return []
+    words = {"start": "with the low corner in the opening",
+             "corner on top surface": "with the low corner on the top face"}
+    parts = [f"{k} {words.get(c, c)} ("
+             + (f"{cov['steps'][c]}" if c in cov["steps"] else "no step") + ")"
+             for c, k in sorted(cov["by_configuration"].items(), key=lambda x: -x[1])]
+    return [f"Start coverage, by geometry, of {cov['samples']} starts drawn from the box as the "
+            "trials draw them: " + ", ".join(parts)
+            + f"; {100 * cov['covered_fraction']:.1f} % have a step.", ""]
 
 
 def _slide_lines(sl: dict | None) -> list[str]:
