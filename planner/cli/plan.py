@@ -31,7 +31,7 @@ def register(sub) -> None:
     p.add_argument("--verify", type=int, default=None, metavar="N",
                    help="check the strategy and simulate it N times (MuJoCo); 3-D: refine it with "
                         "the simulator if it fails; exit 3 if it still does not work.  Default: "
-                        "20 for a 3-D plan of the planner's own start (its steps 2-3 only "
+                        "20 for a 3-D plan of the planner's own start (its re-aim and push only "
                         "simulation certifies), none otherwise")
     p.add_argument("--no-verify", action="store_true",
                    help="3-D: plan without the default verification in simulation (the report "

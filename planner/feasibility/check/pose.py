@@ -31,7 +31,7 @@ METHOD = ("pose feedback: step 1 (the pivot in the hole corner) re-solved by the
           "damped Coulomb mode at {n} poses, {k} tilts from the start's down to the switch "
           "tilt and the orientation-uncertainty box; tests contact (normal force >= 0), edge "
           "(the corner sticks or slides up, never down), righting (the peg turns upright); "
-          "margins per unit force.  Steps 2-3 have no model verdict: simulation only")
+          "margins per unit force.  The re-aim and the push have no model verdict: simulation only")
 
 
 def certify_pose(spec: SpatialSpec, data: dict, samples: int, progress=None) -> dict:

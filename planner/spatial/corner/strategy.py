@@ -335,7 +335,7 @@ def _switch_text(sc: dict, disp: Display, u: str = "") -> str:
     the spec's length unit ``u``)."""
     def one(a, b) -> str:
         if a == "low_corner_depth":
-            return f"the low corner is {b:.4g} {u} below the rim"
+            return f"the low corner is at least {b:.4g} {u} below the rim"
         return f"{_SWITCH_WORDS.get(a, a)} {disp.ang(b, 4)}" if isinstance(b, float) else f"{a} {b}"
     return ", ".join(one(a, b) for a, b in sc.items())
 
@@ -413,8 +413,8 @@ def _controller_lines(ctl: dict | None, u: str) -> list[str]:
         lo = f"{cr['low']:.4g}" + (" (the sweep's end)" if cr["low_is_sweep_end"] else "")
         hi = f"{cr['high']:.4g}" + (" (the sweep's end)" if cr["high_is_sweep_end"] else "")
         lines += ["", f"The pivot stays certified for rotational damping lengths from {lo} to "
-                  f"{hi} {u} (sampled {cr['sweep']}, the compliance centre kept); steps 2 and "
-                  "3 were simulated at the spec's length only."]
+                  f"{hi} {u} (sampled {cr['sweep']}, the compliance centre kept); the re-aim and "
+                  "the free push were simulated at the spec's length only."]
     return lines
 
 
