@@ -208,3 +208,28 @@ def test_the_report_says_which_starts_of_the_box_have_a_step():
     top = bare["by_configuration"]["corner on top surface"]
     assert bare["uncovered_fraction"] == pytest.approx(top / 120, abs=1e-9)
     assert list(bare["uncovered"]) == ["corner on top surface"]
+
+
+def test_a_box_wider_than_any_covering_offset_falls_back_to_the_clearance_and_the_slide():
+    """industreal at 1 mm and 0.02 rad (issue 21's FORGE box): no family whose offset covers
+    the box has a valid, certified pivot in an 8.144 mm hole, so the offsets are scaled by
+    the clearance, and the plan is kept because its slide is certified for the starts that
+    then land on the top face.  The shipped boxes never take this path."""
+    forge = spec_from_dict({"kind": "spatial", "name": "industreal-forge", "units": "mm",
+                            "peg": {"length": 7.964, "width": 6.910},
+                            "hole": {"length": 8.144, "width": 7.090}, "force_distance": 50.0,
+                            "mu": 0.3, "uncertainty": 1.0, "orientation_uncertainty": 0.02})
+    from planner.spatial.corner.starts import choose_start
+
+    C = damping_metric(forge)
+    assert choose_start(forge, C, forge.uncertainty, 0.02) is None
+    cp = plan_corner(forge, C)
+    assert cp is not None and cp.offsets_by_clearance and cp.slide["certified"]
+    assert cp.start.offset < forge.uncertainty and cp.margin["margin"] > 0
+    assert not _plan().offsets_by_clearance
+    from planner.spatial.corner.strategy import build_corner_report, corner_markdown
+
+    rep = build_corner_report(forge, cp, C)
+    assert rep["initial_condition"]["offsets_scaled_by"] == "clearance"
+    assert "multiples of the clearance" in corner_markdown(rep)
+    assert rep["start_coverage"]["by_configuration"]["corner on top surface"] > 0

@@ -113,13 +113,24 @@ class CornerPlan:
     candidates: list
     # the slide's report section (None: the start box keeps the low corner in the opening)
     slide: dict | None = None
+    # the offsets were scaled by the clearance, not the position uncertainty (plan_corner)
+    offsets_by_clearance: bool = False
 
 
 def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan | None:
     unc = orientation_uncertainty(spec)
     ch = choose_start(spec, C, spec.uncertainty, unc, progress=progress)
+    by_clearance = False
     if ch is None:
-        return None
+        # No family whose offset covers the box has a certified pivot (a box wider than the
+        # hole allows: industreal at 1 mm and 0.02 rad).  Offsets scaled by the clearance
+        # leave more starts on the top face, which is what the slide is for: such a start
+        # is kept only when its slide is certified.
+        gap = min(spec.lp - spec.l, spec.wp - spec.w)
+        ch = choose_start(spec, C, gap, unc, progress=progress) if gap < spec.uncertainty else None
+        if ch is None or not (plan_slide(spec, ch.start, unc, C) or {}).get("certified"):
+            return None
+        by_clearance = True
     clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
               "switch_1": PIVOT_END_TILT, "alpha_2": float(ch.rule.alpha) / 3,
@@ -127,7 +138,7 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan |
     slide = plan_slide(spec, ch.start, unc, C)
     if slide is not None and slide["certified"]:
         params.update(slide.pop("params"))
-    return CornerPlan(ch.start, params, ch.margin, ch.candidates, slide)
+    return CornerPlan(ch.start, params, ch.margin, ch.candidates, slide, by_clearance)
 
 
 def plan_slide(spec: SpatialSpec, start: CornerStart, unc: float, C: np.ndarray) -> dict | None:
@@ -255,7 +266,11 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
             "configuration": ids.format_contact(side, corner),
             "start_contacts_accepted": [f"{side}/{corner}", f"{side}/{edges[0]}",
                                         f"{side}/{edges[1]}"],
-            "chosen_by": "start search (corner-first families; largest certified pivot margin)",
+            "chosen_by": "start search (corner-first families; largest certified pivot margin)"
+                         + ("; offsets scaled by the clearance: no family whose offset covers "
+                            "the start box has a certified pivot, and the slide takes the "
+                            "starts on the top face" if cp.offsets_by_clearance else ""),
+            "offsets_scaled_by": "clearance" if cp.offsets_by_clearance else "position uncertainty",
             "family": {"corner": corner, "tilt": cp.start.tilt,
                        "offset": spec.to_display(cp.start.offset)},
             "contact_parameter": spec.to_display(t),
@@ -429,7 +444,11 @@ def _start_lines(r: dict, disp: Display, u: str) -> list[str]:
             f"families for the largest certified pivot margin per unit wrench "
             f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
             f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
-            f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}.",
+            f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}."
+            + (" The families' offsets are multiples of the clearance, not of the position "
+               "uncertainty: no family whose offset covers the start box has a certified pivot "
+               "in this hole, and the slide takes the starts it puts on the top face."
+               if ic.get("offsets_scaled_by") == "clearance" else ""),
             ""] + _slide_lines(r.get("slide")) + _coverage_lines(r.get("start_coverage"))
 
 
