@@ -232,4 +232,8 @@ def test_a_box_wider_than_any_covering_offset_falls_back_to_the_clearance_and_th
     rep = build_corner_report(forge, cp, C)
     assert rep["initial_condition"]["offsets_scaled_by"] == "clearance"
     assert "multiples of the clearance" in corner_markdown(rep)
+    from planner.pipelines.spatial_corner import _coverage
+
+    rep["start_coverage"] = _coverage(forge, cp, 0.02)
     assert rep["start_coverage"]["by_configuration"]["corner on top surface"] > 0
+    assert "with the low corner on the top face (the slide)" in corner_markdown(rep)

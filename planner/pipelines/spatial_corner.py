@@ -100,6 +100,7 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     if cp is None:
         return _no_start(spec, out, say)
     report = build_corner_report(spec, cp, C)
+    report["start_coverage"] = _coverage(spec, cp, report["options"]["orientation_uncertainty"])
     rc = 0
     n, skipped = default_verify(request.verify)
     trials: list = []  # the verification's trial records, for its figure
@@ -146,6 +147,18 @@ def _no_start(spec, out: Path, say: Transcript) -> ExitCode:
     say(f"no working strategy: {why}")
     say(f"report written to {out / 'report.md'} (and report.yaml)")
     return ExitCode.NO_STRATEGY
+
+
+def _coverage(spec, cp, unc: float) -> dict:
+    """Which start classes of the box the plan has a step for (geometry only, sampled as
+    the trials draw their starts; report.yaml ``start_coverage``)."""
+    from planner.feasibility.sim.coverage import spatial_start_coverage
+    from planner.feasibility.sim.settings import settings_from_spec
+
+    tilt = settings_from_spec(spec).tilt_uncertainty
+    p, R, _ = cp.start.pose(spec)
+    return spatial_start_coverage(spec, (p, R), unc if tilt is None else tilt,
+                                  "alpha_0" in cp.params)
 
 
 def _final_pivot(spec, cp, report):

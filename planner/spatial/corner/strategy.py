@@ -291,24 +291,11 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
     }
     if cp.slide is not None:
         report["slide"] = cp.slide
-    report["start_coverage"] = _coverage(spec, cp, (R, p), unc)
     st = report["status"]
     st["certified_steps"], st["simulation_only_steps"] = certified_lists(report["strategy"]["steps"])
     report["status"]["verdict"] = status_verdict(report["status"], True)
     report["path"] = corner_path(spec, cp, C, min(spec.l, spec.w) / 2)
     return report
-
-
-def _coverage(spec: SpatialSpec, cp: CornerPlan, start_RP, unc: float) -> dict:
-    """Which start classes of the box the plan has a step for (geometry only, sampled as
-    the trials draw their starts)."""
-    from planner.feasibility.sim.coverage import spatial_start_coverage
-    from planner.feasibility.sim.settings import settings_from_spec
-
-    tilt = settings_from_spec(spec).tilt_uncertainty
-    R, p = start_RP
-    return spatial_start_coverage(spec, (p, R), unc if tilt is None else tilt,
-                                  "alpha_0" in cp.params)
 
 
 def corner_path(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray, goal_depth: float) -> dict:
