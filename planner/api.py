@@ -196,7 +196,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
          verify: int | None = None, verify_rate: float = 0.8,
          weights: Mapping[str, float] | None = None, workers: int = 1,
          refine_from: str | Path | None = None, envelope: int | None = None,
-         verify_engine: str = "mujoco", progress: bool = False) -> Plan:
+         verify_engine: str = "mujoco", graph_only: bool = False,
+         progress: bool = False) -> Plan:
     """Plan a strategy (``chamferless plan``).
 
     Args:
@@ -219,6 +220,9 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
         verify_engine: with ``verify``: ``"both"`` also runs the verified strategy in Drake
             on the same starts and accepts it only if both engines reach the required rate
             (``plan --verify-engine both``; needs the 'drake' extra).
+        graph_only: 3-D graph pipeline: where the exact model certifies no strategy along
+            the graph, report that (exit code 3) rather than hand the start to the
+            pose-feedback policy (``plan --graph-only``).
         progress: show progress on stderr.
 
     Returns:
@@ -232,7 +236,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
     from planner.pipelines.plan import plan as run_plan
 
     request = _plan_request(spec, out, figures, formulation, start, verify, verify_rate,
-                            weights, workers, refine_from, progress, envelope, verify_engine)
+                            weights, workers, refine_from, progress, envelope, verify_engine,
+                            graph_only)
     tmp = None
     if request.out == "":
         tmp = tempfile.TemporaryDirectory(prefix="chamferless-api-")
@@ -243,7 +248,8 @@ def plan(spec: Spec | str | Path, out: str | Path | None = None, *, figures: boo
 
 
 def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, weights, workers,
-                  refine_from, progress, envelope=None, verify_engine="mujoco") -> PlanRequest:
+                  refine_from, progress, envelope=None, verify_engine="mujoco",
+                  graph_only=False) -> PlanRequest:
     """The arguments of :func:`plan`, checked, as a request ("" for a temporary out)."""
     if out is not None and (not isinstance(out, str | Path) or out == ""):
         raise InputError("out", out, "must be a folder path")
@@ -258,7 +264,8 @@ def _plan_request(spec, out, figures, formulation, start, verify, verify_rate, w
         verify_rate=fraction(verify_rate, "verify_rate"),
         workers=whole(workers, "workers", 1, MAX_WORKERS), refine_from=refine_from,
         envelope=_optional_int(envelope, "envelope", 1, 10000),
-        verify_engine=enum_value(EngineChoice, verify_engine, "verify_engine"))
+        verify_engine=enum_value(EngineChoice, verify_engine, "verify_engine"),
+        graph_only=_flag(graph_only, "graph_only"))
 
 
 def _with_out(request: PlanRequest, out: Path) -> PlanRequest:
@@ -408,3 +415,10 @@ def parse_id(text: str):
 __all__ = ["load_spec", "plan", "check", "simulate", "enumerate_configurations", "realizable",
            "parse_id", "thesis_label", "Plan", "Certification", "Simulation", "InputError", "SpecError",
            "MechanicsError", "Formulation", "StartMode"]
+
+
+def _flag(value, field: str) -> bool:
+    """A yes/no argument: a bool, nothing else (a string "false" would read as true)."""
+    if not isinstance(value, bool):
+        raise InputError(field, value, "must be true or false")
+    return value

@@ -145,7 +145,7 @@ def exact_report(tmp_path_factory):
     spec = d / "spec.yaml"
     spec.write_text(yaml.safe_dump(raw))
     rc = main(["plan", str(spec), "--start", "thesis", "-o", str(d / "p"), "--quiet",
-               "--no-figures"])
+               "--no-figures", "--graph-only"])  # the graph's own verdict, no hand-off
     return rc, d / "p", yaml.safe_load((d / "p" / "report.yaml").read_text())
 
 

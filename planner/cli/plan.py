@@ -28,6 +28,10 @@ def register(sub) -> None:
     p.add_argument("--start", choices=("choose", "thesis"), default=None,
                    help="3-D only: 'choose' (default without a start: section) searches the "
                         "corner-first start families; 'thesis' plans from the thesis's Case 1")
+    p.add_argument("--graph-only", action="store_true",
+                   help="3-D graph pipeline: where the exact model certifies no strategy along "
+                        "the configuration graph, stop there (exit 3) instead of handing the "
+                        "start to the pose-feedback policy")
     p.add_argument("--verify", type=int, default=None, metavar="N",
                    help="check the strategy and simulate it N times (MuJoCo); 3-D: refine it with "
                         "the simulator if it fails; exit 3 if it still does not work.  Default: "
@@ -62,7 +66,7 @@ def request_of(args):
                        start=args.start, verify=_verify(args), verify_rate=args.verify_rate,
                        envelope=args.envelope, verify_engine=args.verify_engine,
                        workers=resolve_workers(args.workers),
-                       refine_from=args.refine_from)
+                       refine_from=args.refine_from, graph_only=args.graph_only)
 
 
 def _verify(args) -> int | None:

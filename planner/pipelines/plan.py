@@ -126,6 +126,9 @@ def plan(request: PlanRequest, echo: Callable[[str], None] | None = None) -> Run
     _validate(request)
     say = Transcript(echo)
     kind = pipeline_of(spec, request, refinement)
+    if request.graph_only and kind != Pipeline.SPATIAL_GRAPH:
+        raise InputError("--graph-only", True, "applies to the 3-D graph pipeline (--start "
+                         "thesis or a start: section)")
     if kind == Pipeline.PLANAR_THESIS and refinement is not None and request.formulation is None:
         # said, not silent: the refined plan is the thesis's δ wrench, not the default exact one
         say("--refine-from on a planar spec plans with the thesis formulation (--formulation "
@@ -196,11 +199,9 @@ def _run(kind: Pipeline, spec, request: PlanRequest, say: Transcript, refinement
         from planner.pipelines.spatial_corner import plan_spatial_corner
 
         return plan_spatial_corner(spec, request, say)
-    from planner.pipelines.spatial_graph import plan_spatial_graph, verify_graph
+    from planner.pipelines.spatial_graph import plan_spatial_graph
 
     code = plan_spatial_graph(spec, request, say)
-    if code == ExitCode.OK and request.verify:
-        code = verify_graph(request, say)
     if code == ExitCode.OK and refinement is not None:
         from planner.feasibility.refine import record_spatial
 

@@ -74,57 +74,30 @@ def no_strategy_report(spec, why: str) -> dict:
             "strategy": {"exists": False, "kind": "pose feedback", "why": why, "steps": []}}
 
 
-def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode:
+def plan_spatial_corner(spec, request: PlanRequest, say: Transcript, given=None) -> ExitCode:
     """Search the start, plan the pose-feedback steps, verify them (``request.verify``) and
-    write the report into ``request.out``."""
-    from planner.spatial.corner.strategy import (
-        build_corner_report,
-        corner_markdown,
-        plan_corner,
-        status_verdict,
-    )
+    write the report into ``request.out``.  ``given``: a
+    :class:`planner.pipelines.spatial_handoff.GivenStart` the configuration graph handed
+    over; the verification then draws its starts around it, not around the corner family's."""
     from planner.spatial.graph.route import Options
 
     Options.from_spec(spec)  # the planner:, tool: sections are refused here, as on every path
     C = damping_metric(spec)
-    _say(request, "searching corner-first start families")
-    from planner.progress import Progress
-
-    bar = Progress(request.progress)
-    try:
-        cp = plan_corner(spec, C, lambda done, n: bar.update("pivot rules of the best families",
-                                                              done, n, "families"))
-    finally:
-        bar.close()
+    cp = _search(spec, C, request)
     out = Path(request.out)
     if cp is None:
-        return _no_start(spec, out, say)
-    report = build_corner_report(spec, cp, C)
-    report["start_coverage"] = _coverage(spec, cp, report["options"]["orientation_uncertainty"])
-    rc = 0
-    n, skipped = default_verify(request.verify)
-    trials: list = []  # the verification's trial records, for its figure
-    if n:
-        rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n), trials)
-    else:
-        report["status"]["not_verified_because"] = skipped
-    rule, poses = _final_pivot(spec, cp, report)
-    dense = _dense_pivot(spec, cp, report, C, rule)
-    report["status"]["verdict"] = status_verdict(report["status"], rc == 0)
-    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses, dense)
-    report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
-        spec, poses, rule, damping_metric)
-    report = plain(report)
+        return _no_start(spec, out, say, given)
+    report, rc, trials = _corner_report(spec, cp, C, request, given)
     with staged_output(out) as stage:
         if request.figures:
             from planner.feasibility.sim.corner_figures import corner_figures
 
             report["figures"] = corner_figures(spec, report, cp, trials, stage)
-        (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
-        (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
+        _write(stage, report, given)
     st = report["status"]
     disp = Display.of_spec(spec)
-    say(f"start: {report['initial_condition']['configuration']} (tilt "
+    say(f"start: {report['initial_condition']['configuration']} ("
+        f"{'the pivot family: ' if given is not None else ''}tilt "
         f"{disp.ang(cp.start.tilt, 4)}, corner {cp.start.corner}); pivot margin "
         f"{cp.margin['margin']:.3g} per unit force")
     say(f"status: {st['verdict']}" + (f"; {rates_sentence(st)}" if st["success_rate"] is not None
@@ -134,30 +107,109 @@ def plan_spatial_corner(spec, request: PlanRequest, say: Transcript) -> ExitCode
     return ExitCode(rc)
 
 
-def _no_start(spec, out: Path, say: Transcript) -> ExitCode:
+def _search(spec, C, request: PlanRequest):
+    """The corner-first start search (None: no family is valid)."""
+    from planner.progress import Progress
+    from planner.spatial.corner.strategy import plan_corner
+
+    _say(request, "searching corner-first start families")
+    bar = Progress(request.progress)
+    try:
+        return plan_corner(spec, C, lambda done, n: bar.update("pivot rules of the best families",
+                                                                done, n, "families"))
+    finally:
+        bar.close()
+
+
+def _corner_report(spec, cp, C, request: PlanRequest, given) -> tuple[dict, int, list]:
+    """The report of the plan ``cp`` (verified from ``given`` if given), its exit code and
+    the verification's trial records."""
+    from planner.pipelines.spatial_handoff import demote_pivot, given_initial_condition
+    from planner.spatial.corner.strategy import build_corner_report, status_verdict
+
+    report = build_corner_report(spec, cp, C)
+    if given is not None:
+        report["initial_condition"] = given_initial_condition(report, given)
+        report["graph_search"] = given.graph
+    pose = _start_pose(spec, cp, given)
+    report["start_coverage"] = _coverage(spec, cp, report["options"]["orientation_uncertainty"],
+                                         pose)
+    rc = 0
+    n, skipped = default_verify(request.verify)
+    trials: list = []  # the verification's trial records, for its figure
+    if n:
+        rc = _verify_corner(spec, cp, report, dataclasses.replace(request, verify=n), trials,
+                            pose)
+    else:
+        report["status"]["not_verified_because"] = skipped
+    rule, poses = _final_pivot(spec, cp, report)
+    dense = _dense_pivot(spec, cp, report, C, rule)
+    if given is not None:
+        demote_pivot(report)
+    report["status"]["verdict"] = status_verdict(report["status"], rc == 0)
+    report["verdicts_side_by_side"] = _side_by_side(spec, cp, report, C, rule, poses, dense)
+    report["controller"]["certified_rotational_damping_length"] = pivot_damping_range(
+        spec, poses, rule, damping_metric)
+    return plain(report), rc, trials
+
+
+def _start_pose(spec, cp, given) -> tuple:
+    """The start (p, R) the trials draw around: the given one, or the corner family's."""
+    if given is not None:
+        return given.pose
+    p, R, _ = cp.start.pose(spec)
+    return p, R
+
+
+def _write(stage: Path, report: dict, given) -> None:
+    """report.yaml and report.md into ``stage``, and a given start's graph report beside."""
+    from planner.spatial.corner.strategy import corner_markdown
+
+    (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
+    (stage / "report.md").write_text(corner_markdown(report), encoding="utf-8")
+    _write_graph(stage, given)
+
+
+def _write_graph(stage: Path, given) -> None:
+    """The graph pipeline's report of a given start, under ``graph/`` (nothing otherwise)."""
+    if given is None:
+        return
+    from planner.pipelines.spatial_handoff import GRAPH_FOLDER
+
+    (stage / GRAPH_FOLDER).mkdir()
+    for name, text in given.files.items():
+        (stage / GRAPH_FOLDER / name).write_text(text, encoding="utf-8")
+
+
+def _no_start(spec, out: Path, say: Transcript, given=None) -> ExitCode:
     """The report of a plan that found no valid start family, and exit 3."""
-    why = ("no corner-first start family is valid for these parts: no lean toward a hole "
-           "corner puts the low corner inside the opening with a certified pivot (give a "
-           "start: section, or plan from the thesis's start with --start thesis)")
+    none = ("no lean toward a hole corner puts the low corner inside the opening with a "
+            "certified pivot")
+    why = (f"no corner-first start family is valid for these parts: {none} (give a start: "
+           "section, or plan from the thesis's start with --start thesis)" if given is None else
+           f"the configuration graph has no exact strategy from the given start "
+           f"({given.graph['why']}), and no pose-feedback policy takes over: {none}")
     report = no_strategy_report(spec, why)
+    if given is not None:
+        report["graph_search"] = given.graph
     with staged_output(out) as stage:
         (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(
             f"# {spec.name or 'spatial spec'}: no working strategy\n\n{why}.\n", encoding="utf-8")
+        _write_graph(stage, given)
     say(f"no working strategy: {why}")
     say(f"report written to {out / 'report.md'} (and report.yaml)")
     return ExitCode.NO_STRATEGY
 
 
-def _coverage(spec, cp, unc: float) -> dict:
+def _coverage(spec, cp, unc: float, pose: tuple) -> dict:
     """Which start classes of the box the plan has a step for (geometry only, sampled as
     the trials draw their starts; report.yaml ``start_coverage``)."""
     from planner.feasibility.sim.coverage import spatial_start_coverage
     from planner.feasibility.sim.settings import settings_from_spec
 
     tilt = settings_from_spec(spec).tilt_uncertainty
-    p, R, _ = cp.start.pose(spec)
-    return spatial_start_coverage(spec, (p, R), unc if tilt is None else tilt,
+    return spatial_start_coverage(spec, pose, unc if tilt is None else tilt,
                                   "alpha_0" in cp.params)
 
 
@@ -269,9 +321,10 @@ def _passes(nominal: dict, corners: dict | None) -> bool:
     return passes(nominal["success_rate"], None if corners is None else corners["success_rate"])
 
 
-def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
-    """Simulate the strategy at the nominal robot and on the envelope's corners; refine it
-    with the simulator when either falls short."""
+def _verify_corner(spec, cp, report, request: PlanRequest, trials: list, start: tuple) -> int:
+    """Simulate the strategy at the nominal robot and on the envelope's corners, from
+    ``start`` ((p, R), drawn around by the start box); refine it with the simulator when
+    either falls short."""
     from planner.feasibility.sim.refinement import (
         ACCEPT_SEED,
         CORNER_TRIALS,
@@ -280,7 +333,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list) -> int:
         refine,
     )
 
-    p, R, _ = cp.start.pose(spec)
+    p, R = start
     accepted = report["initial_condition"]["start_contacts_accepted"]
     n = request.verify
     robots = corner_robots(spec, CORNER_TRIALS * n)

@@ -17,7 +17,9 @@ def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
     """Plan along the configuration graph and write the report into ``request.out``.
 
     3: no complete strategy along the chosen path (the report says where it breaks); in
-    the exact formulation this is "nothing certified", as for the planar pipeline."""
+    the exact formulation this is "nothing certified", as for the planar pipeline, and the
+    start is handed to the pose-feedback policy (:mod:`planner.pipelines.spatial_handoff`)
+    unless ``request.graph_only``.  With ``request.verify`` a graph strategy is simulated."""
     from planner.spatial.graph.report import build_markdown, build_report
     from planner.spatial.graph.route import Options, plan
 
@@ -33,6 +35,11 @@ def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
     finally:
         bar.close()
     out = Path(request.out)
+    if _hands_off(opts, request):
+        report = build_report(spec, opts, builder, res, plans, start)
+        if not _certified(report):
+            _summary(report, opts, out, 0, say, written=False)
+            return plan_handoff(spec, request, say, report)
     with staged_output(out) as stage:
         figures = []
         if request.figures:
@@ -43,8 +50,34 @@ def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
         (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     _summary(report, opts, out, len(figures), say)
-    return ExitCode.OK if report["status"].get("certified", report["strategy"]["complete"]) \
-        else ExitCode.NO_STRATEGY
+    code = ExitCode.OK if _certified(report) else ExitCode.NO_STRATEGY
+    if code == ExitCode.OK and request.verify:
+        code = verify_graph(request, say)
+    return code
+
+
+def plan_handoff(spec, request: PlanRequest, say: Transcript, graph_report: dict) -> ExitCode:
+    """The pose-feedback policy, verified from the graph report's start
+    (:mod:`planner.pipelines.spatial_handoff`)."""
+    from planner.pipelines.spatial_corner import plan_spatial_corner
+    from planner.pipelines.spatial_handoff import given_start
+
+    given = given_start(spec, graph_report)
+    say("handing the start to the pose-feedback policy (corner-first pivot, re-aim, push), "
+        "verified from the given start; --graph-only stops at the graph's strategy")
+    return plan_spatial_corner(spec, request, say, given=given)
+
+
+def _certified(report: dict) -> bool:
+    """The graph report's verdict: a complete strategy (certified, in the exact model)."""
+    return bool(report["status"].get("certified", report["strategy"]["complete"]))
+
+
+def _hands_off(opts, request: PlanRequest) -> bool:
+    """Whether a graph plan without an exact strategy hands the start to the pose-feedback
+    policy: in the exact formulation (the thesis's δ strategy is reported as planned), unless
+    the request asks for the graph's own strategy only or refines a graph report."""
+    return opts.formulation == "exact" and not request.graph_only and request.refine_from is None
 
 
 def _figures(plans, spec, opts, stage: Path) -> list:
@@ -57,8 +90,9 @@ def _figures(plans, spec, opts, stage: Path) -> list:
     return all_figures(plans, chosen_plan(plans), spec, A, B, stage)
 
 
-def _summary(report: dict, opts, out: Path, n_figures: int, say: Transcript) -> None:
-    """The chosen path, the strategy and where the report went."""
+def _summary(report: dict, opts, out: Path, n_figures: int, say: Transcript,
+             written: bool = True) -> None:
+    """The chosen path, the strategy and (``written``) where the report went."""
     st = report["strategy"]
     say(f"chosen path: {' -> '.join(report['chosen_path']['configurations'])}")
     if not st["complete"] and opts.formulation == "exact":
@@ -68,7 +102,8 @@ def _summary(report: dict, opts, out: Path, n_figures: int, say: Transcript) -> 
     say(f"single-step strategy: {'yes' if st['single_step_exists'] else 'no'}; "
         f"{len(st['steps'])} step{'' if len(st['steps']) == 1 else 's'}, "
         f"{'complete' if st['complete'] else 'not complete'}")
-    say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(n_figures)})")
+    if written:
+        say(f"report written to {out / 'report.md'} (and report.yaml{figures_said(n_figures)})")
 
 
 def verify_graph(request: PlanRequest, say: Transcript) -> ExitCode:

@@ -118,6 +118,9 @@ class PlanRequest:
     # with verify: "both" also runs the verified strategy in Drake on the same starts and
     # accepts it only if both engines reach the required rate
     verify_engine: EngineChoice | str = "mujoco"
+    # 3-D graph pipeline: report the graph's own strategy only, with no hand-off of its start
+    # to the pose-feedback policy when the exact model certifies none
+    graph_only: bool = False
 
 
 @dataclass(frozen=True)

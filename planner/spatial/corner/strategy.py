@@ -420,23 +420,44 @@ def _controller_lines(ctl: dict | None, u: str) -> list[str]:
     return lines
 
 
+def _given_lines(r: dict) -> list[str]:
+    """A start the configuration graph handed over: where it is, why the graph's own
+    strategy does not take it, and what the trials draw around."""
+    ic, g = r["initial_condition"], r.get("graph_search") or {}
+    who = f", {ic['thesis']}," if ic.get("thesis") else ""
+    return ["", "## Start (given)", "",
+            f"The trials start around the given pose{who}, in `{ic['configuration']}`. The "
+            "configuration graph's exact strategy from it is blocked: "
+            f"{g.get('why', 'no reason recorded')}. Its chosen path was "
+            + " → ".join(f"`{c}`" for c in g.get("chosen_path", []))
+            + f"; its report is in `{g.get('report', 'graph/report.yaml')}` (`plan --graph-only` "
+            "writes it alone). The pose-feedback steps below take over from the sensed pose: "
+            "the pivot's certificate covers its own configuration "
+            f"(`{ic['pivot_start']['configuration']}`) on, and the move into it is certified "
+            "by simulation only."]
+
+
 def _start_lines(r: dict, disp: Display, u: str) -> list[str]:
-    """The start the planner chose, and why."""
+    """The start the planner chose, and why (or the given one, and the pivot's family)."""
     ic = r["initial_condition"]
-    return ["", "## Start (the planner's choice)", "",
-            f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
-            f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
-            f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
-            f"`{ic['configuration']}`. Chosen among {len(r['start_search']['candidates'])} "
-            f"families for the largest certified pivot margin per unit wrench "
-            f"({r['start_search']['margin'].get('per_wrench', 0.0):.3g}; "
-            f"{r['start_search']['margin'].get('margin', 0.0):.3g} per unit force) under "
-            f"orientation uncertainty {disp.ang(r['start_search']['orientation_uncertainty'], 3)}."
-            + (" The families' offsets are multiples of the clearance, not of the position "
-               "uncertainty: no family whose offset covers the start box has a certified pivot "
-               "in this hole, and the slide takes the starts it puts on the top face."
-               if ic.get("offsets_scaled_by") == "clearance" else ""),
-            ""] + _slide_lines(r.get("slide")) + _coverage_lines(r.get("start_coverage"))
+    given = bool(ic.get("given"))
+    config = ic["pivot_start"]["configuration"] if given else ic["configuration"]
+    search = r["start_search"]
+    return (_given_lines(r) if given else []) + [
+        "", "## Pivot start family" if given else "## Start (the planner's choice)", "",
+        f"Lean the peg along the hole's diagonal toward corner {ic['family']['corner']}, "
+        f"tilted {disp.ang(ic['family']['tilt'], 4)}, its low corner "
+        f"{ic['family']['offset']:.4g} {u} inside both walls, side edge on the corner: "
+        f"`{config}`. Chosen among {len(search['candidates'])} "
+        f"families for the largest certified pivot margin per unit wrench "
+        f"({search['margin'].get('per_wrench', 0.0):.3g}; "
+        f"{search['margin'].get('margin', 0.0):.3g} per unit force) under "
+        f"orientation uncertainty {disp.ang(search['orientation_uncertainty'], 3)}."
+        + (" The families' offsets are multiples of the clearance, not of the position "
+           "uncertainty: no family whose offset covers the start box has a certified pivot "
+           "in this hole, and the slide takes the starts it puts on the top face."
+           if ic.get("offsets_scaled_by") == "clearance" else ""),
+        ""] + _slide_lines(r.get("slide")) + _coverage_lines(r.get("start_coverage"))
 
 
 def _coverage_lines(cov: dict | None) -> list[str]:
