@@ -202,13 +202,14 @@ def _no_start(spec, out: Path, say: Transcript, given=None) -> ExitCode:
     return ExitCode.NO_STRATEGY
 
 
-def _coverage(spec, cp, unc: float, pose: tuple) -> dict:
+def _coverage(spec, cp, unc: float, pose: tuple | None = None) -> dict:
     """Which start classes of the box the plan has a step for (geometry only, sampled as
     the trials draw their starts; report.yaml ``start_coverage``)."""
     from planner.feasibility.sim.coverage import spatial_start_coverage
     from planner.feasibility.sim.settings import settings_from_spec
 
     tilt = settings_from_spec(spec).tilt_uncertainty
+    pose = pose if pose is not None else _start_pose(spec, cp, None)
     return spatial_start_coverage(spec, pose, unc if tilt is None else tilt,
                                   "alpha_0" in cp.params)
 
@@ -321,10 +322,11 @@ def _passes(nominal: dict, corners: dict | None) -> bool:
     return passes(nominal["success_rate"], None if corners is None else corners["success_rate"])
 
 
-def _verify_corner(spec, cp, report, request: PlanRequest, trials: list, start: tuple) -> int:
+def _verify_corner(spec, cp, report, request: PlanRequest, trials: list,
+                   start: tuple | None = None) -> int:
     """Simulate the strategy at the nominal robot and on the envelope's corners, from
-    ``start`` ((p, R), drawn around by the start box); refine it with the simulator when
-    either falls short."""
+    ``start`` ((p, R), drawn around by the start box; None: the corner family's); refine it
+    with the simulator when either falls short."""
     from planner.feasibility.sim.refinement import (
         ACCEPT_SEED,
         CORNER_TRIALS,
@@ -333,7 +335,7 @@ def _verify_corner(spec, cp, report, request: PlanRequest, trials: list, start: 
         refine,
     )
 
-    p, R = start
+    p, R = start if start is not None else _start_pose(spec, cp, None)
     accepted = report["initial_condition"]["start_contacts_accepted"]
     n = request.verify
     robots = corner_robots(spec, CORNER_TRIALS * n)
