@@ -92,6 +92,18 @@ SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 
 
+def _frames(pose):
+    """The contact frames, or the draw discarded where the solved pose makes a contact
+    degenerate: a peg edge parallel to the hole edge it touches (SE--/C00 with SE--/TEy0 of
+    case 4, unperturbed) touches along a line, and contact_frames refuses the edge-edge
+    normal there (MechanicsError, "the two edges are parallel") as it should."""
+    try:
+        return contact_frames(pose)
+    except MechanicsError as exc:
+        assert "parallel" in str(exc)  # only that degeneracy is excused
+        assume(False)
+
+
 def _random_motion(data, cfg, pose):
     """Random independent rates (DOF of them, the first normalised to −1) and the motion."""
     names = list(("tx", "ty", "tz") + cfg.param_names)
@@ -109,7 +121,7 @@ def _random_motion(data, cfg, pose):
 def test_residuals_normals_velocities(data):
     cfg, pose = random_state(data)
     assert np.abs(cfg.residual(pose.x)).max() / SPEC.scale < 1e-10
-    frames = contact_frames(pose)
+    frames = _frames(pose)
     mot = _random_motion(data, cfg, pose)
     for fr, v in zip(frames, mot.unit_velocities, strict=True):
         assert abs(np.linalg.norm(v) - 1) < 1e-12
@@ -134,7 +146,7 @@ def _into_peg(fr, n):
 def test_formulations_agree_where_both_certain(data):
     cfg, pose = random_state(data)
     assume(len(cfg.contacts) == 3)
-    frames = contact_frames(pose)
+    frames = _frames(pose)
     mot = _random_motion(data, cfg, pose)
     phi = tuple(data.draw(st.floats(0, math.pi / 2)) if fr.normals else None for fr in frames)
     normals = tuple(fr.normals if fr.normals else fr.normal for fr in frames)
@@ -192,3 +204,17 @@ def test_lp_and_closed_form_forces_agree_on_a_consistent_wrench():
     b = lp_check(state, W)
     assert b.consistent and b.delta == pytest.approx(0.1, abs=1e-7)
     assert list(b.forces.values()) == pytest.approx([0.3, 0.5, 0.2], abs=1e-7)
+
+
+def test_an_edge_along_the_hole_corner_edge_is_refused_not_given_a_normal():
+    """The draw hypothesis found (case 4's SE--/TEy0 and SE--/C00, tz, a and b at the
+    parent's values): the solved pose puts the peg's side edge parallel to the hole's edge
+    of that contact; the edge-edge normal is undefined there and contact_frames says so
+    rather than return a NaN or arbitrary normal."""
+    parent = _parent_point("case4")
+    cfg = build_configuration([PARENTS["case4"][i] for i in (0, 1)], SPEC)
+    ind = {n: parent.values[n] if n in parent.values else _value_of(cfg, parent, n)
+           for n in ("tz", "a", "b")}
+    pose = solve_pose(cfg, independent=ind, guess={n: parent.values[n] for n in ("tx", "ty", "tz")})
+    with pytest.raises(MechanicsError, match="parallel"):
+        contact_frames(pose)
