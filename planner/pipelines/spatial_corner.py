@@ -238,20 +238,14 @@ def _dense_pivot(spec, cp, report, C, rule) -> dict:
                              "certified_down_to": d["certified_down_to"],
                              "other_contact_tilts": d["other_contact_tilts"],
                              "first_failure": d["first_failure"], "summary": pivot_sentence(d)}
-    from planner.spatial.corner.strategy import step_index
+    from planner.spatial.corner.strategy import demote_step, step_index
 
-    st = report["status"]
     k = step_index(report["strategy"]["steps"], "pivot") + 1  # the report's step number
-    step = report["strategy"]["steps"][k - 1]
-    if d["certified"] or k not in st["certified_steps"]:
+    if d["certified"] or k not in report["status"]["certified_steps"]:
         return d
-    step["certified_by"] = ("simulation only (the mechanics refutes it)" if d["refuted"] else
-                            "mechanics in part (pivot_check), simulation only where another "
-                            "contact is made")
-    st["certified_steps"] = [j for j in st["certified_steps"] if j != k]
-    st["partly_certified_steps"] = [] if d["refuted"] else [k]
-    if d["refuted"]:
-        st["simulation_only_steps"] = sorted({k, *st["simulation_only_steps"]})
+    demote_step(report, k, "simulation only (the mechanics refutes it)" if d["refuted"] else
+                "mechanics in part (pivot_check), simulation only where another contact is made",
+                refuted=d["refuted"])
     return d
 
 

@@ -35,18 +35,17 @@ def plan_spatial_graph(spec, request: PlanRequest, say: Transcript) -> ExitCode:
     finally:
         bar.close()
     out = Path(request.out)
-    if _hands_off(opts, request):
-        report = build_report(spec, opts, builder, res, plans, start)
-        if not _certified(report):
-            _summary(report, opts, out, 0, say, written=False)
-            return plan_handoff(spec, request, say, report)
+    bar.phase("writing the report (with the sensitivities of every path)")
+    report = build_report(spec, opts, builder, res, plans, start)
+    if _hands_off(opts, request) and not _certified(report):
+        _summary(report, opts, out, 0, say, written=False)
+        return plan_handoff(spec, request, say, report)
     with staged_output(out) as stage:
         figures = []
         if request.figures:
             bar.phase("drawing the figures")
             figures = _figures(plans, spec, opts, stage)
-        bar.phase("writing the report (with the sensitivities of every path)")
-        report = build_report(spec, opts, builder, res, plans, start, figures=figures)
+            report["figures"] = figures  # the report lists them; nothing else depends on them
         (stage / "report.yaml").write_text(dump_report(report), encoding="utf-8")
         (stage / "report.md").write_text(build_markdown(report), encoding="utf-8")
     _summary(report, opts, out, len(figures), say)

@@ -103,18 +103,12 @@ def demote_pivot(report: dict) -> None:
     """From a given start the pivot's certificate covers its own configuration on, not the
     move into it: a step certified by the mechanics becomes one certified in part, and a
     step certified in part says so too."""
-    from planner.spatial.corner.strategy import step_index
+    from planner.spatial.corner.strategy import demote_step, step_index
 
     st = report["status"]
     k = step_index(report["strategy"]["steps"], "pivot") + 1
-    step = report["strategy"]["steps"][k - 1]
-    part = st.get("partly_certified_steps") or []
-    if k not in st["certified_steps"] and k not in part:
-        return
-    whole = k in st["certified_steps"]
-    step["certified_by"] = (("mechanics in part: from the pivot configuration on" if whole else
-                             step["certified_by"])
-                            + "; the move from the given start into the pivot configuration "
-                              "only by simulation")
-    st["certified_steps"] = [j for j in st["certified_steps"] if j != k]
-    st["partly_certified_steps"] = sorted({k, *part})
+    move = "; the move from the given start into the pivot configuration only by simulation"
+    if k in st["certified_steps"]:
+        demote_step(report, k, "mechanics in part: from the pivot configuration on" + move)
+    elif k in (st.get("partly_certified_steps") or []):
+        demote_step(report, k, report["strategy"]["steps"][k - 1]["certified_by"] + move)

@@ -85,6 +85,21 @@ def step_index(steps: list[dict], name: str) -> int | None:
     return next((i for i, s in enumerate(steps) if s.get("name") == name), None)
 
 
+def demote_step(report: dict, k: int, certified_by: str, refuted: bool = False) -> None:
+    """Report step ``k`` (1-based) is no longer certified by the mechanics as a whole: it is
+    certified in part, or (``refuted``) by simulation only; its ``certified_by`` and the
+    status's step lists say so."""
+    st = report["status"]
+    report["strategy"]["steps"][k - 1]["certified_by"] = certified_by
+    st["certified_steps"] = [j for j in st["certified_steps"] if j != k]
+    part = {j for j in st.get("partly_certified_steps") or [] if j != k}
+    if refuted:
+        st["simulation_only_steps"] = sorted({k, *st["simulation_only_steps"]})
+    else:
+        part.add(k)
+    st["partly_certified_steps"] = sorted(part)
+
+
 # the captions of the figures planner.feasibility.sim.corner_figures draws
 CAPTIONS = {
     "pivot.png": "The start (dark) and the pivot's end at its switch tilt (light): the peg's "
