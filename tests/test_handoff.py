@@ -78,6 +78,36 @@ def test_from_case_1_the_handed_over_policy_inserts(handed):
     assert summary["straight push"]["inserted"] <= 1
 
 
+def test_at_friction_x13_the_recovery_brings_back_a_peg_stopped_on_the_rim(handed):
+    """Outcome test at the envelope corner friction x 1.3, seed 5 (not the plan's): from Case
+    1 the pivot ends with the peg nearly upright on the far rim edges, where the re-aim's
+    force is inside the rim's friction cone.  With the report's recovery (re-tilt, pivot
+    again) the policy inserts; the same starts with the recovery taken out time out."""
+    import dataclasses
+
+    from contacts.robot import robot_from_spec
+    from planner.feasibility.sim.envelope import CORNER_STREAM, on_robot
+    from planner.feasibility.sim.report_io import load_report
+    from planner.feasibility.sim.trials import run_trial
+    from planner.pipelines.simulate import _trial_plan
+
+    _, out, _ = handed
+    rep = load_report(str(out))
+    plan = _trial_plan(rep, 5)
+    steps = plan.strategies[0][1]
+    cond = dict(robot_from_spec(rep.spec).corners())["friction_factor 1.3"]
+    runs = {}
+    for name, st in (("with", steps), ("without", [dataclasses.replace(s, on_stall=None)
+                                                    for s in steps])):
+        p = on_robot(dataclasses.replace(plan, strategies=[("planner strategy", st)]), cond,
+                     plan.geom.mu, CORNER_STREAM)
+        runs[name] = [run_trial(p, i)["runs"]["planner strategy"] for i in range(8)]
+    inserted = {k: sum(r["outcome"] == "inserted" for r in v) for k, v in runs.items()}
+    assert inserted["with"] >= 7 and inserted["without"] <= 3
+    assert any(r["recoveries"] > 0 and r["outcome"] == "inserted" for r in runs["with"])
+    assert all(r["recoveries"] == 0 for r in runs["without"])
+
+
 def test_graph_only_keeps_the_graph_verdict(tmp_path):
     out = tmp_path / "g"
     assert main(["plan", str(_spec(tmp_path)), "--start", "thesis", "-o", str(out), "--quiet",

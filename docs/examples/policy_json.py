@@ -3,7 +3,9 @@ Python with numpy and nothing of chamferless: the schema of docs/policy.md, exec
 
     policy = JsonPolicy(json.load(open("out3d/policy.json")))
     cmd = policy.start(p, R)
-    every sensing:  cmd = policy.command(p, R, contacts) or cmd
+    every sensing:  cmd = policy.command(p, R, contacts, t) or cmd
+
+``t`` (s): the time of the sensing; without it a step's ``on_stall`` recovery never begins.
 
 ``p``: the force point (m), ``R``: the peg axes as columns, both in the hole frame (z up);
 a command is ``(force, moment, fraction, step, switched)``: the force direction and M/F (m)
@@ -54,7 +56,8 @@ def until_met(u, p, R, corners, contacts):
                 and set(u.get("contacts", [])) <= contacts
                 and (u.get("lean_below") is None or max(abs(lx), abs(ly)) < u["lean_below"])
                 and (u.get("any_lean_below") is None or min(abs(lx), abs(ly)) < u["any_lean_below"])
-                and (u.get("yaw_below") is None or abs(yaw) < u["yaw_below"]))
+                and (u.get("yaw_below") is None or abs(yaw) < u["yaw_below"])
+                and (u.get("tilt_above") is None or lean(R)[2] >= u["tilt_above"]))
     tilt = math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
     if u["kind"] == "depth":
         return deepest_top >= u["depth"]
@@ -71,27 +74,48 @@ class JsonPolicy:
         assert doc["schema"] == "chamferless-policy" and doc["version"] == 1, "unknown document"
         self.steps, self.corners = doc["steps"], np.array(doc["bottom_corners"])
         self.k, self.wrench, self.rule = 0, None, None
+        self.recovery, self.tries, self.window = None, 0, []  # a step's on_stall under way
 
     def start(self, p, R, contacts=frozenset()):
-        self.k = 0
+        self.k, self.recovery, self.tries, self.window = 0, None, 0, []
         while (self.k + 1 < len(self.steps) and self.steps[self.k]["skip_at_start"]
                and until_met(self.steps[self.k]["until"], p, R, self.corners, set(contacts))):
             self.k += 1
         return self._begin(R)
 
-    def command(self, p, R, contacts=frozenset()):
+    def command(self, p, R, contacts=frozenset(), t=None):
         cmd = None
+        now = self.recovery["move"] if self.recovery is not None else self.steps[self.k]
         if self.rule is not None:
-            cmd = (*rule_wrench(self.rule, R), self.steps[self.k]["fraction"], self.k + 1, False)
-        u = self.steps[self.k]["until"]
-        if u is not None and self.k + 1 < len(self.steps) and until_met(u, p, R, self.corners,
-                                                                        set(contacts)):
-            self.k += 1
+            cmd = (*rule_wrench(self.rule, R), now["fraction"], self.k + 1, False)
+        u = now["until"]
+        if u is not None and (self.recovery is not None or self.k + 1 < len(self.steps)) \
+                and until_met(u, p, R, self.corners, set(contacts)):
+            self.k = self.recovery["resume"] if self.recovery is not None else self.k + 1
+            self.recovery = None
             return self._begin(R)
-        return cmd
+        return (self._watch(p, R, t) if t is not None else None) or cmd
 
-    def _begin(self, R):
-        s = self.steps[self.k]
+    def _watch(self, p, R, t):
+        """A step's on_stall: the force point still for its window while the peg is above."""
+        rec = self.steps[self.k].get("on_stall")
+        if rec is None or self.recovery is not None or self.tries >= rec["tries"]:
+            return None
+        if float(-(p[2] + self.corners @ R[2]).max()) >= rec["above"]:
+            self.window = []
+            return None
+        self.window = [(s, q) for s, q in self.window if t - s <= rec["window"] + 1e-9]
+        self.window.append((t, np.array(p, float)))
+        t0, p0 = self.window[0]
+        if t - t0 < rec["window"] - 1e-9 or max(
+                np.linalg.norm(q - p0) for _, q in self.window) >= rec["still"]:
+            return None
+        self.recovery, self.tries, self.window = rec, self.tries + 1, []
+        return self._begin(R, rec["move"])
+
+    def _begin(self, R, s=None):
+        if s is None:
+            s, self.window = self.steps[self.k], []
         rule = s.get("rule")
         if rule is None:
             f, m = np.array(s["wrench"]["force"]), np.array(s["wrench"]["moment"])

@@ -64,7 +64,8 @@ def main(folder: str) -> int:
         data.ctrl[act] = min(1.0, data.time / RAMP)
         mujoco.mj_step(model, data, steps_per_tick)
         p, R = sense()
-        cmd = policy.command(p, R)
+        # the time only once the load is in: a peg under a ramping load is still, not stopped
+        cmd = policy.command(p, R, t=data.time if data.time > RAMP else None)
         if cmd is not None:
             if cmd.switched:
                 print(f"t = {data.time:.3f} s: step {cmd.step} ({cmd.name})")

@@ -370,6 +370,7 @@ def _record(spec, cp, report, params, ver, final, final_c, n: int) -> None:
     """The verified (possibly refined) strategy, its certificates, verification and status
     into the report."""
     from planner.feasibility.sim.refinement import ACCEPT_SEED, VERIFY_SEED
+    from planner.spatial.corner.recovery import recovery_section
     from planner.spatial.corner.strategy import certified_lists, display_params, strategy_steps
 
     refined = ver["refined"] is not None
@@ -384,6 +385,7 @@ def _record(spec, cp, report, params, ver, final, final_c, n: int) -> None:
         ver["refined"]["pivot_margin"] = float(mg["margin"])
     report["strategy"]["parameters"] = display_params(params, spec.scale)
     report["strategy"]["steps"] = strategy_steps(params, spec, cert)
+    report["strategy"]["recovery"] = recovery_section(params, spec, report["strategy"]["steps"])
     if refined:  # the corner search again, under the refined rules
         from planner.spatial.corner.strategy import corner_path
 

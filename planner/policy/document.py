@@ -12,12 +12,12 @@ from __future__ import annotations
 from planner.policy.planar import TiltFeedback
 from planner.policy.pose import PoseRule, PoseSwitch
 from planner.policy.runtime import Policy
-from planner.policy.steps import SwitchCondition, WrenchStep
+from planner.policy.steps import Recovery, SwitchCondition, WrenchStep
 
 SCHEMA = "chamferless-policy"
 VERSION = 1
 _CONDITION_KEYS = ("depth", "contacts", "tilt_below", "or_tilt_below")
-_POSE_KEYS = ("lean_below", "any_lean_below", "depth", "yaw_below", "contacts")
+_POSE_KEYS = ("lean_below", "any_lean_below", "depth", "yaw_below", "contacts", "tilt_above")
 
 
 def policy_document(policy: Policy, kind: str, source: str = "",
@@ -49,6 +49,10 @@ def _step(s: WrenchStep) -> dict:
     out["until"] = _until(s.until)
     if s.skip_when is not None:
         out["skip_when"] = _until(s.skip_when)
+    if s.on_stall is not None:
+        r = s.on_stall
+        out["on_stall"] = {"move": _step(r.move), "resume": r.resume, "window": r.window,
+                           "still": r.still, "above": r.above, "tries": r.tries}
     return out
 
 
@@ -83,9 +87,13 @@ def _read_step(s: dict) -> WrenchStep:
     elif rule is not None:
         r = TiltFeedback(rule["alpha"], rule["m0"], rule["k"], rule["continuous"])
     w = s.get("wrench") or {"force": (0.0, 0.0, -1.0), "moment": (0.0, 0.0, 0.0)}
+    rec = s.get("on_stall")
+    on_stall = None if rec is None else Recovery(
+        _read_step(rec["move"]), int(rec["resume"]), float(rec["window"]), float(rec["still"]),
+        float(rec["above"]), int(rec["tries"]))
     return WrenchStep(tuple(w["force"]), tuple(w["moment"]), _read_until(s["until"]), rule=r,
                       skip_at_start=s["skip_at_start"], skip_when=_read_until(s.get("skip_when")),
-                      fraction=s["fraction"], name=s["name"])
+                      fraction=s["fraction"], name=s["name"], on_stall=on_stall)
 
 
 def _read_until(u: dict | None):

@@ -62,7 +62,9 @@ class PoseSwitch:
     re-aimed at the other before it over-rotates;
     ``depth``: the depth (m) reached;
     ``yaw_below``: |yaw| below it (rad);
-    ``contacts``: all the named simulated contacts present.
+    ``contacts``: all the named simulated contacts present;
+    ``tilt_above``: the tilt (rad, the axis from the vertical) at least it (a recovery's
+    re-tilt ends on it).
     """
 
     lean_below: float | None = None
@@ -71,6 +73,7 @@ class PoseSwitch:
     yaw_below: float | None = None
     contacts: tuple[str, ...] = ()
     kind: str = "pose"
+    tilt_above: float | None = None
 
     def met(self, d_now: float, names: set[str], R: np.ndarray | None = None) -> bool:
         if self.depth is not None and d_now < self.depth:
@@ -78,8 +81,10 @@ class PoseSwitch:
         if self.contacts and not set(self.contacts) <= names:
             return False
         if R is not None and (self.lean_below is not None or self.any_lean_below is not None
-                              or self.yaw_below is not None):
+                              or self.yaw_below is not None or self.tilt_above is not None):
             s = sensed(R)
+            if self.tilt_above is not None and s["tilt"] < self.tilt_above:
+                return False
             lx, ly = abs(s["lean_x"]), abs(s["lean_y"])
             if self.lean_below is not None and max(lx, ly) >= self.lean_below:
                 return False
@@ -94,7 +99,8 @@ class PoseSwitch:
         return bool(self.contacts)
 
     def describe(self) -> dict:
-        out = {k: getattr(self, k) for k in ("lean_below", "any_lean_below", "depth", "yaw_below")
+        out = {k: getattr(self, k)
+               for k in ("lean_below", "any_lean_below", "depth", "yaw_below", "tilt_above")
                if getattr(self, k) is not None}
         if self.contacts:
             out["contacts"] = list(self.contacts)

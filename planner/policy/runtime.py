@@ -17,8 +17,10 @@ a function that gives it when it is asked, since sensing them may cost).
 What it executes, every rule a report can hold: the branch steps skipped at the start
 when their switch condition already holds, the switch conditions (depth, the low corner's
 depth, contacts, tilt, and the 3-D pose switches on lean, yaw and depth), the wrench of a
-rule evaluated when its step begins, and a continuous rule (the planar push's tilt
-feedback, the 3-D re-aim) re-evaluated at every sensing.
+rule evaluated when its step begins, a continuous rule (the planar push's tilt
+feedback, the 3-D re-aim) re-evaluated at every sensing, and a step's recovery
+(:class:`~planner.policy.steps.Recovery`: on a stop short of the hole, a move and a step
+to go back to), watched for when the sensing's time is given.
 
 At run time it needs only numpy.  The simulator (:mod:`planner.feasibility.sim.driver`)
 drives its trials through this class, so that what is verified is what is deployed;
@@ -29,12 +31,13 @@ reads the report with the planner's reader, and ``from_document``).
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from planner.policy.steps import WrenchStep
+from planner.policy.steps import Recovery, WrenchStep
 
 Contacts = Iterable[str] | Callable[[], Iterable[str]] | None
 
@@ -64,12 +67,16 @@ class Policy:
         self.k = 0
         self.current = self.steps[0]  # the step being applied, its wrench resolved
         self._rule = None  # the current step's continuous rule, if it has one
+        self._recovering: Recovery | None = None  # the recovery under way, if any
+        self._tries = 0  # recoveries begun in this run
+        self._window: deque = deque()  # (t, force point) sensed in the current step
 
     # -- the two calls a controller makes ------------------------------------------------
     def start(self, p: np.ndarray, R: np.ndarray, contacts: Contacts = None) -> Command:
         """The first command: branch steps whose switch condition already holds at the start
         pose are skipped, as a robot goes straight to the step that applies."""
         self.k = 0
+        self._recovering, self._tries = None, 0
         while self.k + 1 < len(self.steps) and self.steps[self.k].skip_at_start:
             step = self.steps[self.k]
             cond = step.skip_when if step.skip_when is not None else step.until
@@ -78,11 +85,17 @@ class Policy:
             self.k += 1
         return self._begin(R)
 
-    def command(self, p: np.ndarray, R: np.ndarray, contacts: Contacts = None) -> Command | None:
-        """One sensing: the new command (a switch, or a continuous rule's update), or None to
-        hold the last one."""
+    def command(self, p: np.ndarray, R: np.ndarray, contacts: Contacts = None,
+                t: float | None = None) -> Command | None:
+        """One sensing at time ``t`` (s): the new command (a switch, a recovery, or a
+        continuous rule's update), or None to hold the last one.  Without ``t`` no stop is
+        watched for, so no recovery begins: pass it once the full force is applied (a peg
+        under a ramping load is still, not stopped)."""
         cmd = self.continuous(R)
-        return self.switch(p, R, contacts) or cmd
+        cmd = self.switch(p, R, contacts) or cmd
+        if t is None:
+            return cmd
+        return self.watch(p, R, t) or cmd
 
     # -- its parts, which the simulator calls on its own cadence ------------------------
     def continuous(self, R: np.ndarray) -> Command | None:
@@ -91,6 +104,47 @@ class Policy:
             return None
         f, m = self._rule.wrench(R)
         return self._cmd(f, m, False)
+
+    @property
+    def recovering(self) -> bool:
+        """Whether a recovery move is under way."""
+        return self._recovering is not None
+
+    @property
+    def recoveries(self) -> int:
+        """The recovery moves begun since the start."""
+        return self._tries
+
+    @property
+    def can_switch(self) -> bool:
+        """Whether the current step has a switch to test (a recovery move always has)."""
+        if self._recovering is not None:
+            return True
+        return self.current.until is not None and self.k + 1 < len(self.steps)
+
+    def watch(self, p: np.ndarray, R: np.ndarray, t: float,
+              depth: float | None = None) -> Command | None:
+        """The recovery move's first command when the peg has stopped short of the hole in a
+        step that carries a recovery (:class:`~planner.policy.steps.Recovery`), else None.
+        ``t`` (s): the time of this sensing; ``depth`` as for :meth:`switch`."""
+        rec = self.steps[self.k].on_stall
+        if rec is None or self._recovering is not None or self._tries >= rec.tries:
+            return None
+        dep = depth if depth is not None else float(-(p[2] + self.loc @ R[2]).max())
+        if dep >= rec.above:
+            self._window.clear()
+            return None
+        win = self._window
+        win.append((t, np.array(p, float)))
+        while win and t - win[0][0] > rec.window + 1e-9:
+            win.popleft()
+        if t - win[0][0] < rec.window - 1e-9:
+            return None
+        if max(float(np.linalg.norm(q - win[0][1])) for _, q in win) >= rec.still:
+            return None
+        self._recovering, self._tries = rec, self._tries + 1
+        win.clear()
+        return self._begin_step(rec.move, R)
 
     @property
     def switch_kind(self) -> str:
@@ -109,7 +163,7 @@ class Policy:
         highest bottom corner if the caller has it (the pose switches read it; by default
         it is computed from ``p`` and ``R``)."""
         cond = self.current.until
-        if cond is None or self.k + 1 >= len(self.steps):
+        if not self.can_switch:
             return None
         names = _names(contacts) if self.needs_contacts() else set()
         if self.switch_kind == "pose":
@@ -119,13 +173,20 @@ class Policy:
             ok = condition_met(cond, p, R, self.loc, names)
         if not ok:
             return None
-        self.k += 1
+        if self._recovering is not None:  # the move is done: back into the policy
+            self.k, self._recovering = self._recovering.resume, None
+        else:
+            self.k += 1
         return self._begin(R)
 
     def _begin(self, R: np.ndarray) -> Command:
-        """Step ``k`` begins at the sensed rotation: its wrench resolved, its rule kept when
+        """Step ``k`` begins at the sensed rotation."""
+        self._window.clear()
+        return self._begin_step(self.steps[self.k], R)
+
+    def _begin_step(self, step: WrenchStep, R: np.ndarray) -> Command:
+        """``step`` begins at the sensed rotation: its wrench resolved, its rule kept when
         the rule is continuous."""
-        step = self.steps[self.k]
         self._rule = step.rule if getattr(step.rule, "continuous", False) else None
         self.current = step.resolved(R)
         return self._cmd(self.current.force, self.current.moment, True)

@@ -90,6 +90,9 @@ class WrenchStep:
     # slower turn runs on less after its switch (planner.planar.exact.robust).
     fraction: float = 1.0
     name: str = field(default="", compare=False)  # the step's name in the report, if any
+    # What the robot does when the peg stops short of the hole during this step: a move and
+    # a step to resume (a back-transition of the policy; None: a stop ends the run).
+    on_stall: Recovery | None = None
 
     def resolved(self, R: np.ndarray) -> WrenchStep:
         """This step with its wrench evaluated at the sensed rotation (constant steps: itself)."""
@@ -98,7 +101,7 @@ class WrenchStep:
         f, m = self.rule.wrench(R)
         return WrenchStep(tuple(map(float, f)), tuple(map(float, m)), self.until, self.label,
                           skip_at_start=self.skip_at_start, skip_when=self.skip_when,
-                          fraction=self.fraction, name=self.name)
+                          fraction=self.fraction, name=self.name, on_stall=self.on_stall)
 
     @staticmethod
     def planar(alpha: float, m: float, until: SwitchCondition | None = None,
@@ -114,3 +117,30 @@ class WrenchStep:
 
     def planar_alpha_m(self) -> tuple[float, float]:
         return math.atan2(self.force[0], -self.force[2]), -self.moment[1]
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """A back-transition of the policy: what the robot does when the peg has stopped short
+    of the hole.
+
+    It applies while a step that carries it runs and the peg's highest bottom corner is
+    less than ``above`` (m) below the rim (the peg has not gone in): when the force point
+    has moved less than ``still`` (m) over the last ``window`` (s) of sensed poses, the
+    robot applies ``move`` (a step: its wrench or rule, and its switch condition) until
+    ``move``'s switch condition holds, and then resumes the policy at step ``resume``
+    (0-based).  At most ``tries`` recoveries in a run: a peg that keeps stopping ends as
+    the run would have without them.  The stop is read from the force point's position
+    alone, which the robot's kinematics give it exactly; the sensed rotation carries the
+    tilt noise."""
+
+    move: WrenchStep
+    resume: int
+    window: float
+    still: float
+    above: float = 0.0
+    tries: int = 3
+
+    def describe(self) -> dict:
+        return {"resume_step": self.resume + 1, "window_s": self.window, "still": self.still,
+                "above": self.above, "tries": self.tries}

@@ -100,6 +100,7 @@ class RunResult:
     trace: Trace
     max_penetration: float  # from the solver-independent geometric check, m
     nsteps: int
+    recoveries: int = 0  # recovery moves the policy began (planner.policy.steps.Recovery)
 
 
 def peg_pose(model, data, body: int) -> tuple[np.ndarray, np.ndarray]:
@@ -314,7 +315,7 @@ def run_strategy(eng, steps: list[WrenchStep], goal_depth: float, *, record_dt: 
     status = loop.integrate()
     p, R = eng.pose()
     return RunResult(status, eng.time, depth(eng.geom, p, R), loop.k_step, p, R, eng.contacts(),
-                     loop.trace, loop.max_pen, loop.n)
+                     loop.trace, loop.max_pen, loop.n, loop.policy.recoveries)
 
 
 @dataclass(frozen=True)
@@ -478,8 +479,18 @@ class _RunLoop:
             return TrialStatus.INSERTED
         self._switch(p, Rs, dep)
         if now > self.s.ramp:
+            self._watch(p, Rs, now, dep)
             return self._lost_or_stopped(p, R, dep)
         return None
+
+    def _watch(self, p: np.ndarray, R: np.ndarray, now: float, dep: float) -> None:
+        """The policy watches for a stop short of the hole (its recovery); a recovery that
+        begins starts the stall window anew, as a switch does."""
+        cmd = self.policy.watch(p, R, now, dep)
+        if cmd is not None:
+            self._issue(cmd)
+            self.hist_p.clear()
+            self.hist_R.clear()
 
     def _contacts(self) -> list[SimContact]:
         """The peg's contacts now."""
@@ -492,7 +503,7 @@ class _RunLoop:
         # A tilt switch is tested at every record: the turn it ends is fast, and the
         # latency (one record) is what the planner's push states allow for.  The others
         # every switch_every records: contact naming costs, and they end slow motions.
-        if pol.current.until is None or pol.k + 1 >= len(pol.steps) or not (
+        if not pol.can_switch or not (
                 self.nrec % self.switch_every == 0 or pol.switch_kind == "tilt"):
             return
         cmd = pol.switch(p, R, self._contact_names, depth=dep)

@@ -27,4 +27,5 @@ def switch_from_report(raw: dict, scale: float) -> PoseSwitch:
     return PoseSwitch(lean_below=raw.get("lean_below"), any_lean_below=raw.get("any_lean_below"),
                       depth=None if raw.get("depth") is None else float(raw["depth"]) * scale,
                       yaw_below=raw.get("yaw_below"),
-                      contacts=tuple(str(c) for c in raw.get("contacts", ()) or ()))
+                      contacts=tuple(str(c) for c in raw.get("contacts", ()) or ()),
+                      tilt_above=raw.get("tilt_above"))

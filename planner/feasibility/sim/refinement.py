@@ -43,9 +43,11 @@ import numpy as np
 from planner.feasibility.sim.driver import WrenchStep
 from planner.feasibility.sim.feedback import rule_from_report, switch_from_report
 from planner.feasibility.sim.model import geometry
+from planner.feasibility.sim.report_io import with_recovery
 from planner.feasibility.sim.settings import settings_from_spec
 from planner.feasibility.sim.trials import TrialPlan, run_jobs
 from planner.policy.steps import SwitchCondition, SwitchKind
+from planner.spatial.corner.recovery import recovery_section
 from planner.spatial.corner.strategy import PARAMS, orientation_uncertainty, strategy_steps
 
 VERIFY_SEED = 1
@@ -99,12 +101,13 @@ def corner_robots(spec, n: int, nominal_every: int = 0) -> list | None:
 def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
     """The steps of a parameter set as the simulator runs them (the slide a branch)."""
     out = []
-    for s in strategy_steps(params, spec):
+    steps = strategy_steps(params, spec)
+    for s in steps:
         until, skip = (_condition(s.get(k), spec.scale) for k in ("switch_condition", "skip_when"))
         out.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(s["rule"]),
                               rule=rule_from_report(s["rule"], spec.scale),
                               skip_at_start=bool(s.get("branch")), skip_when=skip, name=s["name"]))
-    return tuple(out)
+    return tuple(with_recovery(out, recovery_section(params, spec, steps), spec))
 
 
 def _condition(sw: dict | None, scale: float):

@@ -87,6 +87,7 @@ def load_report(arg: str) -> PlanReport:
              for i, st in enumerate(_get(data, "strategy.steps"))]
     if not steps:
         raise InputError("strategy.steps", [], "must list at least one wrench")
+    steps = with_recovery(steps, strategy.get("recovery"), spec)
     start, goal, info = _start_and_goal(data, spec)
     return PlanReport(path, data, spec, kind, steps, start, goal, info)
 
@@ -203,15 +204,62 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
                     raise InputError(f"{where}.or_tilt_below", alt, "must be a tilt > 0 (radians)")
             return SwitchCondition(SwitchKind.CONTACTS, contacts=tuple(str(c) for c in raw["contacts"]),
                                    or_tilt_below=alt)
-        if any(k in raw for k in ("lean_below", "any_lean_below", "yaw_below")):
+        if any(k in raw for k in POSE_SWITCH_KEYS):
             from planner.feasibility.sim.feedback import switch_from_report
 
-            for k in ("lean_below", "any_lean_below", "yaw_below"):
+            for k in POSE_SWITCH_KEYS:
                 if k in raw:
                     _num(raw, k, where)
             return switch_from_report(raw, spec.scale)
     raise InputError(where, raw, "must be null, {depth: D}, {low_corner_depth: D}, {tilt_below: rad}, "
-                     "{lean_below: rad}, {any_lean_below: rad}, {yaw_below: rad} or {contacts: [names]}")
+                     "{lean_below: rad}, {any_lean_below: rad}, {yaw_below: rad}, {tilt_above: rad} "
+                     "or {contacts: [names]}")
+
+
+POSE_SWITCH_KEYS = ("lean_below", "any_lean_below", "yaw_below", "tilt_above")
+
+
+def with_recovery(steps: list[WrenchStep], raw, spec, where: str = "strategy.recovery"
+                  ) -> list[WrenchStep]:
+    """``steps`` with a report's ``strategy.recovery`` (:mod:`planner.spatial.corner.recovery`)
+    attached to the steps it is for (lengths in spec units; None: the steps as they are)."""
+    if raw is None:
+        return steps
+    if not isinstance(raw, dict) or not isinstance(raw.get("move"), dict):
+        raise InputError(where, raw, "must be a mapping with a move {rule, switch_condition}")
+    from planner.feasibility.sim.feedback import rule_from_report
+    from planner.policy.steps import Recovery
+
+    move = raw["move"]
+    if not isinstance(move.get("rule"), dict):
+        raise InputError(f"{where}.move.rule", move.get("rule"), "must be a pose rule {alpha, m_right}")
+    for k in ("alpha", "m_right"):
+        _num(move["rule"], k, f"{where}.move.rule")
+    until = _switch(move.get("switch_condition"), spec, f"{where}.move.switch_condition")
+    if until is None:
+        raise InputError(f"{where}.move.switch_condition", None, "a recovery move must end")
+    n = len(steps)
+    during, resume = raw.get("during_steps"), raw.get("resume_step")
+    if not isinstance(during, list) or not all(_step_number(k, n) for k in during) or not during:
+        raise InputError(f"{where}.during_steps", during, f"must list step numbers 1..{n}")
+    if not _step_number(resume, n):
+        raise InputError(f"{where}.resume_step", resume, f"must be a step number 1..{n}")
+    stop = raw.get("stop") if isinstance(raw.get("stop"), dict) else {}
+    window, still = _num(stop, "window_s", f"{where}.stop"), _num(stop, "still", f"{where}.stop")
+    tries = raw.get("tries")
+    if window <= 0 or still <= 0:
+        raise InputError(f"{where}.stop", stop, "window_s and still must be > 0")
+    if isinstance(tries, bool) or not isinstance(tries, int) or tries < 1:
+        raise InputError(f"{where}.tries", tries, "must be an integer >= 1")
+    rec = Recovery(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(move["rule"]),
+                              rule=rule_from_report(move["rule"], spec.scale),
+                              name=str(raw.get("name", "recover"))),
+                   resume - 1, window, still * spec.scale, _num(raw, "above", where) * spec.scale, tries)
+    return [replace(s, on_stall=rec) if k + 1 in during else s for k, s in enumerate(steps)]
+
+
+def _step_number(k, n: int) -> bool:
+    return isinstance(k, int) and not isinstance(k, bool) and 1 <= k <= n
 
 
 def write_atomic(path: Path, text: str | bytes) -> None:

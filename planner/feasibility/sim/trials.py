@@ -154,6 +154,7 @@ def run_record(plan: TrialPlan, dr, steps, p0: np.ndarray, R0: np.ndarray, index
         "max_penetration": res.max_penetration,
         "trace": [res.trace.t[::every], res.trace.depth[::every]],
         "steps_simulated": res.nsteps,
+        "recoveries": res.recoveries,
     }
 
 
@@ -235,7 +236,11 @@ def summarise(results: list[dict], names: list[str], plan_start: str | None = No
         ins = [x["time"] for x in runs if x["outcome"] == "inserted"]
         row = {**_counts(runs),
                "mean_insertion_time": float(np.mean(ins)) if ins else None,
-               "max_penetration": float(max(x["max_penetration"] for x in runs)) if runs else 0.0}
+               "max_penetration": float(max(x["max_penetration"] for x in runs)) if runs else 0.0,
+               # trials in which the policy began a recovery (planner.policy.steps.Recovery)
+               "recovered": sum(1 for x in runs if x.get("recoveries", 0) > 0),
+               "inserted_after_recovery": sum(1 for x in runs if x.get("recoveries", 0) > 0
+                                              and x["outcome"] == "inserted")}
         by: dict[str, list[dict]] = {}
         for r in results:
             by.setdefault(str(r.get("start_configuration", "unknown")), []).append(r["runs"][name])

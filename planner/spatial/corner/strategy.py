@@ -49,6 +49,7 @@ from contacts.spec import SpatialSpec
 from contacts.units import Display
 from planner import __version__
 from planner.report_text import display, envelope_verdict, robot_section
+from planner.spatial.corner.recovery import recovery_lines, recovery_section
 from planner.spatial.corner.starts import (
     CORNERS,
     PIVOT_END_TILT,
@@ -304,6 +305,7 @@ def build_corner_report(spec: SpatialSpec, cp: CornerPlan, C: np.ndarray) -> dic
                      "complementarity mode)", "parameters": display_params(cp.params, sc),
                      "steps": strategy_steps(cp.params, spec)},
     }
+    report["strategy"]["recovery"] = recovery_section(cp.params, spec, report["strategy"]["steps"])
     if cp.slide is not None:
         report["slide"] = cp.slide
     st = report["status"]
@@ -511,7 +513,7 @@ def corner_markdown(r: dict) -> str:
     disp = display(r)
     au = disp.angle_label
     u = r["units"]["length"]
-    lines = _steps_lines(r, disp, u)
+    lines = _steps_lines(r, disp, u) + recovery_lines(r, lambda v: disp.ang(v, 3), u)
     sbs = r.get("verdicts_side_by_side")
     if sbs:
         lines += ["", f"## Verdicts side by side (step {sbs['step']}, the pivot)", "",
