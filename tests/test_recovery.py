@@ -125,6 +125,35 @@ def test_policy_json_carries_the_recovery_and_the_plain_reader_executes_it():
     assert names == ["pivot", "re-tilt", "pivot", "push"]
 
 
+def test_a_fixed_direction_re_tilt_turns_an_upright_peg_and_the_resume_skips_the_branch():
+    """From an upright peg the sensed lean has no direction: a rule with ``toward`` still
+    gives the force along it and a moment about unit(h x e_z); back in the policy, a branch
+    step whose skip condition holds is skipped as at a start."""
+    from planner.policy.steps import SwitchCondition
+
+    h = (-math.sqrt(0.5), -math.sqrt(0.5))
+    rule = PoseRule(1.0, -0.05, toward=h)
+    f, m = rule.wrench(np.eye(3))
+    assert np.allclose(f, [math.sin(1.0) * h[0], math.sin(1.0) * h[1], -math.cos(1.0)])
+    assert np.allclose(m, -0.05 * np.cross([h[0], h[1], 0.0], [0.0, 0.0, 1.0]))
+    assert np.allclose(PoseRule(1.0, -0.05).wrench(np.eye(3))[1], 0.0)  # no direction: none
+    move = WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), PoseSwitch(tilt_above=0.1), rule=rule,
+                      name="re-tilt")
+    rec = Recovery(move, 0, WINDOW, STILL, 0.003, 1)  # a stop less than 3 mm in
+    slide = WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), SwitchCondition("low_depth", depth=0.01),
+                       rule=PoseRule(-1.1, -0.01), skip_at_start=True,
+                       skip_when=SwitchCondition("low_depth", depth=0.001), name="slide")
+    pivot = WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), PoseSwitch(lean_below=0.001),
+                       rule=PoseRule(1.2, 0.1), name="pivot", on_stall=rec)
+    pol = Policy([slide, pivot], LOC)
+    low = np.array([0.0, 0.0, 0.048])  # upright, the corners 2 mm in: the slide is skipped
+    assert pol.start(low, np.eye(3)).name == "pivot"
+    cmds = _hold(pol, low, np.eye(3), 1e-3, 25)
+    assert [c.name for c in cmds if c is not None] == ["re-tilt"]
+    back = pol.command(low, _leaning(0.11), t=0.03)
+    assert back.name == "pivot" and back.step == 2  # the slide skipped: its corner is in
+
+
 @pytest.fixture(scope="module")
 def planned(tmp_path_factory):
     from planner.cli import main
@@ -141,17 +170,23 @@ def test_the_corner_plan_writes_its_recovery_and_the_simulator_reads_it(planned)
     rec = rep["strategy"]["recovery"]
     names = [s["name"] for s in rep["strategy"]["steps"]]
     k = names.index("pivot") + 1
-    assert rec["resume_step"] == k and rec["during_steps"] == list(range(k, len(names) + 1))
+    assert rec["resume_step"] == 1 and rec["during_steps"] == list(range(k, len(names) + 1))
     assert rec["certified_by"] == "simulation only"
-    # derived from the plan: the pivot's force, one force distance of re-tilting moment, the
-    # tilt past the pivot's switch, a tenth of the clearance (thesis-3d: L 2 in, c 0.005 in)
-    assert rec["move"]["rule"]["alpha"] == rep["strategy"]["parameters"]["alpha_1"]
+    # derived from the plan: the pivot's force toward the family's hole corner (C00: the
+    # diagonal toward -x, -y), one force distance of re-tilting moment, the tilt past the
+    # pivot's switch, a tenth of the clearance (thesis-3d: L 2 in, clearance 0.005 in)
+    par = rep["strategy"]["parameters"]
+    assert rep["initial_condition"]["family"]["corner"] == "C00"
+    assert rec["move"]["rule"]["alpha"] == par["alpha_1"]
+    assert rec["move"]["rule"]["toward"] == pytest.approx([-math.sqrt(0.5)] * 2)
     assert rec["move"]["rule"]["m_right"] == pytest.approx(-2.0)
-    assert rec["stop"]["still"] == pytest.approx(0.0005)
+    assert rec["move"]["switch_condition"]["tilt_above"] == pytest.approx(1.2 * par["switch_1"])
+    assert rec["stop"]["still"] == pytest.approx(0.0005) and rec["above"] == pytest.approx(0.0005)
     steps = load_report(str(planned)).steps
     assert [s.on_stall is not None for s in steps] == [i + 1 >= k for i in range(len(steps))]
-    assert steps[k - 1].on_stall.resume == k - 1
+    assert steps[k - 1].on_stall.resume == 0
     assert steps[k - 1].on_stall.still == pytest.approx(0.0005 * 0.0254)
+    assert steps[k - 1].on_stall.move.rule.toward == pytest.approx((-math.sqrt(0.5),) * 2)
     assert "## Recovery (re-tilt)" in (planned / "report.md").read_text()
 
 

@@ -34,11 +34,15 @@ def rule_wrench(rule, R):
         return (np.array([math.sin(rule["alpha"]), 0.0, -math.cos(rule["alpha"])]),
                 np.array([0.0, -m, 0.0]))
     a = R[:, 2]  # 3-D pose rule
-    hz = np.array([a[0], a[1], 0.0])
-    h = hz / np.linalg.norm(hz) if np.linalg.norm(hz) > 1e-9 else np.zeros(3)
+    if rule.get("toward") is not None:  # a fixed lean direction (a recovery's re-tilt)
+        h = np.array([rule["toward"][0], rule["toward"][1], 0.0])
+        axis = np.cross(h, UP)
+    else:
+        hz = np.array([a[0], a[1], 0.0])
+        h = hz / np.linalg.norm(hz) if np.linalg.norm(hz) > 1e-9 else np.zeros(3)
+        axis = np.cross(a, UP)
     f = -math.cos(rule["alpha"]) * UP + math.sin(rule["alpha"]) * h
     f /= np.linalg.norm(f)
-    axis = np.cross(a, UP)
     tilt = math.acos(max(-1.0, min(1.0, float(a[2]))))
     na = np.linalg.norm(axis)
     m = (rule["m_right"] + rule["k_lean"] * tilt) * axis / na if na > 1e-9 else np.zeros(3)
@@ -78,10 +82,16 @@ class JsonPolicy:
 
     def start(self, p, R, contacts=frozenset()):
         self.k, self.recovery, self.tries, self.window = 0, None, 0, []
-        while (self.k + 1 < len(self.steps) and self.steps[self.k]["skip_at_start"]
-               and until_met(self.steps[self.k]["until"], p, R, self.corners, set(contacts))):
-            self.k += 1
+        self._skip(p, R, contacts)
         return self._begin(R)
+
+    def _skip(self, p, R, contacts):
+        """From step k on, skip the branch steps whose skip_when (else until) holds."""
+        while self.k + 1 < len(self.steps) and self.steps[self.k]["skip_at_start"]:
+            s = self.steps[self.k]
+            if not until_met(s.get("skip_when") or s["until"], p, R, self.corners, set(contacts)):
+                break
+            self.k += 1
 
     def command(self, p, R, contacts=frozenset(), t=None):
         cmd = None
@@ -91,8 +101,11 @@ class JsonPolicy:
         u = now["until"]
         if u is not None and (self.recovery is not None or self.k + 1 < len(self.steps)) \
                 and until_met(u, p, R, self.corners, set(contacts)):
-            self.k = self.recovery["resume"] if self.recovery is not None else self.k + 1
-            self.recovery = None
+            if self.recovery is not None:  # back into the policy, as at a start
+                self.k, self.recovery = self.recovery["resume"], None
+                self._skip(p, R, contacts)
+            else:
+                self.k += 1
             return self._begin(R)
         return (self._watch(p, R, t) if t is not None else None) or cmd
 

@@ -351,6 +351,9 @@ def _markdown(rep, section: dict, plan_start: str, failures: list, attribution: 
               "perturbed start is in the configuration the plan starts from (the others are starts "
               "the plan's steps were not made for, counted in the rate all the same).  Lower bound: "
               "one-sided 95 % Wilson."]
+    rec = {n: row for n, row in summary.items() if row.get("recovered")}
+    lines += [f"{n}: the recovery (the report's strategy.recovery) began in {row['recovered']} "
+              f"trials, and {row['inserted_after_recovery']} of them inserted." for n, row in rec.items()]
     lines += _by_start(rep, summary, plan_start)
     lines += ["", f"Largest penetration (geometric check): "
               f"{100 * section['max_penetration_fraction_of_clearance']:.2f} % of the clearance "

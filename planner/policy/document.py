@@ -40,6 +40,8 @@ def _step(s: WrenchStep) -> dict:
         r = s.rule
         out["rule"] = {"type": "pose", "alpha": r.alpha, "m_right": r.m_right, "k_yaw": r.k_yaw,
                        "k_lean": r.k_lean, "continuous": r.continuous}
+        if r.toward is not None:
+            out["rule"]["toward"] = [float(v) for v in r.toward]
     elif isinstance(s.rule, TiltFeedback):
         r = s.rule
         out["rule"] = {"type": "tilt_feedback", "alpha": r.alpha, "m0": r.m0, "k": r.k,
@@ -82,8 +84,9 @@ def _read_step(s: dict) -> WrenchStep:
     rule = s.get("rule")
     r = None
     if rule is not None and rule["type"] == "pose":
+        toward = rule.get("toward")
         r = PoseRule(rule["alpha"], rule["m_right"], rule["k_yaw"], rule["k_lean"],
-                     rule["continuous"])
+                     rule["continuous"], None if toward is None else tuple(toward))
     elif rule is not None:
         r = TiltFeedback(rule["alpha"], rule["m0"], rule["k"], rule["continuous"])
     w = s.get("wrench") or {"force": (0.0, 0.0, -1.0), "moment": (0.0, 0.0, 0.0)}

@@ -120,16 +120,24 @@ class PoseRule:
     # upright-turning M/F of k_lean (m/rad) per radian of sensed tilt added to m_right.
     k_lean: float = 0.0
     continuous: bool = False
+    # A fixed lean direction (world, horizontal unit (x, y)) used for h instead of the sensed
+    # one, and unit(h x e_z) as the moment's axis: a recovery's re-tilt toward the plan's
+    # hole corner, which must work from an upright peg (whose sensed lean has no direction).
+    toward: tuple[float, float] | None = None
 
     def wrench(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(force direction, M/F) in the peg frame for the sensed rotation ``R``."""
         a = R[:, 2]
-        hz = np.array([a[0], a[1], 0.0])
-        nh = float(np.linalg.norm(hz))
-        h = hz / nh if nh > 1e-9 else np.zeros(3)
+        if self.toward is not None:
+            h = np.array([self.toward[0], self.toward[1], 0.0])
+            axis = np.cross(h, UP)
+        else:
+            hz = np.array([a[0], a[1], 0.0])
+            nh = float(np.linalg.norm(hz))
+            h = hz / nh if nh > 1e-9 else np.zeros(3)
+            axis = np.cross(a, UP)
         f = -math.cos(self.alpha) * UP + math.sin(self.alpha) * h
         f /= np.linalg.norm(f)
-        axis = np.cross(a, UP)
         na = float(np.linalg.norm(axis))
         tilt = math.acos(max(-1.0, min(1.0, float(a[2]))))
         m = (self.m_right + self.k_lean * tilt) * axis / na if na > 1e-9 else np.zeros(3)

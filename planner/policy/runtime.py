@@ -77,13 +77,17 @@ class Policy:
         pose are skipped, as a robot goes straight to the step that applies."""
         self.k = 0
         self._recovering, self._tries = None, 0
+        self._skip_branches(p, R, contacts)
+        return self._begin(R)
+
+    def _skip_branches(self, p: np.ndarray, R: np.ndarray, contacts: Contacts) -> None:
+        """From step ``k`` on, skip the branch steps whose skip condition holds at (p, R)."""
         while self.k + 1 < len(self.steps) and self.steps[self.k].skip_at_start:
             step = self.steps[self.k]
             cond = step.skip_when if step.skip_when is not None else step.until
             if cond is None or not condition_met(cond, p, R, self.loc, _names(contacts)):
                 break
             self.k += 1
-        return self._begin(R)
 
     def command(self, p: np.ndarray, R: np.ndarray, contacts: Contacts = None,
                 t: float | None = None) -> Command | None:
@@ -173,8 +177,9 @@ class Policy:
             ok = condition_met(cond, p, R, self.loc, names)
         if not ok:
             return None
-        if self._recovering is not None:  # the move is done: back into the policy
+        if self._recovering is not None:  # the move is done: back into the policy, as at a start
             self.k, self._recovering = self._recovering.resume, None
+            self._skip_branches(p, R, contacts)
         else:
             self.k += 1
         return self._begin(R)

@@ -17,9 +17,11 @@ __all__ = ["PoseRule", "PoseSwitch", "sensed", "rule_from_report", "switch_from_
 def rule_from_report(raw: dict, scale: float) -> PoseRule:
     """A report's ``rule`` ({alpha, m_right, k_yaw, k_lean, continuous}; lengths in the
     spec's unit)."""
+    toward = raw.get("toward")
     return PoseRule(float(raw["alpha"]), float(raw["m_right"]) * scale,
                     float(raw.get("k_yaw", 0.0)) * scale, float(raw.get("k_lean", 0.0)) * scale,
-                    bool(raw.get("continuous", False)))
+                    bool(raw.get("continuous", False)),
+                    None if toward is None else (float(toward[0]), float(toward[1])))
 
 
 def switch_from_report(raw: dict, scale: float) -> PoseSwitch:

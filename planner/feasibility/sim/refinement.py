@@ -98,8 +98,10 @@ def corner_robots(spec, n: int, nominal_every: int = 0) -> list | None:
     return out
 
 
-def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
-    """The steps of a parameter set as the simulator runs them (the slide a branch)."""
+def steps_of(params: dict, spec, recovery: bool = True) -> tuple[WrenchStep, ...]:
+    """The steps of a parameter set as the simulator runs them (the slide a branch), with
+    the plan's recovery (:mod:`planner.spatial.corner.recovery`) unless ``recovery`` is
+    False (the refinement's candidates)."""
     out = []
     steps = strategy_steps(params, spec)
     for s in steps:
@@ -107,6 +109,8 @@ def steps_of(params: dict, spec) -> tuple[WrenchStep, ...]:
         out.append(WrenchStep((0.0, 0.0, -1.0), (0.0, 0.0, 0.0), until, dict(s["rule"]),
                               rule=rule_from_report(s["rule"], spec.scale),
                               skip_at_start=bool(s.get("branch")), skip_when=skip, name=s["name"]))
+    if not recovery:
+        return tuple(out)
     return tuple(with_recovery(out, recovery_section(params, spec, steps), spec))
 
 
@@ -119,24 +123,26 @@ def _condition(sw: dict | None, scale: float):
     return switch_from_report(sw, scale)
 
 
-def _plan(spec, start, params, seed, accepted) -> TrialPlan:
-    """The trials' plan at the nominal robot."""
+def _plan(spec, start, params, seed, accepted, recovery: bool = True) -> TrialPlan:
+    """The trials' plan at the nominal robot (``recovery``: as :func:`steps_of`)."""
     goal = min(spec.l, spec.w) / 2
     settings = settings_from_spec(spec)
     eps_t = settings.tilt_uncertainty if settings.tilt_uncertainty is not None \
         else orientation_uncertainty(spec)
-    return TrialPlan(geometry(spec, goal), settings, (("planner strategy", steps_of(params, spec)),),
+    return TrialPlan(geometry(spec, goal), settings,
+                     (("planner strategy", steps_of(params, spec, recovery)),),
                      start, goal, spec.uncertainty, eps_t, seed,
                      start_configuration=",".join(accepted))
 
 
-def _plans(spec, start, params, seed, accepted, robots, stream: int) -> list[TrialPlan]:
+def _plans(spec, start, params, seed, accepted, robots, stream: int,
+           recovery: bool = True) -> list[TrialPlan]:
     """One plan per trial: nominal where ``robots[i]`` is None, else the nominal plan on that
     robot with its starts from ``stream`` (one plan per distinct robot, so that a
     candidate's 80 trials pickle as a few plans)."""
     from planner.feasibility.sim.envelope import on_robot
 
-    nominal = _plan(spec, start, params, seed, accepted)
+    nominal = _plan(spec, start, params, seed, accepted, recovery)
     on: dict = {}
     for r in robots:
         if r is not None and r not in on:
@@ -203,8 +209,12 @@ def _score_population(spec, start, pop, accepted, pool=None, workers: int = 1,
     robots = robots or [None] * K_STARTS
     fixed = fixed or {}  # the parameters the refinement keeps (the slide's)
     k_starts = len(robots)
+    # The candidates run without the recovery: the parameters are chosen for the forward
+    # policy to insert on its own, the recovery being there for what it misses.  Scored
+    # with it, a weaker candidate passed the race on 6 trials a corner (square-peg: tau 1 ms
+    # 22/30, l x 2 24/30 against 30/30 for the candidate chosen without it, docs/planner.md).
     plans = [_plans(spec, start, {**fixed, **dict(zip(PARAMS, map(float, x), strict=True))},
-                    REFINE_SEED, accepted, robots, ROBOT_STREAM) for x in pop]
+                    REFINE_SEED, accepted, robots, ROBOT_STREAM, recovery=False) for x in pop]
     scores: list[int | None] = [None] * len(plans)
     full: list[int] = []
     if pool is None:

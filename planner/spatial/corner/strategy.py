@@ -40,6 +40,7 @@ fails (:mod:`planner.feasibility.sim.refinement`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,6 +152,10 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan |
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
               "switch_1": PIVOT_END_TILT, "alpha_2": float(ch.rule.alpha) / 3,
               "m_2": float(ch.rule.m_right) / 2, "switch_2": max(clear, 1e-3)}
+    # the lean toward the plan's hole corner (world, horizontal unit): the recovery re-tilts
+    # along it (planner.spatial.corner.recovery), also from an upright peg
+    sx, sy, _ = CORNERS[ch.start.corner]
+    params.update(toward_x=sx / math.sqrt(2), toward_y=sy / math.sqrt(2))
     slide = plan_slide(spec, ch.start, unc, C)
     if slide is not None and slide["certified"]:
         params.update(slide.pop("params"))
