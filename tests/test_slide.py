@@ -175,7 +175,9 @@ def test_refinement_keeps_the_slide_it_does_not_tune(monkeypatch):
     cp = _plan()
     params, _ = oracle.refine(WIDE, cp.start.pose(WIDE)[:2], cp.params, [], workers=1)
     assert {k: params[k] for k in SLIDE_PARAMS} == {k: cp.params[k] for k in SLIDE_PARAMS}
-    assert seen and all(set(s) == set(SLIDE_PARAMS) for s in seen)
+    # kept as they are too: the recovery's lean direction (the family's hole corner)
+    assert seen and all(set(s) == {*SLIDE_PARAMS, "toward_x", "toward_y"} for s in seen)
+    assert (params["toward_x"], params["toward_y"]) == (cp.params["toward_x"], cp.params["toward_y"])
 
 
 def test_a_report_slide_reads_back_as_a_branch(tmp_path):

@@ -58,13 +58,14 @@ def _markdown(section: dict, rows, env: RobotEnvelope) -> str:
              f"row: {section['joint_draws']} trials, each on its own robot drawn over every range "
              f"(seed {section['seed']}; {section['starts']}).  Lower bound: one-sided 95 % "
              "(Wilson).", "",
-             "| condition | trials | inserted | rate | 95 % lower bound | required | outcomes |",
-             "|---|---|---|---|---|---|---|"]
+             "| condition | trials | inserted | rate | 95 % lower bound | required | outcomes | "
+             "recovery begun |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         other = ", ".join(f"{k} {v}" for k, v in sorted(r.outcomes.items()) if k != "inserted") or "-"
         mark = "" if r.passed else " **(fails)**"
         lines.append(f"| {r.name}{mark} | {r.trials} | {r.inserted} | {100 * r.rate:.1f} % | "
-                     f"{100 * r.lower:.1f} % | {100 * r.required:.0f} % | {other} |")
+                     f"{100 * r.lower:.1f} % | {100 * r.required:.0f} % | {other} | {r.recovered} |")
     lines += ["", "The declared robot (spec section `robot:`; nominal and range):", "",
               f"- sensing period: {env.sensing_period:g} s"]
     for k, e in env.entries().items():

@@ -58,6 +58,7 @@ class EnvelopeRow:
     trials: int
     outcomes: dict[str, int]
     required: float
+    recovered: int = 0  # trials in which the policy began a recovery (strategy.recovery)
 
     @property
     def inserted(self) -> int:
@@ -79,7 +80,7 @@ class EnvelopeRow:
         return {"condition": self.name, "robot": None if self.robot is None else self.robot.describe(),
                 "trials": self.trials, "inserted": self.inserted, "success_rate": self.rate,
                 "lower_bound_95": self.lower, "required": self.required, "passed": self.passed,
-                "outcomes": dict(self.outcomes)}
+                "outcomes": dict(self.outcomes), "recovered": self.recovered}
 
 
 def on_robot(plan: TrialPlan, cond: RobotCondition, base_mu: float, stream: int) -> TrialPlan:
@@ -123,7 +124,8 @@ def run_envelope(plan: TrialPlan, env: RobotEnvelope, n: int, n_joint: int, work
             o = str(r["runs"][strategy]["outcome"])
             counts[o] = counts.get(o, 0) + 1
         need = NOMINAL_RATE if name == "nominal" else CORNER_RATE
-        out.append(EnvelopeRow(name, cond, k, counts, need))
+        rec = sum(1 for r in chunk if r["runs"][strategy].get("recoveries", 0) > 0)
+        out.append(EnvelopeRow(name, cond, k, counts, need, rec))
     return out
 
 
