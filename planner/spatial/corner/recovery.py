@@ -1,4 +1,4 @@
-"""The corner-first policy's recovery: a back-transition to the pivot when the peg stops short
+"""The corner-first policy's recovery: a back-transition to step 1 when the peg stops short
 of the hole.
 
 What it is for.  On a robot off nominal, or from a start the pivot does not expect, the
@@ -10,11 +10,11 @@ pivot can end with the peg upright or nearly so and stopped short of the hole:
 * flat on the top face beside the opening (industreal at response time 1 ms: 5 of 30);
 * upright on the rim, off the opening (thesis-3d from Case 1, joint envelope draws).
 
-The policy's answer is the one the thesis gives for a wedge (§3.6: back out into a
-configuration with a way on): re-tilt the peg toward the plan's hole corner, as the start
-family leans, and begin again at step 1, its branch skipped where it does not apply, as at
-a start.  A peg with its low corner now in the opening pivots again; one on the face slides
-toward the hole first.
+The policy's answer follows the thesis's multi-step strategies (§3.5.4: a step may end
+jammed, and a new force-moment vector carries the peg on from that state): re-tilt the
+peg toward the plan's hole corner, as the start family leans, and begin again at step 1,
+its branch skipped where it does not apply, as at a start.  A peg with its low corner now
+in the opening pivots again; one on the face slides toward the hole first.
 
 Its parameters come from the plan, not from the spec they are measured on:
 
