@@ -61,8 +61,8 @@ def test_a_stop_short_of_the_hole_begins_the_recovery_after_its_window_and_only_
     assert begun == [20] and cmds[20].name == "re-tilt" and cmds[20].switched
     assert pol.recovering and pol.recoveries == 1
     # the move is held until the tilt is past 0.1, then the pivot (resume_step) runs again
-    assert pol.command(P_ABOVE, _leaning(0.05), t=0.05) is None
-    back = pol.command(P_ABOVE, _leaning(0.11), t=0.051)
+    assert pol.command(P_ABOVE, _leaning(0.05), t=0.031) is None
+    back = pol.command(P_ABOVE, _leaning(0.11), t=0.032)
     assert back.name == "pivot" and back.step == 1 and back.switched and not pol.recovering
 
 
@@ -96,6 +96,37 @@ def test_a_run_has_at_most_tries_recoveries():
     assert pol.recoveries == 2
     pol.start(P_ABOVE, R)  # a new run counts anew
     assert pol.recoveries == 0
+
+
+def test_a_recovery_move_that_stops_short_of_its_lean_ends_and_the_policy_resumes():
+    """A re-tilt the contacts hold below its switch lean is not held for ever: still for its
+    window, the move ends and the resume step begins; a move still moving is held.  The
+    plain reader of policy.json does the same at the same sensing."""
+    pol = _policy(tries=3)
+    spec = importlib.util.spec_from_file_location("policy_json", ROOT / "docs/examples/policy_json.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    plain = mod.JsonPolicy(json.loads(json.dumps(policy_document(pol, "spatial"))))
+    R = _leaning(0.03)
+    pol.start(P_ABOVE, R)
+    plain.start(P_ABOVE, R)
+    got, mine = [], []
+    for i in range(1, 60):  # still at tilt 0.03 < 0.1 throughout
+        a, c = pol.command(P_ABOVE, R, t=1e-3 * i), plain.command(P_ABOVE, R, t=1e-3 * i)
+        assert (a is None) == (c is None)
+        got += [] if a is None else [(i, a.name, a.step)]
+        mine += [] if c is None else [(i, c[3])]
+    # begun at 21 ms (a full window from 1 ms), ended a full window after its first sensing
+    assert got == [(21, "re-tilt", 1), (42, "pivot", 1)]
+    assert mine == [(21, 1), (42, 1)]
+    assert pol.recoveries == 1 and not pol.recovering
+    pol = _policy()  # a move whose force point keeps moving is held until its switch
+    pol.start(P_ABOVE, R)
+    _hold(pol, P_ABOVE, R, 1e-3, 21)
+    assert pol.recovering
+    moving = [pol.command(P_ABOVE + np.array([2 * STILL * i, 0, 0]), R, t=0.022 + 1e-3 * i)
+              for i in range(40)]
+    assert all(c is None for c in moving) and pol.recovering
 
 
 def test_policy_json_carries_the_recovery_and_the_plain_reader_executes_it():

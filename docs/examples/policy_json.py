@@ -101,30 +101,41 @@ class JsonPolicy:
         u = now["until"]
         if u is not None and (self.recovery is not None or self.k + 1 < len(self.steps)) \
                 and until_met(u, p, R, self.corners, set(contacts)):
-            if self.recovery is not None:  # back into the policy, as at a start
-                self.k, self.recovery = self.recovery["resume"], None
-                self._skip(p, R, contacts)
-            else:
-                self.k += 1
+            if self.recovery is not None:
+                return self._resume(p, R, contacts)
+            self.k += 1
             return self._begin(R)
-        return (self._watch(p, R, t) if t is not None else None) or cmd
+        return (self._watch(p, R, t, contacts) if t is not None else None) or cmd
 
-    def _watch(self, p, R, t):
-        """A step's on_stall: the force point still for its window while the peg is above."""
+    def _resume(self, p, R, contacts):
+        """The recovery move is over: back into the policy at its resume step, as at a start."""
+        self.k, self.recovery = self.recovery["resume"], None
+        self._skip(p, R, contacts)
+        return self._begin(R)
+
+    def _watch(self, p, R, t, contacts):
+        """A step's on_stall: the force point still for its window while the peg is above.
+        A recovery move that is itself still for the window ends, and the policy resumes."""
+        if self.recovery is not None:
+            return self._resume(p, R, contacts) if self._still(p, t, self.recovery) else None
         rec = self.steps[self.k].get("on_stall")
-        if rec is None or self.recovery is not None or self.tries >= rec["tries"]:
+        if rec is None or self.tries >= rec["tries"]:
             return None
         if float(-(p[2] + self.corners @ R[2]).max()) >= rec["above"]:
             self.window = []
             return None
-        self.window = [(s, q) for s, q in self.window if t - s <= rec["window"] + 1e-9]
-        self.window.append((t, np.array(p, float)))
-        t0, p0 = self.window[0]
-        if t - t0 < rec["window"] - 1e-9 or max(
-                np.linalg.norm(q - p0) for _, q in self.window) >= rec["still"]:
+        if not self._still(p, t, rec):
             return None
         self.recovery, self.tries, self.window = rec, self.tries + 1, []
         return self._begin(R, rec["move"])
+
+    def _still(self, p, t, rec):
+        """Whether the force point moved less than rec["still"] over the last window."""
+        self.window = [(s, q) for s, q in self.window if t - s <= rec["window"] + 1e-9]
+        self.window.append((t, np.array(p, float)))
+        t0, p0 = self.window[0]
+        return t - t0 >= rec["window"] - 1e-9 and max(
+            np.linalg.norm(q - p0) for _, q in self.window) < rec["still"]
 
     def _begin(self, R, s=None):
         if s is None:

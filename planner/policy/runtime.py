@@ -99,7 +99,7 @@ class Policy:
         cmd = self.switch(p, R, contacts) or cmd
         if t is None:
             return cmd
-        return self.watch(p, R, t) or cmd
+        return self.watch(p, R, t, contacts=contacts) or cmd
 
     # -- its parts, which the simulator calls on its own cadence ------------------------
     def continuous(self, R: np.ndarray) -> Command | None:
@@ -127,28 +127,44 @@ class Policy:
         return self.current.until is not None and self.k + 1 < len(self.steps)
 
     def watch(self, p: np.ndarray, R: np.ndarray, t: float,
-              depth: float | None = None) -> Command | None:
+              depth: float | None = None, contacts: Contacts = None) -> Command | None:
         """The recovery move's first command when the peg has stopped short of the hole in a
         step that carries a recovery (:class:`~planner.policy.steps.Recovery`), else None.
-        ``t`` (s): the time of this sensing; ``depth`` as for :meth:`switch`."""
+        During a recovery move: the resumed step's first command when the move has itself
+        stopped short of its switch (a re-tilt the contacts hold cannot reach its lean, and
+        a robot must not hold it for ever), else None.  ``t`` (s): the time of this sensing;
+        ``depth`` and ``contacts`` as for :meth:`switch`."""
+        if self._recovering is not None:
+            return self._resume(p, R, contacts) if self._stalled(t, p, self._recovering) else None
         rec = self.steps[self.k].on_stall
-        if rec is None or self._recovering is not None or self._tries >= rec.tries:
+        if rec is None or self._tries >= rec.tries:
             return None
-        dep = depth if depth is not None else float(-(p[2] + self.loc @ R[2]).max())
-        if dep >= rec.above:
+        if (depth if depth is not None else rim_depth(p, R, self.loc)) >= rec.above:
             self._window.clear()
             return None
+        if not self._stalled(t, p, rec):
+            return None
+        self._recovering, self._tries = rec, self._tries + 1
+        self._window.clear()
+        return self._begin_step(rec.move, R)
+
+    def _stalled(self, t: float, p: np.ndarray, rec: Recovery) -> bool:
+        """Whether the force point has moved less than ``rec.still`` over the last
+        ``rec.window`` of sensings (this one added to the window)."""
         win = self._window
         win.append((t, np.array(p, float)))
         while win and t - win[0][0] > rec.window + 1e-9:
             win.popleft()
         if t - win[0][0] < rec.window - 1e-9:
-            return None
-        if max(float(np.linalg.norm(q - win[0][1])) for _, q in win) >= rec.still:
-            return None
-        self._recovering, self._tries = rec, self._tries + 1
-        win.clear()
-        return self._begin_step(rec.move, R)
+            return False
+        return max(float(np.linalg.norm(q - win[0][1])) for _, q in win) < rec.still
+
+    def _resume(self, p: np.ndarray, R: np.ndarray, contacts: Contacts) -> Command:
+        """The recovery move is over: back into the policy at its resume step, its branch
+        steps skipped as at a start."""
+        self.k, self._recovering = self._recovering.resume, None
+        self._skip_branches(p, R, contacts)
+        return self._begin(R)
 
     @property
     def switch_kind(self) -> str:
@@ -171,17 +187,15 @@ class Policy:
             return None
         names = _names(contacts) if self.needs_contacts() else set()
         if self.switch_kind == "pose":
-            dep = depth if depth is not None else float(-(p[2] + self.loc @ R[2]).max())
+            dep = depth if depth is not None else rim_depth(p, R, self.loc)
             ok = cond.met(dep, names, R)
         else:
             ok = condition_met(cond, p, R, self.loc, names)
         if not ok:
             return None
-        if self._recovering is not None:  # the move is done: back into the policy, as at a start
-            self.k, self._recovering = self._recovering.resume, None
-            self._skip_branches(p, R, contacts)
-        else:
-            self.k += 1
+        if self._recovering is not None:  # the move is done
+            return self._resume(p, R, contacts)
+        self.k += 1
         return self._begin(R)
 
     def _begin(self, R: np.ndarray) -> Command:
@@ -205,6 +219,12 @@ def _names(contacts: Contacts) -> set[str]:
     if contacts is None:
         return set()
     return set(contacts() if callable(contacts) else contacts)
+
+
+def rim_depth(p: np.ndarray, R: np.ndarray, loc: np.ndarray) -> float:
+    """The depth (m, positive below) under the rim of the peg's highest bottom corner, the
+    peg at pose (p, R) with bottom corners ``loc`` in its own frame (the rim at z = 0)."""
+    return float(-(p[2] + loc @ R[2]).max())
 
 
 def condition_met(cond, p: np.ndarray, R: np.ndarray, loc: np.ndarray, names: set[str]) -> bool:

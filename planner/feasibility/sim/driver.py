@@ -51,7 +51,7 @@ from planner.feasibility.sim.geometry import (  # noqa: F401  (the outcome tests
 )
 from planner.feasibility.sim.model import Geometry
 from planner.feasibility.sim.settings import SimSettings
-from planner.policy.runtime import Command, Policy
+from planner.policy.runtime import Command, Policy, rim_depth
 from planner.policy.steps import SwitchCondition, SwitchKind, WrenchStep  # noqa: F401  (re-exported)
 
 PENETRATION_TRIGGER = 0.025  # fraction of the clearance (see Driver.run)
@@ -459,7 +459,7 @@ class _RunLoop:
         self.nrec += 1
         eng, g = self.eng, self.g
         p, R = eng.pose()
-        dep = float(-(p[2] + self.loc @ R[2]).max())
+        dep = rim_depth(p, R, self.loc)
         Rs = self._sensed_rotation(R)
         cmd = self.policy.continuous(Rs)
         if cmd is not None:
@@ -486,11 +486,7 @@ class _RunLoop:
     def _watch(self, p: np.ndarray, R: np.ndarray, now: float, dep: float) -> None:
         """The policy watches for a stop short of the hole (its recovery); a recovery that
         begins starts the stall window anew, as a switch does."""
-        cmd = self.policy.watch(p, R, now, dep)
-        if cmd is not None:
-            self._issue(cmd)
-            self.hist_p.clear()
-            self.hist_R.clear()
+        self._begin_step(self.policy.watch(p, R, now, dep, self._contact_names))
 
     def _contacts(self) -> list[SimContact]:
         """The peg's contacts now."""
@@ -506,7 +502,11 @@ class _RunLoop:
         if not pol.can_switch or not (
                 self.nrec % self.switch_every == 0 or pol.switch_kind == "tilt"):
             return
-        cmd = pol.switch(p, R, self._contact_names, depth=dep)
+        self._begin_step(pol.switch(p, R, self._contact_names, depth=dep))
+
+    def _begin_step(self, cmd: Command | None) -> None:
+        """A step (or a recovery move) the policy began: its command issued and the stall
+        window started anew, since a stop is judged within one step."""
         if cmd is not None:
             self._issue(cmd)
             self.hist_p.clear()

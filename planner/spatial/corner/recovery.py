@@ -62,7 +62,7 @@ def recovery_section(params: dict, spec: SpatialSpec, steps: list[dict]) -> dict
     k = names.index("pivot")
     sc = spec.scale
     period = robot_from_spec(spec).sensing_period
-    still = STILL_OF_CLEARANCE * min(spec.lp - spec.l, spec.wp - spec.w)
+    still = STILL_OF_CLEARANCE * spec.clearance
     rule = {"alpha": float(params["alpha_1"]), "m_right": -spec.L / sc, "k_yaw": 0.0}
     if "toward_x" in params:
         rule["toward"] = [float(params["toward_x"]), float(params["toward_y"])]
@@ -101,7 +101,8 @@ def recovery_lines(r: dict, ang, u: str) -> list[str]:
                if tw else "the lean")
             + f" and M/F {mv['rule']['m_right']:.4g} {u} about unit(h × e_z) (away from upright), "
             f"evaluated once, until the tilt is at least "
-            f"{ang(mv['switch_condition']['tilt_above'])}; then it goes back to step {k} "
+            f"{ang(mv['switch_condition']['tilt_above'])} or the move itself has stopped (still "
+            f"for the same window); then it goes back to step {k} "
             f"({steps[k - 1]['name']}), a branch skipped where its condition already holds, as "
             f"at a start. At most {rec['tries']} times a run. Certified by: {rec['certified_by']}.",
             ""]
