@@ -317,6 +317,12 @@ class SpatialSpec(_Lengths):
 
     kind = "spatial"
 
+    @property
+    def clearance(self) -> float:
+        """The smaller of the two clearances, min(l' - l, w' - w) (metres): the scale of
+        the tolerances and thresholds that must shrink with the fit."""
+        return min(self.lp - self.l, self.wp - self.w)
+
     def echo(self) -> dict:
         """The spec as the user wrote it (:attr:`source`); without one, in display units."""
         src = self._echo_source()

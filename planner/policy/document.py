@@ -10,14 +10,13 @@ round-trips to the same commands (tests/test_policy.py).
 from __future__ import annotations
 
 from planner.policy.planar import TiltFeedback
-from planner.policy.pose import PoseRule, PoseSwitch
+from planner.policy.pose import POSE_KEYS, PoseRule, PoseSwitch
 from planner.policy.runtime import Policy
 from planner.policy.steps import Recovery, SwitchCondition, WrenchStep
 
 SCHEMA = "chamferless-policy"
 VERSION = 1
 _CONDITION_KEYS = ("depth", "contacts", "tilt_below", "or_tilt_below")
-_POSE_KEYS = ("lean_below", "any_lean_below", "depth", "yaw_below", "contacts", "tilt_above")
 
 
 def policy_document(policy: Policy, kind: str, source: str = "",
@@ -62,7 +61,7 @@ def _until(c) -> dict | None:
     if c is None:
         return None
     if isinstance(c, PoseSwitch):
-        keys = _POSE_KEYS
+        keys = POSE_KEYS
     else:
         keys = _CONDITION_KEYS
     out = {"kind": str(c.kind)}

@@ -52,6 +52,11 @@ def sensed(R: np.ndarray) -> dict[str, float]:
             "yaw": math.atan2(R[1, 0] - R[0, 1], R[0, 0] + R[1, 1])}
 
 
+# PoseSwitch's bounds in the order documents write them, and the angle bounds (rad) of them
+POSE_KEYS = ("lean_below", "any_lean_below", "depth", "yaw_below", "contacts", "tilt_above")
+POSE_ANGLE_KEYS = tuple(k for k in POSE_KEYS if k not in ("depth", "contacts"))
+
+
 @dataclass(frozen=True)
 class PoseSwitch:
     """A step ends when every given bound holds.

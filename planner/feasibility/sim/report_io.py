@@ -28,6 +28,7 @@ from contacts.errors import InputError, SpecError
 from contacts.spec import PlanarSpec, SpatialSpec, spec_from_dict
 from planner.feasibility.sim.driver import SwitchCondition, SwitchKind, WrenchStep
 from planner.output import dump_report
+from planner.policy.pose import POSE_ANGLE_KEYS
 
 
 @dataclass
@@ -204,19 +205,16 @@ def _switch(raw, spec, where: str) -> SwitchCondition | None:
                     raise InputError(f"{where}.or_tilt_below", alt, "must be a tilt > 0 (radians)")
             return SwitchCondition(SwitchKind.CONTACTS, contacts=tuple(str(c) for c in raw["contacts"]),
                                    or_tilt_below=alt)
-        if any(k in raw for k in POSE_SWITCH_KEYS):
+        if any(k in raw for k in POSE_ANGLE_KEYS):
             from planner.feasibility.sim.feedback import switch_from_report
 
-            for k in POSE_SWITCH_KEYS:
+            for k in POSE_ANGLE_KEYS:
                 if k in raw:
                     _num(raw, k, where)
             return switch_from_report(raw, spec.scale)
     raise InputError(where, raw, "must be null, {depth: D}, {low_corner_depth: D}, {tilt_below: rad}, "
                      "{lean_below: rad}, {any_lean_below: rad}, {yaw_below: rad}, {tilt_above: rad} "
                      "or {contacts: [names]}")
-
-
-POSE_SWITCH_KEYS = ("lean_below", "any_lean_below", "yaw_below", "tilt_above")
 
 
 def with_recovery(steps: list[WrenchStep], raw, spec, where: str = "strategy.recovery"

@@ -348,7 +348,7 @@ class PivotGraph(GraphBuilder):
                         pairs.append((element_gap(self.spec, xe, (pe.name, he.name)), (pe.name, he.name)))
         pairs.sort()
         out = []
-        near = 1e-6 * min(self.spec.lp - self.spec.l, self.spec.wp - self.spec.w)
+        near = 1e-6 * self.spec.clearance
         for gap, pair in pairs:
             if gap > max(near, 2 * pairs[0][0]):
                 break

@@ -215,7 +215,7 @@ def start_families(spec: SpatialSpec, eps: float) -> list[CornerStart]:
     """Every family member whose nominal pose is valid: low corner ``offset >= eps``
     from both walls (at least the clearance), far corners inside the opening."""
     out = []
-    base = max(eps, min(spec.lp - spec.l, spec.wp - spec.w))
+    base = max(eps, spec.clearance)
     for corner, tilt, k in itertools.product(CORNERS, TILTS, OFFSETS):
         s = CornerStart(corner, tilt, k * base)
         p, R, t = s.pose(spec)

@@ -41,6 +41,7 @@ fails (:mod:`planner.feasibility.sim.refinement`).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -143,12 +144,12 @@ def plan_corner(spec: SpatialSpec, C: np.ndarray, progress=None) -> CornerPlan |
         # hole allows: industreal at 1 mm and 0.02 rad).  Offsets scaled by the clearance
         # leave more starts on the top face, which is what the slide is for: such a start
         # is kept only when its slide is certified.
-        gap = min(spec.lp - spec.l, spec.wp - spec.w)
+        gap = spec.clearance
         ch = choose_start(spec, C, gap, unc, progress=progress) if gap < spec.uncertainty else None
         if ch is None or not (plan_slide(spec, ch.start, unc, C) or {}).get("certified"):
             return None
         by_clearance = True
-    clear = min(spec.lp - spec.l, spec.wp - spec.w) / max(spec.l, spec.w)
+    clear = spec.clearance / max(spec.l, spec.w)
     params = {"alpha_1": float(ch.rule.alpha), "m_1": float(ch.rule.m_right),
               "switch_1": PIVOT_END_TILT, "alpha_2": float(ch.rule.alpha) / 3,
               "m_2": float(ch.rule.m_right) / 2, "switch_2": max(clear, 1e-3)}
@@ -544,7 +545,8 @@ def corner_markdown(r: dict) -> str:
     lines += _figure_lines(r)
     lines += [f"Units: lengths and M/F in {u}, angles in {au}; report.yaml keeps angles in rad, "
               "as its `units:` block says.", ""]
-    return "\n".join(lines) + "\n"
+    # each section opens and closes with its own blank line: one between sections is enough
+    return re.sub(r"\n{3,}", "\n\n", "\n".join(lines) + "\n")
 
 
 def _figure_lines(r: dict) -> list[str]:

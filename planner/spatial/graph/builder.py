@@ -89,7 +89,7 @@ class GraphBuilder(BoundEvents, Continuation, ContactsMade):
                  interior_step: float | None = None):
         self.spec = spec
         self.cat = catalog(shape)
-        clearance = min(spec.lp - spec.l, spec.wp - spec.w)
+        clearance = spec.clearance
         self.h = interior_step if interior_step is not None else 0.05 * clearance
         # A contact farther than this at the entry pose is not "about to be made".
         self.max_gap = 0.5 * min(spec.l, spec.w)

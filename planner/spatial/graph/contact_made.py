@@ -86,7 +86,7 @@ class ContactsMade:
             if key in src_idx:
                 cands.append({k: x[src_idx[key]]})
         best = None
-        tol = 1e-6 * min(self.spec.lp - self.spec.l, self.spec.wp - self.spec.w)
+        tol = 1e-6 * self.spec.clearance
         for n_c, y in enumerate(cands):
             if n_c == 1 and best is not None:
                 break  # the plain projection is non-degenerate: it is the nearest

@@ -116,7 +116,7 @@ class Continuation:
         x0 = project(cfg, x, {k: bound})
         if x0 is None:
             return []
-        tol = 1e-6 * min(spec.lp - spec.l, spec.wp - spec.w)
+        tol = 1e-6 * spec.clearance
         step = max(spec.l, spec.w) / EVENT_SCAN
         out = []
         J = cfg.jacobian(x0)

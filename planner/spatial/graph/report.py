@@ -269,7 +269,7 @@ def _sensitivity_section(spec: SpatialSpec, chosen_mean: dict) -> dict:
     from planner.spatial.thesis.sensitivity import CLEARANCE_FRACTION, D_MU
 
     to = spec.to_display
-    d_clear = CLEARANCE_FRACTION * min(spec.lp - spec.l, spec.wp - spec.w)
+    d_clear = CLEARANCE_FRACTION * spec.clearance
     return {
         "definition": "eq. 3.84: S_A = (1/d) sum over Mx/F, My/F, Mz/F of the integral, "
                       "over the (alpha, beta) points kept by both A and A+d, of the length "

@@ -120,7 +120,7 @@ def _start_box(cfg: Configuration3D, x: np.ndarray, ind: tuple[str, ...], eps: f
     # one that the event ending the previous configuration put at an element end (the
     # entry pose is the graph's interior step past it): the peg is there by construction,
     # as state B of Fig. 3.32 lies in the plane c' = 0 of the event that made it.
-    fix_tol = EVENT_FIXED * min(cfg.spec.lp - cfg.spec.l, cfg.spec.wp - cfg.spec.w)
+    fix_tol = EVENT_FIXED * cfg.spec.clearance
     ends: dict[int, tuple[float, float]] = {}
     for i, sd, jj, kk in param_index(cfg):
         el = cfg.contacts[i].peg if sd == "peg" else cfg.contacts[i].hole

@@ -217,7 +217,7 @@ def state_sensitivity(state: State, region: StateRegion, spec, A, B, cap: float,
     """Sensitivity factors of one state (see the module docstring)."""
     eps = spec.uncertainty if eps is None else eps
     if d_clearance is None:
-        d_clearance = CLEARANCE_FRACTION * min(spec.lp - spec.l, spec.wp - spec.w)
+        d_clearance = CLEARANCE_FRACTION * spec.clearance
     W = trapezoid_weights(A, B) if W is None else W
     out = StateSensitivity(None)
     if region.statics is None:
