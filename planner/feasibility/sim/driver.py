@@ -518,8 +518,10 @@ class _RunLoop:
         # Contact is lost only when the peg has left the hole region: no contact and
         # no bottom corner below the rim inside the opening.  A peg free inside the
         # clearance, or dropping into the hole past a rim corner, is moving on, not
-        # lost.  (The hole's geoms are all static: every contact is the peg's.)
-        has = self.eng.in_contact() or dep >= 0.0 or corner_in_opening(self.g, p, R, self.loc)
+        # lost.  Below the rim outside the opening is off the block (a peg pushed across
+        # the top face and over its edge): lost, not a creep until the timeout.  (The
+        # hole's geoms are all static: every contact is the peg's.)
+        has = self.eng.in_contact() or corner_in_opening(self.g, p, R, self.loc)
         self.no_contact = 0 if has else self.no_contact + 1
         if self.no_contact >= c.nlost:
             return TrialStatus.CONTACT_LOST
