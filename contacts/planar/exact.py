@@ -46,7 +46,8 @@ import numpy as np
 from contacts.planar.model import PlanarContact
 from contacts.spec import PlanarSpec
 
-MOTIONS = ("tilt-down", "turn-upright", "push", "slide-toward-hole", "slide-down-face")
+MOTIONS = ("tilt-down", "turn-upright", "push", "slide-toward-hole", "slide-down-face",
+           "slide-along-bottom")
 
 
 def _cross(p, v) -> float:
@@ -336,6 +337,11 @@ class Motion:
     along that face (the contact height grows), its tilt changing by at most
     ``tilt_per_length`` radians per metre slid — the drop from configuration 1
     into 3 once the low corner has passed the rim corner.
+    ``slide-along-bottom``: one rim corner on the bottom face (configuration 4, CL on
+    FB); the peg slides over it along its own x (material velocity at the contact of
+    sign ``toward``), sliding not sticking, its tilt changing by at most
+    ``tilt_per_length`` radians per metre slid -- back into configuration 3 from a
+    peg that is left of it (a start of the box, or a slide that ran on past its switch).
     """
 
     kind: str
@@ -397,6 +403,13 @@ def _progress_terms(state: ExactState, motion: Motion, res: ModeResult, V: np.nd
         progress_terms.append(np.where(res.kind == 1, res.sliding_speed, -1.0))
         if math.isfinite(motion.tilt_per_length):
             progress_terms.append(motion.tilt_per_length * ell * np.abs(vc[:, 0]) - np.abs(tilt_rate))
+    elif motion.kind == "slide-along-bottom":
+        c = state.contacts[0]
+        vx = (V @ _J(c.point).T)[:, 0]  # material velocity at the contact along the peg's x
+        progress_terms.append(motion.toward * vx)
+        progress_terms.append(np.where(res.kind == 1, res.sliding_speed, -1.0))
+        if math.isfinite(motion.tilt_per_length):
+            progress_terms.append(motion.tilt_per_length * ell * np.abs(vx) - np.abs(tilt_rate))
     else:  # slide-down-face
         c = state.contacts[0]
         vp = V @ _J(c.point).T  # material velocity at the contact, peg frame (face along y)

@@ -28,9 +28,8 @@ from planner.feasibility.check.criteria import yaml_number
 from planner.planar.exact.segments import (
     BRANCH,
     PUSH_CONFIGURATIONS,
-    branch_drop_states,
     branch_motion,
-    branch_slide_states,
+    branch_states,
     evaluate_segment,
     push_states,
     slide_top,
@@ -48,8 +47,10 @@ def _seg(name, cfg, n, ok, first, mins, wrench, spec):
 
 def certify_exact(spec, data: dict, samples: int = 400) -> dict:
     opts = ExactOptions.from_spec(spec)
-    if any(s in BRANCH for st in data["strategy"]["steps"] for s in st["segments"]):
-        opts = replace(opts, branch=True)
+    # the branch motions the strategy has (they widen the 3 slide's tilts, as in the plan)
+    n_branch = sum(s in BRANCH for st in data["strategy"]["steps"] for s in st["segments"])
+    if n_branch:
+        opts = replace(opts, branch=n_branch)
     adm = admittance_from_spec(spec)
     tc = corner_crossing_tilt(spec)
     out = []
@@ -71,8 +72,7 @@ def certify_exact(spec, data: dict, samples: int = 400) -> dict:
             elif name in BRANCH:
                 # denser than the planner's 5 x 3 (slide) and 5 x 5 (drop) states
                 k = max(5, int(round(math.sqrt(samples))))
-                sts = (branch_slide_states(spec, opts, k, k) if name == "1 slide"
-                       else branch_drop_states(spec, opts, k, k))
+                sts = branch_states(name, spec, opts, k, k)
                 ev = evaluate_segment(name, spec, opts, adm, W)  # the planner's motion and bounds
                 mot = branch_motion(name, spec, opts)
                 first, mins = _check_states([(es, mot) for es in sts], spec, adm, W, opts.contact_margin)

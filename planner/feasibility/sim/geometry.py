@@ -160,8 +160,9 @@ def start_configuration(geom: Geometry, p: np.ndarray, R: np.ndarray) -> str:
     right, VR lowest):
 
     * ``3`` - the lowest corner below the rim inside the opening, the other above
-      it: the tilted start of the plan (a one-point start FR/CR or FB/CL of this
-      family falls into 3 under any load that keeps it in the hole);
+      it: the tilted start of the plan, and its one-point neighbours (FR/CR, which
+      the drop brings into 3, and FB/CL left of 3, configuration 4, which the bottom
+      slide brings back when the plan has one: docs/planar.md);
     * ``1`` / ``7`` - the lowest corner resting on the top surface right / left of
       the opening;
     * ``inside`` - both bottom corners below the rim inside the opening;

@@ -180,7 +180,7 @@ def _switch_condition(sw: dict | None, to) -> dict | None:
 def _configs(segments: list[str]) -> list[str]:
     out: list[str] = []
     for s in segments:
-        for c in {"1 slide": ["1"], "2 drop": ["2"], "3 slide": ["3"], "5 slide": ["5"],
+        for c in {"1 slide": ["1"], "2 drop": ["2"], "4 slide": ["4"], "3 slide": ["3"], "5 slide": ["5"],
                   "2 turn": ["2"], "upright push": ["2", "6'"]}[s]:
             if not out or out[-1] != c:
                 out.append(c)
@@ -364,10 +364,13 @@ def _md_strategy(rep: dict, disp: Display, u: str) -> list[str]:
              f"after a tilt switch: the switches are predicted for the robot's free speed "
              f"(`simulation.speed`) and response (see Robot envelope).\n")
     if any(s.get("branch") for s in st["steps"]):
+        bottom = any("4 slide" in s["segments"] for s in st["steps"])
         L.append("Steps marked *branch* are for starts the ±ε box puts in configuration 1 (the "
-                 "low corner on the top surface beside the hole); the robot skips each one whose "
-                 "switch condition already holds when it starts, so a start in configuration 3 "
-                 "begins at the first step after them.\n")
+                 "low corner on the top surface beside the hole)"
+                 + (" or in configuration 4 (the bottom face on CL, the right face off CR: left of "
+                    "the planned start, or where the slide ran on past its switch)" if bottom else "")
+                 + "; the robot skips each one whose switch condition already holds when it starts, "
+                 "so a start in configuration 3 begins at the first step after them.\n")
     L += _md_step_table(st, disp, u)
     L += _md_drive(st, u, disp)
     L.append(_md_controller(rep["controller"], u))

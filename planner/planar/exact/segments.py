@@ -53,9 +53,11 @@ class SegmentEval:
         return bool(np.any(self.margin > 0))
 
 
-# The branch for starts the ε box puts in configuration 1 (the low corner on the top surface):
-# the tilt may drift by this fraction of the start's tilt uncertainty in each of its two
-# motions (slide, drop), so the peg lands in 3 at most BRANCH_DRIFT·2·εθ above the box.
+# The branch for starts the ε box puts off configuration 3 (the low corner on the top surface,
+# or the peg left of 3 on CL): the tilt may drift by this fraction of the start's tilt
+# uncertainty in each of its motions (slide, drop, bottom slide), so the peg lands in 3 at
+# most BRANCH_DRIFT·εθ times the plan's number of branch motions (ExactOptions.branch) above
+# the box.
 BRANCH_DRIFT = 0.25
 # The slide ends when the low corner is this fraction of the drop (D sin θ, the contact
 # height at which FB meets CL) below the rim: a clear, sensed sign that it has passed CR.
@@ -65,13 +67,13 @@ DROP_SWITCH_FRACTION = 0.05
 def slide_top(opts) -> float:
     """The highest tilt the 3 slide starts from: the start box's top, raised by the branch's
     drift when the plan has a branch for starts in configuration 1."""
-    return opts.initial_tilt + opts.eps_tilt * (1.0 + (2 * BRANCH_DRIFT if opts.branch else 0.0))
+    return opts.initial_tilt + opts.eps_tilt * (1.0 + opts.branch * BRANCH_DRIFT)
 
 
 def branch_tilts(spec, opts, n: int = 5) -> np.ndarray:
     """Tilts of the branch's states: the start box widened by the drift, above θc."""
     tc = corner_crossing_tilt(spec)
-    lo = max(opts.initial_tilt - opts.eps_tilt * (1 + 2 * BRANCH_DRIFT), 1.05 * tc)
+    lo = max(opts.initial_tilt - opts.eps_tilt * (1 + opts.branch * BRANCH_DRIFT), 1.05 * tc)
     return np.linspace(lo, slide_top(opts), n)
 
 
@@ -103,12 +105,66 @@ def branch_drop_states(spec, opts, n_tilt: int = 5, n_l: int = 5):
     return out
 
 
+def bottom_offset(spec, opts) -> float:
+    """How far (m, along the bottom face) past configuration 3 a peg on CL is certified from:
+    2ε (a start of the box is at most ε left of the planned one, as on the top surface), or
+    the slide's run-on past its switch when that is longer (``opts.overtravel``)."""
+    return max(2 * spec.uncertainty, opts.overtravel)
+
+
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
+def branch_bottom_states(spec, opts, n_tilt: int = 5, n_s: int = 4):
+    """4 (CL on FB) at the branch's tilts, the contact from just past where it is in
+    configuration 3 (s = d − D cos θ from VL) to :func:`bottom_offset` beyond it: the peg left
+    of 3, its right face off CR."""
+    out = []
+    for t in branch_tilts(spec, opts, n_tilt):
+        s3 = spec.d - spec.D * math.cos(float(t))
+        hi = min(s3 + bottom_offset(spec, opts), 0.98 * spec.d)
+        for x in np.linspace(s3 + 0.02 * (hi - s3), hi, n_s):
+            out.append(state_from_planar(planar_state("4", float(t), spec, float(x)), spec))
+    return out
+
+
+@lru_cache(maxsize=64)  # the same states for every wrench batch of one plan
+def branch_two_point_states(spec, opts, n_tilt: int = 5):
+    """3 at the branch's tilts: where the bottom slide ends, and where it runs for a sensing
+    or two when the drop has already brought the peg into 3 (its switch is sensed contact)."""
+    return [state_from_planar(planar_state("3", float(t), spec), spec)
+            for t in branch_tilts(spec, opts, n_tilt)]
+
+
+def branch_states(name: str, spec, opts, n1: int, n2: int) -> list:
+    """A branch segment's states (n1 tilts × n2 positions)."""
+    if name == "1 slide":
+        return branch_slide_states(spec, opts, n1, n2)
+    if name == "2 drop":
+        return branch_drop_states(spec, opts, n1, n2)
+    return branch_bottom_states(spec, opts, n1, n2)
+
+
+def contacts_kept(states, spec, adm, W, cm) -> np.ndarray:
+    """Per wrench row, the least over ``states`` of the smallest normal force less ``cm`` in
+    the damped Coulomb mode that keeps every contact (−1 where none does)."""
+    from contacts.planar.exact import solve_modes
+
+    tot = np.full(len(W), np.inf)
+    for st in states:
+        res = solve_modes(st, spec.mu, adm.matrix(), W)
+        tot = np.minimum(tot, np.where(res.found, res.forces.min(axis=1) - cm, -1.0))
+    return tot
+
+
 def branch_motion(name: str, spec, opts) -> Motion:
     """The motion a branch segment is certified with: the slide toward the hole over at most
-    2ε, or the drop down FR over D sin θ, each drifting in tilt by at most BRANCH_DRIFT·εθ."""
+    2ε, the drop down FR over D sin θ, or the bottom face's slide right over CL back into 3
+    over :func:`bottom_offset`, each drifting in tilt by at most BRANCH_DRIFT·εθ."""
     if name == "1 slide":
         return Motion("slide-toward-hole", toward=-1.0,
                       tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / (2 * spec.uncertainty))
+    if name == "4 slide":
+        return Motion("slide-along-bottom", toward=1.0,
+                      tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / bottom_offset(spec, opts))
     top = spec.D * math.sin(slide_top(opts))
     return Motion("slide-down-face", tilt_per_length=BRANCH_DRIFT * opts.eps_tilt / top)
 
@@ -216,6 +272,32 @@ def evaluate_segment(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admit
     return out
 
 
+def _evaluate_branch_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
+                         W: np.ndarray, sel: np.ndarray) -> SegmentEval:
+    """A branch segment of :func:`_evaluate_one` (rows ``sel`` evaluated, the rest −1)."""
+    cm = opts.contact_margin
+    margin = np.full(len(W), -1.0)
+    if name == "4 slide":
+        sts = branch_bottom_states(spec, opts)
+        margin[sel] = np.minimum(
+            _grid_margin(sts, branch_motion(name, spec, opts), spec, adm, W[sel], cm),
+            contacts_kept(branch_two_point_states(spec, opts), spec, adm, W[sel], cm))
+        return SegmentEval(name, "4", "slide-along-bottom", "branch for a peg left of "
+                           "configuration 3 (CL on FB, FR off CR): the bottom face slides right "
+                           "over CL back into 3, the tilt changing by at most "
+                           f"{BRANCH_DRIFT * opts.eps_tilt:.3g} rad; in 3 both contacts kept",
+                           margin, [s.name for s in sts])
+    sts = branch_slide_states(spec, opts) if name == "1 slide" else branch_drop_states(spec, opts)
+    mot = branch_motion(name, spec, opts)
+    margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
+    what = ("branch for starts on the top surface: VR slides left on TR toward the hole, the "
+            "tilt changing by at most {:.3g} rad over 2ε" if name == "1 slide" else
+            "branch: past CR the peg slides down FR over CR into configuration 3 (FB meets "
+            "CL), the tilt changing by at most {:.3g} rad")
+    return SegmentEval(name, "1" if name == "1 slide" else "2", mot.kind,
+                       what.format(BRANCH_DRIFT * opts.eps_tilt), margin, [s.name for s in sts])
+
+
 def _evaluate_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittance,
                   W: np.ndarray, prefilter: np.ndarray | None = None) -> SegmentEval:
     """:func:`evaluate_segment` on one robot."""
@@ -231,15 +313,7 @@ def _evaluate_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: Admittan
                            f"of the start box ({slide_top(opts):.6g} rad) to θc",
                            margin, [s.name for s in sts])
     if name in BRANCH:
-        sts = branch_slide_states(spec, opts) if name == "1 slide" else branch_drop_states(spec, opts)
-        mot = branch_motion(name, spec, opts)
-        margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
-        what = ("branch for starts on the top surface: VR slides left on TR toward the hole, the "
-                "tilt changing by at most {:.3g} rad over 2ε" if name == "1 slide" else
-                "branch: past CR the peg slides down FR over CR into configuration 3 (FB meets "
-                "CL), the tilt changing by at most {:.3g} rad")
-        return SegmentEval(name, "1" if name == "1 slide" else "2", mot.kind,
-                           what.format(BRANCH_DRIFT * opts.eps_tilt), margin, [s.name for s in sts])
+        return _evaluate_branch_one(name, spec, opts, adm, W, sel)
     if name == "5 slide":
         sts = _states_5(spec, opts)
         margin[sel] = _grid_margin(sts, Motion("tilt-down"), spec, adm, W[sel], cm)
@@ -282,10 +356,14 @@ MOTION_EDGES = {
     "upright push": [("goal", "depth reached")],
 }
 SENSED = {("2 turn", "upright push"): "tilt"}
-# The branch for starts in configuration 1, run before the main path; each of its steps is
-# skipped when its switch condition already holds at the start (a start in 3 skips both).
-BRANCH = ("1 slide", "2 drop")
-BRANCH_SWITCH = {"1 slide": "low corner below the rim", "2 drop": "contact FB/CL made"}
+# The branch for starts off configuration 3, run before the main path; each of its steps is
+# skipped when its switch condition already holds at the start (a start in 3 skips all).
+# The plan needs the first two (starts in 1); the bottom slide (starts in 4, and a slide
+# that ran on past its switch) joins them when a wrench certifies it.
+BRANCH = ("1 slide", "2 drop", "4 slide")
+REQUIRED_BRANCH = ("1 slide", "2 drop")
+BRANCH_SWITCH = {"1 slide": "low corner below the rim", "2 drop": "contact FB/CL made",
+                 "4 slide": "contact FR/CR made (back in configuration 3)"}
 
 
 def motion_paths() -> list[list[str]]:

@@ -23,6 +23,15 @@ there, each a *segment* whose admissible wrench set is computed on the
                  up to the switch tilt; the peg must go deeper and turn back
                  toward upright.
 
+Before them, for starts the ε box puts off configuration 3, the branch
+(:data:`planner.planar.exact.segments.BRANCH`; each step skipped when its
+switch condition holds at the start): ``1 slide`` (VR on TR toward the
+hole, until the low corner is below the rim), ``2 drop`` (down FR over CR
+until FB meets CL) and, when a wrench certifies it, ``4 slide`` (a peg left
+of 3, CL on FB with FR off CR: the bottom face slides right over CL until FR
+meets CR; also where the top-surface slide ran on past its switch over the
+robot's latency and response time, ``ExactOptions.overtravel``).
+
 A segment no wrench certifies is not an edge.  A *strategy* is a path of
 segments from the start to the goal cut into steps: consecutive segments
 share a step when one wrench certifies all of them; a new step begins where
@@ -54,10 +63,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from contacts.errors import InputError
 from contacts.planar.exact import Admittance, Grid, admittance_from_spec, wrench_rows
 from contacts.planar.model import corner_crossing_tilt
 from contacts.spec import PlanarSpec
+from planner.planar.exact.options import MIN_STEP_MARGIN, ExactOptions  # noqa: F401  (re-exported)
 from planner.planar.exact.robust import (
     FRACTIONS,
     SPEED_LADDER,
@@ -71,6 +80,7 @@ from planner.planar.exact.robust import (
 )
 from planner.planar.exact.segments import (
     BRANCH,
+    REQUIRED_BRANCH,
     SENSED,
     SegmentEval,
     drop_switch_depth,
@@ -86,78 +96,10 @@ from planner.planar.exact.switch import (  # noqa: F401  (the switch model, re-e
     switch_rule,
     turn_run_ons,
 )
-from planner.planar.thesis.strategy import goal_tilt
 
 ALPHA_LIMIT = 1.45  # rad: the grid's force directions (the force must push the peg toward the hole)
 NO_CERTIFIED_PATH = 3  # exit code of `chamferless plan` when no certified strategy exists
 FINE_GRID = ("upright push",)  # segments that always start a step and get the fine M/F grid
-# Per unit load: a thousand times the exact tests' tolerance (1e-9), so a margin below it is the
-# certified region's boundary to numerical precision.  Not a robustness margin: the envelope
-# is (robust.py).  Measured: a generated peg's 9e-9 step inserted 0 of 30; steps of 8e-5 and
-# 6e-4 inserted 30 of 30 (docs/generated.md); the shipped specs' least is 0.0032.
-MIN_STEP_MARGIN = 1e-6
-@dataclass(frozen=True)
-class ExactOptions:
-    """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""
-
-    m_limit: float  # |M/F| the robot may apply (m)
-    contact_margin: float  # smallest normal force kept, per unit applied force
-    goal_depth: float
-    initial_tilt: float
-    eps_tilt: float  # tilt uncertainty of the start (rad)
-    switch_tilt: float
-    min_push_depth: float  # the turn must leave the peg at least this deep
-    n_alpha: int = 121
-    n_m: int = 161
-    damping_lengths: tuple[float, ...] = ()  # certify over these too (controller range)
-    branch: bool = False  # the plan has the branch for starts in configuration 1
-    # The robots every segment is certified on, (μ factor, damping-length factor), nominal
-    # first: the mechanics corners of the declared envelope (planner.planar.exact.robust).
-    conditions: tuple[tuple[float, float], ...] = ((1.0, 1.0),)
-    push_gain: float = 0.0  # m/rad: the push's M/F is m − push_gain·θ (θ the sensed signed tilt)
-    gain_jitter: float = 0.0  # rad: the sensed tilt the feedback reads is off by up to ± this
-    min_step_margin: float = MIN_STEP_MARGIN  # a step's certificate must clear it (see above)
-
-    @staticmethod
-    def from_spec(spec: PlanarSpec) -> ExactOptions:
-        robot = spec.extra.get("robot", {}) or {}
-        if not isinstance(robot, dict):
-            raise InputError("robot", robot, "must be a mapping")
-        from contacts.robot import robot_from_spec
-
-        robot_from_spec(spec)  # the envelope keys (and unknown keys) are checked there
-        lim = robot.get("max_moment_over_force", None)
-        if lim is None:
-            m_limit = 4 * (spec.L + spec.D)
-        else:
-            if isinstance(lim, bool) or not isinstance(lim, (int, float)) or not math.isfinite(lim) \
-                    or lim <= 0:
-                raise InputError("robot.max_moment_over_force", lim, "must be a finite number > 0")
-            m_limit = float(lim) * spec.scale
-        from planner.planar.thesis.strategy import PlannerOptions
-
-        popts = PlannerOptions.from_spec(spec)
-        raw = spec.extra.get("planner", {}) or {}
-        cm = raw.get("contact_margin", 0.02) if isinstance(raw, dict) else 0.02
-        if isinstance(cm, bool) or not isinstance(cm, (int, float)) or not math.isfinite(cm) or cm < 0:
-            raise InputError("planner.contact_margin", cm, "must be a finite number >= 0")
-        goal = popts.goal_depth
-        theta_s = goal_tilt(spec, max(spec.mu * spec.d, goal))
-        rng = (spec.extra.get("controller", {}) or {}).get("rotational_damping_length_range")
-        lengths: tuple[float, ...] = ()
-        if rng is not None:
-            if (not isinstance(rng, list) or len(rng) != 2 or not all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in rng)
-                    or not rng[0] < rng[1]):
-                raise InputError("controller.rotational_damping_length_range", rng,
-                                 "must be [low, high] lengths > 0 with low < high")
-            lengths = tuple(float(x) * spec.scale for x in np.linspace(rng[0], rng[1], 5))
-        floor = raw.get("min_step_margin", MIN_STEP_MARGIN) if isinstance(raw, dict) else MIN_STEP_MARGIN
-        return ExactOptions(m_limit, float(cm), goal, popts.initial_tilt, spec.uncertainty / spec.d,
-                            theta_s, 0.5 * math.sqrt(spec.D ** 2 - spec.d ** 2),
-                            damping_lengths=lengths, min_step_margin=float(floor))
-
-
 # ----------------------------------------------------------------------------- plan
 @dataclass
 class Step:
@@ -293,13 +235,34 @@ AVOID_ALPHA = 0.15  # rad: a next candidate's step force differs at least this m
 CROSSING_NEAR = 0.05
 
 
-def _evaluate_branch(spec: PlanarSpec, ob: ExactOptions, adm: Admittance, W: np.ndarray,
-                     segs: dict[str, SegmentEval]) -> bool:
-    """The branch's segments evaluated into ``segs``; whether every one of them certifies."""
-    # Without position uncertainty (ε = 0) no start lands on the top surface: no branch.
-    for name in BRANCH if spec.uncertainty > 0 else ():
-        segs[name] = evaluate_segment(name, spec, ob, adm, W)
-    return spec.uncertainty > 0 and all(segs[name].certifiable for name in BRANCH)
+def _evaluate_branch(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
+                     segs: dict[str, SegmentEval]) -> ExactOptions | None:
+    """The branch's segments evaluated into ``segs``, and the options the plan goes on with
+    (``branch`` the number of its motions), or None when the required ones do not certify.
+
+    The slide and the drop first, with the 3 slide's tilts widened by their two drifts; then
+    all three with the bottom slide's drift too, kept only when all three certify (a plan
+    whose bottom slide no wrench certifies is the two-motion plan, and says so)."""
+    # Without position uncertainty (ε = 0) no start lands off configuration 3: no branch.
+    if spec.uncertainty <= 0:
+        return None
+    two = replace(opts, branch=len(REQUIRED_BRANCH))
+    for name in REQUIRED_BRANCH:
+        segs[name] = evaluate_segment(name, spec, two, adm, W)
+    if not all(segs[name].certifiable for name in REQUIRED_BRANCH):
+        return None
+    three = replace(opts, branch=len(BRANCH))
+    full = {name: evaluate_segment(name, spec, three, adm, W) for name in BRANCH}
+    if all(ev.certifiable for ev in full.values()):
+        segs.update(full)
+        return three
+    segs["4 slide"] = full["4 slide"]
+    return two
+
+
+def _branch_names(segs: dict[str, SegmentEval]) -> list[str]:
+    """The branch steps of a plan whose required branch certifies."""
+    return [n for n in BRANCH if n in REQUIRED_BRANCH or segs[n].certifiable]
 
 
 def _path_steps(path: list[str], segs: dict[str, SegmentEval], seg_eval: Callable, grids: dict[str, Grid],
@@ -372,15 +335,17 @@ def _no_path_why(paths_out: list[dict], segs: dict[str, SegmentEval], spec: Plan
 
 def _branch_steps(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, segs: dict[str, SegmentEval],
                   W: np.ndarray, grid: Grid) -> list[Step]:
-    """The branch's steps, for starts in configuration 1, each with its switch condition."""
+    """The branch's steps, for starts off configuration 3, each with its switch condition."""
     out = []
-    for name in BRANCH:
+    for name in _branch_names(segs):
         a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
         val, a, m = _refine([name], spec, opts, adm, a, m, grid)
         # FB meets CL only above the corner-crossing tilt: a peg already past it (a start
         # of the ε box beyond θc) ends the drop at once instead of sinking into 5.
+        # The bottom slide ends in 3 (FR meets CR), or below θc, where VL passes CL.
         switch = ({"low_corner_depth": drop_switch_depth(spec, opts)} if name == "1 slide"
-                  else {"contacts": ["FB/CL"], "or_tilt_below": corner_crossing_tilt(spec)})
+                  else {"contacts": ["FB/CL" if name == "2 drop" else "FR/CR"],
+                        "or_tilt_below": corner_crossing_tilt(spec)})
         out.append(Step([name], a, m, val, _interval([name], spec, opts, adm, a, m),
                         switch, branch=True))
     return out
@@ -510,10 +475,10 @@ def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, p
     grid, grids = _grids(spec, opts)
     W = grid.wrenches()
     segs: dict[str, SegmentEval] = {}
-    # The branch for starts in configuration 1 first: when it certifies, the 3 slide must
+    # The branch for starts off configuration 3 first: when it certifies, the 3 slide must
     # also take the tilts it may land at (ExactOptions.branch widens its top).
-    ob = replace(opts, branch=True)
-    branch_ok = _evaluate_branch(spec, ob, adm, W, segs)
+    ob = _evaluate_branch(spec, opts, adm, W, segs)
+    branch_ok = ob is not None
     if branch_ok:
         opts = ob
     paths_out, best = _search_paths(spec, opts, adm, W, grids, segs, progress)
@@ -526,7 +491,7 @@ def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, p
     steps_out: list[Step] = []
     if branch_ok:
         steps_out += _branch_steps(spec, opts, adm, segs, W, grid)
-        path = list(BRANCH) + list(path)
+        path = _branch_names(segs) + list(path)
     for i in range(len(step_segs)):
         step, why = _main_step(i, step_segs, spec, opts, adm, lat, renv, segs, grid, grids, avoid)
         if step is None:
