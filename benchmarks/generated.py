@@ -41,13 +41,28 @@ def _cli(*args: str, timeout: float) -> subprocess.CompletedProcess:
                           text=True, timeout=timeout, cwd=ROOT)
 
 
+def _brief(text: str, limit: int = 160) -> str:
+    """``text`` cut to about ``limit`` characters at a clause boundary (``;``, ``:`` or a
+    closing bracket), never mid-word, with an ellipsis when cut: the table's cell names the
+    reason, and report.md has it whole."""
+    if len(text) <= limit:
+        return text
+    head = text[:limit]
+    cut = max(head.rfind("; "), head.rfind(": "), head.rfind(") "))
+    if cut < limit // 2:
+        cut = head.rfind(" ")
+    if cut <= 0:  # one long word: cut it
+        cut = limit - 1
+    return text[:cut + 1].rstrip(" ;:") + " …"
+
+
 def _why(out: Path, stderr: str) -> str:
     path = out / "report.yaml"
     if not path.is_file():
-        return stderr.strip().splitlines()[-1][:160] if stderr.strip() else "no report"
+        return _brief(stderr.strip().splitlines()[-1]) if stderr.strip() else "no report"
     rep = yaml.safe_load(path.read_text())
     why = (rep.get("strategy") or {}).get("why") or report_status(rep)["verdict"]
-    return str(why)[:160]
+    return _brief(str(why))
 
 
 def run_one(data: dict, index: int, folder: Path, trials: int, workers: int,
