@@ -18,6 +18,8 @@ from planner.planar.thesis.strategy import goal_tilt
 # is (robust.py).  Measured: a generated peg's 9e-9 step inserted 0 of 30; steps of 8e-5 and
 # 6e-4 inserted 30 of 30 (docs/generated.md); the shipped specs' least is 0.0032.
 MIN_STEP_MARGIN = 1e-6
+
+
 @dataclass(frozen=True)
 class ExactOptions:
     """Exact-formulation settings (spec ``planner:`` and ``robot:``; metres, radians)."""

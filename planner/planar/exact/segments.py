@@ -16,7 +16,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from contacts.planar.exact import Admittance, Motion, flat_state, state_from_planar, state_margin
+from contacts.planar.exact import (
+    Admittance,
+    Motion,
+    flat_state,
+    solve_modes,
+    state_from_planar,
+    state_margin,
+)
 from contacts.planar.model import corner_crossing_tilt, planar_state
 from contacts.planar.motion import integrate_turn
 from contacts.spec import PlanarSpec
@@ -146,8 +153,6 @@ def branch_states(name: str, spec, opts, n1: int, n2: int) -> list:
 def contacts_kept(states, spec, adm, W, cm) -> np.ndarray:
     """Per wrench row, the least over ``states`` of the smallest normal force less ``cm`` in
     the damped Coulomb mode that keeps every contact (−1 where none does)."""
-    from contacts.planar.exact import solve_modes
-
     tot = np.full(len(W), np.inf)
     for st in states:
         res = solve_modes(st, spec.mu, adm.matrix(), W)
