@@ -256,13 +256,14 @@ def _evaluate_branch(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: n
     if all(ev.certifiable for ev in full.values()):
         segs.update(full)
         return three
-    segs["4 slide"] = full["4 slide"]
+    if not full["4 slide"].certifiable:  # listed in the report as not certifiable
+        segs["4 slide"] = full["4 slide"]
     return two
 
 
-def _branch_names(segs: dict[str, SegmentEval]) -> list[str]:
-    """The branch steps of a plan whose required branch certifies."""
-    return [n for n in BRANCH if n in REQUIRED_BRANCH or segs[n].certifiable]
+def _branch_names(opts: ExactOptions) -> list[str]:
+    """The branch steps of a plan with a branch: its first ``opts.branch`` motions."""
+    return list(BRANCH[:opts.branch])
 
 
 def _path_steps(path: list[str], segs: dict[str, SegmentEval], seg_eval: Callable, grids: dict[str, Grid],
@@ -337,7 +338,7 @@ def _branch_steps(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, segs: d
                   W: np.ndarray, grid: Grid) -> list[Step]:
     """The branch's steps, for starts off configuration 3, each with its switch condition."""
     out = []
-    for name in _branch_names(segs):
+    for name in _branch_names(opts):
         a, m, _ = _robust(_per_load(segs[name].margin, W[:, 2], spec.L + spec.d), grid)
         val, a, m = _refine([name], spec, opts, adm, a, m, grid)
         # FB meets CL only above the corner-crossing tilt: a peg already past it (a start
@@ -491,7 +492,7 @@ def _plan_over(spec: PlanarSpec, adm: Admittance | None, renv: RobustEnvelope, p
     steps_out: list[Step] = []
     if branch_ok:
         steps_out += _branch_steps(spec, opts, adm, segs, W, grid)
-        path = _branch_names(segs) + list(path)
+        path = _branch_names(opts) + list(path)
     for i in range(len(step_segs)):
         step, why = _main_step(i, step_segs, spec, opts, adm, lat, renv, segs, grid, grids, avoid)
         if step is None:
