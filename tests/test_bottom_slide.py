@@ -52,6 +52,7 @@ def test_the_bottom_slide_wrench_slides_the_peg_back_toward_cr_and_the_mirror_do
     material moving right at the contact; the damped equations assembled independently
     (planner.feasibility.check.planar.damped_sliding) give the same twist.  Pushing the other
     way (α → −α, M/F → −M/F) is refused, so the certificate can fail."""
+    from contacts.planar.model import planar_state
     from planner.feasibility.check.planar import damped_sliding
 
     p = passive_plan
@@ -65,29 +66,14 @@ def test_the_bottom_slide_wrench_slides_the_peg_back_toward_cr_and_the_mirror_do
         assert res.found[0] and res.kind[0] == 1
         c = es.contacts[0]
         assert (_J(c.point) @ res.twist[0])[0] > 0  # the peg moves right over CL
-        from contacts.planar.model import planar_state
-
-        tilt = es.tilt
-        s = float(c.point[0] + spec.d / 2)
-        ref = damped_sliding(planar_state("4", tilt, spec, s), spec, step.alpha, step.m,
-                             sense=int(res_sense(es, spec, adm, W)))
-        assert np.allclose(ref["twist"], res.twist[0], atol=1e-9)
+        st4 = planar_state("4", es.tilt, spec, float(c.point[0] + spec.d / 2))
+        # the independent assembly is consistent (f >= 0, sliding against friction) in one
+        # friction sense, with the same twist ("slides" also asks for config 4's own turn)
+        refs = [damped_sliding(st4, spec, step.alpha, step.m, sense=sg) for sg in (1, -1)]
+        sliding = [r for r in refs if min(r["forces"]) >= 0 and min(r["speeds"]) > 0]
+        assert len(sliding) == 1 and np.allclose(sliding[0]["twist"], res.twist[0], atol=1e-9)
     mirror = wrench_rows([-step.alpha], [-step.m])
     assert evaluate_segment("4 slide", spec, p.opts, adm, mirror).margin[0] <= 0
-
-
-def res_sense(es, spec, adm, W) -> int:
-    """The friction sense of the sliding mode solve_modes found (the first consistent one)."""
-    from contacts.planar.exact import _modes_cached
-
-    for mode in _modes_cached(es, spec.mu, adm.matrix()):
-        if mode.kind == "slide":
-            X = W @ mode.K.T
-            V = X[:, -3:]
-            c = es.contacts[0]
-            if X[0, 0] >= 0 and -(mode.senses[0] * c.tangent) @ (_J(c.point) @ V[0]) > 0:
-                return mode.senses[0]
-    raise AssertionError("no sliding mode")
 
 
 @settings(max_examples=25, deadline=None)

@@ -421,6 +421,12 @@ def _progress_terms(state: ExactState, motion: Motion, res: ModeResult, V: np.nd
     return progress_terms
 
 
+def contact_term(res: ModeResult, contact_margin: float) -> np.ndarray:
+    """The contact test's margin per wrench: the smallest normal force less ``contact_margin``
+    in the mode that keeps every contact (−1 where none does)."""
+    return np.where(res.found, res.forces.min(axis=1) - contact_margin, -1.0)
+
+
 def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admittance,
                  W: np.ndarray, contact_margin: float, detail: bool = False,
                  hold_bound: float = HOLD_BOUND):
@@ -432,7 +438,7 @@ def state_margin(state: ExactState, motion: Motion, spec: PlanarSpec, adm: Admit
     ell = spec.L + spec.d  # normalising length, fixed by the parts (not the controller)
     res = solve_modes(state, spec.mu, adm.matrix(), W)
     V = res.twist
-    contact = np.where(res.found, res.forces.min(axis=1) - contact_margin, -1.0)
+    contact = contact_term(res, contact_margin)
     Q = _rot(state.signed_tilt)
     sgn = -1.0 if state.signed_tilt < 0 else 1.0
     tilt_rate = sgn * V[:, 2] * ell  # d|tilt|/dt · ℓ

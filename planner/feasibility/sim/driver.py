@@ -480,7 +480,7 @@ class _RunLoop:
         self._switch(p, Rs, dep)
         if now > self.s.ramp:
             self._watch(p, Rs, now, dep)
-            return self._lost_or_stopped(p, R, dep)
+            return self._lost_or_stopped(p, R)
         return None
 
     def _watch(self, p: np.ndarray, R: np.ndarray, now: float, dep: float) -> None:
@@ -512,7 +512,7 @@ class _RunLoop:
             self.hist_p.clear()
             self.hist_R.clear()
 
-    def _lost_or_stopped(self, p: np.ndarray, R: np.ndarray, dep: float) -> str | None:
+    def _lost_or_stopped(self, p: np.ndarray, R: np.ndarray) -> str | None:
         """After the ramp: "contact lost", or the outcome of a stop over the stall window."""
         c = self.cad
         # Contact is lost only when the peg has left the hole region: no contact and

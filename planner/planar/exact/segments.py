@@ -19,6 +19,7 @@ import numpy as np
 from contacts.planar.exact import (
     Admittance,
     Motion,
+    contact_term,
     flat_state,
     solve_modes,
     state_from_planar,
@@ -141,23 +142,17 @@ def branch_two_point_states(spec, opts, n_tilt: int = 5):
             for t in branch_tilts(spec, opts, n_tilt)]
 
 
-def branch_states(name: str, spec, opts, n1: int, n2: int) -> list:
-    """A branch segment's states (n1 tilts × n2 positions)."""
-    if name == "1 slide":
-        return branch_slide_states(spec, opts, n1, n2)
-    if name == "2 drop":
-        return branch_drop_states(spec, opts, n1, n2)
-    return branch_bottom_states(spec, opts, n1, n2)
+def branch_states(name: str, spec, opts, n1: int | None = None, n2: int | None = None) -> list:
+    """A branch segment's states (n1 tilts × n2 positions; by default the planner's)."""
+    fn = {"1 slide": branch_slide_states, "2 drop": branch_drop_states}.get(name, branch_bottom_states)
+    return fn(spec, opts) if n1 is None else fn(spec, opts, n1, n2)
 
 
 def contacts_kept(states, spec, adm, W, cm) -> np.ndarray:
     """Per wrench row, the least over ``states`` of the smallest normal force less ``cm`` in
     the damped Coulomb mode that keeps every contact (−1 where none does)."""
-    tot = np.full(len(W), np.inf)
-    for st in states:
-        res = solve_modes(st, spec.mu, adm.matrix(), W)
-        tot = np.minimum(tot, np.where(res.found, res.forces.min(axis=1) - cm, -1.0))
-    return tot
+    C = adm.matrix()
+    return np.minimum.reduce([contact_term(solve_modes(st, spec.mu, C, W), cm) for st in states])
 
 
 def branch_motion(name: str, spec, opts) -> Motion:
@@ -282,8 +277,8 @@ def _evaluate_branch_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: A
     """A branch segment of :func:`_evaluate_one` (rows ``sel`` evaluated, the rest −1)."""
     cm = opts.contact_margin
     margin = np.full(len(W), -1.0)
+    sts = branch_states(name, spec, opts)
     if name == "4 slide":
-        sts = branch_bottom_states(spec, opts)
         margin[sel] = np.minimum(
             _grid_margin(sts, branch_motion(name, spec, opts), spec, adm, W[sel], cm),
             contacts_kept(branch_two_point_states(spec, opts), spec, adm, W[sel], cm))
@@ -292,7 +287,6 @@ def _evaluate_branch_one(name: str, spec: PlanarSpec, opts: ExactOptions, adm: A
                            "over CL back into 3, the tilt changing by at most "
                            f"{BRANCH_DRIFT * opts.eps_tilt:.3g} rad; in 3 both contacts kept",
                            margin, [s.name for s in sts])
-    sts = branch_slide_states(spec, opts) if name == "1 slide" else branch_drop_states(spec, opts)
     mot = branch_motion(name, spec, opts)
     margin[sel] = _grid_margin(sts, mot, spec, adm, W[sel], cm)
     what = ("branch for starts on the top surface: VR slides left on TR toward the hole, the "

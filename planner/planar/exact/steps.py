@@ -238,27 +238,27 @@ CROSSING_NEAR = 0.05
 def _evaluate_branch(spec: PlanarSpec, opts: ExactOptions, adm: Admittance, W: np.ndarray,
                      segs: dict[str, SegmentEval]) -> ExactOptions | None:
     """The branch's segments evaluated into ``segs``, and the options the plan goes on with
-    (``branch`` the number of its motions), or None when the required ones do not certify.
+    (``branch`` the number of its motions), or None when the slide and the drop do not certify.
 
-    The slide and the drop first, with the 3 slide's tilts widened by their two drifts; then
-    all three with the bottom slide's drift too, kept only when all three certify (a plan
-    whose bottom slide no wrench certifies is the two-motion plan, and says so)."""
+    The bottom slide first, at the tilts its own drift widens; where it certifies, the slide
+    and the drop there too, and the plan has all three.  Otherwise the slide and the drop at
+    their two drifts, the two-motion plan (an uncertified bottom slide listed as such)."""
     # Without position uncertainty (ε = 0) no start lands off configuration 3: no branch.
     if spec.uncertainty <= 0:
         return None
+    three = replace(opts, branch=len(BRANCH))
+    bottom = evaluate_segment("4 slide", spec, three, adm, W)
+    if bottom.certifiable:
+        full = {name: evaluate_segment(name, spec, three, adm, W) for name in REQUIRED_BRANCH}
+        if all(ev.certifiable for ev in full.values()):
+            segs.update({**full, "4 slide": bottom})
+            return three
     two = replace(opts, branch=len(REQUIRED_BRANCH))
     for name in REQUIRED_BRANCH:
         segs[name] = evaluate_segment(name, spec, two, adm, W)
-    if not all(segs[name].certifiable for name in REQUIRED_BRANCH):
-        return None
-    three = replace(opts, branch=len(BRANCH))
-    full = {name: evaluate_segment(name, spec, three, adm, W) for name in BRANCH}
-    if all(ev.certifiable for ev in full.values()):
-        segs.update(full)
-        return three
-    if not full["4 slide"].certifiable:  # listed in the report as not certifiable
-        segs["4 slide"] = full["4 slide"]
-    return two
+    if not bottom.certifiable:
+        segs["4 slide"] = bottom
+    return two if all(segs[name].certifiable for name in REQUIRED_BRANCH) else None
 
 
 def _branch_names(opts: ExactOptions) -> list[str]:
